@@ -1,0 +1,37 @@
+# Preset `defect`: the inner-ring defect paper's rig (Yi, Hou, Gao, Chen, CJA 2021).
+# Its parameter table was not printed; these values (MODEL.md §6) reproduce its
+# healthy and faulty amplitude-frequency curves. SI units throughout.
+rotors:
+  lp: { mass: 97.37, diametral_inertia: 1.8454, polar_inertia: 3.6907 }
+  hp: { mass: 108.30, diametral_inertia: 2.0060, polar_inertia: 4.0119 }
+geometry: { l1: 0.9188, l2: 1.1122, l3: 0.5120, l4: 0.6243, l5: 1.0127 }
+supports:
+  lp_front: { stiffness: 6.0e7, damping: 655.0 }
+  lp_rear: { stiffness: 6.0e7, damping: 655.0 }
+  hp_front: { stiffness: 6.0e7, damping: 655.0 }
+unbalance: { lp_eccentricity: 1.2e-6, hp_eccentricity: 0.5e-6 }
+drive:
+  speed_ratio: 1.28
+  initial_lp_speed: 700.0    # rad/s, held until commanded
+  max_lp_speed: 1500.0       # rad/s, commands above are refused
+  max_ramp_rate: 2000.0      # rad/s², commands above are refused
+bearing:
+  rollers: 8
+  inner_radius: 0.058
+  outer_radius: 0.066
+  contact_stiffness: 1.0e8   # N/m^(10/9)
+  exponent: 1.1111111111111112   # 10/9, line contact
+  clearance: 1.0e-6
+defect:
+  present: true
+  depth: 20.0e-6
+  length: 10.0e-3
+  initial_angle: 0.0
+# The SFD paper's three dampers, available and off.
+dampers:
+  lp_front: { enabled: false, journal_radius: 0.065, land_length: 18.0e-3, clearance: 0.2e-3, viscosity: 6.762e-3 }
+  lp_rear: { enabled: false, journal_radius: 0.0725, land_length: 18.0e-3, clearance: 0.2e-3, viscosity: 6.762e-3 }
+  hp_front: { enabled: false, journal_radius: 0.119, land_length: 18.0e-3, clearance: 0.2e-3, viscosity: 6.762e-3 }
+  wall: { eccentricity_limit: 0.95, contact_stiffness: 1.0e9 }
+gravity: 9.8
+solver: { time_step: 1.953125e-5 }  # 1/51200 s: 25.6 kHz sampling every 2 steps; README "Step size"

@@ -1,0 +1,35 @@
+# Preset `sfd`: the squeeze-film-damper paper's rig (Chen et al., Hindawi 2021,
+# Table 1; MODEL.md §6). SI units throughout.
+rotors:
+  lp: { mass: 97.37, diametral_inertia: 1.8454, polar_inertia: 3.6907 }
+  hp: { mass: 108.30, diametral_inertia: 2.0060, polar_inertia: 4.0119 }
+geometry: { l1: 0.9188, l2: 1.1122, l3: 0.5120, l4: 0.6243, l5: 1.0127 }
+supports:
+  lp_front: { stiffness: 1.1e7, damping: 655.0 }
+  lp_rear: { stiffness: 1.1e7, damping: 655.0 }
+  hp_front: { stiffness: 1.1e7, damping: 690.0 }
+unbalance: { lp_eccentricity: 1.5e-5, hp_eccentricity: 1.0e-5 }
+drive:
+  speed_ratio: 1.3
+  initial_lp_speed: 314.159  # rad/s (50 Hz), held until commanded
+  max_lp_speed: 1000.0       # rad/s, commands above are refused
+  max_ramp_rate: 2000.0      # rad/s², commands above are refused
+bearing:
+  rollers: 34
+  inner_radius: 0.058
+  outer_radius: 0.066
+  contact_stiffness: 1.0e9   # N/m^(10/9)
+  exponent: 1.1111111111111112   # 10/9, line contact
+  clearance: 30.0e-6
+defect:
+  present: false
+  depth: 20.0e-6
+  length: 10.0e-3
+  initial_angle: 0.0
+dampers:
+  lp_front: { enabled: false, journal_radius: 0.065, land_length: 18.0e-3, clearance: 0.2e-3, viscosity: 6.762e-3 }
+  lp_rear: { enabled: false, journal_radius: 0.0725, land_length: 18.0e-3, clearance: 0.2e-3, viscosity: 6.762e-3 }
+  hp_front: { enabled: false, journal_radius: 0.119, land_length: 18.0e-3, clearance: 0.2e-3, viscosity: 6.762e-3 }
+  wall: { eccentricity_limit: 0.95, contact_stiffness: 1.0e9 }
+gravity: 9.8
+solver: { time_step: 1.953125e-5 }  # 1/51200 s: 25.6 kHz sampling every 2 steps; README "Step size"

@@ -1,0 +1,65 @@
+# Snapshot of the simulated rig's state, published periodically.
+
+# stamp: time of the snapshot (simulation time mapped onto ROS time); frame_id: "rig".
+std_msgs/Header header
+
+# Simulation time since start [s].
+float64 sim_time_s
+
+# Low-pressure (LP) rotor speed [rad/s].
+float64 lp_speed_rad_s
+
+# High-pressure (HP) rotor speed [rad/s].
+float64 hp_speed_rad_s
+
+# LP rotor angle, wrapped to [0, 2*pi) [rad].
+float64 lp_angle_rad
+
+# HP rotor angle, wrapped to [0, 2*pi) [rad].
+float64 hp_angle_rad
+
+# Current HP/LP speed ratio.
+float64 speed_ratio
+
+# LP speed the rig is ramping towards [rad/s].
+float64 target_lp_speed_rad_s
+
+# Squeeze film damper states (true = enabled).
+bool sfd_lp_front
+bool sfd_lp_rear
+bool sfd_hp_front
+
+# Inner-ring defect of the inter-shaft bearing.
+# Whether a defect is present.
+bool defect_present
+# Defect depth [m].
+float64 defect_depth_m
+# Defect length along the raceway [m].
+float64 defect_length_m
+# Angular span of the defect on the inner ring [rad].
+float64 defect_span_rad
+# Current angle of the defect's leading edge [rad].
+float64 defect_angle_rad
+
+# Characteristic frequencies at the current speeds [Hz].
+# Cage (roller set) rotation frequency.
+float64 cage_freq_hz
+# LP shaft rotation frequency.
+float64 lp_freq_hz
+# HP shaft rotation frequency.
+float64 hp_freq_hz
+# Inner-ring defect frequency.
+float64 inner_defect_freq_hz
+# Outer-ring defect frequency.
+float64 outer_defect_freq_hz
+# Roller pass frequency.
+float64 roller_pass_freq_hz
+
+# Simulated seconds per wall-clock second over the last reporting interval.
+float64 real_time_factor
+
+# Number of simulation steps that missed their real-time deadline since start.
+uint64 overruns
+
+# Number of commands refused (invalid values) since start.
+uint64 refused_commands

@@ -1,0 +1,327 @@
+//! The subcommands: each loads the rig, runs the library, writes its files.
+
+use crate::plot;
+use crate::{BearingArg, DirectionArg, ModesArgs, SimulateArgs, StepStudyArgs, SweepArgs};
+use indicatif::{ProgressBar, ProgressStyle};
+use rotor_rig::analysis::modes::{self, BearingTreatment};
+use rotor_rig::analysis::rms::orbit_rms;
+use rotor_rig::config::RigConfig;
+use rotor_rig::model::coord;
+use rotor_rig::sim::Simulation;
+use rotor_rig::sweep::{self, Direction, SweepPlan, SweepPoint};
+use std::fs::File;
+use std::io::{BufWriter, IsTerminal, Write};
+use std::path::Path;
+
+/// A progress bar on a terminal, a hidden one otherwise.
+fn progress(len: u64, what: &str) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(len);
+    if let Ok(style) =
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} {elapsed} (eta {eta})")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(what.to_string());
+    bar
+}
+
+fn create(path: &Path) -> Result<BufWriter<File>, String> {
+    File::create(path)
+        .map(BufWriter::new)
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn finite_positive(name: &str, v: f64) -> Result<(), String> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("{name} = {v} must be finite and > 0"))
+    }
+}
+
+/// `rotor-rig sweep`.
+pub fn sweep(a: &SweepArgs) -> Result<(), String> {
+    let config = a.rig.load()?;
+    finite_positive("--step", a.step)?;
+    finite_positive("--settle", a.settle)?;
+    finite_positive("--window", a.window)?;
+    if !(a.from.is_finite() && a.to.is_finite() && a.from >= 0.0 && a.to > a.from) {
+        return Err(format!(
+            "--from {} --to {}: need 0 <= from < to",
+            a.from, a.to
+        ));
+    }
+    let plan = SweepPlan {
+        from: a.from,
+        to: a.to,
+        step: a.step,
+        settle: a.settle,
+        window: a.window,
+    };
+    let directions: &[Direction] = match a.direction {
+        DirectionArg::Up => &[Direction::Up],
+        DirectionArg::Down => &[Direction::Down],
+        DirectionArg::Both => &[Direction::Up, Direction::Down],
+    };
+    let per_direction = plan.speeds(Direction::Up).len() as u64;
+    let bar = progress(per_direction * directions.len() as u64, "sweep");
+    // One thread per direction: the two sweeps are independent.
+    let results: Vec<Result<Vec<SweepPoint>, String>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = directions
+            .iter()
+            .map(|&d| {
+                let (config, bar) = (&config, bar.clone());
+                scope.spawn(move || {
+                    sweep::run(config, &plan, d, |_| bar.inc(1)).map_err(|e| e.to_string())
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err("sweep thread panicked".to_string()))
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let mut points = Vec::new();
+    for r in results {
+        points.extend(r?);
+    }
+    let mut out = create(&a.out)?;
+    let io = |e: std::io::Error| format!("{}: {e}", a.out.display());
+    writeln!(out, "direction,omega1_rad_s,amp_lp_m,amp_hp_m").map_err(io)?;
+    for p in &points {
+        writeln!(
+            out,
+            "{},{},{:e},{:e}",
+            p.direction.name(),
+            p.omega1,
+            p.amp_lp,
+            p.amp_hp
+        )
+        .map_err(io)?;
+    }
+    out.flush().map_err(io)?;
+    if let Some(png) = &a.plot {
+        plot::sweep(png, &points, &a.rig.preset).map_err(|e| format!("{}: {e}", png.display()))?;
+    }
+    eprintln!("rotor-rig: {} points to {}", points.len(), a.out.display());
+    Ok(())
+}
+
+/// Steps per output sample, when the sample period is a whole number of steps.
+fn decimation(dt: f64, sample_rate: f64) -> Result<u64, String> {
+    finite_positive("--sample-rate", sample_rate)?;
+    let ratio = 1.0 / (sample_rate * dt);
+    let n = ratio.round();
+    if n < 1.0 || (ratio - n).abs() > 1e-6 * ratio {
+        return Err(format!(
+            "--sample-rate {sample_rate} Hz: the step rate {:.1} Hz must be a whole multiple of it \
+             (use e.g. {:.1} Hz, or set solver.time_step)",
+            1.0 / dt,
+            1.0 / (dt * n.max(1.0))
+        ));
+    }
+    Ok(n as u64)
+}
+
+/// `rotor-rig simulate`.
+pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
+    let config = a.rig.load()?;
+    finite_positive("--duration", a.duration)?;
+    if !(a.settle.is_finite() && a.settle >= 0.0) {
+        return Err(format!("--settle {} must be finite and >= 0", a.settle));
+    }
+    if !(a.speed.is_finite() && a.speed >= 0.0) {
+        return Err(format!("--speed {} must be finite and >= 0", a.speed));
+    }
+    let mut sim = Simulation::new(&config);
+    let every = decimation(sim.dt(), a.sample_rate)?;
+    sim.drive.jump_to(0.0, a.speed);
+    let samples = (a.duration * a.sample_rate).round() as u64;
+    let bar = progress(sim.steps_for(a.settle) + samples * every, "simulate");
+    let settle_steps = sim.steps_for(a.settle);
+    for _ in 0..settle_steps {
+        sim.step().map_err(|e| e.to_string())?;
+        bar.inc(1);
+    }
+    let mut history = plot::History::default();
+    let mut out = create(&a.out)?;
+    let io = |e: std::io::Error| format!("{}: {e}", a.out.display());
+    let mut header = vec!["time_s".to_string()];
+    header.extend(coord::NAMES.iter().map(|n| n.to_string()));
+    header.extend(["bearing_fx_n".to_string(), "bearing_fy_n".to_string()]);
+    writeln!(out, "{}", header.join(",")).map_err(io)?;
+    for _ in 0..samples {
+        sim.advance_steps(every).map_err(|e| e.to_string())?;
+        bar.inc(every);
+        let o = sim.observe();
+        let mut row = format!("{:.9}", o.time);
+        for v in &o.state[..coord::NAMES.len()] {
+            row.push_str(&format!(",{v:e}"));
+        }
+        row.push_str(&format!(
+            ",{:e},{:e}",
+            o.forces.bearing.fx, o.forces.bearing.fy
+        ));
+        writeln!(out, "{row}").map_err(io)?;
+        history.push(&o);
+    }
+    out.flush().map_err(io)?;
+    bar.finish_and_clear();
+    if let Some(png) = &a.plot {
+        let drive = sim.drive.at(sim.time());
+        let lines = rotor_rig::model::frequencies::CharacteristicFrequencies::new(
+            drive.lp.speed,
+            drive.hp.speed,
+            config.bearing.rollers,
+            config.bearing.inner_radius,
+            config.bearing.outer_radius,
+        );
+        plot::simulation(png, &history, a.sample_rate, &lines, config.defect.present)
+            .map_err(|e| format!("{}: {e}", png.display()))?;
+    }
+    eprintln!(
+        "rotor-rig: {samples} samples at {} Hz to {}",
+        a.sample_rate,
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// `rotor-rig modes`.
+pub fn modes(a: &ModesArgs) -> Result<(), String> {
+    let config = a.rig.load()?;
+    let rig = rotor_rig::model::Rig::new(&config);
+    let treatment = match a.bearing {
+        BearingArg::Stiff => BearingTreatment::Stiff,
+        BearingArg::Static => BearingTreatment::Static,
+    };
+    let found = modes::modes(&rig, treatment, a.speed).map_err(|e| e.to_string())?;
+    let mut critical = Vec::new();
+    if let (Some(from), Some(to)) = (a.from, a.to) {
+        if !(from.is_finite() && to.is_finite() && from >= 0.0 && to > from) {
+            return Err(format!("--from {from} --to {to}: need 0 <= from < to"));
+        }
+        let speeds: Vec<f64> = (0..=200)
+            .map(|i| from + (to - from) * i as f64 / 200.0)
+            .collect();
+        let table = modes::campbell(&rig, treatment, &speeds).map_err(|e| e.to_string())?;
+        critical = modes::critical_speeds(&table, config.drive.speed_ratio);
+        if let Some(png) = &a.campbell {
+            plot::campbell(png, &table, config.drive.speed_ratio)
+                .map_err(|e| format!("{}: {e}", png.display()))?;
+        }
+    }
+    if a.json {
+        let doc = serde_json::json!({
+            "preset": a.rig.preset,
+            "lp_speed_rad_s": a.speed,
+            "bearing": treatment,
+            "natural_frequencies_hz": found.iter().map(|m| m.frequency_hz).collect::<Vec<_>>(),
+            "modes": found,
+            "critical_speeds": critical,
+        });
+        println!("{doc}");
+    } else {
+        println!(
+            "# modes at LP speed {} rad/s, bearing {:?}",
+            a.speed, treatment
+        );
+        println!(
+            "{:>4} {:>12} {:>10} {:>10}",
+            "#", "freq_hz", "whirl", "damping"
+        );
+        for (i, m) in found.iter().enumerate() {
+            println!(
+                "{:>4} {:>12.3} {:>10} {:>10.5}",
+                i + 1,
+                m.frequency_hz,
+                format!("{:?}", m.whirl).to_lowercase(),
+                m.damping_ratio
+            );
+        }
+        for c in &critical {
+            println!(
+                "critical: 1x{} meets mode {} ({:?}) at {:.1} rad/s ({:.2} Hz)",
+                c.excitation.to_uppercase(),
+                c.mode_index + 1,
+                c.whirl,
+                c.lp_speed,
+                c.frequency_hz
+            );
+        }
+    }
+    Ok(())
+}
+
+/// RMS amplitudes of both discs after settling at `speed` with step `dt`.
+fn settled_amplitudes(
+    config: &RigConfig,
+    dt: f64,
+    speed: f64,
+    settle: f64,
+    window: f64,
+) -> Result<(f64, f64), String> {
+    let mut config = config.clone();
+    config.solver.time_step = dt;
+    let mut sim = Simulation::new(&config);
+    sim.drive.jump_to(0.0, speed);
+    sim.advance(settle).map_err(|e| e.to_string())?;
+    let n = sim.steps_for(window) as usize;
+    let mut buf: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(n));
+    for _ in 0..n {
+        sim.step().map_err(|e| e.to_string())?;
+        let s = sim.state();
+        for (b, i) in buf
+            .iter_mut()
+            .zip([coord::X1, coord::Y1, coord::X2, coord::Y2])
+        {
+            b.push(s[i]);
+        }
+    }
+    let lp = orbit_rms(&buf[0], &buf[1]).map_err(|e| e.to_string())?;
+    let hp = orbit_rms(&buf[2], &buf[3]).map_err(|e| e.to_string())?;
+    Ok((lp, hp))
+}
+
+/// `rotor-rig step-study`.
+pub fn step_study(a: &StepStudyArgs) -> Result<(), String> {
+    let config = a.rig.load()?;
+    finite_positive("--dt", a.dt)?;
+    if a.points < 1 {
+        return Err("--points must be at least 1".to_string());
+    }
+    println!(
+        "# RK4 step study: dt = {:e} s against dt/8, settle {} s, window {} s",
+        a.dt, a.settle, a.window
+    );
+    println!(
+        "{:>12} {:>14} {:>14} {:>12} {:>12}",
+        "omega1", "amp_lp_m", "amp_hp_m", "rel_err_lp", "rel_err_hp"
+    );
+    let mut worst: f64 = 0.0;
+    for i in 0..a.points {
+        let w = if a.points == 1 {
+            a.from
+        } else {
+            a.from + (a.to - a.from) * i as f64 / (a.points - 1) as f64
+        };
+        let coarse = settled_amplitudes(&config, a.dt, w, a.settle, a.window)?;
+        let fine = settled_amplitudes(&config, a.dt / 8.0, w, a.settle, a.window)?;
+        let e_lp = (coarse.0 - fine.0).abs() / fine.0;
+        let e_hp = (coarse.1 - fine.1).abs() / fine.1;
+        worst = worst.max(e_lp).max(e_hp);
+        println!(
+            "{w:>12.2} {:>14.6e} {:>14.6e} {e_lp:>12.3e} {e_hp:>12.3e}",
+            fine.0, fine.1
+        );
+    }
+    println!("worst relative RMS error: {worst:.3e}");
+    Ok(())
+}

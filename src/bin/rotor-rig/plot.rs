@@ -1,0 +1,289 @@
+//! PNG plots with plotters: labelled axes, SI units.
+
+use plotters::prelude::*;
+use rotor_rig::analysis::modes::{CampbellPoint, Whirl};
+use rotor_rig::analysis::spectrum::{amplitude_spectrum, Spectrum, Window};
+use rotor_rig::model::coord;
+use rotor_rig::model::frequencies::CharacteristicFrequencies;
+use rotor_rig::sim::Observation;
+use rotor_rig::sweep::{Direction, SweepPoint};
+use std::error::Error;
+use std::path::Path;
+
+type PlotResult = Result<(), Box<dyn Error>>;
+
+/// Disc-centre time histories kept for plotting.
+#[derive(Default)]
+pub struct History {
+    t: Vec<f64>,
+    x1: Vec<f64>,
+    y1: Vec<f64>,
+    x2: Vec<f64>,
+    y2: Vec<f64>,
+}
+
+impl History {
+    /// Keep one sample.
+    pub fn push(&mut self, o: &Observation) {
+        self.t.push(o.time);
+        self.x1.push(o.state[coord::X1]);
+        self.y1.push(o.state[coord::Y1]);
+        self.x2.push(o.state[coord::X2]);
+        self.y2.push(o.state[coord::Y2]);
+    }
+}
+
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-12);
+    (lo - pad, hi + pad)
+}
+
+/// Amplitude–frequency curves: LP and HP panels, up and down sweeps.
+pub fn sweep(path: &Path, points: &[SweepPoint], title: &str) -> PlotResult {
+    let root = BitMapBackend::new(path, (1200, 900)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let panels = root.split_evenly((2, 1));
+    let (w_lo, w_hi) = range(points.iter().map(|p| p.omega1));
+    for (panel, (name, pick)) in panels.iter().zip([
+        (
+            "LP disc",
+            (|p: &SweepPoint| p.amp_lp) as fn(&SweepPoint) -> f64,
+        ),
+        ("HP disc", |p: &SweepPoint| p.amp_hp),
+    ]) {
+        let (_, a_hi) = range(points.iter().map(|p| pick(p) * 1e6));
+        let mut chart = ChartBuilder::on(panel)
+            .caption(format!("{title}: {name} RMS amplitude"), ("sans-serif", 24))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(w_lo..w_hi, 0.0..a_hi)?;
+        chart
+            .configure_mesh()
+            .x_desc("LP speed ω1 (rad/s)")
+            .y_desc("amplitude (µm)")
+            .draw()?;
+        for (direction, color) in [(Direction::Up, BLUE), (Direction::Down, RED)] {
+            let series: Vec<(f64, f64)> = points
+                .iter()
+                .filter(|p| p.direction == direction)
+                .map(|p| (p.omega1, pick(p) * 1e6))
+                .collect();
+            if series.is_empty() {
+                continue;
+            }
+            chart
+                .draw_series(LineSeries::new(series, color.stroke_width(2)))?
+                .label(format!("{} sweep", direction.name()))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+fn spectrum_panel(
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    s: &Spectrum,
+    name: &str,
+    lines: &[(String, f64)],
+) -> PlotResult {
+    let f_max = lines.iter().map(|l| l.1).fold(0.0, f64::max) * 1.3;
+    let f_max = f_max.max(50.0);
+    let visible: Vec<(f64, f64)> = s
+        .freqs_hz
+        .iter()
+        .zip(&s.amplitude)
+        .filter(|(f, _)| **f <= f_max && **f > 0.0)
+        .map(|(f, a)| (*f, (a * 1e6).max(1e-6)))
+        .collect();
+    let a_max = visible.iter().map(|v| v.1).fold(1e-6, f64::max) * 3.0;
+    let mut chart = ChartBuilder::on(area)
+        .caption(format!("{name} x spectrum"), ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..f_max, (a_max * 1e-5..a_max).log_scale())?;
+    chart
+        .configure_mesh()
+        .x_desc("frequency (Hz)")
+        .y_desc("amplitude (µm)")
+        .draw()?;
+    chart.draw_series(LineSeries::new(visible, BLUE))?;
+    for (i, (label, f)) in lines.iter().enumerate() {
+        let color = Palette99::pick(i).to_rgba();
+        chart
+            .draw_series(LineSeries::new(
+                vec![(*f, a_max * 1e-5), (*f, a_max)],
+                color.stroke_width(1),
+            ))?
+            .label(label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
+/// Time histories, orbits and spectra with the characteristic lines marked.
+pub fn simulation(
+    path: &Path,
+    h: &History,
+    sample_rate: f64,
+    f: &CharacteristicFrequencies,
+    defect: bool,
+) -> PlotResult {
+    let root = BitMapBackend::new(path, (1400, 1000)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let panels = root.split_evenly((2, 2));
+
+    // Time histories (at most the first 0.1 s, so the waveform is visible).
+    let shown =
+        h.t.iter()
+            .take_while(|t| **t - h.t[0] <= 0.1)
+            .count()
+            .max(2)
+            .min(h.t.len());
+    let t0 = h.t.first().copied().unwrap_or(0.0);
+    let (y_lo, y_hi) = range(h.x1[..shown].iter().chain(&h.x2[..shown]).map(|v| v * 1e6));
+    let mut chart = ChartBuilder::on(&panels[0])
+        .caption("disc centres, x", ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..(h.t[shown - 1] - t0), y_lo..y_hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc("x (µm)")
+        .draw()?;
+    for (name, series, color) in [("x1 (LP)", &h.x1, BLUE), ("x2 (HP)", &h.x2, RED)] {
+        chart
+            .draw_series(LineSeries::new(
+                h.t[..shown]
+                    .iter()
+                    .zip(&series[..shown])
+                    .map(|(t, v)| (t - t0, v * 1e6)),
+                color,
+            ))?
+            .label(name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+    }
+    chart.configure_series_labels().border_style(BLACK).draw()?;
+
+    // Orbits.
+    let (x_lo, x_hi) = range(h.x1.iter().chain(&h.x2).map(|v| v * 1e6));
+    let (y_lo, y_hi) = range(h.y1.iter().chain(&h.y2).map(|v| v * 1e6));
+    let mut chart = ChartBuilder::on(&panels[1])
+        .caption("orbits", ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x_lo..x_hi, y_lo..y_hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (µm)")
+        .y_desc("y (µm)")
+        .draw()?;
+    for (name, xs, ys, color) in [("LP", &h.x1, &h.y1, BLUE), ("HP", &h.x2, &h.y2, RED)] {
+        chart
+            .draw_series(LineSeries::new(
+                xs.iter().zip(ys.iter()).map(|(x, y)| (x * 1e6, y * 1e6)),
+                color,
+            ))?
+            .label(name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+    }
+    chart.configure_series_labels().border_style(BLACK).draw()?;
+
+    let mut lines = vec![
+        ("fL".to_string(), f.lp_hz),
+        ("fH".to_string(), f.hp_hz),
+        ("2fH − fL".to_string(), 2.0 * f.hp_hz - f.lp_hz),
+    ];
+    if defect {
+        lines.push(("fi".to_string(), f.inner_defect_hz));
+        lines.push(("2fi − fL".to_string(), 2.0 * f.inner_defect_hz - f.lp_hz));
+        lines.push(("2fi".to_string(), 2.0 * f.inner_defect_hz));
+    }
+    for (panel, name, signal) in [(&panels[2], "LP", &h.x1), (&panels[3], "HP", &h.x2)] {
+        let s = amplitude_spectrum(signal, sample_rate, Window::Hann)?;
+        spectrum_panel(panel, &s, name, &lines)?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// Campbell diagram with the 1×LP and 1×HP excitation lines.
+pub fn campbell(path: &Path, table: &[CampbellPoint], ratio: f64) -> PlotResult {
+    let root = BitMapBackend::new(path, (1200, 800)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (w_lo, w_hi) = range(table.iter().map(|p| p.lp_speed));
+    let f_top = table
+        .iter()
+        .flat_map(|p| p.modes.iter().map(|m| m.frequency_hz))
+        .fold(0.0, f64::max)
+        .max(ratio * w_hi / std::f64::consts::TAU)
+        * 1.05;
+    let mut chart = ChartBuilder::on(&root)
+        .caption("Campbell diagram", ("sans-serif", 24))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(w_lo..w_hi, 0.0..f_top)?;
+    chart
+        .configure_mesh()
+        .x_desc("LP speed ω1 (rad/s)")
+        .y_desc("whirl frequency (Hz)")
+        .draw()?;
+    for (whirl, color, label) in [
+        (Whirl::Forward, BLUE, "forward whirl"),
+        (Whirl::Backward, RED, "backward whirl"),
+    ] {
+        let pts: Vec<(f64, f64)> = table
+            .iter()
+            .flat_map(|p| {
+                p.modes
+                    .iter()
+                    .filter(move |m| m.whirl == whirl || m.whirl == Whirl::Planar)
+                    .map(move |m| (p.lp_speed, m.frequency_hz))
+            })
+            .collect();
+        chart
+            .draw_series(pts.into_iter().map(|p| Circle::new(p, 2, color.filled())))?
+            .label(label)
+            .legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled()));
+    }
+    for (factor, label, color) in [(1.0, "1×LP", BLACK), (ratio, "1×HP", GREEN)] {
+        chart
+            .draw_series(LineSeries::new(
+                [w_lo, w_hi].map(|w| (w, factor * w / std::f64::consts::TAU)),
+                color.stroke_width(2),
+            ))?
+            .label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}

@@ -1,0 +1,21 @@
+//! # rotor_rig: a virtual dual-rotor test rig
+//!
+//! The physics of `MODEL.md`, with no ROS in it: a low-pressure and a
+//! high-pressure rigid rotor joined by an inter-shaft roller bearing whose
+//! inner ring may carry a local defect, with squeeze film dampers at the
+//! supports.
+//!
+//! - [`config`] — parameters, presets, validation;
+//! - [`model`] — equations of motion, bearing, dampers, speed program;
+//! - [`solver`] — RK4;
+//! - [`sim`] — the step loop every front end drives;
+//! - [`sweep`] — amplitude–frequency curves by continuation;
+//! - [`analysis`] — RMS, spectra, peaks, envelope, linearised modes.
+#![warn(missing_docs)]
+
+pub mod analysis;
+pub mod config;
+pub mod model;
+pub mod sim;
+pub mod solver;
+pub mod sweep;

@@ -1,0 +1,73 @@
+//! Classical fourth-order Runge–Kutta for fixed-size states, allocation free.
+
+/// Scratch space for RK4 on an `N`-element state.
+#[derive(Debug, Clone)]
+pub struct Rk4<const N: usize> {
+    k1: [f64; N],
+    k2: [f64; N],
+    k3: [f64; N],
+    k4: [f64; N],
+    tmp: [f64; N],
+}
+
+impl<const N: usize> Default for Rk4<N> {
+    fn default() -> Self {
+        Self {
+            k1: [0.0; N],
+            k2: [0.0; N],
+            k3: [0.0; N],
+            k4: [0.0; N],
+            tmp: [0.0; N],
+        }
+    }
+}
+
+impl<const N: usize> Rk4<N> {
+    // Indexed loops read like the textbook's formulas.
+    #[allow(clippy::needless_range_loop)]
+    /// Advance `y` from `t` to `t + h` for y' = f(t, y); `f(t, y, dy)` writes dy.
+    #[inline]
+    pub fn step(
+        &mut self,
+        mut f: impl FnMut(f64, &[f64; N], &mut [f64; N]),
+        t: f64,
+        h: f64,
+        y: &mut [f64; N],
+    ) {
+        let half = 0.5 * h;
+        f(t, y, &mut self.k1);
+        for i in 0..N {
+            self.tmp[i] = y[i] + half * self.k1[i];
+        }
+        f(t + half, &self.tmp, &mut self.k2);
+        for i in 0..N {
+            self.tmp[i] = y[i] + half * self.k2[i];
+        }
+        f(t + half, &self.tmp, &mut self.k3);
+        for i in 0..N {
+            self.tmp[i] = y[i] + h * self.k3[i];
+        }
+        f(t + h, &self.tmp, &mut self.k4);
+        let sixth = h / 6.0;
+        for i in 0..N {
+            y[i] += sixth * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exact_for_quartic_polynomial_in_time() {
+        // y' = 4t³ ⇒ y = t⁴; RK4 (Simpson's rule here) is exact for cubics.
+        let mut rk = Rk4::<1>::default();
+        let mut y = [0.0];
+        let h = 0.25;
+        for i in 0..8 {
+            rk.step(|t, _, dy| dy[0] = 4.0 * t * t * t, i as f64 * h, h, &mut y);
+        }
+        assert!((y[0] - 16.0).abs() < 1e-12);
+    }
+}
