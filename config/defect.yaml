@@ -35,3 +35,12 @@ dampers:
   wall: { eccentricity_limit: 0.95, contact_stiffness: 1.0e9 }
 gravity: 9.8
 solver: { time_step: 1.953125e-5 }  # 1/51200 s: 25.6 kHz sampling every 2 steps; README "Step size"
+acquisition:
+  sample_rate_hz: 25600.0    # every 2nd integration step
+  block_size: 512            # samples per channel per message (20 ms)
+node:
+  real_time_factor: 1.0      # 1 = wall clock, N = N× faster, 0 = as fast as possible
+  tick_period_s: 0.01        # wall-clock timer period
+  state_rate_hz: 20.0        # `state` topic rate (sim time)
+  status_period_s: 5.0       # console status line period (wall time)
+  on_blow_up: reset          # reset | hold

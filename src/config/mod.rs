@@ -246,6 +246,65 @@ pub struct SolverParams {
     pub time_step: f64,
 }
 
+/// Sampling of the published signals.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AcquisitionConfig {
+    /// Output sample rate, Hz; the step rate 1/time_step must be a whole
+    /// multiple of it.
+    pub sample_rate_hz: f64,
+    /// Samples per channel in one published block.
+    pub block_size: u32,
+}
+
+impl Default for AcquisitionConfig {
+    fn default() -> Self {
+        Self {
+            sample_rate_hz: 25_600.0,
+            block_size: 512,
+        }
+    }
+}
+
+/// What the node does when the state blows up numerically.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BlowUpAction {
+    /// Stop advancing and publishing; keep reporting an error diagnostic.
+    Hold,
+    /// Restart from the static equilibrium at the current commanded speed.
+    Reset,
+}
+
+/// Settings of the ROS node (ignored by the offline tool).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NodeConfig {
+    /// 1 paces to the wall clock, N runs N× faster, 0 as fast as possible.
+    pub real_time_factor: f64,
+    /// Timer period, s of wall time (each tick advances the simulation by
+    /// real_time_factor × this).
+    pub tick_period_s: f64,
+    /// Rate of the `state` topic, Hz of simulated time.
+    pub state_rate_hz: f64,
+    /// Period of the console status line, s of wall time.
+    pub status_period_s: f64,
+    /// Reaction to a numerical blow-up.
+    pub on_blow_up: BlowUpAction,
+}
+
+impl Default for NodeConfig {
+    fn default() -> Self {
+        Self {
+            real_time_factor: 1.0,
+            tick_period_s: 0.01,
+            state_rate_hz: 20.0,
+            status_period_s: 5.0,
+            on_blow_up: BlowUpAction::Reset,
+        }
+    }
+}
+
 /// The whole rig.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -270,6 +329,12 @@ pub struct RigConfig {
     pub gravity: f64,
     /// Integrator.
     pub solver: SolverParams,
+    /// Published sampling (defaults apply when absent).
+    #[serde(default)]
+    pub acquisition: AcquisitionConfig,
+    /// ROS node settings (defaults apply when absent).
+    #[serde(default)]
+    pub node: NodeConfig,
 }
 
 /// Names of the three damper positions, as used on the command line.

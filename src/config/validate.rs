@@ -155,6 +155,24 @@ impl RigConfig {
                 "must be at most 1e-3 s (RK4 is unstable on these contacts far below that)",
             ));
         }
+        let a = &self.acquisition;
+        c.positive("acquisition.sample_rate_hz", a.sample_rate_hz)?;
+        let ratio = 1.0 / (a.sample_rate_hz * self.solver.time_step);
+        if ratio.round() < 1.0 || (ratio - ratio.round()).abs() > 1e-6 * ratio {
+            return Err(c.err(
+                "acquisition.sample_rate_hz",
+                a.sample_rate_hz,
+                "the step rate 1/solver.time_step must be a whole multiple of it",
+            ));
+        }
+        if a.block_size == 0 {
+            return Err(c.err("acquisition.block_size", a.block_size, "must be at least 1"));
+        }
+        let n = &self.node;
+        c.non_negative("node.real_time_factor", n.real_time_factor)?;
+        c.positive("node.tick_period_s", n.tick_period_s)?;
+        c.positive("node.state_rate_hz", n.state_rate_hz)?;
+        c.positive("node.status_period_s", n.status_period_s)?;
         Ok(())
     }
 }
@@ -193,6 +211,12 @@ mod tests {
         );
         refused("drive.initial_lp_speed", "5000", "drive.initial_lp_speed");
         refused("solver.time_step", "0.01", "solver.time_step");
+        refused(
+            "acquisition.sample_rate_hz",
+            "30000",
+            "acquisition.sample_rate_hz",
+        );
+        refused("node.real_time_factor", "-1", "node.real_time_factor");
     }
 
     #[test]
