@@ -42,3 +42,26 @@ node:
   state_rate_hz: 20.0        # `state` topic rate (sim time)
   status_period_s: 5.0       # console status line period (wall time)
   on_blow_up: reset          # reset | hold
+# Sensor chains (src/sensors): the defaults but for the accelerometer sensitivity.
+# Accelerometers on the three support housings and eddy-current probes at the
+# three supports, x and y each, sampled at acquisition.sample_rate_hz.
+sensors:
+  kind: realistic            # realistic | ideal (ideal: every D-th physical value, untouched)
+  seed: 0                    # noise seed; channel c draws from ChaCha8 stream c
+  anti_alias:                # digital low-pass at the step rate, before keeping every D-th step
+    enabled: true
+    order: 12                # Butterworth
+    corner_fraction: 0.45    # −3 dB corner / output rate: 11.52 kHz at 25.6 kHz
+  accelerometers:            # output m/s²
+    sensitivity: 0.0010197162129779284  # V/(m/s²) = 10 mV/g (default 100 mV/g): this rig's
+                                        # bearing impacts reach ~160 g, past a 100 mV/g ±5 V input
+                                        # (the housing resonance still clips a few, counted)
+    noise: { enabled: true, density: 4.903325e-5 }   # (m/s²)/√Hz one-sided = 5 µg/√Hz
+    high_pass: { enabled: true, corner_hz: 0.5 }     # IEPE coupling, first order
+    adc: { enabled: true, bits: 24, range_v: 5.0 }   # ±5 V, LSB = 10 V / 2^24
+    housing_resonance: { enabled: true, frequency_hz: 5000.0, damping_ratio: 0.03 }
+  probes:                    # output m: the gap, gap + displacement
+    gap: 1.25e-3             # m, reading at zero displacement
+    min_gap: 0.25e-3         # m, linear range; readings clip to it
+    max_gap: 2.25e-3
+    noise: { enabled: true, density: 1.0e-9 }        # m/√Hz one-sided

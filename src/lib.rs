@@ -10,12 +10,18 @@
 //! - [`solver`] — RK4;
 //! - [`sim`] — the step loop every front end drives;
 //! - [`sweep`] — amplitude–frequency curves by continuation;
-//! - [`analysis`] — RMS, spectra, peaks, envelope, linearised modes.
+//! - [`analysis`] — RMS, spectra, peaks, envelope, linearised modes;
+//! - [`sensors`] — accelerometer and probe chains, decimation to the output rate;
+//! - [`scenario`] — scripted runs (speed segments, dampers, defect onset and
+//!   growth) and the ground truth.
 #![warn(missing_docs)]
 
+pub mod acquisition;
 pub mod analysis;
 pub mod config;
 pub mod model;
+pub mod scenario;
+pub mod sensors;
 pub mod sim;
 pub mod solver;
 pub mod sweep;

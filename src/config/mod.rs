@@ -335,6 +335,9 @@ pub struct RigConfig {
     /// ROS node settings (defaults apply when absent).
     #[serde(default)]
     pub node: NodeConfig,
+    /// Sensor chains (defaults apply when absent).
+    #[serde(default)]
+    pub sensors: crate::sensors::SensorsConfig,
 }
 
 /// Names of the three damper positions, as used on the command line.

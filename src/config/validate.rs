@@ -173,6 +173,9 @@ impl RigConfig {
         c.positive("node.tick_period_s", n.tick_period_s)?;
         c.positive("node.state_rate_hz", n.state_rate_hz)?;
         c.positive("node.status_period_s", n.status_period_s)?;
+        self.sensors
+            .check(a.sample_rate_hz)
+            .map_err(|e| c.err(&format!("sensors.{}", e.field), e.value, &e.rule))?;
         Ok(())
     }
 }

@@ -13,7 +13,7 @@ pub mod frequencies;
 pub mod linear;
 
 use crate::config::RigConfig;
-use bearing::{BearingForce, InterShaftBearing};
+use bearing::{BearingForce, DefectProfile, InterShaftBearing};
 use damper::{DamperForce, SqueezeFilmDamper};
 use drive::DriveState;
 
@@ -205,6 +205,22 @@ impl Rig {
         let params = *params;
         self.dampers[index] =
             on.then(|| SqueezeFilmDamper::new(&params, &self.config.dampers.wall));
+    }
+
+    /// Insert, change or remove the inner-ring defect; it acts from the next
+    /// evaluation on. `config.defect` is kept in sync (its length is
+    /// span·ri). A profile without depth or span counts as no defect, as in
+    /// [`DefectProfile::from_params`].
+    pub fn set_defect(&mut self, defect: Option<DefectProfile>) {
+        let defect = defect.filter(|d| d.depth > 0.0 && d.span > 0.0);
+        self.bearing.defect = defect;
+        let params = &mut self.config.defect;
+        params.present = defect.is_some();
+        if let Some(d) = defect {
+            params.depth = d.depth;
+            params.length = d.span * self.config.bearing.inner_radius;
+            params.initial_angle = d.initial_angle;
+        }
     }
 
     /// Which dampers are on, in support order.

@@ -234,7 +234,8 @@ pub fn simulation(
 pub fn campbell(path: &Path, table: &[CampbellPoint], ratio: f64) -> PlotResult {
     let root = BitMapBackend::new(path, (1200, 800)).into_drawing_area();
     root.fill(&WHITE)?;
-    let (w_lo, w_hi) = range(table.iter().map(|p| p.lp_speed));
+    let w_lo = table.first().map_or(0.0, |p| p.lp_speed);
+    let w_hi = table.last().map_or(1.0, |p| p.lp_speed).max(w_lo + 1e-9);
     let f_top = table
         .iter()
         .flat_map(|p| p.modes.iter().map(|m| m.frequency_hz))

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# The whole test suite: the physics library and tool (cargo), then the rclpy
+# tests of the ROS node (in a private network namespace; see tests/ros/run.sh).
+#
+#   ./launch-scripts/run-tests.sh            # everything
+#   ROTOR_RIG_SKIP_ROS=1 ./launch-scripts/run-tests.sh   # cargo tests only
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+# Release: the sweep and spectrum tests simulate minutes of rig time.
+cargo test --release
+
+if [[ "${ROTOR_RIG_SKIP_ROS:-0}" == 1 ]]; then
+  echo "run-tests: ROS tests skipped (ROTOR_RIG_SKIP_ROS=1)"
+  exit 0
+fi
+if [[ -x tests/ros/run.sh ]]; then
+  tests/ros/run.sh
+fi

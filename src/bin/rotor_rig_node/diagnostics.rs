@@ -1,0 +1,254 @@
+//! Counters of the loop and the `/diagnostics` array built from them
+//! (diagnostic_msgs conventions: one status per concern, key/value pairs).
+
+use ros2_client::builtin_interfaces::Time;
+use ros2_client::WriteError;
+
+use crate::msgs::{DiagnosticArray, DiagnosticStatus, Header, KeyValue};
+
+/// What the loop counts.
+#[derive(Debug, Clone, Default)]
+pub struct Counters {
+    /// Ticks run.
+    pub ticks: u64,
+    /// Ticks that started more than one period late (the model slower
+    /// than asked), including ticks dropped after a long stall.
+    pub overruns: u64,
+    /// Commands accepted.
+    pub accepted: u64,
+    /// Commands refused.
+    pub refused: u64,
+    /// Reason of the last refusal.
+    pub last_refusal: Option<String>,
+    /// Numerical blow-ups.
+    pub blow_ups: u64,
+    /// Resets after a blow-up.
+    pub resets: u64,
+    /// The last numerical error.
+    pub last_error: Option<String>,
+    /// Holding after a blow-up (no longer advancing).
+    pub holding: bool,
+    /// Blocks published per stream (displacement, acceleration).
+    pub blocks: [u64; 2],
+    /// State messages published.
+    pub states: u64,
+    /// Messages that could not be published (window full or error).
+    pub publish_failures: u64,
+    /// The last publish failure.
+    pub last_publish_failure: Option<String>,
+    /// Largest |displacement| seen in the last period, m.
+    pub max_abs_displacement: f64,
+}
+
+/// Counter values at the previous diagnostics publication, for "in the
+/// last period" levels.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Marks {
+    overruns: u64,
+    refused: u64,
+    blow_ups: u64,
+    publish_failures: u64,
+}
+
+/// Values the loop knows besides the counters.
+#[derive(Debug, Clone)]
+pub struct Snapshot {
+    /// Node's fully qualified name (hardware id).
+    pub node: String,
+    /// Simulated time, s.
+    pub sim_time_s: f64,
+    /// Asked real-time factor.
+    pub rtf_asked: f64,
+    /// Measured real-time factor over the last period.
+    pub rtf_measured: f64,
+    /// "wall" or "sim".
+    pub time_base: &'static str,
+    /// Steps taken by the current simulation.
+    pub steps: u64,
+    /// Journal-at-wall contacts of the current simulation.
+    pub wall_contacts: u64,
+    /// The LP and HP disc amplitudes over the last period, m.
+    pub amplitudes: Option<(f64, f64)>,
+    /// Sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// Samples per block.
+    pub block_size: u32,
+    /// on_blow_up setting.
+    pub on_blow_up: &'static str,
+}
+
+/// A short description of a publish failure (never the message itself).
+pub fn write_failure<D>(topic: &str, e: &WriteError<D>) -> String {
+    let what = match e {
+        WriteError::WouldBlock { .. } => "reader window full, dropped".to_string(),
+        WriteError::Serialization { reason, .. } => format!("serialization: {reason}"),
+        WriteError::Poisoned { reason, .. } => format!("poisoned: {reason}"),
+        WriteError::Io(io) => format!("I/O: {io}"),
+        WriteError::Internal { reason } => format!("internal: {reason}"),
+        WriteError::Middleware { reason, .. } => format!("middleware: {reason}"),
+        #[allow(unreachable_patterns)]
+        _ => "unknown".to_string(),
+    };
+    format!("{topic}: {what}")
+}
+
+fn status(
+    level: u8,
+    name: &str,
+    message: String,
+    hw: &str,
+    values: Vec<KeyValue>,
+) -> DiagnosticStatus {
+    DiagnosticStatus {
+        level,
+        name: name.to_string(),
+        message,
+        hardware_id: hw.to_string(),
+        values,
+    }
+}
+
+/// The diagnostics array, levels judged since `marks` (updated).
+pub fn build(c: &Counters, s: &Snapshot, marks: &mut Marks, stamp: Time) -> DiagnosticArray {
+    let hw = s.node.as_str();
+    let prefix = s.node.trim_start_matches('/').replace('/', ": ");
+    let new_overruns = c.overruns - marks.overruns;
+    let new_refused = c.refused - marks.refused;
+    let new_blowups = c.blow_ups - marks.blow_ups;
+    let new_failures = c.publish_failures - marks.publish_failures;
+    *marks = Marks {
+        overruns: c.overruns,
+        refused: c.refused,
+        blow_ups: c.blow_ups,
+        publish_failures: c.publish_failures,
+    };
+
+    let (level, message) = if new_overruns > 0 {
+        (
+            DiagnosticStatus::WARN,
+            format!("{new_overruns} overrun(s) in the last period: the model is slower than asked"),
+        )
+    } else {
+        (DiagnosticStatus::OK, "on time".to_string())
+    };
+    let timing = status(
+        level,
+        &format!("{prefix}: timing"),
+        message,
+        hw,
+        vec![
+            KeyValue::new("real_time_factor", format!("{:.3}", s.rtf_measured)),
+            KeyValue::new("real_time_factor_asked", s.rtf_asked),
+            KeyValue::new("overruns", c.overruns),
+            KeyValue::new("overruns_last_period", new_overruns),
+            KeyValue::new("ticks", c.ticks),
+            KeyValue::new("sim_time_s", format!("{:.6}", s.sim_time_s)),
+            KeyValue::new("time_base", s.time_base),
+        ],
+    );
+
+    let (level, message) = if new_refused > 0 {
+        (
+            DiagnosticStatus::WARN,
+            format!(
+                "{new_refused} command(s) refused: {}",
+                c.last_refusal.as_deref().unwrap_or("")
+            ),
+        )
+    } else {
+        (
+            DiagnosticStatus::OK,
+            "no refused command in the last period".into(),
+        )
+    };
+    let commands = status(
+        level,
+        &format!("{prefix}: commands"),
+        message,
+        hw,
+        vec![
+            KeyValue::new("accepted", c.accepted),
+            KeyValue::new("refused", c.refused),
+            KeyValue::new("refused_last_period", new_refused),
+            KeyValue::new("last_refusal", c.last_refusal.as_deref().unwrap_or("")),
+        ],
+    );
+
+    let (level, message) = if c.holding {
+        (
+            DiagnosticStatus::ERROR,
+            format!(
+                "holding after a numerical blow-up: {}",
+                c.last_error.as_deref().unwrap_or("")
+            ),
+        )
+    } else if new_blowups > 0 {
+        (
+            DiagnosticStatus::ERROR,
+            format!(
+                "numerical blow-up, simulation reset: {}",
+                c.last_error.as_deref().unwrap_or("")
+            ),
+        )
+    } else {
+        (DiagnosticStatus::OK, "state finite and bounded".into())
+    };
+    let (amp_lp, amp_hp) = s
+        .amplitudes
+        .map(|(a, b)| (format!("{a:.4e}"), format!("{b:.4e}")))
+        .unwrap_or_default();
+    let numerics = status(
+        level,
+        &format!("{prefix}: numerics"),
+        message,
+        hw,
+        vec![
+            KeyValue::new("blow_ups", c.blow_ups),
+            KeyValue::new("resets", c.resets),
+            KeyValue::new("on_blow_up", s.on_blow_up),
+            KeyValue::new("last_error", c.last_error.as_deref().unwrap_or("")),
+            KeyValue::new("steps", s.steps),
+            KeyValue::new("damper_wall_contacts", s.wall_contacts),
+            KeyValue::new(
+                "max_abs_displacement_m",
+                format!("{:.4e}", c.max_abs_displacement),
+            ),
+            KeyValue::new("amplitude_lp_m", amp_lp),
+            KeyValue::new("amplitude_hp_m", amp_hp),
+        ],
+    );
+
+    let (level, message) = if new_failures > 0 {
+        (
+            DiagnosticStatus::WARN,
+            format!(
+                "{new_failures} message(s) not published: {}",
+                c.last_publish_failure.as_deref().unwrap_or("")
+            ),
+        )
+    } else {
+        (DiagnosticStatus::OK, "publishing".into())
+    };
+    let streams = status(
+        level,
+        &format!("{prefix}: streams"),
+        message,
+        hw,
+        vec![
+            KeyValue::new("sample_rate_hz", s.sample_rate_hz),
+            KeyValue::new("block_size", s.block_size),
+            KeyValue::new("displacement_blocks", c.blocks[0]),
+            KeyValue::new("acceleration_blocks", c.blocks[1]),
+            KeyValue::new("state_messages", c.states),
+            KeyValue::new("publish_failures", c.publish_failures),
+        ],
+    );
+
+    DiagnosticArray {
+        header: Header {
+            stamp,
+            frame_id: String::new(),
+        },
+        status: vec![timing, commands, numerics, streams],
+    }
+}

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# THE entry point of the rclpy test suite of the rotor_rig node.
+#
+#   tests/ros/run.sh                 # all tests, -q
+#   tests/ros/run.sh -k spectra -x   # any pytest arguments
+#
+# 1. sets up the pip ROS 2 venv if needed (launch-scripts/setup-ros-venv.sh),
+# 2. builds the node in release mode (debug is far too slow for real time),
+# 3. enters a private network namespace (unshare -n: only loopback, so no
+#    discovery traffic ever leaves the machine), brings lo up,
+# 4. sources launch-scripts/env.sh and runs pytest on tests/ros.
+#
+# Needs root (for unshare -n). ROTOR_RIG_SKIP_BUILD=1 skips step 2 when the
+# binary exists; ROTOR_RIG_NODE=/path/to/rotor_rig_node tests another build.
+set -euo pipefail
+HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+REPO="$(cd "$HERE/../.." && pwd)"
+VENV="${ROTOR_RIG_VENV:-$REPO/.venv}"
+
+if [[ ! -x "$VENV/bin/python" ]] || ! "$VENV/bin/python" -c 'import rclpy, rotor_rig_msgs.msg, pytest, numpy' >/dev/null 2>&1; then
+  ROTOR_RIG_VENV="$VENV" "$REPO/launch-scripts/setup-ros-venv.sh"
+else
+  # cheap and idempotent: rebuilds the messages only when msg/ changed
+  ROTOR_RIG_VENV="$VENV" bash "$REPO/launch-scripts/build-msgs.sh" >/dev/null
+fi
+
+NODE="${ROTOR_RIG_NODE:-$REPO/target/release/rotor_rig_node}"
+if [[ "${ROTOR_RIG_SKIP_BUILD:-0}" != 1 || ! -x "$NODE" ]]; then
+  (cd "$REPO" && cargo build --release --bin rotor_rig_node)
+fi
+export ROTOR_RIG_NODE="$NODE"
+
+exec unshare -n -- bash -c '
+  set -e
+  ip link set lo up
+  export ROTOR_RIG_VENV="$1"; shift
+  source "$0/launch-scripts/env.sh"
+  cd "$0"
+  exec python -m pytest tests/ros -q -p no:cacheprovider "$@"
+' "$REPO" "$VENV" "$@"

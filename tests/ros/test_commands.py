@@ -1,0 +1,171 @@
+"""Commands: good ones take effect, bad ones are refused (log line and
+diagnostic) while the rig goes on unchanged and every sample stays finite;
+a numerical blow-up never reaches a topic."""
+
+import math
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rcl_interfaces.msg import Log
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from rotor_rig_msgs.msg import DefectCommand, SfdEnable, SpeedCommand
+
+from rig_helpers import (RELIABLE10, Collector, blocks, latest_state, publish_when_matched, stamp_ns,
+                         states)
+
+ROSOUT_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.TRANSIENT_LOCAL, history=HistoryPolicy.KEEP_LAST)
+FAST = ("-p", "real_time_factor:=5.0")
+
+# (target rad/s, ramp rad/s^2, ratio, what the refusal names); preset defect:
+# drive.max_lp_speed 1500 rad/s, drive.max_ramp_rate 2000 rad/s^2.
+BAD_SPEED_COMMANDS = [
+    (math.nan, 100.0, 0.0, "target_lp_speed_rad_s = NaN"),
+    (math.inf, 100.0, 0.0, "target_lp_speed_rad_s = inf"),
+    (-5.0, 100.0, 0.0, "is negative"),
+    (1600.0, 100.0, 0.0, "above drive.max_lp_speed"),
+    (800.0, 0.0, 0.0, "ramp_rate_rad_s2 = 0"),
+    (800.0, -50.0, 0.0, "ramp_rate_rad_s2 = -50"),
+    (800.0, 1e9, 0.0, "above drive.max_ramp_rate"),
+    (800.0, 100.0, -1.0, "speed_ratio = -1"),
+    (800.0, 100.0, math.nan, "speed_ratio = NaN"),
+]
+
+
+def _diag_status(msgs, suffix):
+    for arr in reversed(msgs):
+        for s in arr.status:
+            if s.name.endswith(suffix):
+                yield arr, s
+
+
+def test_bad_speed_commands_are_refused_and_the_rig_goes_on(ros):
+    ros.start_rig(*FAST)
+    st = states(ros)
+    disp = blocks(ros, "displacement")
+    acc = blocks(ros, "acceleration")
+    diag = Collector(ros, DiagnosticArray, "/diagnostics", RELIABLE10)
+    logs = Collector(ros, Log, "/rosout", ROSOUT_QOS)
+    cmd = ros.node.create_publisher(SpeedCommand, "/rig/speed_command", RELIABLE10)
+    before = latest_state(ros, st, lambda s: s.sim_time_s > 0.5)
+    assert before.refused_commands == 0
+    for target, ramp, ratio, _ in BAD_SPEED_COMMANDS:
+        publish_when_matched(ros, cmd, SpeedCommand(target_lp_speed_rad_s=target, ramp_rate_rad_s2=ramp,
+                                                    speed_ratio=ratio))
+    n_bad = len(BAD_SPEED_COMMANDS)
+    after = latest_state(ros, st, lambda s: s.refused_commands >= n_bad)
+    assert after.refused_commands == n_bad
+    # Unchanged: same speed, target and ratio.
+    assert after.lp_speed_rad_s == before.lp_speed_rad_s == 700.0
+    assert after.target_lp_speed_rad_s == 700.0
+    assert after.speed_ratio == 1.28
+    # One log line per refusal, naming the offending value.
+    assert ros.spin_until(lambda: sum("refused" in m.msg for m in logs.msgs if m.name == "rotor_rig") >= n_bad, 30)
+    refusals = [m for m in logs.msgs if m.name == "rotor_rig" and "refused" in m.msg]
+    assert all(m.level == Log.WARN for m in refusals)
+    for _, _, _, what in BAD_SPEED_COMMANDS:
+        assert any(what in m.msg for m in refusals), (what, [m.msg for m in refusals])
+    # A diagnostic says so.
+    assert ros.spin_until(lambda: any(s.level == DiagnosticStatus.WARN and "refused" in s.message
+                                      for _, s in _diag_status(diag.msgs, ": commands")), 30)
+    # The streams go on, and every sample is finite.
+    t_after = stamp_ns(after.header.stamp)
+    assert ros.spin_until(lambda: any(stamp_ns(b.header.stamp) > t_after + 1e9 for b in disp.msgs), 60)
+    for b in disp.msgs + acc.msgs:
+        assert np.all(np.isfinite(np.asarray(b.data)))
+    # A good command afterwards is accepted.
+    publish_when_matched(ros, cmd, SpeedCommand(target_lp_speed_rad_s=650.0, ramp_rate_rad_s2=1000.0,
+                                                speed_ratio=0.0))
+    done = latest_state(ros, st, lambda s: s.lp_speed_rad_s == 650.0)
+    assert done.refused_commands == n_bad
+    assert abs(done.hp_speed_rad_s - 1.28 * 650.0) < 1e-9
+    assert done.target_lp_speed_rad_s == 650.0
+
+
+def test_speed_ratio_and_ramp_keep_speed_continuous(ros):
+    ros.start_rig(*FAST)
+    st = states(ros)
+    cmd = ros.node.create_publisher(SpeedCommand, "/rig/speed_command", RELIABLE10)
+    latest_state(ros, st, lambda s: s.sim_time_s > 0.2)
+    publish_when_matched(ros, cmd, SpeedCommand(target_lp_speed_rad_s=800.0, ramp_rate_rad_s2=200.0,
+                                                speed_ratio=1.35))
+    # The HP rotor ramps to 1.35 x 800 at 1.35 x 200 rad/s^2 from its own
+    # speed, so it arrives a little after the LP rotor.
+    done = latest_state(ros, st, lambda s: s.lp_speed_rad_s == 800.0 and abs(s.hp_speed_rad_s - 1080.0) < 1e-9,
+                        timeout=120)
+    assert abs(done.speed_ratio - 1.35) < 1e-12
+    assert abs(done.hp_speed_rad_s - 1.35 * 800.0) < 1e-9
+    # During the ramp, successive states never jump by more than the ramp
+    # allows over their interval (continuous speed).
+    ramp = [s for s in st.msgs if 700.0 <= s.lp_speed_rad_s <= 800.0]
+    for a, b in zip(ramp, ramp[1:]):
+        dt = b.sim_time_s - a.sim_time_s
+        if 0 < dt < 1.0:
+            assert abs(b.lp_speed_rad_s - a.lp_speed_rad_s) <= 200.0 * dt + 1e-9
+
+
+def test_sfd_enable_and_refusal_beyond_the_clearance(ros):
+    # Preset sfd at fL = 60 Hz, on its first resonance with the dampers off:
+    # the journals orbit beyond the dampers' clearance, so switching the
+    # dampers on is refused. At fL = 40 Hz they are well inside, and the
+    # same command is accepted.
+    ros.start_rig("-p", "preset:=sfd", "-p", f"drive.initial_lp_speed:={2 * math.pi * 60}", *FAST)
+    st = states(ros)
+    logs = Collector(ros, Log, "/rosout", ROSOUT_QOS)
+    pub = ros.node.create_publisher(SfdEnable, "/rig/sfd_enable", RELIABLE10)
+    cmd = ros.node.create_publisher(SpeedCommand, "/rig/speed_command", RELIABLE10)
+    latest_state(ros, st, lambda s: s.sim_time_s > 1.5)
+    publish_when_matched(ros, pub, SfdEnable(lp_front=True, lp_rear=True, hp_front=True))
+    refused = latest_state(ros, st, lambda s: s.refused_commands >= 1)
+    assert not (refused.sfd_lp_front or refused.sfd_lp_rear or refused.sfd_hp_front)
+    assert ros.spin_until(lambda: any("eccentricity ratio" in m.msg and m.level == Log.WARN
+                                      for m in logs.msgs), 30)
+    slow = 2 * math.pi * 40
+    publish_when_matched(ros, cmd, SpeedCommand(target_lp_speed_rad_s=slow, ramp_rate_rad_s2=200.0, speed_ratio=0.0))
+    at_40 = latest_state(ros, st, lambda s: s.lp_speed_rad_s == slow)
+    latest_state(ros, st, lambda s: s.sim_time_s > at_40.sim_time_s + 1.5)
+    pub.publish(SfdEnable(lp_front=True, lp_rear=True, hp_front=True))
+    on = latest_state(ros, st, lambda s: s.sfd_lp_front and s.sfd_lp_rear and s.sfd_hp_front)
+    assert on.refused_commands == refused.refused_commands
+    # Switching one off again.
+    pub.publish(SfdEnable(lp_front=True, lp_rear=False, hp_front=True))
+    latest_state(ros, st, lambda s: s.sfd_lp_front and not s.sfd_lp_rear and s.sfd_hp_front)
+
+
+def test_defect_command(ros):
+    ros.start_rig("-p", "preset:=sfd", *FAST)
+    st = states(ros)
+    pub = ros.node.create_publisher(DefectCommand, "/rig/defect_command", RELIABLE10)
+    s0 = latest_state(ros, st, lambda s: s.sim_time_s > 0.1)
+    assert not s0.defect_present
+    publish_when_matched(ros, pub, DefectCommand(present=True, depth_m=10e-6, length_m=5e-3, initial_angle_rad=0.0))
+    s1 = latest_state(ros, st, lambda s: s.defect_present)
+    assert s1.defect_depth_m == 10e-6 and s1.defect_length_m == 5e-3
+    assert abs(s1.defect_span_rad - 5e-3 / 0.058) < 1e-12
+    # Longer than the ring: refused, defect unchanged.
+    pub.publish(DefectCommand(present=True, depth_m=10e-6, length_m=1.0, initial_angle_rad=0.0))
+    s2 = latest_state(ros, st, lambda s: s.refused_commands >= 1)
+    assert s2.defect_present and s2.defect_length_m == 5e-3
+
+
+def test_a_blow_up_never_reaches_a_topic(ros):
+    # A bearing a hundred thousand times too stiff for the step: RK4 diverges
+    # within a millisecond of simulated time, every time.
+    rig = ros.start_rig("-p", "bearing.contact_stiffness:=1.0e13", "-p", "real_time_factor:=0.0")
+    disp = blocks(ros, "displacement")
+    acc = blocks(ros, "acceleration")
+    diag = Collector(ros, DiagnosticArray, "/diagnostics", RELIABLE10)
+
+    def error_status():
+        return [s for _, s in _diag_status(diag.msgs, ": numerics") if s.level == DiagnosticStatus.ERROR]
+
+    assert ros.spin_until(lambda: error_status(), 60), [s for a in diag.msgs for s in a.status]
+    assert "blow-up" in error_status()[0].message
+    # After repeated futile resets the node holds, and says so.
+    assert ros.spin_until(lambda: any("holding" in s.message for s in error_status()), 60)
+    assert rig.wait_line(lambda l: "holding" in l, timeout=30)
+    ros.spin_for(1.0)
+    assert rig.alive()
+    for b in disp.msgs + acc.msgs:
+        assert np.all(np.isfinite(np.asarray(b.data)))

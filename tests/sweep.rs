@@ -1,0 +1,175 @@
+//! Amplitude–frequency curves of preset `defect` against the defect paper's
+//! findings (MODEL.md §6 "open checks"), and against the linearised critical
+//! speeds. Run with `cargo test --release`: each sweep is ~100 s of rig time.
+
+use rotor_rig::analysis::modes::{self, BearingTreatment, Whirl};
+use rotor_rig::analysis::peaks::{find_peaks, Peak};
+use rotor_rig::analysis::spectrum::{amplitude_spectrum, Window};
+use rotor_rig::config::RigConfig;
+use rotor_rig::model::{coord, Rig};
+use rotor_rig::sim::Simulation;
+use rotor_rig::sweep::{self, Direction, SweepPlan, SweepPoint};
+
+const FROM: f64 = 550.0;
+const TO: f64 = 900.0;
+
+/// A main peak stands out by at least 30 % of the curve's largest amplitude.
+const MAIN_PROMINENCE: f64 = 0.30;
+/// A further (abnormal) peak by at least 2 % of it (the healthy curve's
+/// ripple is below 0.3 %).
+const FURTHER_PROMINENCE: f64 = 0.02;
+
+fn config(healthy: bool, overrides: &[(&str, &str)]) -> RigConfig {
+    let pairs: Vec<(String, String)> = overrides
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    let mut c = RigConfig::preset("defect", &pairs).unwrap();
+    if healthy {
+        c.defect.present = false;
+    }
+    c
+}
+
+fn up_sweep(c: &RigConfig, to: f64) -> Vec<SweepPoint> {
+    let plan = SweepPlan {
+        from: FROM,
+        to,
+        step: 2.0,
+        settle: SweepPlan::DEFAULT_SETTLE,
+        window: SweepPlan::DEFAULT_WINDOW,
+    };
+    sweep::run(c, &plan, Direction::Up, |_| {}).unwrap()
+}
+
+/// Peaks of the LP amplitude with prominence above `fraction` of the maximum.
+fn peaks(points: &[SweepPoint], fraction: f64) -> Vec<Peak> {
+    let w: Vec<f64> = points.iter().map(|p| p.omega1).collect();
+    let a: Vec<f64> = points.iter().map(|p| p.amp_lp).collect();
+    let max = a.iter().cloned().fold(0.0, f64::max);
+    find_peaks(&w, &a, fraction * max)
+}
+
+/// Which rotor's 1× line dominates the LP disc's x at this speed.
+fn dominant_excitation(c: &RigConfig, omega1: f64) -> &'static str {
+    let mut sim = Simulation::new(c);
+    sim.drive.jump_to(0.0, omega1);
+    sim.advance(1.0).unwrap();
+    let n = 1 << 14;
+    let x: Vec<f64> = (0..n)
+        .map(|_| {
+            sim.step().unwrap();
+            sim.state()[coord::X1]
+        })
+        .collect();
+    let s = amplitude_spectrum(&x, 1.0 / sim.dt(), Window::Hann).unwrap();
+    let fl = omega1 / std::f64::consts::TAU;
+    let fh = c.drive.speed_ratio * fl;
+    if s.amplitude_at(fh) > s.amplitude_at(fl) {
+        "hp"
+    } else {
+        "lp"
+    }
+}
+
+#[test]
+fn healthy_curve_has_two_main_peaks_one_per_rotor_at_the_critical_speeds() {
+    let c = config(true, &[]);
+    let points = up_sweep(&c, TO);
+    let main = peaks(&points, MAIN_PROMINENCE);
+    assert_eq!(main.len(), 2, "main peaks: {main:?}");
+    // Nothing else stands out on the healthy curve.
+    assert_eq!(peaks(&points, FURTHER_PROMINENCE).len(), 2);
+    // The first is excited by the HP speed, the second by the LP speed.
+    assert_eq!(dominant_excitation(&c, main[0].x), "hp");
+    assert_eq!(dominant_excitation(&c, main[1].x), "lp");
+    // Both sit near (hardening: a little above) the linearised forward
+    // critical speeds of the same rig.
+    let rig = Rig::new(&c);
+    let speeds: Vec<f64> = (0..=140).map(|i| 500.0 + 3.0 * i as f64).collect();
+    let table = modes::campbell(&rig, BearingTreatment::Static, &speeds).unwrap();
+    let critical = modes::critical_speeds(&table, c.drive.speed_ratio);
+    for (peak, excitation) in [(&main[0], "hp"), (&main[1], "lp")] {
+        let nearest = critical
+            .iter()
+            .filter(|k| k.excitation == excitation && k.whirl == Whirl::Forward)
+            .map(|k| k.lp_speed)
+            .min_by(|a, b| (a - peak.x).abs().total_cmp(&(b - peak.x).abs()))
+            .unwrap();
+        assert!(
+            (peak.x - nearest).abs() < 0.05 * nearest,
+            "{excitation} peak at {} vs critical {nearest}",
+            peak.x
+        );
+    }
+}
+
+#[test]
+fn defect_adds_at_least_four_smaller_peaks() {
+    let points = up_sweep(&config(false, &[]), TO);
+    let main = peaks(&points, MAIN_PROMINENCE);
+    assert_eq!(main.len(), 2, "{main:?}");
+    let all = peaks(&points, FURTHER_PROMINENCE);
+    let further: Vec<&Peak> = all
+        .iter()
+        .filter(|p| !main.iter().any(|m| m.index == p.index))
+        .collect();
+    assert!(further.len() >= 4, "further peaks: {further:?}");
+    let smallest_main = main.iter().map(|m| m.value).fold(f64::INFINITY, f64::min);
+    for p in &further {
+        assert!(
+            p.value < smallest_main,
+            "{p:?} is not smaller than the main peaks"
+        );
+        // Below and between the main peaks (MODEL.md §6), or past the last.
+        assert!(p.x < main[1].x || p.x > main[1].x + 20.0);
+    }
+    assert!(
+        further.iter().any(|p| p.x < main[0].x),
+        "none below the first main peak"
+    );
+    assert!(
+        further.iter().any(|p| p.x > main[0].x && p.x < main[1].x),
+        "none between the main peaks"
+    );
+}
+
+/// The two main peaks of the healthy up-sweep: (speed, LP amplitude).
+fn main_peaks(overrides: &[(&str, &str)], to: f64) -> Vec<(f64, f64)> {
+    let points = up_sweep(&config(true, overrides), to);
+    let main = peaks(&points, MAIN_PROMINENCE);
+    assert_eq!(main.len(), 2, "{overrides:?}: {main:?}");
+    main.iter().map(|p| (p.x, p.value)).collect()
+}
+
+#[test]
+fn more_support_damping_lowers_every_peak() {
+    let base = main_peaks(&[], TO);
+    let damped = main_peaks(
+        &[
+            ("supports.lp_front.damping", "1310"),
+            ("supports.lp_rear.damping", "1310"),
+            ("supports.hp_front.damping", "1310"),
+        ],
+        TO,
+    );
+    for (b, d) in base.iter().zip(&damped) {
+        assert!(d.1 < 0.9 * b.1, "damped peak {d:?} vs {b:?}");
+    }
+}
+
+#[test]
+fn stiffer_supports_move_every_peak_up() {
+    let base = main_peaks(&[], TO);
+    let stiff = main_peaks(
+        &[
+            ("supports.lp_front.stiffness", "7.2e7"),
+            ("supports.lp_rear.stiffness", "7.2e7"),
+            ("supports.hp_front.stiffness", "7.2e7"),
+        ],
+        1000.0,
+    );
+    for (b, s) in base.iter().zip(&stiff) {
+        assert!(s.0 > b.0 + 10.0, "stiff peak {s:?} vs {b:?}");
+    }
+}
