@@ -58,6 +58,8 @@ pub struct Simulation {
     dt: f64,
     rk4: Rk4<STATE_LEN>,
     wall_contacts: u64,
+    /// The instant at the start of the last step, from RK4's first stage.
+    step_start: Observation,
 }
 
 impl Simulation {
@@ -81,6 +83,15 @@ impl Simulation {
     /// Start from a given state and speed program at t = 0.
     pub fn from_state(rig: Rig, state: State, drive: Drive) -> Self {
         let dt = rig.config.solver.time_step;
+        let d0 = drive.at(0.0);
+        let (accel, forces) = rig.accelerations(&state, &d0);
+        let step_start = Observation {
+            time: 0.0,
+            state,
+            accel,
+            forces,
+            drive: d0,
+        };
         Self {
             rig,
             drive,
@@ -89,6 +100,7 @@ impl Simulation {
             dt,
             rk4: Rk4::default(),
             wall_contacts: 0,
+            step_start,
         }
     }
 
@@ -122,16 +134,31 @@ impl Simulation {
         self.wall_contacts
     }
 
-    /// One RK4 step; the state is checked for blow-up.
+    /// One RK4 step; the state is checked for blow-up. Its first stage is
+    /// kept as [`Self::last_step_start`], so sensors read the instant at
+    /// the start of the step without another evaluation.
     #[inline]
     pub fn step(&mut self) -> Result<(), SimError> {
         let t = self.time();
         let (rig, drive) = (&self.rig, &self.drive);
-        self.rk4.step(
+        let d0 = drive.at(t);
+        let (accel, forces) = rig.accelerations(&self.state, &d0);
+        self.step_start = Observation {
+            time: t,
+            state: self.state,
+            accel,
+            forces,
+            drive: d0,
+        };
+        let mut k1 = [0.0; STATE_LEN];
+        k1[..DOF].copy_from_slice(&self.state[DOF..]);
+        k1[DOF..].copy_from_slice(&accel);
+        self.rk4.step_with_slope(
             |t, s, ds| rig.derivatives(s, &drive.at(t), ds),
             t,
             self.dt,
             &mut self.state,
+            &k1,
         );
         self.steps += 1;
         self.check()?;
@@ -159,7 +186,15 @@ impl Simulation {
         (duration / self.dt).round().max(0.0) as u64
     }
 
-    /// What the sensors would see now.
+    /// The instant at the start of the last step (time, state, q̈, forces,
+    /// drive), exactly as RK4's first stage saw it: after step n it is the
+    /// observation of step boundary n − 1, at no extra cost. Before the
+    /// first step it is the initial instant.
+    pub fn last_step_start(&self) -> &Observation {
+        &self.step_start
+    }
+
+    /// What the sensors would see now (one evaluation of the equations).
     pub fn observe(&self) -> Observation {
         let t = self.time();
         let drive = self.drive.at(t);
@@ -209,5 +244,22 @@ impl Simulation {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn last_step_start_is_the_instant_before_the_step() {
+        let config = RigConfig::preset("defect", &[]).unwrap();
+        let mut sim = Simulation::new(&config);
+        sim.advance_steps(10).unwrap();
+        sim.drive.command(sim.time(), 900.0, 500.0, None);
+        let before = sim.observe();
+        sim.step().unwrap();
+        assert_eq!(sim.last_step_start(), &before);
+        assert_eq!(sim.last_step_start().time, 10.0 * sim.dt());
     }
 }

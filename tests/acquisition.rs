@@ -411,3 +411,32 @@ fn defect_changes_follow_the_configuration_rules() {
         .apply(&mut sim);
     assert!(sim.rig.bearing.defect.is_none());
 }
+
+#[test]
+fn amplitude_meters_merge_like_one() {
+    let clock = SampleClock::new(1000.0).unwrap();
+    let mut set = ChannelSet::ideal(Quantity::Displacement, 1, 100, clock).unwrap();
+    let mut blocks = Vec::new();
+    for k in 0..300_u64 {
+        let ph = 0.37 * k as f64;
+        let mut v = [0.0; 10];
+        (v[0], v[1]) = (3e-5 + 1e-6 * ph.cos(), -2e-5 + 1e-6 * (1.3 * ph).sin());
+        (v[2], v[3]) = (1e-4 + 5e-7 * ph.sin(), 4e-7 * k as f64 / 300.0);
+        if let Some(b) = set.feed(k, &v).unwrap() {
+            blocks.push(b);
+        }
+    }
+    let mut whole = AmplitudeMeter::default();
+    let mut merged = AmplitudeMeter::default();
+    for b in &blocks {
+        whole.add_block(b);
+        let mut one = AmplitudeMeter::default();
+        one.add_block(b);
+        merged.merge(&one);
+    }
+    let (a, b) = (whole.take().unwrap(), merged.take().unwrap());
+    assert_eq!(a.samples, 300);
+    assert_eq!(b.samples, 300);
+    assert!((a.lp - b.lp).abs() < 1e-12 * a.lp, "{} {}", a.lp, b.lp);
+    assert!((a.hp - b.hp).abs() < 1e-12 * a.hp, "{} {}", a.hp, b.hp);
+}

@@ -5,29 +5,42 @@
 use super::block::Block;
 use super::channels::Quantity;
 
-/// Welford's running mean and variance of one signal.
+/// Sums of one signal, shifted by its first value (which removes the static
+/// offset, e.g. the gravity sag, before squaring).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-struct Running {
+struct Sums {
     n: u64,
-    mean: f64,
-    m2: f64,
+    shift: f64,
+    s1: f64,
+    s2: f64,
 }
 
-impl Running {
-    #[inline]
-    fn push(&mut self, v: f64) {
-        self.n += 1;
-        let d = v - self.mean;
-        self.mean += d / self.n as f64;
-        self.m2 += d * (v - self.mean);
+impl Sums {
+    fn add(&mut self, values: &[f64]) {
+        if values.is_empty() {
+            return;
+        }
+        if self.n == 0 {
+            self.shift = values[0];
+        }
+        let (mut s1, mut s2) = (0.0, 0.0);
+        for &v in values {
+            let d = v - self.shift;
+            s1 += d;
+            s2 += d * d;
+        }
+        self.n += values.len() as u64;
+        self.s1 += s1;
+        self.s2 += s2;
     }
 
     fn variance(&self) -> f64 {
         if self.n == 0 {
-            0.0
-        } else {
-            self.m2 / self.n as f64
+            return 0.0;
         }
+        let n = self.n as f64;
+        let mean = self.s1 / n;
+        (self.s2 / n - mean * mean).max(0.0)
     }
 }
 
@@ -35,7 +48,7 @@ impl Running {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct AmplitudeMeter {
     /// lp x, lp y, hp x, hp y.
-    signals: [Running; 4],
+    signals: [Sums; 4],
 }
 
 /// One reading of the meter.
@@ -55,15 +68,13 @@ impl AmplitudeMeter {
         if block.quantity != Quantity::Displacement {
             return;
         }
-        for (running, name) in
+        for (sums, name) in
             self.signals
                 .iter_mut()
                 .zip(["lp_disc_x", "lp_disc_y", "hp_disc_x", "hp_disc_y"])
         {
             if let Some(ch) = block.channel_by_name(name) {
-                for &v in ch {
-                    running.push(v);
-                }
+                sums.add(ch);
             }
         }
     }
@@ -77,5 +88,24 @@ impl AmplitudeMeter {
             hp: (s[2].variance() + s[3].variance()).sqrt(),
             samples: s[0].n,
         })
+    }
+
+    /// Both meters' sums combined (for a second reader with its own period).
+    pub fn merge(&mut self, other: &AmplitudeMeter) {
+        for (a, b) in self.signals.iter_mut().zip(&other.signals) {
+            if b.n == 0 {
+                continue;
+            }
+            if a.n == 0 {
+                *a = *b;
+                continue;
+            }
+            // Re-shift b's sums to a's shift: d' = d + (b.shift − a.shift).
+            let k = b.shift - a.shift;
+            let n = b.n as f64;
+            a.s2 += b.s2 + 2.0 * k * b.s1 + n * k * k;
+            a.s1 += b.s1 + n * k;
+            a.n += b.n;
+        }
     }
 }

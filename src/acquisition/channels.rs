@@ -257,7 +257,14 @@ impl<S: SensorChain> ChannelSet<S> {
     /// Whether the physical values of global step `step` are needed.
     #[inline]
     pub fn needs(&self, step: u64) -> bool {
-        self.every_step || step.is_multiple_of(self.decimation)
+        self.needs_at(step.is_multiple_of(self.decimation))
+    }
+
+    /// Whether the physical values of a step are needed, knowing whether it
+    /// is a sampling instant.
+    #[inline]
+    pub fn needs_at(&self, sampling: bool) -> bool {
+        self.every_step || sampling
     }
 
     /// Feed the physical values of global step `step` (one per channel, in
@@ -265,7 +272,17 @@ impl<S: SensorChain> ChannelSet<S> {
     /// A non-finite sample is refused (nothing of it is stored).
     #[inline]
     pub fn feed(&mut self, step: u64, values: &[f64]) -> Result<Option<Block>, AcquisitionError> {
-        let sampling = step.is_multiple_of(self.decimation);
+        self.feed_at(step.is_multiple_of(self.decimation), values)
+    }
+
+    /// [`Self::feed`] for a caller that tracks the sampling instants itself
+    /// (every `decimation` steps from the run's step 0).
+    #[inline]
+    pub fn feed_at(
+        &mut self,
+        sampling: bool,
+        values: &[f64],
+    ) -> Result<Option<Block>, AcquisitionError> {
         let n = self.sensors.len();
         let mut out = [0.0; MAX_CHANNELS];
         let mut emitted = false;

@@ -101,6 +101,8 @@ pub struct Acquisition<S: SensorChain = IdealSensor> {
     step_offset: u64,
     /// Whether the current state has been fed to the sets.
     fed: bool,
+    /// `step % decimation`, kept by counting.
+    phase: u64,
     decimation: u64,
     step_clock: SampleClock,
 }
@@ -139,6 +141,7 @@ impl Acquisition<IdealSensor> {
             step: 0,
             step_offset: 0,
             fed: false,
+            phase: 0,
             decimation: d,
             step_clock,
         })
@@ -223,6 +226,10 @@ impl<S: SensorChain> Acquisition<S> {
         for _ in 0..steps {
             sim.step()?;
             self.step += 1;
+            self.phase += 1;
+            if self.phase == self.decimation {
+                self.phase = 0;
+            }
             self.fed = false;
             self.feed(sim, sink)?;
         }
@@ -240,6 +247,7 @@ impl<S: SensorChain> Acquisition<S> {
         self.acceleration.restart_at(next_sample);
         self.step = next;
         self.step_offset = next;
+        self.phase = 0;
         self.fed = false;
         next
     }

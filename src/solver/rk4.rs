@@ -23,8 +23,6 @@ impl<const N: usize> Default for Rk4<N> {
 }
 
 impl<const N: usize> Rk4<N> {
-    // Indexed loops read like the textbook's formulas.
-    #[allow(clippy::needless_range_loop)]
     /// Advance `y` from `t` to `t + h` for y' = f(t, y); `f(t, y, dy)` writes dy.
     #[inline]
     pub fn step(
@@ -34,8 +32,26 @@ impl<const N: usize> Rk4<N> {
         h: f64,
         y: &mut [f64; N],
     ) {
+        let mut k1 = [0.0; N];
+        f(t, y, &mut k1);
+        self.step_with_slope(f, t, h, y, &k1);
+    }
+
+    // Indexed loops read like the textbook's formulas.
+    #[allow(clippy::needless_range_loop)]
+    /// The same step when the caller already has the first stage
+    /// `k1 = f(t, y)` (three more evaluations instead of four).
+    #[inline]
+    pub fn step_with_slope(
+        &mut self,
+        mut f: impl FnMut(f64, &[f64; N], &mut [f64; N]),
+        t: f64,
+        h: f64,
+        y: &mut [f64; N],
+        k1: &[f64; N],
+    ) {
         let half = 0.5 * h;
-        f(t, y, &mut self.k1);
+        self.k1 = *k1;
         for i in 0..N {
             self.tmp[i] = y[i] + half * self.k1[i];
         }

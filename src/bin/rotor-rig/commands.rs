@@ -1,7 +1,9 @@
 //! The subcommands: each loads the rig, runs the library, writes its files.
 
 use crate::plot;
-use crate::{BearingArg, DirectionArg, ModesArgs, SimulateArgs, StepStudyArgs, SweepArgs};
+use crate::{
+    BearingArg, DirectionArg, EnvelopeArgs, ModesArgs, SimulateArgs, StepStudyArgs, SweepArgs,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 use rotor_rig::analysis::modes::{self, BearingTreatment};
 use rotor_rig::analysis::rms::orbit_rms;
@@ -323,5 +325,93 @@ pub fn step_study(a: &StepStudyArgs) -> Result<(), String> {
         );
     }
     println!("worst relative RMS error: {worst:.3e}");
+    Ok(())
+}
+
+/// `rotor-rig envelope`.
+pub fn envelope(a: &EnvelopeArgs) -> Result<(), String> {
+    use rotor_rig::analysis::envelope::envelope_spectrum;
+    use rotor_rig::model::frequencies::CharacteristicFrequencies;
+    use rotor_rig::sensors::SensorBank;
+
+    let config = a.rig.load()?;
+    finite_positive("--duration", a.duration)?;
+    if !(a.speed.is_finite() && a.speed >= 0.0 && a.settle.is_finite() && a.settle >= 0.0) {
+        return Err("--speed and --settle must be finite and >= 0".to_string());
+    }
+    let support = rotor_rig::config::DAMPER_NAMES
+        .iter()
+        .position(|n| *n == a.support)
+        .ok_or_else(|| {
+            format!(
+                "--support {}: expected lp-front, lp-rear or hp-front",
+                a.support
+            )
+        })?;
+    let axis = match a.axis.as_str() {
+        "x" => 0,
+        "y" => 1,
+        other => return Err(format!("--axis {other}: expected x or y")),
+    };
+    let band = (a.band[0], a.band[1]);
+    let mut sim = Simulation::new(&config);
+    sim.drive.jump_to(0.0, a.speed);
+    let mut bank = SensorBank::new(&config).map_err(|e| e.to_string())?;
+    let fs = bank.sample_rate_hz();
+    let settle_steps = sim.steps_for(a.settle);
+    let samples = (a.duration * fs).round() as usize;
+    let bar = progress(settle_steps + sim.steps_for(a.duration), "envelope");
+    let mut signal = Vec::with_capacity(samples);
+    while signal.len() < samples {
+        sim.step().map_err(|e| e.to_string())?;
+        bar.inc(1);
+        // The chain runs through the settling too, so its filters are settled.
+        if let Some(frame) = bank.sample(&sim) {
+            if sim.steps() > settle_steps {
+                signal.push(frame.accel[support][axis]);
+            }
+        }
+    }
+    bar.finish_and_clear();
+    let spectrum = envelope_spectrum(&signal, fs, band).map_err(|e| e.to_string())?;
+    let drive = sim.drive.at(sim.time());
+    let lines = CharacteristicFrequencies::new(
+        drive.lp.speed,
+        drive.hp.speed,
+        config.bearing.rollers,
+        config.bearing.inner_radius,
+        config.bearing.outer_radius,
+    );
+    if let Some(path) = &a.out {
+        let mut out = create(path)?;
+        let io = |e: std::io::Error| format!("{}: {e}", path.display());
+        writeln!(out, "frequency_hz,amplitude_m_s2").map_err(io)?;
+        for (f, v) in spectrum.freqs_hz.iter().zip(&spectrum.amplitude) {
+            writeln!(out, "{f},{v:e}").map_err(io)?;
+        }
+        out.flush().map_err(io)?;
+    }
+    if let Some(png) = &a.plot {
+        let title = format!(
+            "{} housing {} — envelope {:.0}–{:.0} Hz, ω1 = {} rad/s, defect {}",
+            a.support,
+            a.axis,
+            band.0,
+            band.1,
+            a.speed,
+            if config.defect.present {
+                "present"
+            } else {
+                "absent"
+            }
+        );
+        plot::envelope(png, &spectrum, &lines, &title)
+            .map_err(|e| format!("{}: {e}", png.display()))?;
+    }
+    println!(
+        "fi = {:.2} Hz: envelope line {:.4e} m/s^2",
+        lines.inner_defect_hz,
+        spectrum.amplitude_at(lines.inner_defect_hz)
+    );
     Ok(())
 }

@@ -90,6 +90,8 @@ enum Command {
     Simulate(SimulateArgs),
     /// Linearised natural frequencies, whirl directions, damping ratios.
     Modes(ModesArgs),
+    /// Envelope spectrum of a housing accelerometer (sensor chain included).
+    Envelope(EnvelopeArgs),
     /// Measure RK4's error against a step 8× smaller over a speed range.
     StepStudy(StepStudyArgs),
 }
@@ -200,6 +202,37 @@ pub struct StepStudyArgs {
     pub window: f64,
 }
 
+/// Arguments of `envelope`.
+#[derive(Args)]
+pub struct EnvelopeArgs {
+    #[command(flatten)]
+    pub rig: RigArgs,
+    /// LP speed, rad/s.
+    #[arg(long, default_value_t = 700.0)]
+    pub speed: f64,
+    /// Recorded duration, s (after settling).
+    #[arg(long, default_value_t = 2.0)]
+    pub duration: f64,
+    /// Settling time, s.
+    #[arg(long, default_value_t = 1.0)]
+    pub settle: f64,
+    /// Support whose housing accelerometer is read: lp-front, lp-rear, hp-front.
+    #[arg(long, default_value = "lp-rear")]
+    pub support: String,
+    /// Axis: x or y.
+    #[arg(long, default_value = "y")]
+    pub axis: String,
+    /// Band-pass around the housing resonance, Hz: LOW,HIGH.
+    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [4000.0, 6000.0])]
+    pub band: Vec<f64>,
+    /// CSV output: frequency_hz,amplitude_m_s2.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// PNG plot with fL, fi, 2fi, 3fi marked.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -207,6 +240,7 @@ fn main() -> ExitCode {
         Command::Simulate(args) => commands::simulate(&args),
         Command::Modes(args) => commands::modes(&args),
         Command::StepStudy(args) => commands::step_study(&args),
+        Command::Envelope(args) => commands::envelope(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -288,3 +288,57 @@ pub fn campbell(path: &Path, table: &[CampbellPoint], ratio: f64) -> PlotResult 
     root.present()?;
     Ok(())
 }
+
+/// Envelope spectrum with the defect lines marked.
+pub fn envelope(
+    path: &Path,
+    s: &Spectrum,
+    f: &CharacteristicFrequencies,
+    title: &str,
+) -> PlotResult {
+    let root = BitMapBackend::new(path, (1200, 700)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let f_max = (4.0 * f.inner_defect_hz).max(f.hp_hz * 2.0).max(50.0) * 1.1;
+    let visible: Vec<(f64, f64)> = s
+        .freqs_hz
+        .iter()
+        .zip(&s.amplitude)
+        .filter(|(fr, _)| **fr <= f_max)
+        .map(|(fr, a)| (*fr, *a))
+        .collect();
+    let a_max = visible.iter().map(|v| v.1).fold(1e-12, f64::max) * 1.15;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0.0..f_max, 0.0..a_max)?;
+    chart
+        .configure_mesh()
+        .x_desc("frequency (Hz)")
+        .y_desc("envelope amplitude (m/s²)")
+        .draw()?;
+    chart.draw_series(LineSeries::new(visible, BLUE))?;
+    let marks = [
+        ("fL", f.lp_hz, BLACK.to_rgba()),
+        ("fi", f.inner_defect_hz, RED.to_rgba()),
+        ("2fi", 2.0 * f.inner_defect_hz, RED.mix(0.6)),
+        ("3fi", 3.0 * f.inner_defect_hz, RED.mix(0.35)),
+    ];
+    for (label, fr, color) in marks {
+        chart
+            .draw_series(LineSeries::new(
+                vec![(fr, 0.0), (fr, a_max)],
+                color.stroke_width(1),
+            ))?
+            .label(format!("{label} = {fr:.1} Hz"))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}

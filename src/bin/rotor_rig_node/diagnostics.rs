@@ -38,6 +38,8 @@ pub struct Counters {
     pub last_publish_failure: Option<String>,
     /// Largest |displacement| seen in the last period, m.
     pub max_abs_displacement: f64,
+    /// Wall time spent publishing blocks (serialization and DDS), s.
+    pub publish_wall_s: f64,
 }
 
 /// Counter values at the previous diagnostics publication, for "in the

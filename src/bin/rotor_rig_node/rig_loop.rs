@@ -598,11 +598,18 @@ fn publish_block(
         Quantity::Acceleration => (1, &pubs.acceleration, "acceleration"),
     };
     if b.quantity == Quantity::Displacement {
-        amp_status.add_block(&b);
-        amp_diag.add_block(&b);
-        let m = b.data.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        counters.max_abs_displacement = counters.max_abs_displacement.max(m);
+        let mut block_amp = AmplitudeMeter::default();
+        block_amp.add_block(&b);
+        amp_status.merge(&block_amp);
+        amp_diag.merge(&block_amp);
+        let mut m = counters.max_abs_displacement;
+        for &v in &b.data {
+            let a = v.abs();
+            m = if a > m { a } else { m };
+        }
+        counters.max_abs_displacement = m;
     }
+    let started = Instant::now();
     let t = &templates[idx];
     let msg = SampleBlock {
         header: Header {
@@ -622,4 +629,5 @@ fn publish_block(
             counters.last_publish_failure = Some(diagnostics::write_failure(topic, &e));
         }
     }
+    counters.publish_wall_s += started.elapsed().as_secs_f64();
 }

@@ -224,12 +224,19 @@ pub async fn run(
     let mut status_meter = RateMeter::new(0);
     let mut last_clock = Instant::now() - CLOCK_MIN_PERIOD;
     let mut urgent = false;
+    let mut was_free = false;
     let mut echoes: Vec<(String, ParameterValue)> = Vec::new();
     let mut pending_urgent = false;
     let mut last_diag = Instant::now();
 
     loop {
         let free = rig.rtf() == 0.0 && !rig.holding();
+        if was_free && !free {
+            // Back on the timer after running free: start its schedule now,
+            // rather than counting the time spent free as missed ticks.
+            ticker.reset();
+        }
+        was_free = free;
         let mut outcome = TickOutcome::default();
         tokio::select! {
             biased;
@@ -325,14 +332,16 @@ pub async fn run(
     let sim = rig.sim_time_s();
     println!(
         "FINAL sim_time_s={sim:.6} wall_s={wall:.3} real_time_factor={:.3} overruns={} \
-         refused={} blow_ups={} displacement_blocks={} acceleration_blocks={} publish_failures={}",
+         refused={} blow_ups={} displacement_blocks={} acceleration_blocks={} publish_failures={} \
+         publish_wall_s={:.3}",
         if wall > 0.0 { sim / wall } else { 0.0 },
         rig.counters.overruns,
         rig.counters.refused,
         rig.counters.blow_ups,
         rig.counters.blocks[0],
         rig.counters.blocks[1],
-        rig.counters.publish_failures
+        rig.counters.publish_failures,
+        rig.counters.publish_wall_s
     );
     // Endpoints, then the node (stops the spinner), then the context.
     drop(subs);

@@ -1,0 +1,75 @@
+"""ROS 2 launch file for the rotor_rig node, for machines with a full Jazzy
+install (`ros2 launch` from the launch and launch_ros packages).
+
+    cargo build --release --bin rotor_rig_node
+    ros2 launch launch-scripts/rotor_rig.launch.py
+    ros2 launch launch-scripts/rotor_rig.launch.py preset:=sfd real_time_factor:=0.0
+    ros2 launch launch-scripts/rotor_rig.launch.py params_file:=/path/rig.yaml namespace:=/bench2
+    ros2 launch launch-scripts/rotor_rig.launch.py extra_params:="drive.initial_lp_speed:=600.0 defect.present:=false"
+
+The node is a plain executable built by cargo (not an ament package), so it
+is started with ExecuteProcess and the same `--ros-args` that rclcpp nodes
+take. Peers that use the rig's messages need rotor_rig_msgs: build msg/ in
+your workspace (`colcon build --paths msg`) or with
+launch-scripts/build-msgs.sh.
+
+Arguments (all optional):
+  binary         path to rotor_rig_node (default: <repo>/target/release/rotor_rig_node)
+  namespace      node namespace (default /rig)
+  node_name      node name (default rotor_rig)
+  params_file    ROS 2 params file (rotor_rig: ros__parameters: {...})
+  preset         built-in preset to start from: defect | sfd (default: the file's, else defect)
+  real_time_factor  1 wall clock, N N-times faster, 0 as fast as possible
+  extra_params   space-separated name:=value overrides, applied last
+  log_level      debug | info | warn | error
+"""
+
+from pathlib import Path
+
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, ExecuteProcess, OpaqueFunction
+from launch.substitutions import LaunchConfiguration
+
+REPO = Path(__file__).resolve().parents[1]
+DEFAULT_BINARY = str(REPO / "target" / "release" / "rotor_rig_node")
+
+ARGUMENTS = {
+    "binary": (DEFAULT_BINARY, "path to the rotor_rig_node executable"),
+    "namespace": ("/rig", "node namespace"),
+    "node_name": ("rotor_rig", "node name"),
+    "params_file": ("", "ROS 2 params file (rotor_rig: ros__parameters: ...)"),
+    "preset": ("", "built-in preset: defect or sfd"),
+    "real_time_factor": ("", "1 wall clock, N times faster, 0 as fast as possible"),
+    "extra_params": ("", "space-separated name:=value parameter overrides"),
+    "log_level": ("info", "debug, info, warn or error"),
+}
+
+
+def node_command(values: dict) -> list:
+    """The command line for the given argument values (testable without launch)."""
+    cmd = [values["binary"], "--ros-args",
+           "-r", f"__ns:={values['namespace']}", "-r", f"__node:={values['node_name']}",
+           "--log-level", values["log_level"]]
+    if values["params_file"]:
+        cmd += ["--params-file", values["params_file"]]
+    for key in ("preset", "real_time_factor"):
+        if values[key]:
+            cmd += ["-p", f"{key}:={values[key]}"]
+    for item in values["extra_params"].split():
+        cmd += ["-p", item]
+    return cmd
+
+
+def _launch_node(context, *args, **kwargs):
+    values = {k: LaunchConfiguration(k).perform(context) for k in ARGUMENTS}
+    if not Path(values["binary"]).exists():
+        raise RuntimeError(f"{values['binary']} not found: run `cargo build --release --bin rotor_rig_node` "
+                           "or pass binary:=/path/to/rotor_rig_node")
+    return [ExecuteProcess(cmd=node_command(values), name=values["node_name"], output="screen",
+                           sigterm_timeout="10")]
+
+
+def generate_launch_description():
+    return LaunchDescription(
+        [DeclareLaunchArgument(k, default_value=d, description=text) for k, (d, text) in ARGUMENTS.items()]
+        + [OpaqueFunction(function=_launch_node)])
