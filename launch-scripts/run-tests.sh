@@ -14,6 +14,4 @@ if [[ "${ROTOR_RIG_SKIP_ROS:-0}" == 1 ]]; then
   echo "run-tests: ROS tests skipped (ROTOR_RIG_SKIP_ROS=1)"
   exit 0
 fi
-if [[ -x tests/ros/run.sh ]]; then
-  tests/ros/run.sh
-fi
+tests/ros/run.sh

@@ -45,10 +45,11 @@ pub struct SweepPlan {
 }
 
 impl SweepPlan {
-    /// Settling and window defaults: the slowest free decay of the presets
-    /// has a time constant near 0.15 s; 0.4 s of settling after each small
-    /// speed step and a 0.2 s window (≥ 17 LP turns at 550 rad/s) are what
-    /// the step-size study in the README used.
+    /// Settling and window defaults: the slowest free decay of preset
+    /// `defect` has a time constant near 0.15 s (2m/c), so 0.4 s of settling
+    /// after each small speed step leaves under 7 % of the step's transient,
+    /// and a 0.2 s window holds ≥ 17 LP turns at 550 rad/s. The sweep tests
+    /// (`tests/sweep.rs`) use these defaults.
     pub const DEFAULT_SETTLE: f64 = 0.4;
     /// See [`Self::DEFAULT_SETTLE`].
     pub const DEFAULT_WINDOW: f64 = 0.2;
