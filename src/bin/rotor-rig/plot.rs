@@ -46,6 +46,39 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+type Area<'b> = DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>;
+
+/// A chart with the common caption, margin and label areas.
+fn chart_on<'a, 'b>(
+    area: &'a Area<'b>,
+    caption: &str,
+    font: u32,
+) -> ChartBuilder<'a, 'b, BitMapBackend<'b>> {
+    let mut b = ChartBuilder::on(area);
+    b.caption(caption, ("sans-serif", font))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(75);
+    b
+}
+
+/// A legend swatch: a short line in the series' colour.
+fn swatch<C: Color + Copy>(color: C) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color)
+}
+
+/// The legend box, the same on every chart.
+fn draw_legend<'a, 'b: 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, BitMapBackend<'b>, CT>,
+) -> PlotResult {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
 /// Amplitude–frequency curves: LP and HP panels, up and down sweeps.
 pub fn sweep(path: &Path, points: &[SweepPoint], title: &str) -> PlotResult {
     let root = BitMapBackend::new(path, (1200, 900)).into_drawing_area();
@@ -60,11 +93,7 @@ pub fn sweep(path: &Path, points: &[SweepPoint], title: &str) -> PlotResult {
         ("HP disc", |p: &SweepPoint| p.amp_hp),
     ]) {
         let (_, a_hi) = range(points.iter().map(|p| pick(p) * 1e6));
-        let mut chart = ChartBuilder::on(panel)
-            .caption(format!("{title}: {name} RMS amplitude"), ("sans-serif", 24))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
+        let mut chart = chart_on(panel, &format!("{title}: {name} RMS amplitude"), 24)
             .build_cartesian_2d(w_lo..w_hi, 0.0..a_hi)?;
         chart
             .configure_mesh()
@@ -83,13 +112,9 @@ pub fn sweep(path: &Path, points: &[SweepPoint], title: &str) -> PlotResult {
             chart
                 .draw_series(LineSeries::new(series, color.stroke_width(2)))?
                 .label(format!("{} sweep", direction.name()))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+                .legend(swatch(color));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()?;
+        draw_legend(&mut chart)?;
     }
     root.present()?;
     Ok(())
@@ -111,11 +136,7 @@ fn spectrum_panel(
         .map(|(f, a)| (*f, (a * 1e6).max(1e-6)))
         .collect();
     let a_max = visible.iter().map(|v| v.1).fold(1e-6, f64::max) * 3.0;
-    let mut chart = ChartBuilder::on(area)
-        .caption(format!("{name} x spectrum"), ("sans-serif", 20))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
+    let mut chart = chart_on(area, &format!("{name} x spectrum"), 20)
         .build_cartesian_2d(0.0..f_max, (a_max * 1e-5..a_max).log_scale())?;
     chart
         .configure_mesh()
@@ -131,13 +152,9 @@ fn spectrum_panel(
                 color.stroke_width(1),
             ))?
             .label(label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+            .legend(swatch(color));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
+    draw_legend(&mut chart)?;
     Ok(())
 }
 
@@ -162,11 +179,7 @@ pub fn simulation(
             .min(h.t.len());
     let t0 = h.t.first().copied().unwrap_or(0.0);
     let (y_lo, y_hi) = range(h.x1[..shown].iter().chain(&h.x2[..shown]).map(|v| v * 1e6));
-    let mut chart = ChartBuilder::on(&panels[0])
-        .caption("disc centres, x", ("sans-serif", 20))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
+    let mut chart = chart_on(&panels[0], "disc centres, x", 20)
         .build_cartesian_2d(0.0..(h.t[shown - 1] - t0), y_lo..y_hi)?;
     chart
         .configure_mesh()
@@ -183,19 +196,15 @@ pub fn simulation(
                 color,
             ))?
             .label(name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+            .legend(swatch(color));
     }
-    chart.configure_series_labels().border_style(BLACK).draw()?;
+    draw_legend(&mut chart)?;
 
     // Orbits.
     let (x_lo, x_hi) = range(h.x1.iter().chain(&h.x2).map(|v| v * 1e6));
     let (y_lo, y_hi) = range(h.y1.iter().chain(&h.y2).map(|v| v * 1e6));
-    let mut chart = ChartBuilder::on(&panels[1])
-        .caption("orbits", ("sans-serif", 20))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x_lo..x_hi, y_lo..y_hi)?;
+    let mut chart =
+        chart_on(&panels[1], "orbits", 20).build_cartesian_2d(x_lo..x_hi, y_lo..y_hi)?;
     chart
         .configure_mesh()
         .x_desc("x (µm)")
@@ -208,9 +217,9 @@ pub fn simulation(
                 color,
             ))?
             .label(name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+            .legend(swatch(color));
     }
-    chart.configure_series_labels().border_style(BLACK).draw()?;
+    draw_legend(&mut chart)?;
 
     let mut lines = vec![
         ("fL".to_string(), f.lp_hz),
@@ -242,12 +251,8 @@ pub fn campbell(path: &Path, table: &[CampbellPoint], ratio: f64) -> PlotResult 
         .fold(0.0, f64::max)
         .max(ratio * w_hi / std::f64::consts::TAU)
         * 1.05;
-    let mut chart = ChartBuilder::on(&root)
-        .caption("Campbell diagram", ("sans-serif", 24))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(w_lo..w_hi, 0.0..f_top)?;
+    let mut chart =
+        chart_on(&root, "Campbell diagram", 24).build_cartesian_2d(w_lo..w_hi, 0.0..f_top)?;
     chart
         .configure_mesh()
         .x_desc("LP speed ω1 (rad/s)")
@@ -278,13 +283,9 @@ pub fn campbell(path: &Path, table: &[CampbellPoint], ratio: f64) -> PlotResult 
                 color.stroke_width(2),
             ))?
             .label(label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+            .legend(swatch(color));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
+    draw_legend(&mut chart)?;
     root.present()?;
     Ok(())
 }
@@ -307,12 +308,7 @@ pub fn envelope(
         .map(|(fr, a)| (*fr, *a))
         .collect();
     let a_max = visible.iter().map(|v| v.1).fold(1e-12, f64::max) * 1.15;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(80)
-        .build_cartesian_2d(0.0..f_max, 0.0..a_max)?;
+    let mut chart = chart_on(&root, title, 22).build_cartesian_2d(0.0..f_max, 0.0..a_max)?;
     chart
         .configure_mesh()
         .x_desc("frequency (Hz)")
@@ -332,13 +328,9 @@ pub fn envelope(
                 color.stroke_width(1),
             ))?
             .label(format!("{label} = {fr:.1} Hz"))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+            .legend(swatch(color));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
+    draw_legend(&mut chart)?;
     root.present()?;
     Ok(())
 }
