@@ -13,15 +13,19 @@
 //! - [`analysis`] — RMS, spectra, peaks, envelope, linearised modes;
 //! - [`sensors`] — accelerometer and probe chains, decimation to the output rate;
 //! - [`scenario`] — scripted runs (speed segments, dampers, defect onset and
-//!   growth) and the ground truth.
+//!   growth) and the ground truth;
+//! - [`interface`] — the published messages as plain serde structs;
+//! - [`session`] — the tick shared by the node and the recorder.
 #![warn(missing_docs)]
 
 pub mod acquisition;
 pub mod analysis;
 pub mod config;
+pub mod interface;
 pub mod model;
 pub mod scenario;
 pub mod sensors;
+pub mod session;
 pub mod sim;
 pub mod solver;
 pub mod sweep;

@@ -440,3 +440,51 @@ fn amplitude_meters_merge_like_one() {
     assert!((a.lp - b.lp).abs() < 1e-12 * a.lp, "{} {}", a.lp, b.lp);
     assert!((a.hp - b.hp).abs() < 1e-12 * a.hp, "{} {}", a.hp, b.hp);
 }
+
+#[test]
+fn the_configured_sensor_chain_is_reproducible_and_ideal_matches_the_ideal_sensor() {
+    use rotor_rig::acquisition::Sensor;
+    let collect = |cfg: &RigConfig| -> Vec<Block> {
+        let mut sim = Simulation::new(cfg);
+        let mut acq = Acquisition::<Sensor>::from_config(cfg).unwrap();
+        let mut blocks = Vec::new();
+        acq.advance(&mut sim, 4 * 64 * 2 + 3, &mut |b| blocks.push(b))
+            .unwrap();
+        blocks
+    };
+    // Ideal kind: exactly the ideal sensor's blocks.
+    let ideal = preset(
+        "defect",
+        &[("acquisition.block_size", "64"), ("sensors.kind", "ideal")],
+    );
+    let (plain, _, _) = run(&ideal, 4 * 64 * 2 + 3);
+    let mut a = collect(&ideal);
+    let mut b = plain;
+    a.sort_by_key(|x| (x.first_sample, x.quantity == Quantity::Acceleration));
+    b.sort_by_key(|x| (x.first_sample, x.quantity == Quantity::Acceleration));
+    assert_eq!(a, b);
+    // Realistic: same seed, same samples; another seed, other noise; the
+    // probes read gap + displacement.
+    let real = preset(
+        "defect",
+        &[
+            ("acquisition.block_size", "64"),
+            ("sensors.kind", "realistic"),
+        ],
+    );
+    let r1 = collect(&real);
+    assert_eq!(r1, collect(&real));
+    let mut other = real.clone();
+    other.sensors.seed += 1;
+    assert_ne!(r1, collect(&other));
+    let gap = real.sensors.probes.gap;
+    let disp = r1
+        .iter()
+        .find(|b| b.quantity == Quantity::Displacement)
+        .unwrap();
+    for c in 0..DISPLACEMENT_CHANNELS.len() {
+        let mean = disp.channel(c).iter().sum::<f64>() / 64.0;
+        assert!((mean - gap).abs() < 0.5e-3, "{c}: mean {mean} vs gap {gap}");
+    }
+    assert_eq!(r1.len(), 8);
+}

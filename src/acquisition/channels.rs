@@ -47,6 +47,43 @@ impl SensorChain for IdealSensor {
     }
 }
 
+/// A channel of the configured sensor chain (`sensors.kind`): ideal, or a
+/// realistic accelerometer or displacement probe of [`crate::sensors`].
+#[derive(Debug, Clone)]
+pub enum Sensor {
+    /// The sample is the physical value at the instant.
+    Ideal,
+    /// A realistic housing accelerometer (output m/s²).
+    Accelerometer(crate::sensors::AccelerometerChannel),
+    /// A realistic displacement probe (output m: gap + displacement).
+    Probe(crate::sensors::ProbeChannel),
+}
+
+impl SensorChain for Sensor {
+    #[inline]
+    fn feed(&mut self, physical: f64, sampling: bool) -> Option<f64> {
+        use crate::sensors::Channel;
+        match self {
+            Sensor::Ideal => sampling.then_some(physical),
+            Sensor::Accelerometer(c) => c.feed(physical, sampling),
+            Sensor::Probe(c) => c.feed(physical, sampling),
+        }
+    }
+
+    fn uses_every_step(&self) -> bool {
+        !matches!(self, Sensor::Ideal)
+    }
+
+    fn reset(&mut self) {
+        use crate::sensors::Channel;
+        match self {
+            Sensor::Ideal => {}
+            Sensor::Accelerometer(c) => c.reset(),
+            Sensor::Probe(c) => c.reset(),
+        }
+    }
+}
+
 /// Which physical quantity a channel set measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Quantity {

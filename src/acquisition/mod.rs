@@ -26,15 +26,14 @@ mod stamp;
 pub use amplitude::{AmplitudeMeter, Amplitudes};
 pub use block::Block;
 pub use channels::{
-    ChannelSet, IdealSensor, Quantity, SensorChain, ACCELERATION_CHANNELS, DISPLACEMENT_CHANNELS,
-    MAX_CHANNELS,
+    ChannelSet, IdealSensor, Quantity, Sensor, SensorChain, ACCELERATION_CHANNELS,
+    DISPLACEMENT_CHANNELS, MAX_CHANNELS,
 };
 pub use command::{CommandError, DefectChange, SfdSwitch, SpeedCommand};
 pub use stamp::{split_nanos, SampleClock, NANOS_PER_SEC};
 
 use crate::config::RigConfig;
-use crate::model::DOF;
-use crate::sim::{SimError, Simulation};
+use crate::sim::{Observation, SimError, Simulation};
 
 /// A problem of the acquisition set-up or of a sample.
 #[derive(Debug, PartialEq, thiserror::Error)]
@@ -99,8 +98,6 @@ pub struct Acquisition<S: SensorChain = IdealSensor> {
     step: u64,
     /// Offset of the current simulation's step 0 on the global timeline.
     step_offset: u64,
-    /// Whether the current state has been fed to the sets.
-    fed: bool,
     /// `step % decimation`, kept by counting.
     phase: u64,
     decimation: u64,
@@ -140,10 +137,81 @@ impl Acquisition<IdealSensor> {
             acceleration: ChannelSet::ideal(Quantity::Acceleration, d, block, clock)?,
             step: 0,
             step_offset: 0,
-            fed: false,
             phase: 0,
             decimation: d,
             step_clock,
+        })
+    }
+}
+
+impl Acquisition<Sensor> {
+    /// The sensors of the configuration's `sensors` section: with
+    /// `sensors.kind: ideal` every sample is the physical value at the
+    /// instant (the same data as [`Acquisition::new`]); with `realistic`
+    /// the housing accelerometers are [`crate::sensors::AccelerometerChannel`]s
+    /// and all ten displacement channels are
+    /// [`crate::sensors::ProbeChannel`]s (output gap + displacement, m).
+    ///
+    /// Noise streams of `sensors.seed`: the support accelerometers and
+    /// probes use [`crate::sensors::channel_index`] (as
+    /// [`crate::sensors::SensorBank`]); the disc probes use streams
+    /// 12 + 2·disc + axis (LP disc 12, 13; HP disc 14, 15).
+    pub fn from_config(config: &RigConfig) -> Result<Self, AcquisitionError> {
+        use crate::sensors::{
+            channel_index, AccelerometerChannel, ProbeChannel, Quantity as SQ, SensorKind, Timing,
+        };
+        let ideal = Acquisition::new(config)?;
+        let s = &config.sensors;
+        let d = ideal.decimation;
+        let block = config.acquisition.block_size as usize;
+        let clock = ideal.displacement.clock();
+        let (disp, acc): (Vec<Sensor>, Vec<Sensor>) = match s.kind {
+            SensorKind::Ideal => (
+                vec![Sensor::Ideal; DISPLACEMENT_CHANNELS.len()],
+                vec![Sensor::Ideal; ACCELERATION_CHANNELS.len()],
+            ),
+            SensorKind::Realistic => {
+                let timing =
+                    Timing::new(config.solver.time_step, config.acquisition.sample_rate_hz);
+                let probe = |stream: u64| {
+                    Sensor::Probe(ProbeChannel::new(
+                        &s.probes,
+                        &s.anti_alias,
+                        timing,
+                        s.seed,
+                        stream,
+                    ))
+                };
+                let mut disp = Vec::with_capacity(DISPLACEMENT_CHANNELS.len());
+                for disc in 0..2_u64 {
+                    for axis in 0..2_u64 {
+                        disp.push(probe(12 + 2 * disc + axis));
+                    }
+                }
+                let mut acc = Vec::with_capacity(ACCELERATION_CHANNELS.len());
+                for support in 0..3 {
+                    for axis in 0..2 {
+                        disp.push(probe(channel_index(SQ::Displacement, support, axis)));
+                        acc.push(Sensor::Accelerometer(AccelerometerChannel::new(
+                            &s.accelerometers,
+                            &s.anti_alias,
+                            timing,
+                            s.seed,
+                            channel_index(SQ::Acceleration, support, axis),
+                        )));
+                    }
+                }
+                (disp, acc)
+            }
+        };
+        Ok(Acquisition {
+            displacement: ChannelSet::with_sensors(Quantity::Displacement, disp, d, block, clock)?,
+            acceleration: ChannelSet::with_sensors(Quantity::Acceleration, acc, d, block, clock)?,
+            step: 0,
+            step_offset: 0,
+            phase: 0,
+            decimation: d,
+            step_clock: ideal.step_clock,
         })
     }
 }
@@ -184,54 +252,70 @@ impl<S: SensorChain> Acquisition<S> {
         self.step_offset
     }
 
-    /// Feed the current state of `sim` to the sets that need it.
+    /// Feed the instant `obs` (global step `self.step`) to the sets that
+    /// need it.
+    #[inline]
     fn feed(
         &mut self,
-        sim: &Simulation,
+        rig: &crate::model::Rig,
+        obs: &Observation,
         sink: &mut impl FnMut(Block),
     ) -> Result<(), AcquisitionError> {
-        let step = self.step;
+        let sampling = self.phase == 0;
         let mut values = [0.0; MAX_CHANNELS];
-        let no_accel = [0.0; DOF];
-        if self.displacement.needs(step) {
-            Quantity::Displacement.physical_values(&sim.rig, sim.state(), &no_accel, &mut values);
-            if let Some(b) = self.displacement.feed(step, &values)? {
+        if self.displacement.needs_at(sampling) {
+            Quantity::Displacement.physical_values(rig, &obs.state, &obs.accel, &mut values);
+            if let Some(b) = self.displacement.feed_at(sampling, &values)? {
                 sink(b);
             }
         }
-        if self.acceleration.needs(step) {
-            let obs = sim.observe();
-            Quantity::Acceleration.physical_values(&sim.rig, &obs.state, &obs.accel, &mut values);
-            if let Some(b) = self.acceleration.feed(step, &values)? {
+        if self.acceleration.needs_at(sampling) {
+            Quantity::Acceleration.physical_values(rig, &obs.state, &obs.accel, &mut values);
+            if let Some(b) = self.acceleration.feed_at(sampling, &values)? {
                 sink(b);
             }
         }
-        self.fed = true;
         Ok(())
     }
 
-    /// Take `steps` integration steps of `sim`, feeding every step to the
-    /// sensor sets; each block that completes goes to `sink` at once. On an
-    /// error (blow-up or non-finite sample) the unfinished blocks stay
-    /// unpublished; call [`Self::restart`] with a fresh simulation.
+    /// Take `steps` integration steps of `sim`, feeding every step boundary
+    /// to the sensor sets; each block that completes goes to `sink` at once.
+    ///
+    /// The run covers the half-open interval [t0, t1) of step boundaries:
+    /// boundary n is fed after step n + 1 has run, from
+    /// [`Simulation::last_step_start`] (RK4's first stage), so that
+    /// accelerations cost no extra evaluation of the equations of motion.
+    /// The boundary at t1 is fed by the next call. On an error (blow-up or
+    /// non-finite sample) the unfinished blocks stay unpublished; call
+    /// [`Self::restart`] with a fresh simulation.
     pub fn advance(
         &mut self,
         sim: &mut Simulation,
         steps: u64,
         sink: &mut impl FnMut(Block),
     ) -> Result<(), AcquisitionError> {
-        if !self.fed {
-            self.feed(sim, sink)?;
-        }
+        self.advance_with(sim, steps, sink, &mut |_: &mut Simulation| {})
+    }
+
+    /// [`Self::advance`], calling `before_step` on the simulation before
+    /// each step (a scenario applying the commands due at that step).
+    #[inline]
+    pub fn advance_with(
+        &mut self,
+        sim: &mut Simulation,
+        steps: u64,
+        sink: &mut impl FnMut(Block),
+        before_step: &mut impl FnMut(&mut Simulation),
+    ) -> Result<(), AcquisitionError> {
         for _ in 0..steps {
+            before_step(sim);
             sim.step()?;
+            self.feed(&sim.rig, sim.last_step_start(), sink)?;
             self.step += 1;
             self.phase += 1;
             if self.phase == self.decimation {
                 self.phase = 0;
             }
-            self.fed = false;
-            self.feed(sim, sink)?;
         }
         Ok(())
     }
@@ -248,7 +332,6 @@ impl<S: SensorChain> Acquisition<S> {
         self.step = next;
         self.step_offset = next;
         self.phase = 0;
-        self.fed = false;
         next
     }
 }

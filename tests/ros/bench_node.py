@@ -35,9 +35,13 @@ def pin(core: int | None) -> list[str]:
     return ["taskset", "-c", str(core)] if core is not None else []
 
 
+EXTRA: list[str] = []   # extra `-p NAME:=VALUE` for every run (--param)
+
+
 def bare(preset: str, seconds: float, core: int | None) -> tuple[float, float]:
     out = subprocess.run(pin(core) + [str(NODE), "--bench-library", str(seconds), "--ros-args", "-p",
-                                      f"preset:={preset}"], check=True, capture_output=True, text=True).stdout
+                                      f"preset:={preset}", *EXTRA], check=True, capture_output=True,
+                         text=True).stdout
     rtf = dict(re.findall(r"BENCH (\w+) .*real_time_factor=([\d.]+)", out))
     return float(rtf["bare"]), float(rtf["acquisition"])
 
@@ -71,7 +75,7 @@ def node_run(preset: str, seconds: float, core: int | None, sub_core: int | None
     # Wait until the subscriptions are matched before starting the run, so
     # that the node publishes to a reader from its first block.
     args = pin(core) + [str(NODE), "--sim-duration-s", str(seconds), "--ros-args", "-p", f"preset:={preset}",
-                        "-p", "real_time_factor:=0.0", "-p", "node.status_period_s:=1000.0"]
+                        "-p", "real_time_factor:=0.0", "-p", "node.status_period_s:=1000.0", *EXTRA]
     proc = subprocess.run(args, capture_output=True, text=True, timeout=600)
     stop.set()
     spinner.join(timeout=5)
@@ -91,7 +95,11 @@ def main() -> int:
     p.add_argument("--no-subscriber", action="store_true", help="publish to nobody")
     p.add_argument("--repeat", type=int, default=3,
                    help="runs of each kind, alternating; the best is kept (the machine is shared)")
+    p.add_argument("--param", action="append", default=[], metavar="NAME:=VALUE",
+                   help="extra parameter for every run, e.g. sensors.kind:=ideal")
     args = p.parse_args()
+    for kv in args.param:
+        EXTRA.extend(["-p", kv])
     cores = sorted(os.sched_getaffinity(0))
     core, sub_core = (cores[0], cores[1]) if len(cores) >= 2 else (None, None)
     rows = []

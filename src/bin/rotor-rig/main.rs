@@ -2,10 +2,12 @@
 //!
 //! Subcommands: `sweep` (amplitude–frequency curves), `simulate` (time
 //! histories), `modes` (linearised modes, Campbell diagram), `step-study`
-//! (the RK4 step-size measurement behind the default step).
+//! (the RK4 step-size measurement behind the default step), `record` (a
+//! scenario into a rosbag2 bag, see docs/ROS.md).
 
 mod commands;
 mod plot;
+mod record;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use rotor_rig::config::RigConfig;
@@ -94,6 +96,9 @@ enum Command {
     Envelope(EnvelopeArgs),
     /// Measure RK4's error against a step 8× smaller over a speed range.
     StepStudy(StepStudyArgs),
+    /// Run a scenario as fast as possible into a rosbag2 (MCAP) bag of the
+    /// node's topics, without DDS.
+    Record(record::RecordArgs),
 }
 
 /// Arguments of `sweep`.
@@ -241,6 +246,7 @@ fn main() -> ExitCode {
         Command::Modes(args) => commands::modes(&args),
         Command::StepStudy(args) => commands::step_study(&args),
         Command::Envelope(args) => commands::envelope(&args),
+        Command::Record(args) => record::record(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

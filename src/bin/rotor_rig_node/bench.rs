@@ -7,6 +7,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use rotor_rig::acquisition::Acquisition;
+// The node samples through the configured sensor chain (`sensors.kind`).
 use rotor_rig::config::RigConfig;
 use rotor_rig::sim::Simulation;
 
@@ -23,7 +24,7 @@ pub fn library(config: &RigConfig, seconds: f64) -> Result<(), String> {
     );
 
     let mut sim = Simulation::new(config);
-    let mut acq = Acquisition::new(config).map_err(|e| e.to_string())?;
+    let mut acq = Acquisition::from_config(config).map_err(|e| e.to_string())?;
     let mut blocks = 0_u64;
     let t0 = Instant::now();
     acq.advance(&mut sim, steps, &mut |b| {

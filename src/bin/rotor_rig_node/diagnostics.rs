@@ -1,7 +1,7 @@
 //! Counters of the loop and the `/diagnostics` array built from them
 //! (diagnostic_msgs conventions: one status per concern, key/value pairs).
 
-use ros2_client::builtin_interfaces::Time;
+use crate::msgs::Time;
 use ros2_client::WriteError;
 
 use crate::msgs::{DiagnosticArray, DiagnosticStatus, Header, KeyValue};

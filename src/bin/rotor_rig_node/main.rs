@@ -42,11 +42,14 @@ OPTIONS:
   --sim-duration-s S      exit after S seconds of simulated time (prints a FINAL line)
   --bench-library S       no ROS: time S simulated seconds of the bare library
                           (and of the library with acquisition), print, exit
+  --wait-for-subscribers S  before the first tick, wait up to S s (wall) for a
+                          subscriber on every data topic (a recording from the start)
   --print-config          print the configuration in force as YAML and exit
   -h, --help              this text
   -V, --version           version
 
 ROS_ARGS (as rcl parses them):
+  -p scenario:=NAME|FILE  run a scenario from the start (built-in name or YAML file)
   -p NAME:=VALUE          set a parameter (YAML value); NAME is a dotted configuration
                           path (supports.lp_front.damping), preset, or real_time_factor
   --params-file FILE      ROS 2 params file: rotor_rig: ros__parameters: {...}
@@ -67,6 +70,9 @@ pub struct Options {
     pub sim_duration_s: Option<f64>,
     /// Benchmark the bare library instead of running.
     pub bench_library_s: Option<f64>,
+    /// Before the first tick, wait up to this wall time until every data
+    /// topic (displacement, acceleration, state, /clock) has a subscriber.
+    pub wait_for_subscribers_s: Option<f64>,
     /// Print the configuration and exit.
     pub print_config: bool,
     /// Print help.
@@ -95,6 +101,7 @@ impl Options {
                 "--duration-s" => o.duration_s = Some(seconds(a)?),
                 "--sim-duration-s" => o.sim_duration_s = Some(seconds(a)?),
                 "--bench-library" => o.bench_library_s = Some(seconds(a)?),
+                "--wait-for-subscribers" => o.wait_for_subscribers_s = Some(seconds(a)?),
                 "--print-config" => o.print_config = true,
                 "-h" | "--help" => o.help = true,
                 "-V" | "--version" => o.version = true,

@@ -1,4 +1,6 @@
-//! Serde mirrors of the ROS 2 messages the node speaks.
+//! The ROS 2 messages the node speaks: the plain serde structs of
+//! [`rotor_rig::interface`] (no ROS there), wrapped in [`Ros`] for
+//! ros2-client.
 //!
 //! RustDDS serializes these with CDR, so a struct lists the .msg fields in
 //! order with the matching primitive (float64 → f64, uint32 → u32, uint64 →
@@ -8,166 +10,22 @@
 //! unnoticed on the wire: the test at the bottom parses `msg/*.msg` and
 //! compares it with these structs field by field.
 
-use ros2_client::builtin_interfaces::Time;
 use ros2_client::Message;
 use serde::{Deserialize, Serialize};
 
-/// std_msgs/msg/Header
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Header {
-    /// builtin_interfaces/Time {int32 sec, uint32 nanosec}
-    pub stamp: Time,
-    /// Frame.
-    pub frame_id: String,
-}
+pub use rotor_rig::interface::{
+    Clock, DefectCommand, DiagnosticArray, DiagnosticStatus, Header, KeyValue, RigState,
+    SampleBlock, SfdEnable, SpeedCommand, Time,
+};
 
-impl Default for Header {
-    fn default() -> Self {
-        Header {
-            stamp: Time::ZERO,
-            frame_id: String::new(),
-        }
-    }
-}
-
-/// rotor_rig_msgs/msg/SampleBlock
+/// A message of [`rotor_rig::interface`] as a ros2-client message (the
+/// orphan rule forbids implementing `Message` on the library's types
+/// directly); serialized exactly as the inner struct.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct SampleBlock {
-    /// Stamp of the first sample; the sensor set's frame.
-    pub header: Header,
-    /// Hz.
-    pub sample_rate_hz: f64,
-    /// In data order.
-    pub channel_names: Vec<String>,
-    /// Shared unit.
-    pub unit: String,
-    /// Samples per channel.
-    pub samples_per_channel: u32,
-    /// Channel-major samples.
-    pub data: Vec<f64>,
-}
-impl Message for SampleBlock {}
+#[serde(transparent)]
+pub struct Ros<T>(pub T);
 
-/// rotor_rig_msgs/msg/SpeedCommand
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct SpeedCommand {
-    /// rad/s.
-    pub target_lp_speed_rad_s: f64,
-    /// rad/s².
-    pub ramp_rate_rad_s2: f64,
-    /// 0 = keep.
-    pub speed_ratio: f64,
-}
-impl Message for SpeedCommand {}
-
-/// rotor_rig_msgs/msg/SfdEnable
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct SfdEnable {
-    /// Support 1.
-    pub lp_front: bool,
-    /// Support 2.
-    pub lp_rear: bool,
-    /// Support 3.
-    pub hp_front: bool,
-}
-impl Message for SfdEnable {}
-
-/// rotor_rig_msgs/msg/DefectCommand
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct DefectCommand {
-    /// Defect present.
-    pub present: bool,
-    /// m.
-    pub depth_m: f64,
-    /// m.
-    pub length_m: f64,
-    /// rad.
-    pub initial_angle_rad: f64,
-}
-impl Message for DefectCommand {}
-
-/// rotor_rig_msgs/msg/RigState
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct RigState {
-    pub header: Header,
-    pub sim_time_s: f64,
-    pub lp_speed_rad_s: f64,
-    pub hp_speed_rad_s: f64,
-    pub lp_angle_rad: f64,
-    pub hp_angle_rad: f64,
-    pub speed_ratio: f64,
-    pub target_lp_speed_rad_s: f64,
-    pub sfd_lp_front: bool,
-    pub sfd_lp_rear: bool,
-    pub sfd_hp_front: bool,
-    pub defect_present: bool,
-    pub defect_depth_m: f64,
-    pub defect_length_m: f64,
-    pub defect_span_rad: f64,
-    pub defect_angle_rad: f64,
-    pub cage_freq_hz: f64,
-    pub lp_freq_hz: f64,
-    pub hp_freq_hz: f64,
-    pub inner_defect_freq_hz: f64,
-    pub outer_defect_freq_hz: f64,
-    pub roller_pass_freq_hz: f64,
-    pub real_time_factor: f64,
-    pub overruns: u64,
-    pub refused_commands: u64,
-}
-impl Message for RigState {}
-
-/// rosgraph_msgs/msg/Clock
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Clock {
-    /// The simulation time.
-    pub clock: Time,
-}
-impl Message for Clock {}
-
-/// diagnostic_msgs/msg/KeyValue
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct KeyValue {
-    /// Key.
-    pub key: String,
-    /// Value.
-    pub value: String,
-}
-
-impl KeyValue {
-    /// A pair from anything printable.
-    pub fn new(key: &str, value: impl ToString) -> Self {
-        Self {
-            key: key.to_string(),
-            value: value.to_string(),
-        }
-    }
-}
-
-/// diagnostic_msgs/msg/DiagnosticStatus
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct DiagnosticStatus {
-    /// `byte`: OK 0, WARN 1, ERROR 2, STALE 3.
-    pub level: u8,
-    pub name: String,
-    pub message: String,
-    pub hardware_id: String,
-    pub values: Vec<KeyValue>,
-}
-
-impl DiagnosticStatus {
-    pub const OK: u8 = 0;
-    pub const WARN: u8 = 1;
-    pub const ERROR: u8 = 2;
-}
-
-/// diagnostic_msgs/msg/DiagnosticArray
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct DiagnosticArray {
-    pub header: Header,
-    pub status: Vec<DiagnosticStatus>,
-}
-impl Message for DiagnosticArray {}
+impl<T: Serialize + serde::de::DeserializeOwned> Message for Ros<T> {}
 
 #[cfg(test)]
 mod layout_tests {

@@ -17,12 +17,16 @@ use std::path::Path;
 
 use ros2_client::ParameterValue;
 use rotor_rig::config::{apply_override, ConfigError, RigConfig, PRESETS};
+use rotor_rig::scenario::Scenario;
 use serde_yaml::Value;
 
 use crate::ros_args::ParamItem;
 
 /// Parameter naming the built-in preset to start from.
 pub const PRESET: &str = "preset";
+/// Parameter naming a scenario to run from the start (a built-in name or a
+/// file); empty for none.
+pub const SCENARIO: &str = "scenario";
 /// The preset used when none is given.
 pub const DEFAULT_PRESET: &str = "defect";
 /// Top-level alias of `node.real_time_factor`.
@@ -71,6 +75,9 @@ pub enum ParamError {
     /// The library refused the configuration.
     #[error(transparent)]
     Config(#[from] ConfigError),
+    /// The scenario cannot be read or run (file, line and reason).
+    #[error("parameter `scenario`: {0}")]
+    Scenario(#[from] rotor_rig::scenario::ScenarioError),
 }
 
 /// One parameter assignment, from a file or `-p`.
@@ -93,6 +100,9 @@ pub struct Startup {
     pub preset: String,
     /// `use_sim_time`, when given.
     pub use_sim_time: Option<bool>,
+    /// The scenario to run from the start (`scenario` parameter), with the
+    /// name or path it was given by.
+    pub scenario: Option<(String, Scenario)>,
     /// Warnings (e.g. a file with no section for this node).
     pub warnings: Vec<String>,
 }
@@ -249,8 +259,20 @@ pub fn startup(
 ) -> Result<Startup, ParamError> {
     let mut preset = DEFAULT_PRESET.to_string();
     let mut use_sim_time = None;
+    let mut scenario_name: Option<String> = None;
     for a in assignments {
         match a.name.as_str() {
+            SCENARIO => match a.value.as_str() {
+                Some("") => scenario_name = None,
+                Some(s) => scenario_name = Some(s.to_string()),
+                None => {
+                    return Err(ParamError::Value {
+                        name: a.name.clone(),
+                        origin: a.origin.clone(),
+                        message: "must be a string: a built-in scenario name or a file".into(),
+                    })
+                }
+            },
             PRESET => match a.value.as_str() {
                 Some(p) if PRESETS.contains(&p) => preset = p.to_string(),
                 _ => {
@@ -280,10 +302,20 @@ pub fn startup(
     }
     // The preset's tree with every default section spelt out, so that
     // `node.*` and `acquisition.*` can be overridden even when absent.
-    let mut tree = RigConfig::preset(&preset, &[])?.to_value();
+    // With a scenario, the base is the scenario's rig (its `rig:` or else
+    // the preset) with its `set:` applied, as `rotor-rig record` builds it;
+    // the parameters override that.
+    let scenario = match &scenario_name {
+        Some(n) => Some((n.clone(), Scenario::load(n)?)),
+        None => None,
+    };
+    let mut tree = match &scenario {
+        Some((_, sc)) => sc.rig_config(&preset, &[])?.to_value(),
+        None => RigConfig::preset(&preset, &[])?.to_value(),
+    };
     for a in assignments {
         let name = match a.name.as_str() {
-            PRESET | "use_sim_time" => continue,
+            PRESET | "use_sim_time" | SCENARIO => continue,
             RTF_ALIAS => RTF,
             other => other,
         };
@@ -301,10 +333,15 @@ pub fn startup(
             "use_sim_time is false, but stamps are sim time when real_time_factor != 1".into(),
         );
     }
+    if let Some((_, sc)) = &scenario {
+        // Refused before anything runs, naming the line and the reason.
+        sc.check(&config)?;
+    }
     Ok(Startup {
         config,
         preset,
         use_sim_time,
+        scenario,
         warnings,
     })
 }

@@ -8,22 +8,23 @@
 //! published. The time base is kept for the whole run, so that stamps never
 //! jump when the factor changes live.
 
-use std::f64::consts::TAU;
 use std::time::Instant;
 
 use ros2_client::builtin_interfaces::Time;
 use ros2_client::{ParameterValue, ReadError, Subscription};
 use rotor_rig::acquisition::{
-    Acquisition, AcquisitionError, AmplitudeMeter, Amplitudes, Block, CommandError, DefectChange,
-    Quantity, SfdSwitch, SpeedCommand,
+    AcquisitionError, AmplitudeMeter, Amplitudes, Block, CommandError, DefectChange, Quantity,
+    SfdSwitch, SpeedCommand,
 };
 use rotor_rig::config::{BlowUpAction, RigConfig};
-use rotor_rig::model::frequencies::CharacteristicFrequencies;
+use rotor_rig::interface::{self, Topic};
+use rotor_rig::scenario::Scenario;
+use rotor_rig::session::{Outputs, RigSession, SessionError};
 use rotor_rig::sim::Simulation;
 
 use crate::diagnostics::{self, Counters, Marks, Snapshot};
 use crate::logging::Logger;
-use crate::msgs::{self, Clock, Header, RigState, SampleBlock};
+use crate::msgs::{self, Ros};
 use crate::topics::{Publishers, Subscriptions};
 
 /// Most messages taken from one subscription per tick (a flood cannot
@@ -49,6 +50,14 @@ pub enum TimeBase {
 }
 
 impl TimeBase {
+    /// ns added to simulated time to make a stamp.
+    pub fn offset_ns(&self) -> i128 {
+        match self {
+            TimeBase::Wall { start_ns } => *start_ns,
+            TimeBase::Sim => 0,
+        }
+    }
+
     /// The stamp of simulated time `sim_ns`.
     pub fn stamp(&self, sim_ns: u128) -> Time {
         let ns = i128::try_from(sim_ns).unwrap_or(i128::MAX);
@@ -111,18 +120,15 @@ pub struct TickOutcome {
 pub struct RigLoop {
     /// The configuration in force (live changes applied).
     pub config: RigConfig,
-    sim: Simulation,
-    acq: Acquisition,
+    session: RigSession,
     amp_status: AmplitudeMeter,
     amp_diag: AmplitudeMeter,
     /// Counters for diagnostics and status.
     pub counters: Counters,
     marks: Marks,
     time_base: TimeBase,
-    next_state_step: u64,
-    step_carry: f64,
     node_name: String,
-    data_msgs: [SampleBlock; 2],
+    scenario_reported: bool,
     /// Measured factor for the state topic (updated by diagnostics).
     pub rtf_measured: f64,
     futile_resets: u32,
@@ -132,42 +138,25 @@ pub struct RigLoop {
 }
 
 impl RigLoop {
-    /// A rig at the configuration's start, stamping with `time_base`.
+    /// A rig at the configuration's start, stamping with `time_base`,
+    /// running `scenario` from the start if given.
     pub fn new(
         config: RigConfig,
+        scenario: Option<&Scenario>,
         time_base: TimeBase,
         node_name: &str,
-    ) -> Result<Self, AcquisitionError> {
-        let acq = Acquisition::new(&config)?;
-        let sim = Simulation::new(&config);
-        let rate = config.acquisition.sample_rate_hz;
-        let template = |q: Quantity| SampleBlock {
-            header: Header {
-                stamp: Time::ZERO,
-                frame_id: q.frame_id().to_string(),
-            },
-            sample_rate_hz: rate,
-            channel_names: q.channel_names().iter().map(|s| s.to_string()).collect(),
-            unit: q.unit().to_string(),
-            samples_per_channel: config.acquisition.block_size,
-            data: Vec::new(),
-        };
+    ) -> Result<Self, SessionError> {
+        let session = RigSession::new(&config, scenario, time_base.offset_ns())?;
         Ok(Self {
-            data_msgs: [
-                template(Quantity::Displacement),
-                template(Quantity::Acceleration),
-            ],
             config,
-            sim,
-            acq,
+            session,
             amp_status: AmplitudeMeter::default(),
             amp_diag: AmplitudeMeter::default(),
             counters: Counters::default(),
             marks: Marks::default(),
             time_base,
-            next_state_step: 0,
-            step_carry: 0.0,
             node_name: node_name.to_string(),
+            scenario_reported: false,
             rtf_measured: 0.0,
             futile_resets: 0,
             blocks_at_reset: 0,
@@ -183,12 +172,12 @@ impl RigLoop {
 
     /// Simulated time since the start of the run, ns.
     pub fn sim_nanos(&self) -> u128 {
-        self.acq.time_nanos()
+        self.session.acq.time_nanos()
     }
 
     /// Simulated time since the start of the run, s.
     pub fn sim_time_s(&self) -> f64 {
-        self.acq.time_s()
+        self.session.acq.time_s()
     }
 
     /// The time base.
@@ -203,7 +192,7 @@ impl RigLoop {
 
     /// LP and HP speeds now, rad/s.
     pub fn speeds(&self) -> (f64, f64) {
-        let d = self.sim.drive.at(self.sim.time());
+        let d = self.session.sim.drive.at(self.session.sim.time());
         (d.lp.speed, d.hp.speed)
     }
 
@@ -215,10 +204,7 @@ impl RigLoop {
     /// Steps for one tick of `seconds` simulated time (the fraction of a
     /// step is carried to the next tick, so no time is lost).
     pub fn steps_for(&mut self, seconds: f64) -> u64 {
-        let exact = seconds * self.acq.step_clock().rate_hz() + self.step_carry;
-        let n = exact.floor().max(0.0);
-        self.step_carry = exact - n;
-        n as u64
+        self.session.steps_for(seconds)
     }
 
     /// Refuse a command: count it, log it, remember the reason.
@@ -231,7 +217,7 @@ impl RigLoop {
     }
 
     fn damper_params(&self, out: &mut TickOutcome) {
-        let on = self.sim.rig.dampers_on();
+        let on = self.session.sim.rig.dampers_on();
         for (i, name) in ["lp_front", "lp_rear", "hp_front"].iter().enumerate() {
             out.param_updates.push((
                 format!("dampers.{name}.enabled"),
@@ -242,9 +228,9 @@ impl RigLoop {
 
     /// Switch dampers (a command or a parameter); refusals are reported.
     pub fn switch_dampers(&mut self, enabled: [bool; 3], log: &Logger, out: &mut TickOutcome) {
-        match SfdSwitch::validate(enabled, &self.sim) {
+        match SfdSwitch::validate(enabled, &self.session.sim) {
             Ok(s) => {
-                s.apply(&mut self.sim);
+                s.apply(&mut self.session.sim);
                 for (i, d) in self.config.dampers.by_support_mut().into_iter().enumerate() {
                     d.enabled = enabled[i];
                 }
@@ -273,7 +259,7 @@ impl RigLoop {
                     &self.config,
                 ) {
                     Ok(c) => {
-                        c.apply(&mut self.sim);
+                        c.apply(&mut self.session.sim);
                         self.counters.accepted += 1;
                         log.info(&format!(
                             "speed command: LP -> {} rad/s at {} rad/s^2{}",
@@ -309,7 +295,7 @@ impl RigLoop {
                     &self.config,
                 ) {
                     Ok(c) => {
-                        c.apply(&mut self.sim);
+                        c.apply(&mut self.session.sim);
                         self.config.defect = c.defect;
                         self.counters.accepted += 1;
                         let d = c.defect;
@@ -335,136 +321,50 @@ impl RigLoop {
         }
     }
 
-    /// Advance by `steps` integration steps, publishing blocks and states.
-    /// A blow-up is handled here (reset or hold, error diagnostic).
-    pub fn advance(&mut self, steps: u64, pubs: &Publishers, log: &Logger, out: &mut TickOutcome) {
+    /// Advance by `steps` integration steps, publishing blocks and states
+    /// (through [`RigSession::advance`], as the recorder does); `clock`:
+    /// also publish /clock at the end (sim time base only). A blow-up is
+    /// handled here (reset or hold, error diagnostic).
+    pub fn advance(
+        &mut self,
+        steps: u64,
+        clock: bool,
+        pubs: &Publishers,
+        log: &Logger,
+        out: &mut TickOutcome,
+    ) {
         if self.counters.holding {
             return;
         }
-        let mut remaining = steps;
-        loop {
-            let to_state = self.next_state_step.saturating_sub(self.acq.step());
-            let k = remaining.min(to_state);
-            let result = {
-                let Self {
-                    sim,
-                    acq,
-                    counters,
-                    amp_status,
-                    amp_diag,
-                    time_base,
-                    data_msgs,
-                    ..
-                } = self;
-                let mut sink = |b: Block| {
-                    publish_block(
-                        b, pubs, *time_base, data_msgs, counters, amp_status, amp_diag,
-                    )
-                };
-                acq.advance(sim, k, &mut sink)
-            };
-            if let Err(e) = result {
-                self.blow_up(e, log, out);
-                return;
-            }
-            remaining -= k;
-            if self.acq.step() == self.next_state_step {
-                self.publish_state(pubs);
-                self.schedule_state();
-            }
-            if remaining == 0 {
-                break;
-            }
-        }
-    }
-
-    /// The global step of the first state instant at or after `step`.
-    fn state_step_at_or_after(&self, step: u64) -> u64 {
-        let steps_per_state = self.acq.step_clock().rate_hz() / self.config.node.state_rate_hz;
-        let mut j = (step as f64 / steps_per_state).floor();
-        loop {
-            let s = (j * steps_per_state).round();
-            if s >= step as f64 {
-                return s as u64;
-            }
-            j += 1.0;
-        }
-    }
-
-    fn schedule_state(&mut self) {
-        self.next_state_step = self.state_step_at_or_after(self.acq.step() + 1);
-    }
-
-    fn publish_state(&mut self, pubs: &Publishers) {
-        let t = self.sim.time();
-        let d = self.sim.drive.at(t);
-        let cfg = &self.sim.rig.config;
-        let b = &cfg.bearing;
-        let f = CharacteristicFrequencies::new(
-            d.lp.speed,
-            d.hp.speed,
-            b.rollers,
-            b.inner_radius,
-            b.outer_radius,
-        );
-        let on = self.sim.rig.dampers_on();
-        let defect = cfg.defect;
-        let sim_ns = self.acq.time_nanos();
-        let msg = RigState {
-            header: Header {
-                stamp: self.time_base.stamp(sim_ns),
-                frame_id: "rig".into(),
-            },
-            sim_time_s: sim_ns as f64 * 1e-9,
-            lp_speed_rad_s: d.lp.speed,
-            hp_speed_rad_s: d.hp.speed,
-            lp_angle_rad: d.lp.angle.rem_euclid(TAU),
-            hp_angle_rad: d.hp.angle.rem_euclid(TAU),
-            speed_ratio: self.sim.drive.ratio(),
-            target_lp_speed_rad_s: self.sim.drive.lp.target(),
-            sfd_lp_front: on[0],
-            sfd_lp_rear: on[1],
-            sfd_hp_front: on[2],
-            defect_present: defect.present,
-            defect_depth_m: defect.depth,
-            defect_length_m: defect.length,
-            defect_span_rad: defect.length / b.inner_radius,
-            defect_angle_rad: (d.lp.angle + defect.initial_angle).rem_euclid(TAU),
-            cage_freq_hz: f.cage_hz,
-            lp_freq_hz: f.lp_hz,
-            hp_freq_hz: f.hp_hz,
-            inner_defect_freq_hz: f.inner_defect_hz,
-            outer_defect_freq_hz: f.outer_defect_hz,
-            roller_pass_freq_hz: f.varying_compliance_hz,
+        self.session.extras = rotor_rig::session::StateExtras {
             real_time_factor: self.rtf_measured,
             overruns: self.counters.overruns,
             refused_commands: self.counters.refused,
         };
-        match pubs.state.publish(msg) {
-            Ok(()) => self.counters.states += 1,
-            Err(e) => {
-                self.counters.publish_failures += 1;
-                self.counters.last_publish_failure = Some(diagnostics::write_failure("state", &e));
-            }
+        let mut sink = Sink {
+            pubs,
+            counters: &mut self.counters,
+            amp_status: &mut self.amp_status,
+            amp_diag: &mut self.amp_diag,
+            clock: clock && self.time_base == TimeBase::Sim,
+        };
+        let result = self.session.tick(steps, &mut sink);
+        if let Err(e) = result {
+            self.blow_up(e, log, out);
+            return;
         }
-    }
-
-    /// Publish /clock (sim time base only).
-    pub fn publish_clock(&mut self, pubs: &Publishers) {
-        if let (TimeBase::Sim, Some(p)) = (self.time_base, &pubs.clock) {
-            let msg = Clock {
-                clock: self.time_base.stamp(self.acq.time_nanos()),
-            };
-            if let Err(e) = p.publish(msg) {
-                self.counters.publish_failures += 1;
-                self.counters.last_publish_failure = Some(diagnostics::write_failure("/clock", &e));
-            }
+        if !self.scenario_reported && self.session.scenario_finished() {
+            self.scenario_reported = true;
+            log.info(&format!(
+                "scenario finished at run time {:.6} s; the rig holds as it is",
+                self.sim_time_s()
+            ));
         }
     }
 
     fn blow_up(&mut self, e: AcquisitionError, log: &Logger, out: &mut TickOutcome) {
         self.counters.blow_ups += 1;
-        let at_s = self.acq.time_s();
+        let at_s = self.session.acq.time_s();
         let what = format!("{e} (last good state at run time {at_s:.6} s)");
         self.counters.last_error = Some(what.clone());
         out.urgent_diagnostics = true;
@@ -506,24 +406,29 @@ impl RigLoop {
             BlowUpAction::Reset => {
                 // Restart from the static equilibrium at the commanded speed,
                 // with the dampers and defect as they are now.
-                let mut cfg = self.sim.rig.config.clone();
-                let target = self.sim.drive.lp.target();
+                let mut cfg = self.session.sim.rig.config.clone();
+                let target = self.session.sim.drive.lp.target();
                 cfg.drive.initial_lp_speed = if target.is_finite() {
                     target.clamp(0.0, cfg.drive.max_lp_speed)
                 } else {
                     cfg.drive.initial_lp_speed
                 };
-                cfg.drive.speed_ratio = self.sim.drive.ratio();
-                self.sim = Simulation::new(&cfg);
-                let at = self.acq.restart();
-                self.next_state_step = self.state_step_at_or_after(at);
+                cfg.drive.speed_ratio = self.session.sim.drive.ratio();
+                let had_scenario = self
+                    .session
+                    .scenario_remaining_steps()
+                    .is_some_and(|n| n > 0);
+                self.session.restart(Simulation::new(&cfg));
+                if had_scenario {
+                    log.warn("the simulation was reset: the rest of the scenario is dropped");
+                }
                 self.counters.resets += 1;
                 if log_now {
                     log.error(&format!(
                         "{what}; unfinished block dropped, simulation reset at the commanded speed \
                          {} rad/s, stream resumes at run time {:.6} s{more}",
                         cfg.drive.initial_lp_speed,
-                        self.acq.time_s()
+                        self.session.acq.time_s()
                     ));
                 } else {
                     return;
@@ -536,6 +441,7 @@ impl RigLoop {
 
     /// The diagnostics array now.
     pub fn diagnostics(&mut self, stamp: Time) -> msgs::DiagnosticArray {
+        let stamp = interface::Time::from_nanos(stamp.to_nanos());
         let amps = self.amp_diag.take().map(|a| (a.lp, a.hp));
         let snap = Snapshot {
             node: self.node_name.clone(),
@@ -543,8 +449,8 @@ impl RigLoop {
             rtf_asked: self.rtf(),
             rtf_measured: self.rtf_measured,
             time_base: self.time_base.name(),
-            steps: self.sim.steps(),
-            wall_contacts: self.sim.wall_contacts(),
+            steps: self.session.sim.steps(),
+            wall_contacts: self.session.sim.wall_contacts(),
             amplitudes: amps,
             sample_rate_hz: self.config.acquisition.sample_rate_hz,
             block_size: self.config.acquisition.block_size,
@@ -560,18 +466,18 @@ impl RigLoop {
 
     /// Dampers on now.
     pub fn dampers_on(&self) -> [bool; 3] {
-        self.sim.rig.dampers_on()
+        self.session.sim.rig.dampers_on()
     }
 }
 
 /// The next message of a subscription: `None` when there is none, a
 /// refusal when it cannot be read (wrong shape).
-fn next<M: serde::de::DeserializeOwned + 'static>(
-    sub: &Subscription<M>,
+fn next<M: serde::de::DeserializeOwned + serde::Serialize + 'static>(
+    sub: &Subscription<Ros<M>>,
     topic: &str,
 ) -> Option<Result<M, CommandError>> {
     match sub.take() {
-        Ok(Some((m, _info))) => Some(Ok(m)),
+        Ok(Some((m, _info))) => Some(Ok(m.0)),
         Ok(None) => None,
         Err(ReadError::Deserialization { reason }) => Some(Err(CommandError::Malformed {
             topic: topic.to_string(),
@@ -584,50 +490,64 @@ fn next<M: serde::de::DeserializeOwned + 'static>(
     }
 }
 
-fn publish_block(
-    b: Block,
-    pubs: &Publishers,
-    time_base: TimeBase,
-    templates: &mut [SampleBlock; 2],
-    counters: &mut Counters,
-    amp_status: &mut AmplitudeMeter,
-    amp_diag: &mut AmplitudeMeter,
-) {
-    let (idx, publisher, topic) = match b.quantity {
-        Quantity::Displacement => (0, &pubs.displacement, "displacement"),
-        Quantity::Acceleration => (1, &pubs.acceleration, "acceleration"),
-    };
-    if b.quantity == Quantity::Displacement {
-        let mut block_amp = AmplitudeMeter::default();
-        block_amp.add_block(&b);
-        amp_status.merge(&block_amp);
-        amp_diag.merge(&block_amp);
-        let mut m = counters.max_abs_displacement;
-        for &v in &b.data {
-            let a = v.abs();
-            m = if a > m { a } else { m };
+/// The node's [`Outputs`]: publish over DDS, count, meter amplitudes.
+struct Sink<'a> {
+    pubs: &'a Publishers,
+    counters: &'a mut Counters,
+    amp_status: &'a mut AmplitudeMeter,
+    amp_diag: &'a mut AmplitudeMeter,
+    clock: bool,
+}
+
+impl Outputs for Sink<'_> {
+    fn block(&mut self, topic: Topic, b: &Block, msg: interface::SampleBlock) {
+        let (idx, publisher) = match topic {
+            Topic::Acceleration => (1, &self.pubs.acceleration),
+            _ => (0, &self.pubs.displacement),
+        };
+        if b.quantity == Quantity::Displacement {
+            let mut block_amp = AmplitudeMeter::default();
+            block_amp.add_block(b);
+            self.amp_status.merge(&block_amp);
+            self.amp_diag.merge(&block_amp);
+            let mut m = self.counters.max_abs_displacement;
+            for &v in &b.data {
+                let a = v.abs();
+                m = if a > m { a } else { m };
+            }
+            self.counters.max_abs_displacement = m;
         }
-        counters.max_abs_displacement = m;
+        let started = Instant::now();
+        match publisher.publish(Ros(msg)) {
+            Ok(()) => self.counters.blocks[idx] += 1,
+            Err(e) => {
+                self.counters.publish_failures += 1;
+                self.counters.last_publish_failure =
+                    Some(diagnostics::write_failure(topic.name(), &e));
+            }
+        }
+        self.counters.publish_wall_s += started.elapsed().as_secs_f64();
     }
-    let started = Instant::now();
-    let t = &templates[idx];
-    let msg = SampleBlock {
-        header: Header {
-            stamp: time_base.stamp(b.start_nanos()),
-            frame_id: t.header.frame_id.clone(),
-        },
-        sample_rate_hz: t.sample_rate_hz,
-        channel_names: t.channel_names.clone(),
-        unit: t.unit.clone(),
-        samples_per_channel: b.samples_per_channel as u32,
-        data: b.data,
-    };
-    match publisher.publish(msg) {
-        Ok(()) => counters.blocks[idx] += 1,
-        Err(e) => {
-            counters.publish_failures += 1;
-            counters.last_publish_failure = Some(diagnostics::write_failure(topic, &e));
+
+    fn state(&mut self, msg: interface::RigState) {
+        match self.pubs.state.publish(Ros(msg)) {
+            Ok(()) => self.counters.states += 1,
+            Err(e) => {
+                self.counters.publish_failures += 1;
+                self.counters.last_publish_failure = Some(diagnostics::write_failure("state", &e));
+            }
         }
     }
-    counters.publish_wall_s += started.elapsed().as_secs_f64();
+
+    fn clock(&mut self, msg: interface::Clock) {
+        if !self.clock {
+            return;
+        }
+        if let Some(p) = &self.pubs.clock {
+            if let Err(e) = p.publish(Ros(msg)) {
+                self.counters.publish_failures += 1;
+                self.counters.last_publish_failure = Some(diagnostics::write_failure("/clock", &e));
+            }
+        }
+    }
 }

@@ -48,6 +48,9 @@ pub enum NodeError {
     /// Acquisition set-up.
     #[error(transparent)]
     Acquisition(#[from] rotor_rig::acquisition::AcquisitionError),
+    /// Session set-up (acquisition, scenario).
+    #[error(transparent)]
+    Session(#[from] rotor_rig::session::SessionError),
 }
 
 /// What the parameter validator sees of the running node.
@@ -97,6 +100,16 @@ pub async fn run(
     for (k, v) in params::declared(&startup.config, &startup.preset) {
         options = options.declare_parameter(&k, v);
     }
+    options = options.declare_parameter(
+        params::SCENARIO,
+        ParameterValue::String(
+            startup
+                .scenario
+                .as_ref()
+                .map(|(n, _)| n.clone())
+                .unwrap_or_default(),
+        ),
+    );
     let (v_shared, v_running) = (Arc::clone(&shared), Arc::clone(&running));
     let options = options
         .parameter_validator(Box::new(move |name, value| {
@@ -154,7 +167,18 @@ pub async fn run(
     });
     running.store(true, Ordering::SeqCst);
 
-    let mut rig = RigLoop::new(config, time_base, &fq_name)?;
+    let mut rig = RigLoop::new(
+        config,
+        startup.scenario.as_ref().map(|(_, s)| s),
+        time_base,
+        &fq_name,
+    )?;
+    if let Some((name, sc)) = &startup.scenario {
+        log.info(&format!(
+            "running scenario {name} ({} s of simulated time) from the start",
+            sc.duration
+        ));
+    }
     for w in &startup.warnings {
         log.warn(w);
     }
@@ -187,6 +211,31 @@ pub async fn run(
         );
     }
     println!("READY {fq_name}");
+    if let Some(limit) = opts.wait_for_subscribers_s {
+        // A recording from the first message on (tests, datasets).
+        let until = Instant::now() + Duration::from_secs_f64(limit);
+        loop {
+            let counts = [
+                pubs.displacement.get_subscription_count(&node),
+                pubs.acceleration.get_subscription_count(&node),
+                pubs.state.get_subscription_count(&node),
+                pubs.clock
+                    .as_ref()
+                    .map_or(1, |c| c.get_subscription_count(&node)),
+            ];
+            if counts.iter().all(|&n| n > 0) {
+                log.info("--wait-for-subscribers: every data topic has a subscriber");
+                break;
+            }
+            if Instant::now() >= until {
+                log.warn(&format!(
+                    "--wait-for-subscribers: gave up after {limit} s (subscribers {counts:?})"
+                ));
+                break;
+            }
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    }
 
     // ---- timers
     let tick_period = Duration::from_secs_f64(rig.config.node.tick_period_s);
@@ -266,8 +315,7 @@ pub async fn run(
                 rig.counters.ticks += 1;
                 rig.take_commands(&subs, &log, &mut outcome);
                 let steps = rig.steps_for(rig.rtf() * tick_period.as_secs_f64());
-                rig.advance(steps, &pubs, &log, &mut outcome);
-                rig.publish_clock(&pubs);
+                rig.advance(steps, true, &pubs, &log, &mut outcome);
             }
             _ = std::future::ready(()), if free => {
                 drain_params(&mut param_rx, &mut echoes, &mut rig, &log, &mut outcome);
@@ -275,9 +323,9 @@ pub async fn run(
                 rig.take_commands(&subs, &log, &mut outcome);
                 // As fast as possible: one tick period of simulated time.
                 let steps = rig.steps_for(tick_period.as_secs_f64());
-                rig.advance(steps, &pubs, &log, &mut outcome);
-                if last_clock.elapsed() >= CLOCK_MIN_PERIOD {
-                    rig.publish_clock(&pubs);
+                let clock = last_clock.elapsed() >= CLOCK_MIN_PERIOD;
+                rig.advance(steps, clock, &pubs, &log, &mut outcome);
+                if clock {
                     last_clock = Instant::now();
                 }
                 tokio::task::yield_now().await;
@@ -316,7 +364,7 @@ pub async fn run(
                 TimeBase::Sim => rig.time_base().stamp(rig.sim_nanos()),
             };
             let arr = rig.diagnostics(stamp);
-            if let Err(e) = pubs.diagnostics.publish(arr) {
+            if let Err(e) = pubs.diagnostics.publish(crate::msgs::Ros(arr)) {
                 rig.counters.publish_failures += 1;
                 rig.counters.last_publish_failure =
                     Some(crate::diagnostics::write_failure("/diagnostics", &e));

@@ -18,7 +18,7 @@ use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::{CreateError, MessageTypeName, Name, Node, Publisher, QosProfile, Subscription};
 
 use crate::msgs::{
-    Clock, DefectCommand, DiagnosticArray, RigState, SampleBlock, SfdEnable, SpeedCommand,
+    Clock, DefectCommand, DiagnosticArray, RigState, Ros, SampleBlock, SfdEnable, SpeedCommand,
 };
 use crate::ros_args::RosArgs;
 
@@ -68,25 +68,25 @@ pub fn reliable_qos(depth: usize) -> QosProfile {
 /// Everything the node publishes.
 pub struct Publishers {
     /// Displacement probe blocks.
-    pub displacement: Publisher<SampleBlock>,
+    pub displacement: Publisher<Ros<SampleBlock>>,
     /// Housing accelerometer blocks.
-    pub acceleration: Publisher<SampleBlock>,
+    pub acceleration: Publisher<Ros<SampleBlock>>,
     /// Rig state.
-    pub state: Publisher<RigState>,
+    pub state: Publisher<Ros<RigState>>,
     /// Simulation clock (only off the wall clock).
-    pub clock: Option<Publisher<Clock>>,
+    pub clock: Option<Publisher<Ros<Clock>>>,
     /// Diagnostics.
-    pub diagnostics: Publisher<DiagnosticArray>,
+    pub diagnostics: Publisher<Ros<DiagnosticArray>>,
 }
 
 /// Everything the node subscribes to.
 pub struct Subscriptions {
     /// Speed commands.
-    pub speed: Subscription<SpeedCommand>,
+    pub speed: Subscription<Ros<SpeedCommand>>,
     /// Damper switches.
-    pub sfd: Subscription<SfdEnable>,
+    pub sfd: Subscription<Ros<SfdEnable>>,
     /// Defect changes.
-    pub defect: Subscription<DefectCommand>,
+    pub defect: Subscription<Ros<DefectCommand>>,
 }
 
 /// The resolved topic names, for the start-up log.
