@@ -75,13 +75,7 @@ fn sweep_400(c: &mut Criterion) {
         .sample_size(10)
         .measurement_time(Duration::from_secs(60));
     let config = RigConfig::preset("defect", &[]).expect("preset");
-    let plan = SweepPlan {
-        from: 550.0,
-        to: 900.0,
-        step: 350.0 / 399.0,
-        settle: SweepPlan::DEFAULT_SETTLE,
-        window: SweepPlan::DEFAULT_WINDOW,
-    };
+    let plan = SweepPlan::new(550.0, 900.0, 350.0 / 399.0);
     group.bench_function("defect_400_points_up_and_down", |b| {
         b.iter(|| {
             std::thread::scope(|s| {

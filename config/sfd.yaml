@@ -14,6 +14,7 @@ drive:
   initial_lp_speed: 314.159  # rad/s (50 Hz), held until commanded
   max_lp_speed: 1000.0       # rad/s, commands above are refused
   max_ramp_rate: 2000.0      # rad/s², commands above are refused
+  max_speed_ratio: 2.0       # λ above is refused (bounds the HP speed)
 bearing:
   rollers: 34
   inner_radius: 0.058

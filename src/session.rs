@@ -17,8 +17,9 @@ use crate::sim::Simulation;
 /// Where the finished messages go (DDS publishers, a bag writer, a test).
 pub trait Outputs {
     /// A finished sample block (`topic` is [`Topic::Displacement`] or
-    /// [`Topic::Acceleration`]), with the block it was made from.
-    fn block(&mut self, topic: Topic, block: &Block, msg: SampleBlock);
+    /// [`Topic::Acceleration`], `quantity` what it measures); the block's
+    /// samples are moved into `msg.data`.
+    fn block(&mut self, topic: Topic, quantity: Quantity, msg: SampleBlock);
     /// The state at one of its instants ([`Topic::State`]).
     fn state(&mut self, msg: RigState);
     /// The clock at the end of a tick ([`Topic::Clock`]).
@@ -124,17 +125,19 @@ impl RigSession {
         self.runner.as_ref().map(|r| r.remaining_steps(&self.sim))
     }
 
-    /// Forget the scenario (e.g. after a reset of the simulation).
-    pub fn drop_scenario(&mut self) {
-        self.runner = None;
-    }
-
     /// Steps for `seconds` of simulated time (the fraction of a step is
     /// carried to the next call, so no time is lost).
+    /// Not finite or ≤ 0 gives 0 steps (and no carry); a count beyond
+    /// `u64` saturates, so the caller must advance in bounded chunks.
     pub fn steps_for(&mut self, seconds: f64) -> u64 {
         let exact = seconds * self.acq.step_clock().rate_hz() + self.step_carry;
-        let n = exact.floor().max(0.0);
-        self.step_carry = exact - n;
+        if !exact.is_finite() || exact <= 0.0 {
+            self.step_carry = 0.0;
+            return 0;
+        }
+        let n = exact.floor();
+        self.step_carry = (exact - n).clamp(0.0, 1.0);
+        // `as` saturates at u64::MAX.
         n as u64
     }
 
@@ -190,9 +193,9 @@ impl RigSession {
                         channel_names: t.channel_names.clone(),
                         unit: t.unit.clone(),
                         samples_per_channel: b.samples_per_channel as u32,
-                        data: b.data.clone(),
+                        data: b.data,
                     };
-                    out.block(topic, &b, msg);
+                    out.block(topic, b.quantity, msg);
                 };
                 match runner {
                     Some(r) => acq.advance_with(sim, k, &mut sink, &mut |s: &mut Simulation| {

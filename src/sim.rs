@@ -124,9 +124,11 @@ impl Simulation {
         &self.state
     }
 
-    /// Replace the state (e.g. to reset after a blow-up).
+    /// Replace the state (e.g. to reset after a blow-up); the step-start
+    /// observation becomes that of the new state.
     pub fn set_state(&mut self, state: State) {
         self.state = state;
+        self.step_start = self.observe();
     }
 
     /// Steps that ended with a journal past its damper's eccentricity limit.

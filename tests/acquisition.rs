@@ -244,7 +244,6 @@ fn a_reset_drops_the_unfinished_block_and_resumes_at_the_next_boundary() {
     );
     let at = acq.restart();
     assert_eq!(at, 60, "next boundary: sample 30 = step 60");
-    assert_eq!(acq.step_offset(), 60);
     let mut sim = Simulation::new(&cfg);
     let mut after = Vec::new();
     acq.advance(&mut sim, 20, &mut |b| after.push(b)).unwrap();
@@ -255,6 +254,32 @@ fn a_reset_drops_the_unfinished_block_and_resumes_at_the_next_boundary() {
         .collect();
     assert_eq!(firsts, vec![30]);
     assert_eq!(acq.time_nanos(), 80 * NANOS_PER_SEC / 51_200);
+}
+
+#[test]
+fn a_reset_on_a_block_boundary_drops_nothing_and_leaves_no_gap() {
+    let cfg = preset("defect", &[("acquisition.block_size", "10")]);
+    let mut sim = Simulation::new(&cfg);
+    let mut acq = Acquisition::new(&cfg).unwrap();
+    let mut blocks = Vec::new();
+    // 60 steps = samples 0..=29: blocks 0–9, 10–19, 20–29 all complete.
+    acq.advance(&mut sim, 60, &mut |b| blocks.push(b)).unwrap();
+    let disp = |v: &[rotor_rig::acquisition::Block]| -> Vec<u64> {
+        v.iter()
+            .filter(|b| b.quantity == Quantity::Displacement)
+            .map(|b| b.first_sample)
+            .collect()
+    };
+    assert_eq!(disp(&blocks), vec![0, 10, 20]);
+    let at = acq.restart();
+    assert_eq!(
+        at, 60,
+        "on the boundary: the fresh simulation starts right there"
+    );
+    let mut sim = Simulation::new(&cfg);
+    let mut after = Vec::new();
+    acq.advance(&mut sim, 20, &mut |b| after.push(b)).unwrap();
+    assert_eq!(disp(&after), vec![30], "no empty block skipped");
 }
 
 #[test]
@@ -306,7 +331,7 @@ fn speed_commands_are_checked_against_the_drive_limits() {
             .speed_ratio,
         Some(1.4)
     );
-    let cases: [(f64, f64, f64, &str); 8] = [
+    let cases: [(f64, f64, f64, &str); 9] = [
         (f64::NAN, 100.0, 0.0, "target_lp_speed_rad_s = NaN"),
         (800.0, f64::INFINITY, 0.0, "ramp_rate_rad_s2 = inf"),
         (800.0, 100.0, f64::NAN, "speed_ratio = NaN"),
@@ -325,6 +350,12 @@ fn speed_commands_are_checked_against_the_drive_limits() {
             "2500 rad/s^2 is above drive.max_ramp_rate = 2000",
         ),
         (800.0, 100.0, -1.3, "speed_ratio = -1.3"),
+        (
+            800.0,
+            100.0,
+            2.5,
+            "speed_ratio = 2.5 is above drive.max_speed_ratio = 2",
+        ),
     ];
     for (t, r, l, want) in cases {
         let e = SpeedCommand::validate(t, r, l, &cfg)
@@ -477,14 +508,73 @@ fn the_configured_sensor_chain_is_reproducible_and_ideal_matches_the_ideal_senso
     let mut other = real.clone();
     other.sensors.seed += 1;
     assert_ne!(r1, collect(&other));
-    let gap = real.sensors.probes.gap;
-    let disp = r1
-        .iter()
-        .find(|b| b.quantity == Quantity::Displacement)
-        .unwrap();
-    for c in 0..DISPLACEMENT_CHANNELS.len() {
-        let mean = disp.channel(c).iter().sum::<f64>() / 64.0;
-        assert!((mean - gap).abs() < 0.5e-3, "{c}: mean {mean} vs gap {gap}");
-    }
     assert_eq!(r1.len(), 8);
+    // The probes read gap + the ideal run's displacement, sample by sample.
+    // The anti-alias filter is off here (it delays and attenuates the
+    // signal, which a sample-wise check cannot bound simply), so the only
+    // difference is the white noise, added per step with σ = ρ·√(fs_step/2)
+    // (noise_sigma): every sample within 6σ, and without noise exactly.
+    let displacements = |blocks: &[Block]| -> Vec<Block> {
+        blocks
+            .iter()
+            .filter(|b| b.quantity == Quantity::Displacement)
+            .cloned()
+            .collect()
+    };
+    let ideal_disp = displacements(&b);
+    let probe = |noise: &str| {
+        let cfg = preset(
+            "defect",
+            &[
+                ("acquisition.block_size", "64"),
+                ("sensors.kind", "realistic"),
+                ("sensors.anti_alias.enabled", "false"),
+                ("sensors.probes.noise.enabled", noise),
+            ],
+        );
+        (cfg.clone(), displacements(&collect(&cfg)))
+    };
+    let (cfg, noisy) = probe("true");
+    let gap = cfg.sensors.probes.gap;
+    let step_rate = Acquisition::new(&cfg).unwrap().step_clock().rate_hz();
+    let sigma = cfg.sensors.probes.noise.density * (0.5 * step_rate).sqrt();
+    assert!(sigma > 0.0);
+    assert_eq!(noisy.len(), ideal_disp.len());
+    let mut sq = 0.0;
+    let mut n = 0.0;
+    for (r, i) in noisy.iter().zip(&ideal_disp) {
+        assert_eq!(r.first_sample, i.first_sample);
+        for (k, (&v, &x)) in r.data.iter().zip(&i.data).enumerate() {
+            let e = v - (gap + x);
+            assert!(
+                e.abs() <= 6.0 * sigma,
+                "sample {k}: {v} vs {gap} + {x} (σ {sigma})"
+            );
+            sq += e * e;
+            n += 1.0;
+        }
+    }
+    let rms = (sq / n).sqrt();
+    assert!(
+        rms > 0.8 * sigma && rms < 1.2 * sigma,
+        "noise rms {rms} vs σ {sigma}"
+    );
+    let (cfg, quiet) = probe("false");
+    for (r, i) in quiet.iter().zip(&ideal_disp) {
+        let want: Vec<f64> = i.data.iter().map(|x| cfg.sensors.probes.gap + x).collect();
+        assert_eq!(r.data, want);
+    }
+}
+
+#[test]
+fn steps_for_never_panics_and_saturates() {
+    let cfg = preset("defect", &[]);
+    let mut s = rotor_rig::session::RigSession::new(&cfg, None, 0).unwrap();
+    assert_eq!(s.steps_for(f64::NAN), 0);
+    assert_eq!(s.steps_for(-1.0), 0);
+    assert_eq!(s.steps_for(f64::INFINITY), 0, "not finite: nothing");
+    assert_eq!(s.steps_for(1e300), u64::MAX, "huge: saturates");
+    // The carry is not poisoned: a normal tick is exact again.
+    let rate = s.acq.step_clock().rate_hz();
+    assert_eq!(s.steps_for(100.0 / rate), 100);
 }

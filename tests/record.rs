@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
 
-use rotor_rig::acquisition::Block;
+use rotor_rig::acquisition::Quantity;
 use rotor_rig::interface::{Clock, RigState, SampleBlock, Topic};
 use rotor_rig::scenario::Scenario;
 use rotor_rig::session::{Outputs, RigSession};
@@ -37,7 +37,7 @@ struct Collect {
 }
 
 impl Outputs for Collect {
-    fn block(&mut self, topic: Topic, _b: &Block, msg: SampleBlock) {
+    fn block(&mut self, topic: Topic, _quantity: Quantity, msg: SampleBlock) {
         self.blocks.push((topic, msg));
     }
     fn state(&mut self, msg: RigState) {

@@ -32,14 +32,21 @@ fn config(healthy: bool, overrides: &[(&str, &str)]) -> RigConfig {
 }
 
 fn up_sweep(c: &RigConfig, to: f64) -> Vec<SweepPoint> {
-    let plan = SweepPlan {
-        from: FROM,
-        to,
-        step: 2.0,
-        settle: SweepPlan::DEFAULT_SETTLE,
-        window: SweepPlan::DEFAULT_WINDOW,
-    };
-    sweep::run(c, &plan, Direction::Up, |_| {}).unwrap()
+    sweep_dir(c, to, Direction::Up)
+}
+
+fn sweep_dir(c: &RigConfig, to: f64, direction: Direction) -> Vec<SweepPoint> {
+    let plan = SweepPlan::new(FROM, to, 2.0);
+    let points = sweep::run(c, &plan, direction, |_| {}).unwrap();
+    let unsettled = points.iter().filter(|p| !p.settled).count();
+    // The faulty rig's beating response leaves some points unsettled (8 %
+    // of the defect up+down sweep measured); a wholesale failure would not.
+    assert!(
+        unsettled * 6 <= points.len(),
+        "{unsettled} of {} points unsettled",
+        points.len()
+    );
+    points
 }
 
 /// Peaks of the LP amplitude with prominence above `fraction` of the maximum.
@@ -134,11 +141,16 @@ fn defect_adds_at_least_four_smaller_peaks() {
     );
 }
 
-/// The two main peaks of the healthy up-sweep: (speed, LP amplitude).
+/// The two most prominent peaks of the healthy up-sweep, by speed:
+/// (speed, LP amplitude). (A changed rig may grow further peaks; the two
+/// strongest are the resonances the trends speak of.)
 fn main_peaks(overrides: &[(&str, &str)], to: f64) -> Vec<(f64, f64)> {
     let points = up_sweep(&config(true, overrides), to);
-    let main = peaks(&points, MAIN_PROMINENCE);
-    assert_eq!(main.len(), 2, "{overrides:?}: {main:?}");
+    let mut main = peaks(&points, MAIN_PROMINENCE);
+    assert!(main.len() >= 2, "{overrides:?}: {main:?}");
+    main.sort_by(|a, b| b.prominence.total_cmp(&a.prominence));
+    main.truncate(2);
+    main.sort_by(|a, b| a.x.total_cmp(&b.x));
     main.iter().map(|p| (p.x, p.value)).collect()
 }
 
@@ -171,5 +183,60 @@ fn stiffer_supports_move_every_peak_up() {
     );
     for (b, s) in base.iter().zip(&stiff) {
         assert!(s.0 > b.0 + 10.0, "stiff peak {s:?} vs {b:?}");
+    }
+}
+
+#[test]
+fn main_peaks_jump_between_up_and_down_sweeps() {
+    // Hardening contact: the up sweep climbs further along each resonance
+    // before it drops; the down sweep jumps up at a lower speed and lower
+    // amplitude (the bistable region between them).
+    let c = config(true, &[]);
+    let up = peaks(&up_sweep(&c, TO), MAIN_PROMINENCE);
+    let down = peaks(&sweep_dir(&c, TO, Direction::Down), MAIN_PROMINENCE);
+    assert_eq!((up.len(), down.len()), (2, 2), "{up:?} {down:?}");
+    for (u, d) in up.iter().zip(&down) {
+        assert!(
+            u.x > d.x,
+            "up peak at {} not above down peak at {}",
+            u.x,
+            d.x
+        );
+        assert!(
+            u.value > 1.1 * d.value,
+            "up {} vs down {}",
+            u.value,
+            d.value
+        );
+    }
+}
+
+/// The largest abnormal peak of the faulty up-sweep: any peak below the
+/// healthy rig's second resonance and more than 15 rad/s from both of its
+/// resonances (`healthy`: their speeds).
+fn largest_abnormal_peak(overrides: &[(&str, &str)], healthy: &[(f64, f64)]) -> f64 {
+    let points = up_sweep(&config(false, overrides), TO);
+    peaks(&points, FURTHER_PROMINENCE)
+        .iter()
+        .filter(|p| p.x < healthy[1].0 && healthy.iter().all(|h| (p.x - h.0).abs() > 15.0))
+        .map(|p| p.value)
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn a_deeper_defect_raises_the_abnormal_peaks() {
+    let healthy = main_peaks(&[], TO);
+    let base = largest_abnormal_peak(&[], &healthy);
+    let deeper = largest_abnormal_peak(&[("defect.depth", "30e-6")], &healthy);
+    assert!(base > 0.0);
+    assert!(deeper > 1.05 * base, "deeper {deeper:e} vs {base:e}");
+}
+
+#[test]
+fn a_larger_clearance_moves_the_peaks_down() {
+    let base = main_peaks(&[], TO);
+    let loose = main_peaks(&[("bearing.clearance", "10e-6")], TO);
+    for (b, l) in base.iter().zip(&loose) {
+        assert!(l.0 < b.0, "loose peak {l:?} vs {b:?}");
     }
 }

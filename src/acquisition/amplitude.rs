@@ -65,15 +65,27 @@ pub struct Amplitudes {
 impl AmplitudeMeter {
     /// Add a displacement block (other blocks are ignored).
     pub fn add_block(&mut self, block: &Block) {
-        if block.quantity != Quantity::Displacement {
+        self.add_samples(block.quantity, block.samples_per_channel, &block.data);
+    }
+
+    /// Add the samples of a block of `quantity` laid out as
+    /// [`Block::data`] (channel-major, `samples_per_channel` each), e.g. a
+    /// message's data (other quantities are ignored).
+    pub fn add_samples(&mut self, quantity: Quantity, samples_per_channel: usize, data: &[f64]) {
+        if quantity != Quantity::Displacement {
             return;
         }
+        let names = quantity.channel_names();
         for (sums, name) in
             self.signals
                 .iter_mut()
                 .zip(["lp_disc_x", "lp_disc_y", "hp_disc_x", "hp_disc_y"])
         {
-            if let Some(ch) = block.channel_by_name(name) {
+            let Some(c) = names.iter().position(|n| *n == name) else {
+                continue;
+            };
+            let n = samples_per_channel;
+            if let Some(ch) = data.get(c * n..(c + 1) * n) {
                 sums.add(ch);
             }
         }

@@ -147,12 +147,6 @@ impl Quantity {
         }
     }
 
-    /// Whether the physical values need the accelerations q̈ (an extra
-    /// evaluation of the equations of motion) or the state alone.
-    pub fn needs_accelerations(self) -> bool {
-        matches!(self, Quantity::Acceleration)
-    }
-
     /// The physical values of the channels, written to `out` (which must
     /// hold at least [`Self::channel_names`]`.len()` values): from the state
     /// for displacements, from the accelerations q̈ for accelerations.

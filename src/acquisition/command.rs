@@ -3,7 +3,7 @@
 //! leaves the rig unchanged; an accepted one is applied between steps.
 
 use crate::config::{DefectParams, RigConfig, DAMPER_NAMES};
-use crate::model::bearing::InterShaftBearing;
+use crate::model::bearing::DefectProfile;
 use crate::model::DOF;
 use crate::sim::Simulation;
 
@@ -57,6 +57,14 @@ pub enum CommandError {
     RatioNotPositive {
         /// The ratio asked for.
         value: f64,
+    },
+    /// A speed ratio above the configured maximum.
+    #[error("speed command: speed_ratio = {value} is above drive.max_speed_ratio = {max}")]
+    RatioAboveMax {
+        /// The ratio asked for.
+        value: f64,
+        /// drive.max_speed_ratio.
+        max: f64,
     },
     /// Switching a damper on while its journal is beyond the damper's
     /// eccentricity limit: the journal would start inside the wall, and the
@@ -146,6 +154,12 @@ impl SpeedCommand {
         }
         if speed_ratio < 0.0 {
             return Err(CommandError::RatioNotPositive { value: speed_ratio });
+        }
+        if speed_ratio > d.max_speed_ratio {
+            return Err(CommandError::RatioAboveMax {
+                value: speed_ratio,
+                max: d.max_speed_ratio,
+            });
         }
         Ok(Self {
             target_lp_speed,
@@ -256,7 +270,8 @@ impl DefectChange {
 
     /// Replace the bearing's defect (between steps).
     pub fn apply(&self, sim: &mut Simulation) {
-        sim.rig.config.defect = self.defect;
-        sim.rig.bearing = InterShaftBearing::new(&sim.rig.config.bearing, &self.defect);
+        let ri = sim.rig.config.bearing.inner_radius;
+        sim.rig
+            .set_defect(DefectProfile::from_params(&self.defect, ri));
     }
 }

@@ -96,8 +96,6 @@ pub struct Acquisition<S: SensorChain = IdealSensor> {
     pub acceleration: ChannelSet<S>,
     /// Global step index of the simulation's current state.
     step: u64,
-    /// Offset of the current simulation's step 0 on the global timeline.
-    step_offset: u64,
     /// `step % decimation`, kept by counting.
     phase: u64,
     decimation: u64,
@@ -136,7 +134,6 @@ impl Acquisition<IdealSensor> {
             displacement: ChannelSet::ideal(Quantity::Displacement, d, block, clock)?,
             acceleration: ChannelSet::ideal(Quantity::Acceleration, d, block, clock)?,
             step: 0,
-            step_offset: 0,
             phase: 0,
             decimation: d,
             step_clock,
@@ -208,7 +205,6 @@ impl Acquisition<Sensor> {
             displacement: ChannelSet::with_sensors(Quantity::Displacement, disp, d, block, clock)?,
             acceleration: ChannelSet::with_sensors(Quantity::Acceleration, acc, d, block, clock)?,
             step: 0,
-            step_offset: 0,
             phase: 0,
             decimation: d,
             step_clock: ideal.step_clock,
@@ -245,11 +241,6 @@ impl<S: SensorChain> Acquisition<S> {
     /// Simulated time of the current step since the start of the run, s.
     pub fn time_s(&self) -> f64 {
         self.time_nanos() as f64 * 1e-9
-    }
-
-    /// Offset of the current simulation's step 0 on the global timeline.
-    pub fn step_offset(&self) -> u64 {
-        self.step_offset
     }
 
     /// Feed the instant `obs` (global step `self.step`) to the sets that
@@ -321,16 +312,16 @@ impl<S: SensorChain> Acquisition<S> {
     }
 
     /// After a reset: drop the unfinished blocks and continue the timeline
-    /// at the next block boundary after the current step, where the fresh
+    /// at the first block boundary at or after the current step, where the fresh
     /// simulation's step 0 will sit. Returns that global step.
     pub fn restart(&mut self) -> u64 {
         let per_block = self.steps_per_block();
-        let next = (self.step / per_block + 1) * per_block;
+        // On a boundary no block has begun: nothing is dropped, no gap.
+        let next = self.step.div_ceil(per_block) * per_block;
         let next_sample = next / self.decimation;
         self.displacement.restart_at(next_sample);
         self.acceleration.restart_at(next_sample);
         self.step = next;
-        self.step_offset = next;
         self.phase = 0;
         next
     }

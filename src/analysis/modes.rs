@@ -184,7 +184,7 @@ fn modes_of(r: &Reduced, lp_speed: f64, ratio: f64) -> Result<Vec<Mode>, ModesEr
 /// Whirl direction of the mode of eigenvalue λ (Im λ > 0): the eigenvector,
 /// by inverse iteration, gives each disc centre's x = Re(X·e^{λt}),
 /// y = Re(Y·e^{λt}); the orbit turns with the spin (+z) when
-/// Σ m·Im(X·conj(Y)) > 0.
+/// Im(X·conj(Y)) summed over the two discs is > 0.
 fn whirl_of(a: &DMatrix<f64>, lambda: Complex64, t: &DMatrix<f64>) -> Whirl {
     let n = a.nrows();
     let ac = a.map(|v| Complex64::new(v, 0.0));

@@ -151,6 +151,13 @@ pub struct Drive {
     pub max_lp_speed: f64,
     /// Largest ramp rate a command may ask for, rad/s².
     pub max_ramp_rate: f64,
+    /// Largest speed ratio λ a command may ask for (bounds the HP speed).
+    #[serde(default = "default_max_speed_ratio")]
+    pub max_speed_ratio: f64,
+}
+
+fn default_max_speed_ratio() -> f64 {
+    2.0
 }
 
 /// The inter-shaft cylindrical roller bearing (MODEL.md §3).

@@ -34,6 +34,22 @@ impl Checker<'_> {
         }
     }
 
+    fn at_most(&self, field: &str, v: f64, max: f64) -> Result<(), ConfigError> {
+        if v <= max {
+            Ok(())
+        } else {
+            Err(self.err(field, v, &format!("must be at most {max}")))
+        }
+    }
+
+    fn within(&self, field: &str, v: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
+        if v.is_finite() && (lo..=hi).contains(&v) {
+            Ok(())
+        } else {
+            Err(self.err(field, v, &format!("must lie in [{lo}, {hi}]")))
+        }
+    }
+
     fn finite(&self, field: &str, v: f64) -> Result<(), ConfigError> {
         if v.is_finite() {
             Ok(())
@@ -81,6 +97,14 @@ impl RigConfig {
         c.positive("drive.speed_ratio", d.speed_ratio)?;
         c.positive("drive.max_lp_speed", d.max_lp_speed)?;
         c.positive("drive.max_ramp_rate", d.max_ramp_rate)?;
+        c.positive("drive.max_speed_ratio", d.max_speed_ratio)?;
+        if d.speed_ratio > d.max_speed_ratio {
+            return Err(c.err(
+                "drive.speed_ratio",
+                d.speed_ratio,
+                "must not exceed drive.max_speed_ratio",
+            ));
+        }
         c.non_negative("drive.initial_lp_speed", d.initial_lp_speed)?;
         if d.initial_lp_speed > d.max_lp_speed {
             return Err(c.err(
@@ -103,7 +127,9 @@ impl RigConfig {
                 "must be larger than bearing.inner_radius",
             ));
         }
-        c.non_negative("bearing.contact_stiffness", b.contact_stiffness)?;
+        // The HP rotor has one support: without the bearing it has no
+        // static equilibrium.
+        c.positive("bearing.contact_stiffness", b.contact_stiffness)?;
         if !(b.exponent.is_finite() && b.exponent >= 1.0) {
             return Err(c.err(
                 "bearing.exponent",
@@ -168,11 +194,14 @@ impl RigConfig {
         if a.block_size == 0 {
             return Err(c.err("acquisition.block_size", a.block_size, "must be at least 1"));
         }
+        // Bounded so that no setting can stall the node's loop or overflow
+        // a timer: a tick of at most 1 s, at most 1000× real time, …
         let n = &self.node;
         c.non_negative("node.real_time_factor", n.real_time_factor)?;
-        c.positive("node.tick_period_s", n.tick_period_s)?;
-        c.positive("node.state_rate_hz", n.state_rate_hz)?;
-        c.positive("node.status_period_s", n.status_period_s)?;
+        c.at_most("node.real_time_factor", n.real_time_factor, 1000.0)?;
+        c.within("node.tick_period_s", n.tick_period_s, 1e-3, 1.0)?;
+        c.within("node.state_rate_hz", n.state_rate_hz, 1e-3, 1000.0)?;
+        c.within("node.status_period_s", n.status_period_s, 0.1, 86_400.0)?;
         self.sensors
             .check(a.sample_rate_hz)
             .map_err(|e| c.err(&format!("sensors.{}", e.field), e.value, &e.rule))?;
@@ -220,6 +249,10 @@ mod tests {
             "acquisition.sample_rate_hz",
         );
         refused("node.real_time_factor", "-1", "node.real_time_factor");
+        refused("node.real_time_factor", "1e300", "node.real_time_factor");
+        refused("node.tick_period_s", "1e-12", "node.tick_period_s");
+        refused("node.status_period_s", "1e300", "node.status_period_s");
+        refused("drive.speed_ratio", "2.5", "drive.speed_ratio");
     }
 
     #[test]

@@ -19,7 +19,8 @@ ROSOUT_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
 FAST = ("-p", "real_time_factor:=5.0")
 
 # (target rad/s, ramp rad/s^2, ratio, what the refusal names); preset defect:
-# drive.max_lp_speed 1500 rad/s, drive.max_ramp_rate 2000 rad/s^2.
+# drive.max_lp_speed 1500 rad/s, drive.max_ramp_rate 2000 rad/s^2,
+# drive.max_speed_ratio 2.
 BAD_SPEED_COMMANDS = [
     (math.nan, 100.0, 0.0, "target_lp_speed_rad_s = NaN"),
     (math.inf, 100.0, 0.0, "target_lp_speed_rad_s = inf"),
@@ -30,6 +31,7 @@ BAD_SPEED_COMMANDS = [
     (800.0, 1e9, 0.0, "above drive.max_ramp_rate"),
     (800.0, 100.0, -1.0, "speed_ratio = -1"),
     (800.0, 100.0, math.nan, "speed_ratio = NaN"),
+    (800.0, 100.0, 2.5, "above drive.max_speed_ratio = 2"),
 ]
 
 

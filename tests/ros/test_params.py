@@ -3,6 +3,8 @@ listed and readable, the live ones can be set, the others and bad values
 are refused with the reason; params files and -p overrides."""
 
 import subprocess
+import time
+from pathlib import Path
 
 import yaml
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
@@ -149,3 +151,17 @@ def test_a_bad_params_file_is_refused_with_the_reason(ros, tmp_path):
     rig = ros.start_rig("--params-file", str(f), wait_ready=False)
     assert rig.finish() == 2
     assert any("supports.lp_front.stiffness" in line and "> 0" in line for line in rig.output()), rig.output()
+
+
+def test_parameters_follow_the_scenarios_events(ros):
+    # The scenario removes the defect at 0.5 s (not a command): the defect.*
+    # parameters mirror the rig, not the start-up configuration.
+    scenario = str(Path(__file__).resolve().parent / "data" / "short_scenario.yaml")
+    assert _config("-p", f"scenario:={scenario}")["defect.present"] is True
+    ros.start_rig("-p", f"scenario:={scenario}", "-p", "real_time_factor:=4.0")
+    st = states(ros)
+    latest_state(ros, st, lambda s: s.sim_time_s > 0.6 and not s.defect_present)
+    deadline = time.monotonic() + 10.0
+    while _get(ros, ["defect.present"]) != [False]:
+        assert time.monotonic() < deadline, "defect.present still true after the scenario removed it"
+        time.sleep(0.1)

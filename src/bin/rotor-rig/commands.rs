@@ -56,12 +56,18 @@ pub fn sweep(a: &SweepArgs) -> Result<(), String> {
             a.from, a.to
         ));
     }
+    if !(a.tolerance.is_finite() && a.tolerance >= 0.0 && a.max_settle.is_finite()) {
+        return Err(format!(
+            "--tolerance {} and --max-settle {} must be finite and >= 0",
+            a.tolerance, a.max_settle
+        ));
+    }
     let plan = SweepPlan {
-        from: a.from,
-        to: a.to,
-        step: a.step,
         settle: a.settle,
         window: a.window,
+        tolerance: a.tolerance,
+        max_settle: a.max_settle,
+        ..SweepPlan::new(a.from, a.to, a.step)
     };
     let directions: &[Direction] = match a.direction {
         DirectionArg::Up => &[Direction::Up],
@@ -112,7 +118,14 @@ pub fn sweep(a: &SweepArgs) -> Result<(), String> {
     if let Some(png) = &a.plot {
         plot::sweep(png, &points, &a.rig.preset).map_err(|e| format!("{}: {e}", png.display()))?;
     }
-    eprintln!("rotor-rig: {} points to {}", points.len(), a.out.display());
+    let unsettled = points.iter().filter(|p| !p.settled).count();
+    eprintln!(
+        "rotor-rig: {} points to {} ({unsettled} did not settle to {} within {} s)",
+        points.len(),
+        a.out.display(),
+        a.tolerance,
+        a.max_settle
+    );
     Ok(())
 }
 
@@ -365,8 +378,10 @@ pub fn envelope(a: &EnvelopeArgs) -> Result<(), String> {
     while signal.len() < samples {
         sim.step().map_err(|e| e.to_string())?;
         bar.inc(1);
-        // The chain runs through the settling too, so its filters are settled.
-        if let Some(frame) = bank.sample(&sim) {
+        // The chain runs through the settling too, so its filters are settled;
+        // it reads the step's start instant (RK4's first stage, no extra
+        // evaluation).
+        if let Some(frame) = bank.push(sim.last_step_start(), &sim.rig) {
             if sim.steps() > settle_steps {
                 signal.push(frame.accel[support][axis]);
             }

@@ -118,12 +118,18 @@ pub struct SweepArgs {
     /// Sweep direction.
     #[arg(long, value_enum, default_value = "up")]
     pub direction: DirectionArg,
-    /// Settling time at each speed, s.
+    /// Least settling time at each speed, s.
     #[arg(long, default_value_t = rotor_rig::sweep::SweepPlan::DEFAULT_SETTLE)]
     pub settle: f64,
     /// Measuring window at each speed, s.
     #[arg(long, default_value_t = rotor_rig::sweep::SweepPlan::DEFAULT_WINDOW)]
     pub window: f64,
+    /// Settled when two consecutive windows' amplitudes agree to this fraction.
+    #[arg(long, default_value_t = rotor_rig::sweep::SweepPlan::DEFAULT_TOLERANCE)]
+    pub tolerance: f64,
+    /// Most settling time at each speed, s.
+    #[arg(long, default_value_t = rotor_rig::sweep::SweepPlan::DEFAULT_MAX_SETTLE)]
+    pub max_settle: f64,
     /// CSV output: direction,omega1_rad_s,amp_lp_m,amp_hp_m.
     #[arg(long)]
     pub out: PathBuf,

@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rotor_rig::acquisition::Block;
+use rotor_rig::acquisition::Quantity;
 use rotor_rig::interface::{Clock, RigState, SampleBlock, Topic};
 use rotor_rig::scenario::Scenario;
 use rotor_rig::session::{Outputs, RigSession};
@@ -174,7 +174,7 @@ impl BagSink {
 }
 
 impl Outputs for BagSink {
-    fn block(&mut self, topic: Topic, _block: &Block, msg: SampleBlock) {
+    fn block(&mut self, topic: Topic, _quantity: Quantity, msg: SampleBlock) {
         self.write(topic, msg.header.stamp.to_nanos(), &msg);
     }
     fn state(&mut self, msg: RigState) {

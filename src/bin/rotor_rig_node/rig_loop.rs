@@ -13,8 +13,8 @@ use std::time::Instant;
 use ros2_client::builtin_interfaces::Time;
 use ros2_client::{ParameterValue, ReadError, Subscription};
 use rotor_rig::acquisition::{
-    AcquisitionError, AmplitudeMeter, Amplitudes, Block, CommandError, DefectChange, Quantity,
-    SfdSwitch, SpeedCommand,
+    AcquisitionError, AmplitudeMeter, Amplitudes, CommandError, DefectChange, Quantity, SfdSwitch,
+    SpeedCommand,
 };
 use rotor_rig::config::{BlowUpAction, RigConfig};
 use rotor_rig::interface::{self, Topic};
@@ -118,8 +118,6 @@ pub struct TickOutcome {
 
 /// The simulated rig with its acquisition and bookkeeping.
 pub struct RigLoop {
-    /// The configuration in force (live changes applied).
-    pub config: RigConfig,
     session: RigSession,
     amp_status: AmplitudeMeter,
     amp_diag: AmplitudeMeter,
@@ -148,7 +146,6 @@ impl RigLoop {
     ) -> Result<Self, SessionError> {
         let session = RigSession::new(&config, scenario, time_base.offset_ns())?;
         Ok(Self {
-            config,
             session,
             amp_status: AmplitudeMeter::default(),
             amp_diag: AmplitudeMeter::default(),
@@ -165,9 +162,36 @@ impl RigLoop {
         })
     }
 
+    /// The configuration in force: the simulated rig's own, so that
+    /// commands, live parameters and the scenario's events all land in
+    /// one place (the parameters mirror it, the validator judges by it).
+    pub fn config(&self) -> &RigConfig {
+        &self.session.sim.rig.config
+    }
+
+    /// Take the live parameter changes in `next` (derived from
+    /// [`Self::config`]); the dampers are switched (and checked) by
+    /// [`Self::switch_dampers`] only, so their state is kept here.
+    pub fn set_config(&mut self, next: RigConfig) {
+        let cfg = &mut self.session.sim.rig.config;
+        let dampers = cfg.dampers;
+        *cfg = next;
+        cfg.dampers = dampers;
+    }
+
     /// Asked real-time factor.
     pub fn rtf(&self) -> f64 {
-        self.config.node.real_time_factor
+        self.config().node.real_time_factor
+    }
+
+    /// Integration steps in `seconds` of simulated time (at least 1).
+    pub fn steps_in(&self, seconds: f64) -> u64 {
+        let n = (seconds * self.session.acq.step_clock().rate_hz()).ceil();
+        if n.is_finite() && n >= 1.0 {
+            n as u64
+        } else {
+            1
+        }
     }
 
     /// Simulated time since the start of the run, ns.
@@ -226,14 +250,26 @@ impl RigLoop {
         }
     }
 
+    fn defect_params(&self, out: &mut TickOutcome) {
+        let d = self.config().defect;
+        for (k, v) in [
+            ("defect.present", ParameterValue::Boolean(d.present)),
+            ("defect.depth", ParameterValue::Double(d.depth)),
+            ("defect.length", ParameterValue::Double(d.length)),
+            (
+                "defect.initial_angle",
+                ParameterValue::Double(d.initial_angle),
+            ),
+        ] {
+            out.param_updates.push((k.to_string(), v));
+        }
+    }
+
     /// Switch dampers (a command or a parameter); refusals are reported.
     pub fn switch_dampers(&mut self, enabled: [bool; 3], log: &Logger, out: &mut TickOutcome) {
         match SfdSwitch::validate(enabled, &self.session.sim) {
             Ok(s) => {
                 s.apply(&mut self.session.sim);
-                for (i, d) in self.config.dampers.by_support_mut().into_iter().enumerate() {
-                    d.enabled = enabled[i];
-                }
                 self.counters.accepted += 1;
                 log.info(&format!(
                     "SFDs now lp_front={} lp_rear={} hp_front={}",
@@ -256,7 +292,7 @@ impl RigLoop {
                     cmd.target_lp_speed_rad_s,
                     cmd.ramp_rate_rad_s2,
                     cmd.speed_ratio,
-                    &self.config,
+                    self.config(),
                 ) {
                     Ok(c) => {
                         c.apply(&mut self.session.sim);
@@ -292,28 +328,17 @@ impl RigLoop {
                     cmd.depth_m,
                     cmd.length_m,
                     cmd.initial_angle_rad,
-                    &self.config,
+                    self.config(),
                 ) {
                     Ok(c) => {
                         c.apply(&mut self.session.sim);
-                        self.config.defect = c.defect;
                         self.counters.accepted += 1;
-                        let d = c.defect;
+                        let d = self.config().defect;
                         log.info(&format!(
                             "defect command: present={} depth={} m length={} m initial_angle={} rad",
                             d.present, d.depth, d.length, d.initial_angle
                         ));
-                        for (k, v) in [
-                            ("defect.present", ParameterValue::Boolean(d.present)),
-                            ("defect.depth", ParameterValue::Double(d.depth)),
-                            ("defect.length", ParameterValue::Double(d.length)),
-                            (
-                                "defect.initial_angle",
-                                ParameterValue::Double(d.initial_angle),
-                            ),
-                        ] {
-                            out.param_updates.push((k.to_string(), v));
-                        }
+                        self.defect_params(out);
                     }
                     Err(e) => self.refuse(log, &e, out),
                 },
@@ -341,6 +366,7 @@ impl RigLoop {
             overruns: self.counters.overruns,
             refused_commands: self.counters.refused,
         };
+        let (dampers, defect) = (self.dampers_on(), self.config().defect);
         let mut sink = Sink {
             pubs,
             counters: &mut self.counters,
@@ -349,6 +375,14 @@ impl RigLoop {
             clock: clock && self.time_base == TimeBase::Sim,
         };
         let result = self.session.tick(steps, &mut sink);
+        // The scenario's damper and defect events act on the rig: the
+        // parameters follow.
+        if self.dampers_on() != dampers {
+            self.damper_params(out);
+        }
+        if self.config().defect != defect {
+            self.defect_params(out);
+        }
         if let Err(e) = result {
             self.blow_up(e, log, out);
             return;
@@ -389,7 +423,7 @@ impl RigLoop {
             String::new()
         };
         let give_up = self.futile_resets >= MAX_FUTILE_RESETS;
-        match self.config.node.on_blow_up {
+        match self.config().node.on_blow_up {
             BlowUpAction::Hold => {
                 self.counters.holding = true;
                 log.error(&format!(
@@ -452,9 +486,9 @@ impl RigLoop {
             steps: self.session.sim.steps(),
             wall_contacts: self.session.sim.wall_contacts(),
             amplitudes: amps,
-            sample_rate_hz: self.config.acquisition.sample_rate_hz,
-            block_size: self.config.acquisition.block_size,
-            on_blow_up: match self.config.node.on_blow_up {
+            sample_rate_hz: self.config().acquisition.sample_rate_hz,
+            block_size: self.config().acquisition.block_size,
+            on_blow_up: match self.config().node.on_blow_up {
                 BlowUpAction::Hold => "hold",
                 BlowUpAction::Reset => "reset",
             },
@@ -500,18 +534,17 @@ struct Sink<'a> {
 }
 
 impl Outputs for Sink<'_> {
-    fn block(&mut self, topic: Topic, b: &Block, msg: interface::SampleBlock) {
+    fn block(&mut self, topic: Topic, quantity: Quantity, msg: interface::SampleBlock) {
         let (idx, publisher) = match topic {
             Topic::Acceleration => (1, &self.pubs.acceleration),
             _ => (0, &self.pubs.displacement),
         };
-        if b.quantity == Quantity::Displacement {
-            let mut block_amp = AmplitudeMeter::default();
-            block_amp.add_block(b);
-            self.amp_status.merge(&block_amp);
-            self.amp_diag.merge(&block_amp);
+        if quantity == Quantity::Displacement {
+            let n = msg.samples_per_channel as usize;
+            self.amp_status.add_samples(quantity, n, &msg.data);
+            self.amp_diag.add_samples(quantity, n, &msg.data);
             let mut m = self.counters.max_abs_displacement;
-            for &v in &b.data {
+            for &v in &msg.data {
                 let a = v.abs();
                 m = if a > m { a } else { m };
             }

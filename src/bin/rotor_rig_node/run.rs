@@ -51,6 +51,68 @@ pub enum NodeError {
     /// Session set-up (acquisition, scenario).
     #[error(transparent)]
     Session(#[from] rotor_rig::session::SessionError),
+    /// A period or limit that is not a usable duration.
+    #[error("{what} = {value} s is not a usable duration: {reason}")]
+    Duration {
+        /// The option or parameter.
+        what: &'static str,
+        /// Its value, s.
+        value: f64,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// A duration of `value` seconds, or why not (negative, not finite, too
+/// large): never a panic, whatever a peer or the command line asked for.
+fn duration(what: &'static str, value: f64) -> Result<Duration, NodeError> {
+    Duration::try_from_secs_f64(value).map_err(|e| NodeError::Duration {
+        what,
+        value,
+        reason: e.to_string(),
+    })
+}
+
+/// `d` if it is not zero (a zero period panics tokio's interval).
+fn positive(d: Duration) -> Result<Duration, NodeError> {
+    if d.is_zero() {
+        Err(NodeError::Duration {
+            what: "node.status_period_s",
+            value: 0.0,
+            reason: "must be > 0".into(),
+        })
+    } else {
+        Ok(d)
+    }
+}
+
+/// Most simulated time advanced in one synchronous call; a tick asking for
+/// more (a large real_time_factor) runs in such chunks, yielding between.
+const MAX_CHUNK_S: f64 = 1.0;
+
+/// Advance `steps` in chunks of at most [`MAX_CHUNK_S`] of simulated time,
+/// yielding to the runtime between chunks; stops early on a blow-up or a
+/// hold. `clock`: publish /clock after the last chunk.
+async fn advance_chunked(
+    rig: &mut RigLoop,
+    steps: u64,
+    clock: bool,
+    pubs: &topics::Publishers,
+    log: &Logger,
+    outcome: &mut TickOutcome,
+) {
+    let chunk = rig.steps_in(MAX_CHUNK_S);
+    let mut left = steps;
+    loop {
+        let k = left.min(chunk);
+        left -= k;
+        let blow_ups = rig.counters.blow_ups;
+        rig.advance(k, clock && left == 0, pubs, log, outcome);
+        if left == 0 || rig.holding() || rig.counters.blow_ups != blow_ups {
+            return;
+        }
+        tokio::task::yield_now().await;
+    }
 }
 
 /// What the parameter validator sees of the running node.
@@ -83,6 +145,15 @@ pub async fn run(
     } else {
         format!("{ns}/{name}")
     };
+    // Command-line durations: refused before anything starts.
+    let wall_duration = opts
+        .duration_s
+        .map(|d| duration("--duration-s", d))
+        .transpose()?;
+    let wait = opts
+        .wait_for_subscribers_s
+        .map(|d| duration("--wait-for-subscribers", d))
+        .transpose()?;
     let disc = DiscoveryConfig::from_env()?;
     // Declared first, dropped last (after the node and its endpoints).
     let context = disc.build_context()?;
@@ -185,7 +256,7 @@ pub async fn run(
     for w in &ros.ignored {
         log.warn(&format!("--ros-args {w}: accepted, has no effect here"));
     }
-    let c = &rig.config;
+    let c = rig.config();
     log.info(&format!(
         "{fq_name} up: preset {}, defect {}, SFDs {:?}, LP {} rad/s, {} Hz in blocks of {}, \
          real_time_factor {} (time base: {}), domain {} discovery {:?}",
@@ -213,7 +284,14 @@ pub async fn run(
     println!("READY {fq_name}");
     if let Some(limit) = opts.wait_for_subscribers_s {
         // A recording from the first message on (tests, datasets).
-        let until = Instant::now() + Duration::from_secs_f64(limit);
+        let until =
+            Instant::now()
+                .checked_add(wait.unwrap_or_default())
+                .ok_or(NodeError::Duration {
+                    what: "--wait-for-subscribers",
+                    value: limit,
+                    reason: "too far in the future".into(),
+                })?;
         loop {
             let counts = [
                 pubs.displacement.get_subscription_count(&node),
@@ -238,13 +316,20 @@ pub async fn run(
     }
 
     // ---- timers
-    let tick_period = Duration::from_secs_f64(rig.config.node.tick_period_s);
+    let tick_period = duration("node.tick_period_s", rig.config().node.tick_period_s)?;
+    if tick_period.is_zero() {
+        return Err(NodeError::Duration {
+            what: "node.tick_period_s",
+            value: 0.0,
+            reason: "must be > 0".into(),
+        });
+    }
     let mut ticker = interval(tick_period);
     ticker.set_missed_tick_behavior(MissedTickBehavior::Burst);
     let mut diag_timer = interval(DIAGNOSTICS_PERIOD);
     diag_timer.set_missed_tick_behavior(MissedTickBehavior::Skip);
-    let mut status_period = rig.config.node.status_period_s;
-    let mut status_timer = interval(Duration::from_secs_f64(status_period));
+    let mut status_period = rig.config().node.status_period_s;
+    let mut status_timer = interval(positive(duration("node.status_period_s", status_period)?)?);
     status_timer.set_missed_tick_behavior(MissedTickBehavior::Skip);
     status_timer.tick().await; // the first tick is immediate: skip it
     let mut sigterm =
@@ -261,8 +346,9 @@ pub async fn run(
     let ctrl_c = tokio::signal::ctrl_c();
     tokio::pin!(ctrl_c);
     let wall_limit = async {
-        match opts.duration_s {
-            Some(d) => tokio::time::sleep(Duration::from_secs_f64(d)).await,
+        match wall_duration {
+            // A sleep too long for the timer wheel is clamped by tokio.
+            Some(d) => tokio::time::sleep(d).await,
             None => std::future::pending::<()>().await,
         }
     };
@@ -315,7 +401,7 @@ pub async fn run(
                 rig.counters.ticks += 1;
                 rig.take_commands(&subs, &log, &mut outcome);
                 let steps = rig.steps_for(rig.rtf() * tick_period.as_secs_f64());
-                rig.advance(steps, true, &pubs, &log, &mut outcome);
+                advance_chunked(&mut rig, steps, true, &pubs, &log, &mut outcome).await;
             }
             _ = std::future::ready(()), if free => {
                 drain_params(&mut param_rx, &mut echoes, &mut rig, &log, &mut outcome);
@@ -324,7 +410,7 @@ pub async fn run(
                 // As fast as possible: one tick period of simulated time.
                 let steps = rig.steps_for(tick_period.as_secs_f64());
                 let clock = last_clock.elapsed() >= CLOCK_MIN_PERIOD;
-                rig.advance(steps, clock, &pubs, &log, &mut outcome);
+                advance_chunked(&mut rig, steps, clock, &pubs, &log, &mut outcome).await;
                 if clock {
                     last_clock = Instant::now();
                 }
@@ -333,8 +419,8 @@ pub async fn run(
         }
         // The validator judges against the configuration in force.
         if let Ok(mut s) = shared.lock() {
-            if s.config != rig.config {
-                s.config = rig.config.clone();
+            if s.config != *rig.config() {
+                s.config = rig.config().clone();
             }
         }
         // Parameters that mirror the rig (dampers, defect, the factor's
@@ -348,11 +434,17 @@ pub async fn run(
                 }
             }
         }
-        if rig.config.node.status_period_s != status_period {
-            status_period = rig.config.node.status_period_s;
-            status_timer = interval(Duration::from_secs_f64(status_period));
-            status_timer.set_missed_tick_behavior(MissedTickBehavior::Skip);
-            status_timer.tick().await;
+        if rig.config().node.status_period_s != status_period {
+            status_period = rig.config().node.status_period_s;
+            // Validated, but a bad value must never panic the node.
+            match duration("node.status_period_s", status_period).and_then(positive) {
+                Ok(p) => {
+                    status_timer = interval(p);
+                    status_timer.set_missed_tick_behavior(MissedTickBehavior::Skip);
+                    status_timer.tick().await;
+                }
+                Err(e) => log.warn(&format!("{e}; the status period is unchanged")),
+            }
         }
         pending_urgent |= outcome.urgent_diagnostics;
         if urgent || (pending_urgent && last_diag.elapsed() >= URGENT_MIN_PERIOD) {
@@ -416,23 +508,19 @@ fn drain_params(
         if name == "use_sim_time" || name == params::PRESET {
             continue;
         }
-        let current = params::declared(&rig.config, "")
+        let current = params::declared(rig.config(), "")
             .into_iter()
             .find(|(k, _)| *k == name)
             .map(|(_, v)| v);
         if current.as_ref() == Some(&value) {
             continue; // the declarations at start-up, or no change
         }
-        match params::with_change(&rig.config, &name, &value) {
+        match params::with_change(rig.config(), &name, &value) {
             Ok(new) => {
                 let dampers: [bool; 3] = new.dampers.by_support().map(|d| d.enabled);
-                let old: [bool; 3] = rig.config.dampers.by_support().map(|d| d.enabled);
-                let mut next = new.clone();
+                let old: [bool; 3] = rig.dampers_on();
                 // Dampers are switched (and checked) by the rig itself.
-                for (d, o) in next.dampers.by_support_mut().into_iter().zip(old) {
-                    d.enabled = o;
-                }
-                rig.config = next;
+                rig.set_config(new);
                 log.info(&format!("parameter {name} = {value:?}"));
                 if dampers != old {
                     rig.switch_dampers(dampers, log, out);
@@ -475,4 +563,19 @@ fn print_status(rig: &mut RigLoop, rtf: f64) {
         c.blow_ups,
         if c.holding { " HOLDING" } else { "" }
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn durations_from_floats_never_panic() {
+        assert_eq!(duration("x", 0.25).unwrap(), Duration::from_millis(250));
+        for bad in [-1.0, f64::NAN, f64::INFINITY, 1e300] {
+            let e = duration("--duration-s", bad).unwrap_err().to_string();
+            assert!(e.starts_with("--duration-s = "), "{e}");
+        }
+        assert!(positive(Duration::ZERO).is_err());
+    }
 }
