@@ -262,15 +262,7 @@ fn defect_grows_linearly_and_stops_at_its_limit() {
 /// Height of the line at `f` over the median of the spectrum within
 /// ±40 Hz of it (leaving out ±3 Hz around the line).
 fn line_over_background(s: &Spectrum, f: f64) -> f64 {
-    let mut around: Vec<f64> = s
-        .freqs_hz
-        .iter()
-        .zip(&s.amplitude)
-        .filter(|(g, _)| (*g - f).abs() > 3.0 && (*g - f).abs() < 40.0)
-        .map(|(_, a)| *a)
-        .collect();
-    around.sort_by(f64::total_cmp);
-    s.amplitude_at(f) / around[around.len() / 2]
+    s.line_over_background(f, 3.0, 40.0).expect("a background")
 }
 
 #[test]

@@ -158,6 +158,29 @@ impl Spectrum {
         }
         self.amplitude[lo..hi].iter().copied().fold(0.0, f64::max)
     }
+
+    /// How far the line at `freq_hz` ([`Self::amplitude_at`]) stands above
+    /// the background: its amplitude over the median amplitude of the bins
+    /// within `span_hz` of it, leaving out those within `exclude_hz`. `None`
+    /// when no bin is left to form the background, or it is zero.
+    pub fn line_over_background(&self, freq_hz: f64, exclude_hz: f64, span_hz: f64) -> Option<f64> {
+        let mut around: Vec<f64> = self
+            .freqs_hz
+            .iter()
+            .zip(&self.amplitude)
+            .filter(|(f, _)| {
+                let d = (*f - freq_hz).abs();
+                d > exclude_hz && d < span_hz
+            })
+            .map(|(_, a)| *a)
+            .collect();
+        if around.is_empty() {
+            return None;
+        }
+        around.sort_by(f64::total_cmp);
+        let median = around[around.len() / 2];
+        (median > 0.0).then(|| self.amplitude_at(freq_hz) / median)
+    }
 }
 
 /// Amplitude spectrum of `signal` sampled at `sample_rate_hz`.
@@ -609,5 +632,20 @@ mod tests {
         // Messages carry the values.
         let msg = AnalysisError::TooShort { len: 3, min: 4 }.to_string();
         assert!(msg.contains('3') && msg.contains('4'));
+    }
+
+    #[test]
+    fn line_over_background_is_line_over_the_median_around_it() {
+        let freqs_hz: Vec<f64> = (0..200).map(f64::from).collect();
+        let mut amplitude = vec![1.0; 200];
+        amplitude[100] = 10.0;
+        amplitude[120] = 50.0; // a neighbour line does not move the median
+        let s = Spectrum {
+            freqs_hz,
+            amplitude,
+            bin_hz: 1.0,
+        };
+        assert_eq!(s.line_over_background(100.0, 3.0, 40.0), Some(10.0));
+        assert_eq!(s.line_over_background(100.0, 3.0, 2.0), None);
     }
 }

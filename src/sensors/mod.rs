@@ -1,6 +1,10 @@
 //! The measurement chain (MODEL.md §5): accelerometers on the three support
-//! housings and displacement probes at the three supports, x and y each,
-//! sampled at `acquisition.sample_rate_hz`.
+//! housings and displacement probes, x and y each, sampled at
+//! `acquisition.sample_rate_hz`. The channels are used two ways: the node
+//! and the recorder wrap them in `acquisition` channel sets (probes at both
+//! discs and the three supports, 10 channels; accelerometers at the three
+//! housings, 6), and [`SensorBank`] bundles the three supports' twelve for
+//! offline use (`rotor-rig envelope`).
 //!
 //! The simulation advances by fixed steps dt; the output rate is
 //! fs = 1/(D·dt) with a whole decimation factor D (2 by default:
@@ -23,7 +27,9 @@
 //! pass band. Each channel's noise is its own stream of one seed
 //! (`sensors.seed`), so runs are reproducible sample for sample.
 //!
-//! [`SensorBank`] holds all twelve channels; feed it after every step:
+//! [`SensorBank`] holds the supports' twelve channels; feed it after every
+//! step (`push(sim.last_step_start(), &sim.rig)` avoids the extra
+//! evaluation that [`SensorBank::sample`] makes):
 //!
 //! ```
 //! use rotor_rig::config::RigConfig;
