@@ -505,7 +505,9 @@ fn drain_params(
             echoes.remove(i);
             continue;
         }
-        if name == "use_sim_time" || name == params::PRESET {
+        // Start-up only: a live set of these is refused by the validator,
+        // so what arrives here is their declaration.
+        if name == "use_sim_time" || name == params::PRESET || name == params::SCENARIO {
             continue;
         }
         let current = params::declared(rig.config(), "")
