@@ -3,7 +3,7 @@
 
 The straightforward implementation a researcher would write first, used as
 the reference the Rust code is timed and cross-checked against. Equations
-follow /work/shared/MODEL.md (section numbers cited as §N).
+follow docs/PHYSICS.md (section numbers cited as §N).
 
     python3 benches/numpy_baseline.py --preset defect --omega1 600 --dt 2e-5 --sim-seconds 0.2 --json
     python3 benches/numpy_baseline.py --preset sfd --json          # ω1 = 2π·50, SFDs off

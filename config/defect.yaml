@@ -1,5 +1,5 @@
 # Preset `defect`: the inner-ring defect paper's rig (Yi, Hou, Gao, Chen, CJA 2021).
-# Its parameter table was not printed; these values (MODEL.md §6) reproduce its
+# Its parameter table was not printed; these values (PHYSICS.md §6) reproduce its
 # healthy and faulty amplitude-frequency curves. SI units throughout.
 rotors:
   lp: { mass: 97.37, diametral_inertia: 1.8454, polar_inertia: 3.6907 }

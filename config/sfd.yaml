@@ -1,5 +1,5 @@
 # Preset `sfd`: the squeeze-film-damper paper's rig (Chen et al., Hindawi 2021,
-# Table 1; MODEL.md §6). SI units throughout.
+# Table 1; PHYSICS.md §6). SI units throughout.
 rotors:
   lp: { mass: 97.37, diametral_inertia: 1.8454, polar_inertia: 3.6907 }
   hp: { mass: 108.30, diametral_inertia: 2.0060, polar_inertia: 4.0119 }

@@ -8,6 +8,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # Release: the sweep and spectrum tests simulate minutes of rig time.
+# The crate graph first: it is the architecture (see ARCHITECTURE.md).
+launch-scripts/check-crate-graph.sh
 cargo test --release
 
 if [[ "${ROTOR_RIG_SKIP_ROS:-0}" == 1 ]]; then

@@ -9,7 +9,7 @@ duration: 6.0
 speed:
   - { hold: 700.0, for: 6.0 }
 events:
-  - at: 2.0                  # s: the defect appears (MODEL.md §6 geometry)
+  - at: 2.0                  # s: the defect appears (PHYSICS.md §6 geometry)
     defect: { present: true, depth: 20.0e-6, length: 10.0e-3, initial_angle: 0.0 }
   - at: 3.5                  # s: and deepens by 5 µm/s up to 30 µm (2 s)
     defect_growth: { depth_rate: 5.0e-6, until_depth: 30.0e-6 }

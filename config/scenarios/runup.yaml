@@ -1,5 +1,5 @@
 # Run-up of the healthy `defect` rig through both main resonances
-# (MODEL.md §6: one excited by the HP speed, one by the LP speed, within
+# (PHYSICS.md §6: one excited by the HP speed, one by the LP speed, within
 # ω1 = 550 … 900 rad/s), slow enough to be quasi-steady, then a short dwell.
 #   rotor-rig record --scenario config/scenarios/runup.yaml …
 description: run-up 500 → 950 rad/s at 25 rad/s², healthy bearing

@@ -26,7 +26,7 @@ fi
 
 NODE="${ROTOR_RIG_NODE:-$REPO/target/release/rotor_rig_node}"
 if [[ "${ROTOR_RIG_SKIP_BUILD:-0}" != 1 || ! -x "$NODE" ]]; then
-  (cd "$REPO" && cargo build --release --bin rotor_rig_node)
+  (cd "$REPO" && cargo build --release -p rotor-rig-node)
 fi
 export ROTOR_RIG_NODE="$NODE"
 

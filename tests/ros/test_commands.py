@@ -171,3 +171,65 @@ def test_a_blow_up_never_reaches_a_topic(ros):
     assert rig.alive()
     for b in disp.msgs + acc.msgs:
         assert np.all(np.isfinite(np.asarray(b.data)))
+
+
+# Payloads that are not a SpeedCommand: nothing at all, shorter than the
+# CDR encapsulation header, and a header with a cut body.
+EMPTY = b""
+CUT_HEADER = b"\x00\x01"
+CUT_BODY = b"\x00\x01\x00\x00\x01\x02\x03"
+
+
+def test_bad_payloads_are_refused_and_never_hide_the_next_command(ros):
+    rig = ros.start_rig(*FAST)
+    st = states(ros)
+    logs = Collector(ros, Log, "/rosout", ROSOUT_QOS)
+    cmd = ros.node.create_publisher(SpeedCommand, "/rig/speed_command", RELIABLE10)
+    latest_state(ros, st, lambda s: s.sim_time_s > 0.2)
+    # The very first sample of a publisher is empty, then a valid command:
+    # the command takes effect (RustDDS drops the empty sample unread, and a
+    # reliable reader alone would wait for it for ever).
+    assert ros.spin_until(lambda: cmd.get_subscription_count() > 0, 30)
+    cmd.publish(EMPTY)
+    cmd.publish(SpeedCommand(target_lp_speed_rad_s=650.0, ramp_rate_rad_s2=1000.0, speed_ratio=0.0))
+    latest_state(ros, st, lambda s: s.target_lp_speed_rad_s == 650.0, timeout=30)
+    # The empty one is refused, counted and logged (once the reliable
+    # protocol had time to deliver it, a few seconds).
+    s1 = latest_state(ros, st, lambda s: s.refused_commands >= 1, timeout=30)
+    assert s1.refused_commands == 1, s1.refused_commands
+    # In the middle of a stream: a cut header, a cut body, an empty one.
+    for payload, target in [(CUT_HEADER, 600.0), (CUT_BODY, 620.0), (EMPTY, 640.0)]:
+        cmd.publish(payload)
+        cmd.publish(SpeedCommand(target_lp_speed_rad_s=target, ramp_rate_rad_s2=1000.0, speed_ratio=0.0))
+        latest_state(ros, st, lambda s, t=target: s.target_lp_speed_rad_s == t, timeout=30)
+    s2 = latest_state(ros, st, lambda s: s.refused_commands >= 4, timeout=30)
+    assert s2.refused_commands == 4, s2.refused_commands
+    # Each refusal is a WARN line on /rosout naming the topic, located in
+    # the node's command code (not in the logger).
+    def bad_lines():
+        return [m for m in logs.msgs if m.name == "rotor_rig" and "refused" in m.msg and "speed_command" in m.msg]
+    assert ros.spin_until(lambda: len(bad_lines()) >= 4, 30), [m.msg for m in logs.msgs]
+    for m in bad_lines():
+        assert m.level == Log.WARN
+        assert m.file.endswith(".rs") and not m.file.endswith("logging.rs"), (m.file, m.line)
+        assert m.line > 0
+    assert any("never arrived readable" in m.msg for m in bad_lines())
+    assert any("malformed" in m.msg for m in bad_lines())
+    assert rig.alive()
+
+
+def test_accepted_commands_are_logged_at_a_limited_rate(ros):
+    ros.start_rig(*FAST)
+    st = states(ros)
+    logs = Collector(ros, Log, "/rosout", ROSOUT_QOS)
+    cmd = ros.node.create_publisher(SpeedCommand, "/rig/speed_command", QoSProfile(
+        depth=100, reliability=ReliabilityPolicy.RELIABLE))
+    latest_state(ros, st, lambda s: s.sim_time_s > 0.2)
+    assert ros.spin_until(lambda: cmd.get_subscription_count() > 0, 30)
+    for i in range(40):
+        cmd.publish(SpeedCommand(target_lp_speed_rad_s=600.0 + i, ramp_rate_rad_s2=1000.0, speed_ratio=0.0))
+    latest_state(ros, st, lambda s: s.target_lp_speed_rad_s == 639.0, timeout=30)
+    ros.spin_for(1.5)
+    info = [m for m in logs.msgs if m.name == "rotor_rig" and m.msg.startswith("speed command")]
+    assert 1 <= len(info) <= 5, [m.msg for m in info]
+    assert latest_state(ros, st, lambda s: True).refused_commands == 0

@@ -70,11 +70,13 @@ def test_qos_as_discovered(ros):
         assert ros.spin_until(lambda: infos(topic), 30), topic
         assert infos(topic)[0].qos_profile.reliability == reliability, (topic, infos(topic)[0].qos_profile)
     for topic in SUBSCRIBED:
+        # The reliable subscription peers match, and the best-effort reader
+        # beside it that the node reads (docs/ROS.md, "Topics").
+        assert ros.spin_until(lambda: len(
+            [i for i in ros.node.get_subscriptions_info_by_topic(topic) if i.node_name == NODE]) == 2, 30), topic
         subs = [i for i in ros.node.get_subscriptions_info_by_topic(topic) if i.node_name == NODE]
-        assert ros.spin_until(
-            lambda: [i for i in ros.node.get_subscriptions_info_by_topic(topic) if i.node_name == NODE], 30)
-        subs = [i for i in ros.node.get_subscriptions_info_by_topic(topic) if i.node_name == NODE]
-        assert subs[0].qos_profile.reliability == ReliabilityPolicy.RELIABLE, topic
+        assert sorted(i.qos_profile.reliability for i in subs) == sorted(
+            [ReliabilityPolicy.RELIABLE, ReliabilityPolicy.BEST_EFFORT]), (topic, [i.qos_profile for i in subs])
 
 
 def test_no_clock_on_the_wall_clock(ros):

@@ -1,0 +1,336 @@
+//! PNG plots with plotters: labelled axes, SI units.
+
+use plotters::prelude::*;
+use rotor_analysis::modes::{CampbellPoint, Whirl};
+use rotor_analysis::spectrum::{amplitude_spectrum, Spectrum, Window};
+use rotor_model::coord;
+use rotor_model::frequencies::CharacteristicFrequencies;
+use rotor_model::sim::Observation;
+use rotor_session::sweep::{Direction, SweepPoint};
+use std::error::Error;
+use std::path::Path;
+
+type PlotResult = Result<(), Box<dyn Error>>;
+
+/// Disc-centre time histories kept for plotting.
+#[derive(Default)]
+pub struct History {
+    t: Vec<f64>,
+    x1: Vec<f64>,
+    y1: Vec<f64>,
+    x2: Vec<f64>,
+    y2: Vec<f64>,
+}
+
+impl History {
+    /// Keep one sample.
+    pub fn push(&mut self, o: &Observation) {
+        self.t.push(o.time);
+        self.x1.push(o.state[coord::X1]);
+        self.y1.push(o.state[coord::Y1]);
+        self.x2.push(o.state[coord::X2]);
+        self.y2.push(o.state[coord::Y2]);
+    }
+}
+
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-12);
+    (lo - pad, hi + pad)
+}
+
+type Area<'b> = DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>;
+
+/// A chart with the common caption, margin and label areas.
+fn chart_on<'a, 'b>(
+    area: &'a Area<'b>,
+    caption: &str,
+    font: u32,
+) -> ChartBuilder<'a, 'b, BitMapBackend<'b>> {
+    let mut b = ChartBuilder::on(area);
+    b.caption(caption, ("sans-serif", font))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(75);
+    b
+}
+
+/// A legend swatch: a short line in the series' colour.
+fn swatch<C: Color + Copy>(color: C) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color)
+}
+
+/// The legend box, the same on every chart.
+fn draw_legend<'a, 'b: 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, BitMapBackend<'b>, CT>,
+) -> PlotResult {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
+/// Amplitude–frequency curves: LP and HP panels, up and down sweeps.
+pub fn sweep(path: &Path, points: &[SweepPoint], title: &str) -> PlotResult {
+    let root = BitMapBackend::new(path, (1200, 900)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let panels = root.split_evenly((2, 1));
+    let (w_lo, w_hi) = range(points.iter().map(|p| p.omega1));
+    for (panel, (name, pick)) in panels.iter().zip([
+        (
+            "LP disc",
+            (|p: &SweepPoint| p.amp_lp) as fn(&SweepPoint) -> f64,
+        ),
+        ("HP disc", |p: &SweepPoint| p.amp_hp),
+    ]) {
+        let (_, a_hi) = range(points.iter().map(|p| pick(p) * 1e6));
+        let mut chart = chart_on(panel, &format!("{title}: {name} RMS amplitude"), 24)
+            .build_cartesian_2d(w_lo..w_hi, 0.0..a_hi)?;
+        chart
+            .configure_mesh()
+            .x_desc("LP speed ω1 (rad/s)")
+            .y_desc("amplitude (µm)")
+            .draw()?;
+        for (direction, color) in [(Direction::Up, BLUE), (Direction::Down, RED)] {
+            let series: Vec<(f64, f64)> = points
+                .iter()
+                .filter(|p| p.direction == direction)
+                .map(|p| (p.omega1, pick(p) * 1e6))
+                .collect();
+            if series.is_empty() {
+                continue;
+            }
+            chart
+                .draw_series(LineSeries::new(series, color.stroke_width(2)))?
+                .label(format!("{} sweep", direction.name()))
+                .legend(swatch(color));
+        }
+        draw_legend(&mut chart)?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+fn spectrum_panel(
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    s: &Spectrum,
+    name: &str,
+    lines: &[(String, f64)],
+) -> PlotResult {
+    let f_max = lines.iter().map(|l| l.1).fold(0.0, f64::max) * 1.3;
+    let f_max = f_max.max(50.0);
+    let visible: Vec<(f64, f64)> = s
+        .freqs_hz
+        .iter()
+        .zip(&s.amplitude)
+        .filter(|(f, _)| **f <= f_max && **f > 0.0)
+        .map(|(f, a)| (*f, (a * 1e6).max(1e-6)))
+        .collect();
+    let a_max = visible.iter().map(|v| v.1).fold(1e-6, f64::max) * 3.0;
+    let mut chart = chart_on(area, &format!("{name} x spectrum"), 20)
+        .build_cartesian_2d(0.0..f_max, (a_max * 1e-5..a_max).log_scale())?;
+    chart
+        .configure_mesh()
+        .x_desc("frequency (Hz)")
+        .y_desc("amplitude (µm)")
+        .draw()?;
+    chart.draw_series(LineSeries::new(visible, BLUE))?;
+    for (i, (label, f)) in lines.iter().enumerate() {
+        let color = Palette99::pick(i).to_rgba();
+        chart
+            .draw_series(LineSeries::new(
+                vec![(*f, a_max * 1e-5), (*f, a_max)],
+                color.stroke_width(1),
+            ))?
+            .label(label.clone())
+            .legend(swatch(color));
+    }
+    draw_legend(&mut chart)?;
+    Ok(())
+}
+
+/// Time histories, orbits and spectra with the characteristic lines marked.
+pub fn simulation(
+    path: &Path,
+    h: &History,
+    sample_rate: f64,
+    f: &CharacteristicFrequencies,
+    defect: bool,
+) -> PlotResult {
+    let root = BitMapBackend::new(path, (1400, 1000)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let panels = root.split_evenly((2, 2));
+
+    // Time histories (at most the first 0.1 s, so the waveform is visible).
+    let shown =
+        h.t.iter()
+            .take_while(|t| **t - h.t[0] <= 0.1)
+            .count()
+            .max(2)
+            .min(h.t.len());
+    let t0 = h.t.first().copied().unwrap_or(0.0);
+    let (y_lo, y_hi) = range(h.x1[..shown].iter().chain(&h.x2[..shown]).map(|v| v * 1e6));
+    let mut chart = chart_on(&panels[0], "disc centres, x", 20)
+        .build_cartesian_2d(0.0..(h.t[shown - 1] - t0), y_lo..y_hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc("x (µm)")
+        .draw()?;
+    for (name, series, color) in [("x1 (LP)", &h.x1, BLUE), ("x2 (HP)", &h.x2, RED)] {
+        chart
+            .draw_series(LineSeries::new(
+                h.t[..shown]
+                    .iter()
+                    .zip(&series[..shown])
+                    .map(|(t, v)| (t - t0, v * 1e6)),
+                color,
+            ))?
+            .label(name)
+            .legend(swatch(color));
+    }
+    draw_legend(&mut chart)?;
+
+    // Orbits.
+    let (x_lo, x_hi) = range(h.x1.iter().chain(&h.x2).map(|v| v * 1e6));
+    let (y_lo, y_hi) = range(h.y1.iter().chain(&h.y2).map(|v| v * 1e6));
+    let mut chart =
+        chart_on(&panels[1], "orbits", 20).build_cartesian_2d(x_lo..x_hi, y_lo..y_hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (µm)")
+        .y_desc("y (µm)")
+        .draw()?;
+    for (name, xs, ys, color) in [("LP", &h.x1, &h.y1, BLUE), ("HP", &h.x2, &h.y2, RED)] {
+        chart
+            .draw_series(LineSeries::new(
+                xs.iter().zip(ys.iter()).map(|(x, y)| (x * 1e6, y * 1e6)),
+                color,
+            ))?
+            .label(name)
+            .legend(swatch(color));
+    }
+    draw_legend(&mut chart)?;
+
+    let mut lines = vec![
+        ("fL".to_string(), f.lp_hz),
+        ("fH".to_string(), f.hp_hz),
+        ("2fH − fL".to_string(), 2.0 * f.hp_hz - f.lp_hz),
+    ];
+    if defect {
+        lines.push(("fi".to_string(), f.inner_defect_hz));
+        lines.push(("2fi − fL".to_string(), 2.0 * f.inner_defect_hz - f.lp_hz));
+        lines.push(("2fi".to_string(), 2.0 * f.inner_defect_hz));
+    }
+    for (panel, name, signal) in [(&panels[2], "LP", &h.x1), (&panels[3], "HP", &h.x2)] {
+        let s = amplitude_spectrum(signal, sample_rate, Window::Hann)?;
+        spectrum_panel(panel, &s, name, &lines)?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// Campbell diagram with the 1×LP and 1×HP excitation lines.
+pub fn campbell(path: &Path, table: &[CampbellPoint], ratio: f64) -> PlotResult {
+    let root = BitMapBackend::new(path, (1200, 800)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let w_lo = table.first().map_or(0.0, |p| p.lp_speed);
+    let w_hi = table.last().map_or(1.0, |p| p.lp_speed).max(w_lo + 1e-9);
+    let f_top = table
+        .iter()
+        .flat_map(|p| p.modes.iter().map(|m| m.frequency_hz))
+        .fold(0.0, f64::max)
+        .max(ratio * w_hi / std::f64::consts::TAU)
+        * 1.05;
+    let mut chart =
+        chart_on(&root, "Campbell diagram", 24).build_cartesian_2d(w_lo..w_hi, 0.0..f_top)?;
+    chart
+        .configure_mesh()
+        .x_desc("LP speed ω1 (rad/s)")
+        .y_desc("whirl frequency (Hz)")
+        .draw()?;
+    for (whirl, color, label) in [
+        (Whirl::Forward, BLUE, "forward whirl"),
+        (Whirl::Backward, RED, "backward whirl"),
+    ] {
+        let pts: Vec<(f64, f64)> = table
+            .iter()
+            .flat_map(|p| {
+                p.modes
+                    .iter()
+                    .filter(move |m| m.whirl == whirl || m.whirl == Whirl::Planar)
+                    .map(move |m| (p.lp_speed, m.frequency_hz))
+            })
+            .collect();
+        chart
+            .draw_series(pts.into_iter().map(|p| Circle::new(p, 2, color.filled())))?
+            .label(label)
+            .legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled()));
+    }
+    for (factor, label, color) in [(1.0, "1×LP", BLACK), (ratio, "1×HP", GREEN)] {
+        chart
+            .draw_series(LineSeries::new(
+                [w_lo, w_hi].map(|w| (w, factor * w / std::f64::consts::TAU)),
+                color.stroke_width(2),
+            ))?
+            .label(label)
+            .legend(swatch(color));
+    }
+    draw_legend(&mut chart)?;
+    root.present()?;
+    Ok(())
+}
+
+/// Envelope spectrum with the defect lines marked.
+pub fn envelope(
+    path: &Path,
+    s: &Spectrum,
+    f: &CharacteristicFrequencies,
+    title: &str,
+) -> PlotResult {
+    let root = BitMapBackend::new(path, (1200, 700)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let f_max = (4.0 * f.inner_defect_hz).max(f.hp_hz * 2.0).max(50.0) * 1.1;
+    let visible: Vec<(f64, f64)> = s
+        .freqs_hz
+        .iter()
+        .zip(&s.amplitude)
+        .filter(|(fr, _)| **fr <= f_max)
+        .map(|(fr, a)| (*fr, *a))
+        .collect();
+    let a_max = visible.iter().map(|v| v.1).fold(1e-12, f64::max) * 1.15;
+    let mut chart = chart_on(&root, title, 22).build_cartesian_2d(0.0..f_max, 0.0..a_max)?;
+    chart
+        .configure_mesh()
+        .x_desc("frequency (Hz)")
+        .y_desc("envelope amplitude (m/s²)")
+        .draw()?;
+    chart.draw_series(LineSeries::new(visible, BLUE))?;
+    let marks = [
+        ("fL", f.lp_hz, BLACK.to_rgba()),
+        ("fi", f.inner_defect_hz, RED.to_rgba()),
+        ("2fi", 2.0 * f.inner_defect_hz, RED.mix(0.6)),
+        ("3fi", 3.0 * f.inner_defect_hz, RED.mix(0.35)),
+    ];
+    for (label, fr, color) in marks {
+        chart
+            .draw_series(LineSeries::new(
+                vec![(fr, 0.0), (fr, a_max)],
+                color.stroke_width(1),
+            ))?
+            .label(format!("{label} = {fr:.1} Hz"))
+            .legend(swatch(color));
+    }
+    draw_legend(&mut chart)?;
+    root.present()?;
+    Ok(())
+}

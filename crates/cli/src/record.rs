@@ -1,0 +1,234 @@
+//! `rotor-rig record --scenario FILE --out DIR`: run a scenario as fast as
+//! possible through the node's own tick ([`rotor_session::session::RigSession`])
+//! and write what the node would publish into a rosbag2 bag (MCAP storage,
+//! `DIR/DIR_0.mcap` + `DIR/metadata.yaml`), without DDS.
+//!
+//! The bag itself is [`ros2_glue::bag`]'s (each message serialized as
+//! ROS 2 CDR, little endian, encapsulation header 00 01 00 00); this module
+//! gives it the node's topics, their `.msg` schemas and QoS, and is the
+//! session's [`Outputs`] sink. Stamps and log times are simulated time
+//! (ns), as the node stamps when it is not paced to the wall clock. The
+//! ticks are the node's: `node.tick_period_s` of simulated time each,
+//! /clock at the end of each tick.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use ros2_glue::bag::{self, BagError, BagOptions, BagWriter, OfferedQos, TopicId, TopicSpec};
+use rotor_measurement::Quantity;
+use rotor_scenario::Scenario;
+use rotor_session::interface::{Clock, RigState, SampleBlock, Topic};
+use rotor_session::session::{Outputs, RigSession};
+use rotor_session::RigSetup;
+use serde::Serialize;
+
+/// Arguments of `record`.
+#[derive(Args)]
+pub struct RecordArgs {
+    /// Scenario: a built-in name (runup, fault_onset, sfd_switching) or a YAML file.
+    #[arg(long)]
+    pub scenario: String,
+    /// Bag folder to create (must not exist).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Rig when the scenario names none: a preset or a YAML configuration.
+    #[arg(long, default_value = "defect")]
+    pub preset: String,
+    /// Override a configuration value by its dotted path, after the
+    /// scenario's `set:` (as `-p NAME:=VALUE` on the node). Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+    /// Namespace of the topics (the node's, default /rig).
+    #[arg(long, default_value = "/rig")]
+    pub ns: String,
+    /// No progress bar and no summary.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+const SAMPLE_BLOCK_MSG: &str = include_str!("../../../msg/msg/SampleBlock.msg");
+const RIG_STATE_MSG: &str = include_str!("../../../msg/msg/RigState.msg");
+
+/// The `ros2msg` schema of a topic's type: its definition, then each
+/// dependency under `MSG: pkg/Type`, separated as rosbag2 does.
+pub fn schema(topic: Topic) -> String {
+    let time = ("builtin_interfaces/Time", bag::BUILTIN_INTERFACES_TIME);
+    let header = ("std_msgs/Header", bag::STD_MSGS_HEADER);
+    match topic {
+        Topic::Displacement | Topic::Acceleration => {
+            bag::ros2msg_schema(SAMPLE_BLOCK_MSG, &[header, time])
+        }
+        Topic::State => bag::ros2msg_schema(RIG_STATE_MSG, &[header, time]),
+        Topic::Clock => bag::ros2msg_schema(bag::ROSGRAPH_MSGS_CLOCK, &[time]),
+    }
+}
+
+/// The QoS the node offers on `topic`.
+pub fn qos(topic: Topic) -> OfferedQos {
+    if topic.reliable() {
+        OfferedQos::reliable(topic.depth())
+    } else {
+        OfferedQos::best_effort(topic.depth())
+    }
+}
+
+/// The bag being written: an [`Outputs`] sink. A write that fails is kept
+/// in `error` (a sink cannot return it) and stops further writes.
+struct BagSink {
+    bag: BagWriter,
+    /// The bag's topic of each of [`Topic::ALL`].
+    ids: Vec<(Topic, TopicId)>,
+    error: Option<BagError>,
+}
+
+impl BagSink {
+    fn write<T: Serialize>(&mut self, topic: Topic, stamp_ns: i64, msg: &T) {
+        if self.error.is_some() {
+            return;
+        }
+        let t = u64::try_from(stamp_ns).unwrap_or(0);
+        let (_, id) = *self
+            .ids
+            .iter()
+            .find(|(k, _)| *k == topic)
+            .expect("every topic has a channel");
+        if let Err(e) = self.bag.write(id, t, msg) {
+            self.error = Some(e);
+        }
+    }
+}
+
+impl Outputs for BagSink {
+    fn block(&mut self, topic: Topic, _quantity: Quantity, msg: SampleBlock) {
+        self.write(topic, msg.header.stamp.to_nanos(), &msg);
+    }
+    fn state(&mut self, msg: RigState) {
+        self.write(Topic::State, msg.header.stamp.to_nanos(), &msg);
+    }
+    fn clock(&mut self, msg: Clock) {
+        self.write(Topic::Clock, msg.clock.to_nanos(), &msg);
+    }
+}
+
+fn full_name(ns: &str, topic: Topic) -> String {
+    let name = topic.name();
+    if name.starts_with('/') {
+        name.to_string()
+    } else {
+        format!("{}/{name}", ns.trim_end_matches('/'))
+    }
+}
+
+/// The whole rig file of a scenario (its `rig:` or `--preset`, its `set:`,
+/// then `--set`), errors naming the scenario's line.
+fn scenario_setup(
+    scenario: &Scenario,
+    default_rig: &str,
+    extra: &[(String, String)],
+) -> Result<RigSetup, String> {
+    scenario
+        .rig_with(default_rig, extra, RigSetup::load)
+        .map_err(|e| e.to_string())
+}
+
+/// Run `record`.
+pub fn record(args: &RecordArgs) -> Result<(), String> {
+    let mut pairs = Vec::new();
+    for item in &args.overrides {
+        let (k, v) = item
+            .split_once('=')
+            .ok_or_else(|| format!("--set `{item}`: expected KEY=VALUE"))?;
+        pairs.push((k.trim().to_string(), v.trim().to_string()));
+    }
+    let scenario = Scenario::load(&args.scenario).map_err(|e| e.to_string())?;
+    let setup = scenario_setup(&scenario, &args.preset, &pairs)?;
+    let mut session = RigSession::new(&setup, Some(&scenario), 0).map_err(|e| e.to_string())?;
+
+    let dir = &args.out;
+    let options = BagOptions::new(concat!("rotor-rig ", env!("CARGO_PKG_VERSION")));
+    let mut bag = BagWriter::create(dir, &options).map_err(|e| match e {
+        BagError::Exists { .. } | BagError::NoFolderName { .. } | BagError::CreateDir { .. } => {
+            format!("--out {e}")
+        }
+        e => e.to_string(),
+    })?;
+    let mut ids = Vec::new();
+    for topic in Topic::ALL {
+        let schema = schema(topic);
+        let id = bag
+            .add_topic(&TopicSpec {
+                name: &full_name(&args.ns, topic),
+                type_name: topic.type_name(),
+                schema: &schema,
+                qos: qos(topic),
+            })
+            .map_err(|e| e.to_string())?;
+        ids.push((topic, id));
+    }
+    let mut sink = BagSink {
+        bag,
+        ids,
+        error: None,
+    };
+
+    let total = session.scenario_remaining_steps().unwrap_or(0);
+    let bar = if !args.quiet && std::io::stderr().is_terminal() {
+        ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr())
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} record [{bar:40}] {percent:>3}% {msg} eta {eta}")
+            .map_err(|e| e.to_string())?
+            .progress_chars("=> "),
+    );
+    let tick_s = setup.node.tick_period_s;
+    let dt = setup.rig.solver.time_step;
+    let started = Instant::now();
+    let mut done = 0_u64;
+    // The node's tick, as fast as possible: a step loop outside
+    // rotor_session only in that it picks the tick lengths (the last one
+    // cut to the scenario's end) and reports progress.
+    while let Some(left) = session.scenario_remaining_steps().filter(|&n| n > 0) {
+        let steps = session.steps_for(tick_s).min(left).max(1);
+        session.tick(steps, &mut sink).map_err(|e| {
+            format!(
+                "{e} (the node would reset; a recording stops here, at run time {:.6} s)",
+                session.sim().time()
+            )
+        })?;
+        if let Some(e) = sink.error.take() {
+            return Err(e.to_string());
+        }
+        done += steps;
+        bar.set_position(done);
+        let wall = started.elapsed().as_secs_f64();
+        if wall > 0.0 {
+            bar.set_message(format!(
+                "{:.2} / {:.2} s sim, {:.1}x real time",
+                done as f64 * dt,
+                total as f64 * dt,
+                done as f64 * dt / wall
+            ));
+        }
+    }
+    bar.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    let summary = sink.bag.finish().map_err(|e| e.to_string())?;
+    let sim_s = done as f64 * dt;
+    if !args.quiet {
+        println!(
+            "record: {} ({}, {sim_s:.3} s simulated in {wall:.3} s wall: {:.1}x real time)",
+            dir.display(),
+            scenario.source,
+            sim_s / wall.max(1e-9)
+        );
+        for t in &summary.topics {
+            println!("record: {}: {} messages", t.name, t.count);
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,175 @@
+//! The `rotor-rig` tool as a user runs it: fixed flags and outputs, and bad
+//! input refused with a message, never a panic.
+
+use std::process::Command;
+
+fn rotor_rig(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_rotor-rig"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+#[test]
+fn modes_json_gives_the_sfd_papers_two_frequencies() {
+    let out = rotor_rig(&["modes", "--preset", "sfd", "--bearing", "stiff", "--json"]);
+    assert!(out.status.success());
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let f: Vec<f64> = doc["natural_frequencies_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert!(f.windows(2).all(|w| w[0] <= w[1]), "ascending: {f:?}");
+    assert!((f[0] - 61.9).abs() < 0.01 * 61.9, "{f:?}");
+    assert!((f[1] - 95.0).abs() < 0.01 * 95.0, "{f:?}");
+}
+
+#[test]
+fn sweep_writes_the_documented_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("s.csv");
+    let png = dir.path().join("s.png");
+    let out = rotor_rig(&[
+        "sweep",
+        "--preset",
+        "defect",
+        "--from",
+        "600",
+        "--to",
+        "610",
+        "--step",
+        "5",
+        "--direction",
+        "both",
+        "--settle",
+        "0.05",
+        "--window",
+        "0.05",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("direction,omega1_rad_s,amp_lp_m,amp_hp_m")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 6);
+    let up: Vec<&str> = rows.iter().filter(|r| r[0] == "up").map(|r| r[1]).collect();
+    let down: Vec<&str> = rows
+        .iter()
+        .filter(|r| r[0] == "down")
+        .map(|r| r[1])
+        .collect();
+    assert_eq!(up, ["600", "605", "610"]);
+    assert_eq!(down, ["610", "605", "600"]);
+    for r in &rows {
+        let a: f64 = r[2].parse().unwrap();
+        assert!(a.is_finite() && a > 0.0);
+    }
+    // A PNG file, by its signature.
+    assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
+}
+
+fn assert_refused(out: &std::process::Output, needles: &[&str]) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "should fail: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "missing `{n}` in: {err}");
+    }
+}
+
+#[test]
+fn bad_configuration_file_names_file_field_and_rule() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.yaml");
+    let text = rotor_model::config::BUILTIN_DEFECT.replace("rollers: 8", "rollers: 0");
+    std::fs::write(&path, text).unwrap();
+    let p = path.to_str().unwrap();
+    let out = rotor_rig(&["modes", "--preset", p]);
+    assert_refused(&out, &["bad.yaml", "bearing.rollers", "at least 1"]);
+
+    let text = rotor_model::config::BUILTIN_SFD.replace("clearance: 0.2e-3", "clearance: 0.0");
+    std::fs::write(&path, text).unwrap();
+    let out = rotor_rig(&["modes", "--preset", p]);
+    assert_refused(&out, &["bad.yaml", "dampers.lp_front.clearance", "> 0"]);
+
+    let text = rotor_model::config::BUILTIN_SFD.replace("gravity: 9.8", "gravity: 9.8\nmagic: 1");
+    std::fs::write(&path, text).unwrap();
+    let out = rotor_rig(&["modes", "--preset", p]);
+    assert_refused(&out, &["bad.yaml", "magic"]);
+
+    std::fs::write(&path, "rotors: [unclosed").unwrap();
+    let out = rotor_rig(&["modes", "--preset", p]);
+    assert_refused(&out, &["bad.yaml"]);
+
+    let out = rotor_rig(&["modes", "--preset", "/no/such/file.yaml"]);
+    assert_refused(&out, &["/no/such/file.yaml"]);
+}
+
+#[test]
+fn bad_flags_are_refused_without_panic() {
+    let out = rotor_rig(&["modes", "--set", "bearing.clearance=-1"]);
+    assert_refused(&out, &["bearing.clearance"]);
+    let out = rotor_rig(&["modes", "--set", "bearing.nope=1"]);
+    assert_refused(&out, &["bearing.nope"]);
+    let out = rotor_rig(&["modes", "--sfd", "middle"]);
+    assert_refused(&out, &["middle"]);
+    let out = rotor_rig(&["modes", "--speed", "NaN"]);
+    assert_refused(&out, &["speed"]);
+    let out = rotor_rig(&[
+        "sweep",
+        "--from",
+        "900",
+        "--to",
+        "550",
+        "--step",
+        "1",
+        "--out",
+        "/tmp/x.csv",
+    ]);
+    assert_refused(&out, &["--to", "from = 900.0"]);
+    // Plans that cannot be served are refused up front with the limit
+    // named, not by an allocation abort.
+    for (from, to, step, needle) in [
+        ("550", "900", "1e-9", "more than the most 100000"),
+        ("0", "1e300", "1e290", "more than the most 100000"),
+        ("550", "1600", "100", "drive.max_lp_speed"),
+    ] {
+        let args = [
+            "sweep",
+            "--from",
+            from,
+            "--to",
+            to,
+            "--step",
+            step,
+            "--out",
+            "/tmp/x.csv",
+        ];
+        assert_refused(&rotor_rig(&args), &[needle]);
+    }
+    let out = rotor_rig(&[
+        "simulate",
+        "--speed",
+        "600",
+        "--duration",
+        "0.1",
+        "--sample-rate",
+        "30000",
+        "--out",
+        "/tmp/x.csv",
+    ]);
+    assert_refused(&out, &["--sample-rate"]);
+}

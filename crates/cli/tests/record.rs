@@ -1,0 +1,192 @@
+//! `rotor-rig record`: a short scenario into a rosbag2 (MCAP) bag, read
+//! back with the mcap crate: topics, types, schemas, QoS metadata, exact
+//! message counts, contiguous stamps, and the data against a direct run of
+//! the library session.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+
+use rotor_measurement::Quantity;
+use rotor_scenario::Scenario;
+use rotor_session::interface::{Clock, RigState, SampleBlock, Topic};
+use rotor_session::session::{Outputs, RigSession};
+use rotor_session::RigSetup;
+
+/// 0.5 s: hold 700 rad/s, ramp to 720, the defect removed at 0.25 s.
+pub const SCENARIO: &str = "description: record test\n\
+rig: defect\n\
+duration: 0.5\n\
+speed:\n\
+  - { hold: 700.0, for: 0.2 }\n\
+  - { ramp: 720.0, rate: 100.0 }\n\
+events:\n\
+  - { at: 0.25, defect: { present: false } }\n";
+
+fn cdr<T: serde::de::DeserializeOwned>(data: &[u8]) -> T {
+    assert_eq!(&data[..4], &[0, 1, 0, 0], "CDR little-endian encapsulation");
+    cdr_encoding::from_bytes::<T, byteorder::LittleEndian>(&data[4..])
+        .expect("CDR")
+        .0
+}
+
+#[derive(Default)]
+struct Collect {
+    blocks: Vec<(Topic, SampleBlock)>,
+    states: Vec<RigState>,
+    clocks: Vec<Clock>,
+}
+
+impl Outputs for Collect {
+    fn block(&mut self, topic: Topic, _quantity: Quantity, msg: SampleBlock) {
+        self.blocks.push((topic, msg));
+    }
+    fn state(&mut self, msg: RigState) {
+        self.states.push(msg);
+    }
+    fn clock(&mut self, msg: Clock) {
+        self.clocks.push(msg);
+    }
+}
+
+#[test]
+fn a_recorded_bag_holds_the_node_topics_with_exact_counts_and_stamps() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario_path = dir.path().join("short.yaml");
+    std::fs::write(&scenario_path, SCENARIO).unwrap();
+    let bag = dir.path().join("bag");
+    let out = Command::new(env!("CARGO_BIN_EXE_rotor-rig"))
+        .args(["record", "--scenario"])
+        .arg(&scenario_path)
+        .arg("--out")
+        .arg(&bag)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mcap_path = bag.join("bag_0.mcap");
+    let bytes = std::fs::read(&mcap_path).unwrap();
+
+    // Expected: 0.5 s = 25 600 steps = 12 800 samples = 25 blocks of 512;
+    // states at 20 Hz including both ends: 11; /clock per 10 ms tick: 50.
+    let expected: BTreeMap<&str, (usize, &str)> = [
+        ("/rig/displacement", (25, "rotor_rig_msgs/msg/SampleBlock")),
+        ("/rig/acceleration", (25, "rotor_rig_msgs/msg/SampleBlock")),
+        ("/rig/state", (11, "rotor_rig_msgs/msg/RigState")),
+        ("/clock", (50, "rosgraph_msgs/msg/Clock")),
+    ]
+    .into_iter()
+    .collect();
+
+    let summary = mcap::Summary::read(&bytes).unwrap().expect("summary");
+    let mut by_topic: BTreeMap<String, Vec<(u64, Vec<u8>)>> = BTreeMap::new();
+    for ch in summary.channels.values() {
+        let (_, ty) = expected[ch.topic.as_str()];
+        let schema = ch.schema.as_ref().expect("schema");
+        assert_eq!(schema.name, ty);
+        assert_eq!(schema.encoding, "ros2msg");
+        assert_eq!(ch.message_encoding, "cdr");
+        let qos = &ch.metadata["offered_qos_profiles"];
+        let reliable = ch.topic.ends_with("state") || ch.topic == "/clock";
+        assert!(
+            qos.contains(if reliable {
+                "reliability: reliable"
+            } else {
+                "reliability: best_effort"
+            }),
+            "{qos}"
+        );
+        let text = String::from_utf8(schema.data.to_vec()).unwrap();
+        assert!(text.contains("MSG: builtin_interfaces/Time"), "{text}");
+    }
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        assert_eq!(m.log_time, m.publish_time);
+        by_topic
+            .entry(m.channel.topic.clone())
+            .or_default()
+            .push((m.log_time, m.data.to_vec()));
+    }
+    for (topic, (n, _)) in &expected {
+        assert_eq!(by_topic[*topic].len(), *n, "{topic}");
+    }
+
+    // Blocks: stamp b x 20 ms exactly, log time = stamp.
+    for topic in ["/rig/displacement", "/rig/acceleration"] {
+        for (b, (log, data)) in by_topic[topic].iter().enumerate() {
+            let msg: SampleBlock = cdr(data);
+            assert_eq!(msg.header.stamp.to_nanos() as u64, *log);
+            assert_eq!(*log, b as u64 * 20_000_000, "{topic} block {b}");
+            assert_eq!(msg.samples_per_channel, 512);
+            assert_eq!(msg.data.len(), 512 * msg.channel_names.len());
+        }
+    }
+    // States every 50 ms from 0 to 0.5 s; the ground truth follows the
+    // scenario: the defect is there up to 0.25 s, then gone.
+    let states: Vec<RigState> = by_topic["/rig/state"].iter().map(|(_, d)| cdr(d)).collect();
+    for (j, s) in states.iter().enumerate() {
+        assert_eq!(s.header.stamp.to_nanos(), j as i64 * 50_000_000);
+        assert_eq!(s.defect_present, j <= 5, "state {j} at {} s", s.sim_time_s);
+        if s.defect_present {
+            assert!(s.defect_depth_m > 0.0 && s.defect_span_rad > 0.0);
+            assert!(s.inner_defect_freq_hz > 0.0);
+        } else {
+            assert_eq!(s.defect_depth_m, 0.0);
+        }
+    }
+    assert_eq!(states[0].lp_speed_rad_s, 700.0);
+    assert!((states[10].lp_speed_rad_s - 720.0).abs() < 1e-9);
+    let clocks: Vec<Clock> = by_topic["/clock"].iter().map(|(_, d)| cdr(d)).collect();
+    for (k, c) in clocks.iter().enumerate() {
+        assert_eq!(c.clock.to_nanos(), (k as i64 + 1) * 10_000_000);
+    }
+
+    // metadata.yaml: rosbag2 version 9, the counts per topic.
+    let meta: serde_yaml::Value =
+        serde_yaml::from_str(&std::fs::read_to_string(bag.join("metadata.yaml")).unwrap()).unwrap();
+    let info = &meta["rosbag2_bagfile_information"];
+    assert_eq!(info["version"], 9);
+    assert_eq!(info["storage_identifier"], "mcap");
+    assert_eq!(info["relative_file_paths"][0], "bag_0.mcap");
+    assert_eq!(info["message_count"], 25 + 25 + 11 + 50);
+    assert_eq!(info["starting_time"]["nanoseconds_since_epoch"], 0);
+    assert_eq!(info["duration"]["nanoseconds"], 500_000_000);
+    for t in info["topics_with_message_count"].as_sequence().unwrap() {
+        let name = t["topic_metadata"]["name"].as_str().unwrap();
+        let (n, ty) = expected[name];
+        assert_eq!(t["message_count"], n as u64, "{name}");
+        assert_eq!(t["topic_metadata"]["type"], ty);
+        assert!(t["topic_metadata"]["offered_qos_profiles"][0]["depth"].is_u64());
+    }
+
+    // The same scenario through the library session directly: the bag holds
+    // exactly these messages (same seed, same ticks).
+    let sc = Scenario::from_file(&scenario_path).unwrap();
+    let setup = RigSetup::load(sc.rig.as_deref().unwrap_or("defect"), &sc.set).unwrap();
+    let mut session = RigSession::new(&setup, Some(&sc), 0).unwrap();
+    let mut direct = Collect::default();
+    while let Some(left) = session.scenario_remaining_steps().filter(|&n| n > 0) {
+        let steps = session.steps_for(setup.node.tick_period_s).min(left).max(1);
+        session.tick(steps, &mut direct).unwrap();
+    }
+    let disp: Vec<SampleBlock> = by_topic["/rig/displacement"]
+        .iter()
+        .map(|(_, d)| cdr(d))
+        .collect();
+    let direct_disp: Vec<&SampleBlock> = direct
+        .blocks
+        .iter()
+        .filter(|(t, _)| *t == Topic::Displacement)
+        .map(|(_, m)| m)
+        .collect();
+    assert_eq!(disp.len(), direct_disp.len());
+    for (a, b) in disp.iter().zip(direct_disp) {
+        assert_eq!(a, b);
+    }
+    assert_eq!(states, direct.states);
+    assert_eq!(clocks, direct.clocks);
+    assert!(Path::new(&mcap_path).exists());
+}

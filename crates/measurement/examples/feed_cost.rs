@@ -1,0 +1,76 @@
+//! Feed `N` recorded steps of preset `defect` through the realistic
+//! acquisition (default `sensors:` section), for instruction counts:
+//!
+//! ```text
+//! valgrind --tool=callgrind target/release/examples/feed_cost 0
+//! valgrind --tool=callgrind target/release/examples/feed_cost 200000
+//! ```
+//!
+//! The difference of the two totals over 200 000 is the chain's cost per
+//! step in instructions (the recording of the observations is the same in
+//! both runs: the first 4096 steps are recorded and replayed in a loop).
+//! With a second argument `time`, it also prints the wall time per step of
+//! the best of 5 runs of `N` steps for a few variants of the chain.
+
+use rotor_measurement::acquisition::Acquisition;
+use rotor_measurement::config::{AcquisitionConfig, SensorsConfig};
+use rotor_model::config::RigConfig;
+use rotor_model::sim::{Observation, Simulation};
+use std::time::Instant;
+
+fn run(sim: &Simulation, recorded: &[Observation], sensors: &SensorsConfig, steps: usize) -> usize {
+    let mut acq = Acquisition::from_config(sim.dt(), &AcquisitionConfig::default(), sensors)
+        .expect("acquisition");
+    let mut values = 0_usize;
+    for obs in recorded.iter().cycle().take(steps) {
+        acq.feed(sim.rig(), obs, &mut |b| values += b.data.len())
+            .expect("finite");
+    }
+    values
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let steps: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(100_000);
+    let config = RigConfig::preset("defect", &[]).expect("preset");
+    let mut sim = Simulation::new(&config);
+    let recorded: Vec<_> = (0..4096)
+        .map(|_| {
+            sim.step().expect("stable");
+            *sim.last_step_start()
+        })
+        .collect();
+    let mode = args.next();
+    if mode.as_deref() != Some("time") {
+        let mut sensors = SensorsConfig::default();
+        if mode.as_deref() == Some("ideal") {
+            sensors.kind = rotor_measurement::config::SensorKind::Ideal;
+        }
+        let values = run(&sim, &recorded, &sensors, steps);
+        println!("{steps} steps, {values} values published");
+        return;
+    }
+    let full = SensorsConfig::default();
+    let mut quiet = full;
+    quiet.accelerometers.noise.enabled = false;
+    quiet.probes.noise.enabled = false;
+    let mut no_aa = full;
+    no_aa.anti_alias.enabled = false;
+    let mut ideal = full;
+    ideal.kind = rotor_measurement::config::SensorKind::Ideal;
+    for (name, s) in [
+        ("realistic", full),
+        ("no noise", quiet),
+        ("no anti-alias", no_aa),
+        ("ideal", ideal),
+    ] {
+        let best = (0..5)
+            .map(|_| {
+                let t = Instant::now();
+                std::hint::black_box(run(&sim, &recorded, &s, steps));
+                t.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min);
+        println!("{name:>14}: {:6.1} ns/step", best / steps as f64 * 1e9);
+    }
+}

@@ -1,0 +1,63 @@
+//! Runs `Simulation::step` in a loop and prints the speed, for timing runs
+//! and instruction counts (callgrind) before and after a change:
+//!
+//! `cargo run --release -p rotor-model --example step_loop -- PRESET [STEPS] [--dampers] [--warmup N]`
+//!
+//! `--dampers` switches all three squeeze film dampers on; `--warmup N`
+//! (default 0) steps first, untimed, so the timed part sees the running
+//! orbit. Instructions per step under callgrind: run twice with different
+//! STEPS and divide the difference of the totals by the difference of STEPS.
+use rotor_model::config::RigConfig;
+use rotor_model::sim::Simulation;
+use std::time::Instant;
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let mut preset = "sfd".to_string();
+    let mut steps: u64 = 200_000;
+    let mut warmup: u64 = 0;
+    let mut dampers = false;
+    let mut positional = 0;
+    while let Some(arg) = args.next() {
+        match arg.as_str() {
+            "--dampers" => dampers = true,
+            "--warmup" => {
+                warmup = args
+                    .next()
+                    .and_then(|n| n.parse().ok())
+                    .expect("--warmup N")
+            }
+            _ => {
+                match positional {
+                    0 => preset = arg,
+                    1 => steps = arg.parse().expect("STEPS is a whole number"),
+                    _ => panic!("unexpected argument {arg}"),
+                }
+                positional += 1;
+            }
+        }
+    }
+    let overrides: Vec<(String, String)> = if dampers {
+        ["lp_front", "lp_rear", "hp_front"]
+            .iter()
+            .map(|d| (format!("dampers.{d}.enabled"), "true".to_string()))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let config = RigConfig::preset(&preset, &overrides).expect("preset");
+    let mut sim = Simulation::new(&config);
+    sim.advance_steps(warmup).expect("stable");
+    let start = Instant::now();
+    sim.advance_steps(steps).expect("stable");
+    let wall = start.elapsed().as_secs_f64();
+    let simulated = steps as f64 * sim.dt();
+    println!(
+        "preset={preset} dampers={dampers} steps={steps} wall={wall:.4}s steps/s={:.0} \
+         ns/step={:.1} real_time_factor={:.2} x1={:e}",
+        steps as f64 / wall,
+        1e9 * wall / steps as f64,
+        simulated / wall,
+        sim.state()[0],
+    );
+}

@@ -1,0 +1,692 @@
+//! The inter-shaft cylindrical roller bearing with a local defect on its
+//! inner ring (PHYSICS.md §3).
+
+use crate::config::{BearingParams, DefectParams};
+use crate::fastmath::{pow_10_9, rough_atan2, wrap_to_turn, Phasor, LINE_CONTACT_EXPONENT};
+use std::f64::consts::TAU;
+
+/// The trapezoidal groove on the inner ring: flat bottom over the middle
+/// 80 % of its span, linear ramps over 10 % at each end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DefectProfile {
+    /// Depth δe, m.
+    pub depth: f64,
+    /// Angular span Δ = le/ri, rad.
+    pub span: f64,
+    /// Initial angle φe of the leading edge, rad.
+    pub initial_angle: f64,
+}
+
+impl DefectProfile {
+    /// The defect of a configuration, if it is present and has depth and length.
+    pub fn from_params(p: &DefectParams, inner_radius: f64) -> Option<Self> {
+        (p.present && p.depth > 0.0 && p.length > 0.0).then(|| Self {
+            depth: p.depth,
+            span: p.length / inner_radius,
+            initial_angle: p.initial_angle,
+        })
+    }
+
+    /// Depth under a roller at angle `psi` ∈ [0, 2π) past the leading edge.
+    #[inline]
+    pub fn depth_at(&self, psi: f64) -> f64 {
+        let ramp = 0.1 * self.span;
+        if psi > self.span || psi < 0.0 {
+            0.0
+        } else if psi < ramp {
+            self.depth * psi / ramp
+        } else if psi <= self.span - ramp {
+            self.depth
+        } else {
+            self.depth * (self.span - psi) / ramp
+        }
+    }
+}
+
+/// Force of the bearing on the HP rotor (the LP rotor gets its negative).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BearingForce {
+    /// x component, N.
+    pub fx: f64,
+    /// y component, N.
+    pub fy: f64,
+    /// Rollers in contact.
+    pub rollers_loaded: u32,
+}
+
+/// The cage's angle at one instant, in the form the force needs: computed
+/// once per instant ([`InterShaftBearing::cage_phase`]) and shared by every
+/// evaluation at it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CagePhase {
+    /// (cos θc, sin θc).
+    pub cage: Phasor,
+    /// Angle of the cage past the defect's leading edge, (θc − θe) mod 2π,
+    /// θe = φ1 + φe (0 without a defect).
+    pub past_defect: f64,
+}
+
+/// The power law of one roller's contact, Kb·δⁿ: the line contact n = 10/9
+/// of cylindrical rollers (the presets) has a fast form.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum ContactLaw {
+    /// n = 10/9: [`pow_10_9`].
+    Line,
+    /// n = 3/2 (Hertz point contact): δ·√δ.
+    Point,
+    /// Any other n: `powf`.
+    General(f64),
+}
+
+impl ContactLaw {
+    fn new(exponent: f64) -> Self {
+        if exponent == LINE_CONTACT_EXPONENT {
+            Self::Line
+        } else if exponent == 1.5 {
+            Self::Point
+        } else {
+            Self::General(exponent)
+        }
+    }
+
+    /// δⁿ for δ > 0.
+    #[inline]
+    fn power(self, delta: f64) -> f64 {
+        match self {
+            Self::Line => pow_10_9(delta),
+            Self::Point => delta * delta.sqrt(),
+            Self::General(n) => delta.powf(n),
+        }
+    }
+}
+
+/// The bearing with its rollers' fixed angular offsets precomputed, so a force
+/// evaluation costs no trigonometry once the cage's angle is known
+/// ([`CagePhase`]) and one power per loaded roller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InterShaftBearing {
+    /// Contact stiffness Kb.
+    pub stiffness: f64,
+    /// Contact exponent n.
+    pub exponent: f64,
+    /// Radial clearance δ0.
+    pub clearance: f64,
+    /// Inner race radius ri.
+    pub inner_radius: f64,
+    /// Outer race radius ro.
+    pub outer_radius: f64,
+    /// The inner-ring defect, if any.
+    pub defect: Option<DefectProfile>,
+    /// 2π(k − 1)/Nb and its cosine and sine, k = 1…Nb.
+    offsets: Vec<(f64, f64, f64)>,
+}
+
+impl InterShaftBearing {
+    /// From the configuration.
+    pub fn new(b: &BearingParams, d: &DefectParams) -> Self {
+        let n = b.rollers as usize;
+        let offsets = (0..n)
+            .map(|k| {
+                let a = TAU * k as f64 / n as f64;
+                (a, a.cos(), a.sin())
+            })
+            .collect();
+        Self {
+            stiffness: b.contact_stiffness,
+            exponent: b.exponent,
+            clearance: b.clearance,
+            inner_radius: b.inner_radius,
+            outer_radius: b.outer_radius,
+            defect: DefectProfile::from_params(d, b.inner_radius),
+            offsets,
+        }
+    }
+
+    /// Number of rollers.
+    pub fn rollers(&self) -> usize {
+        self.offsets.len()
+    }
+
+    /// Cage angle θc = (ri·φ1 + ro·φ2)/(ri + ro), rollers rolling without slip.
+    #[inline]
+    pub fn cage_angle(&self, lp_angle: f64, hp_angle: f64) -> f64 {
+        (self.inner_radius * lp_angle + self.outer_radius * hp_angle)
+            / (self.inner_radius + self.outer_radius)
+    }
+
+    /// The cage's speed for rotor speeds ω1, ω2 (the derivative of
+    /// [`Self::cage_angle`]).
+    #[inline]
+    pub fn cage_speed(&self, lp_speed: f64, hp_speed: f64) -> f64 {
+        self.cage_angle(lp_speed, hp_speed)
+    }
+
+    /// The cage's phase at rotor angles φ1, φ2 (one `sin_cos`).
+    #[inline]
+    pub fn cage_phase(&self, lp_angle: f64, hp_angle: f64) -> CagePhase {
+        let cage = self.cage_angle(lp_angle, hp_angle);
+        self.cage_phase_with(Phasor::of_angle(cage), lp_angle, hp_angle)
+    }
+
+    /// The cage's phase when (cos θc, sin θc) is already known, e.g.
+    /// advanced by a rotation at constant speed.
+    #[inline]
+    pub fn cage_phase_with(&self, cage: Phasor, lp_angle: f64, hp_angle: f64) -> CagePhase {
+        // ψk = (γk − θe) mod 2π = (offset_k + (θc − θe)) mod 2π.
+        let past_defect = self.defect.map_or(0.0, |d| {
+            wrap_to_turn(self.cage_angle(lp_angle, hp_angle) - (lp_angle + d.initial_angle))
+        });
+        CagePhase { cage, past_defect }
+    }
+
+    /// The roller after (`forward`) or before roller k, around the circle.
+    #[inline(always)]
+    fn neighbour(&self, k: usize, forward: bool) -> usize {
+        let n = self.offsets.len();
+        match (forward, k) {
+            (true, k) if k + 1 == n => 0,
+            (true, k) => k + 1,
+            (false, 0) => n - 1,
+            (false, k) => k - 1,
+        }
+    }
+
+    /// Roller k's healthy deformation u·cos αk + v·sin αk − δ0 for the ring
+    /// offset (u, v) in the cage frame.
+    #[inline(always)]
+    fn healthy_deformation(&self, k: usize, u: f64, v: f64) -> f64 {
+        let (_, co, so) = self.offsets[k];
+        u * co + v * so - self.clearance
+    }
+
+    /// The roller whose cage-frame angle αk = 2πk/Nb is nearest to the
+    /// direction of (u, v), give or take one, from a rough angle.
+    #[inline]
+    fn roller_towards(&self, u: f64, v: f64) -> usize {
+        let n = self.offsets.len();
+        // rough_atan2 ∈ [−π, π] puts the guess in −n/2…n/2 rollers; a turn
+        // added makes it positive, so truncation rounds it (`round` is a
+        // libm call on baseline x86-64).
+        let turns = rough_atan2(v, u) * (n as f64 / TAU);
+        let k = (turns + n as f64 + 0.5) as usize;
+        if k >= n {
+            // Half a turn rounds up to n/2; the min is for n = 1.
+            (k - n).min(n - 1)
+        } else {
+            k
+        }
+    }
+
+    /// The roller nearest to the direction of (u, v): the one with the
+    /// largest projection u·cos αk + v·sin αk. The projection is unimodal
+    /// around the circle, so climbing from `start` to the better neighbour
+    /// until neither is better finds it, however far off `start` is.
+    #[inline]
+    fn climb_to_nearest(&self, start: usize, u: f64, v: f64) -> usize {
+        let (mut k, mut best) = (start, self.healthy_deformation(start, u, v));
+        for forward in [true, false] {
+            // At most half a turn, and never more than n moves (ties).
+            for _ in 0..self.offsets.len() {
+                let candidate = self.neighbour(k, forward);
+                let p = self.healthy_deformation(candidate, u, v);
+                if p <= best {
+                    break;
+                }
+                (k, best) = (candidate, p);
+            }
+        }
+        k
+    }
+
+    /// Calls `visit(cos αk, sin αk, δk)` for every roller that may be in
+    /// contact, where αk = 2π(k − 1)/Nb is its angle in the cage frame (its
+    /// direction is γk = θc + αk) and δk its deformation (the visitor checks
+    /// δk > 0). `dx`, `dy`: inner ring (LP) minus outer ring (HP) at the
+    /// bearing. Returns the roller nearest to the direction of (dx, dy) if
+    /// any is loaded, else `roller_hint`.
+    ///
+    /// A roller touches only if its healthy deformation dx·cos γ + dy·sin γ − δ0
+    /// is positive (the defect only deepens the gap), and those rollers form
+    /// one arc centred on the direction of (dx, dy): a few of preset `sfd`'s
+    /// 34 rollers. (dx, dy) is turned into the cage frame once, (u, v), so
+    /// each roller's healthy deformation is u·cos αk + v·sin αk − δ0.
+    ///
+    /// Any loaded roller leads to the arc. The first tried is `roller_hint`,
+    /// the nearest one of the previous evaluation, which is almost always
+    /// still loaded (the arc turns by a fraction of a roller per step), so
+    /// no angle is computed; else the roller a rough angle points at, which
+    /// is in the arc unless the arc is one roller and the guess its
+    /// neighbour; else the nearest roller, found by climbing, decides. The
+    /// walk goes back to the arc's first roller and then visits forward,
+    /// so the visits' order, and the sums, do not depend on where it started.
+    #[inline]
+    fn for_each_roller(
+        &self,
+        dx: f64,
+        dy: f64,
+        phase: &CagePhase,
+        roller_hint: usize,
+        mut visit: impl FnMut(f64, f64, f64),
+    ) -> usize {
+        if dx * dx + dy * dy <= self.clearance * self.clearance {
+            return roller_hint;
+        }
+        let n = self.offsets.len();
+        let Phasor { cos: cc, sin: sc } = phase.cage;
+        let (u, v) = (dx * cc + dy * sc, dy * cc - dx * sc);
+        let loaded = |k: usize| self.healthy_deformation(k, u, v) > 0.0;
+        let start = if roller_hint < n && loaded(roller_hint) {
+            roller_hint
+        } else {
+            let guess = self.roller_towards(u, v);
+            if loaded(guess) {
+                guess
+            } else {
+                let nearest = self.climb_to_nearest(guess, u, v);
+                if !loaded(nearest) {
+                    return roller_hint;
+                }
+                nearest
+            }
+        };
+        // Back to the arc's first roller (roller 0 if all are loaded).
+        let mut first = start;
+        let mut all_loaded = true;
+        for _ in 1..n {
+            let previous = self.neighbour(first, false);
+            if !loaded(previous) {
+                all_loaded = false;
+                break;
+            }
+            first = previous;
+        }
+        if all_loaded {
+            first = 0;
+        }
+        // Forward over the arc, keeping the most deformed (nearest) roller.
+        let (mut k, mut nearest, mut deepest) = (first, first, f64::MIN);
+        for _ in 0..n {
+            let Some((co, so, healthy, delta)) = self.roller_deformation(k, u, v, phase) else {
+                break;
+            };
+            visit(co, so, delta);
+            if healthy > deepest {
+                (nearest, deepest) = (k, healthy);
+            }
+            k = self.neighbour(k, true);
+        }
+        nearest
+    }
+
+    /// Roller k's (cos αk, sin αk, healthy deformation, δk) if it is loaded
+    /// when healthy (u·cos αk + v·sin αk > δ0), δk with the defect's depth
+    /// under it.
+    #[inline(always)]
+    fn roller_deformation(
+        &self,
+        k: usize,
+        u: f64,
+        v: f64,
+        phase: &CagePhase,
+    ) -> Option<(f64, f64, f64, f64)> {
+        let (offset, co, so) = self.offsets[k];
+        let healthy = u * co + v * so - self.clearance;
+        if healthy <= 0.0 {
+            return None;
+        }
+        let mut delta = healthy;
+        if let Some(d) = &self.defect {
+            let mut psi = offset + phase.past_defect;
+            if psi >= TAU {
+                psi -= TAU;
+            }
+            delta -= d.depth_at(psi);
+        }
+        Some((co, so, healthy, delta))
+    }
+
+    /// Fb = Kb·Σ [δk]₊ⁿ (cos γk, sin γk), the force on the HP rotor.
+    #[inline]
+    pub fn force(&self, dx: f64, dy: f64, lp_angle: f64, hp_angle: f64) -> BearingForce {
+        self.force_at(dx, dy, &self.cage_phase(lp_angle, hp_angle))
+    }
+
+    /// [`Self::force`] at a known cage phase. The sum runs in the cage
+    /// frame, Σ [δk]₊ⁿ (cos αk, sin αk), and is turned by θc once.
+    #[inline]
+    pub fn force_at(&self, dx: f64, dy: f64, phase: &CagePhase) -> BearingForce {
+        self.force_near(dx, dy, phase, usize::MAX).0
+    }
+
+    /// [`Self::force_at`], trying roller `roller_hint` first as the way into
+    /// the loaded arc (any index; the previous evaluation's answer saves
+    /// finding the arc from the angle), and returning the roller nearest to
+    /// the load for the next evaluation. The force is the same, bit for
+    /// bit, whatever the hint.
+    #[inline]
+    pub fn force_near(
+        &self,
+        dx: f64,
+        dy: f64,
+        phase: &CagePhase,
+        roller_hint: usize,
+    ) -> (BearingForce, usize) {
+        let law = ContactLaw::new(self.exponent);
+        let (mut fu, mut fv, mut loaded) = (0.0, 0.0, 0);
+        let nearest = self.for_each_roller(dx, dy, phase, roller_hint, |co, so, delta| {
+            if delta > 0.0 {
+                let p = law.power(delta);
+                fu += p * co;
+                fv += p * so;
+                loaded += 1;
+            }
+        });
+        let Phasor { cos: cc, sin: sc } = phase.cage;
+        let force = BearingForce {
+            fx: self.stiffness * (fu * cc - fv * sc),
+            fy: self.stiffness * (fu * sc + fv * cc),
+            rollers_loaded: loaded,
+        };
+        (force, nearest)
+    }
+
+    /// Elastic energy stored in the rollers, Kb/(n+1)·Σ [δk]₊ⁿ⁺¹ (J): the
+    /// potential of [`Self::force`] at fixed angles.
+    pub fn potential_energy(&self, dx: f64, dy: f64, lp_angle: f64, hp_angle: f64) -> f64 {
+        let mut e = 0.0;
+        let phase = self.cage_phase(lp_angle, hp_angle);
+        self.for_each_roller(dx, dy, &phase, usize::MAX, |_, _, delta| {
+            if delta > 0.0 {
+                e += delta.powf(self.exponent + 1.0);
+            }
+        });
+        self.stiffness / (self.exponent + 1.0) * e
+    }
+
+    /// The 2×2 stiffness ∂Fb/∂(dx, dy) at fixed angles, [[kxx, kxy], [kyx, kyy]]
+    /// (for linearised modes).
+    pub fn stiffness_matrix(
+        &self,
+        dx: f64,
+        dy: f64,
+        lp_angle: f64,
+        hp_angle: f64,
+    ) -> [[f64; 2]; 2] {
+        let mut k = [[0.0; 2]; 2];
+        let phase = self.cage_phase(lp_angle, hp_angle);
+        let Phasor { cos: cc, sin: sc } = phase.cage;
+        self.for_each_roller(dx, dy, &phase, usize::MAX, |co, so, delta| {
+            if delta > 0.0 {
+                let (c, s) = (co * cc - so * sc, so * cc + co * sc);
+                let slope = self.stiffness * self.exponent * delta.powf(self.exponent - 1.0);
+                k[0][0] += slope * c * c;
+                k[0][1] += slope * c * s;
+                k[1][0] += slope * s * c;
+                k[1][1] += slope * s * s;
+            }
+        });
+        k
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::RigConfig;
+    use std::f64::consts::PI;
+
+    fn profile() -> DefectProfile {
+        DefectProfile {
+            depth: 20e-6,
+            span: 1.0,
+            initial_angle: 0.0,
+        }
+    }
+
+    #[test]
+    fn defect_depth_at_corners_and_ramps() {
+        let d = profile();
+        assert_eq!(d.depth_at(0.0), 0.0);
+        assert!((d.depth_at(0.05) - 10e-6).abs() < 1e-18); // half way up the leading ramp
+        assert!((d.depth_at(0.1) - 20e-6).abs() < 1e-18); // corner
+        assert_eq!(d.depth_at(0.5), 20e-6);
+        assert_eq!(d.depth_at(0.9), 20e-6); // corner
+        assert!((d.depth_at(0.95) - 10e-6).abs() < 1e-18);
+        assert!(d.depth_at(1.0).abs() < 1e-18);
+        assert_eq!(d.depth_at(1.0001), 0.0);
+        assert_eq!(d.depth_at(3.0), 0.0);
+    }
+
+    #[test]
+    fn defect_span_is_length_over_inner_radius() {
+        let cfg = RigConfig::preset("defect", &[]).unwrap();
+        let b = InterShaftBearing::new(&cfg.bearing, &cfg.defect);
+        let d = b.defect.unwrap();
+        assert!((d.span - 10e-3 / 0.058).abs() < 1e-15);
+    }
+
+    #[test]
+    fn force_is_minus_gradient_of_potential() {
+        let cfg = RigConfig::preset("sfd", &[]).unwrap();
+        let b = InterShaftBearing::new(&cfg.bearing, &cfg.defect);
+        let (dx, dy, a1, a2) = (12e-6, -41e-6, 0.3, 1.7);
+        let h = 1e-10;
+        let gx = (b.potential_energy(dx + h, dy, a1, a2) - b.potential_energy(dx - h, dy, a1, a2))
+            / (2.0 * h);
+        let gy = (b.potential_energy(dx, dy + h, a1, a2) - b.potential_energy(dx, dy - h, a1, a2))
+            / (2.0 * h);
+        let f = b.force(dx, dy, a1, a2);
+        // dU/d(dx) is the force on the inner ring's displacement, i.e. on HP.
+        assert!(
+            (f.fx - gx).abs() < 1e-6 * f.fx.abs().max(1.0),
+            "{} {}",
+            f.fx,
+            gx
+        );
+        assert!(
+            (f.fy - gy).abs() < 1e-6 * f.fy.abs().max(1.0),
+            "{} {}",
+            f.fy,
+            gy
+        );
+        assert!(f.rollers_loaded > 0);
+    }
+
+    #[test]
+    fn single_roller_line_contact_closed_form() {
+        // A displacement along one roller's direction loads it, and only it
+        // when the others point away: F = Kb·(d − δ0)ⁿ.
+        let mut cfg = RigConfig::preset("defect", &[]).unwrap();
+        cfg.bearing.rollers = 3;
+        cfg.defect.present = false;
+        let b = InterShaftBearing::new(&cfg.bearing, &cfg.defect);
+        let d = 5e-6;
+        let f = b.force(d, 0.0, 0.0, 0.0);
+        let expected = 1.0e8 * (d - 1e-6_f64).powf(10.0 / 9.0);
+        assert_eq!(f.rollers_loaded, 1);
+        assert!((f.fx - expected).abs() < 1e-12 * expected);
+        assert!(f.fy.abs() < 1e-12 * expected);
+    }
+
+    #[test]
+    fn visiting_only_the_contact_window_misses_no_roller() {
+        // Brute force over every roller, as PHYSICS.md §3 writes the sum.
+        let cfg = RigConfig::preset("sfd", &[]).unwrap();
+        let mut defect = cfg.defect;
+        defect.present = true;
+        let b = InterShaftBearing::new(&cfg.bearing, &defect);
+        let nb = cfg.bearing.rollers as usize;
+        let mut seed = 12345u64;
+        let mut uniform = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..2000 {
+            let (e, psi) = (80e-6 * uniform(), TAU * uniform());
+            let (dx, dy) = (e * psi.cos(), e * psi.sin());
+            let (a1, a2) = (100.0 * uniform(), 100.0 * uniform());
+            let theta_c = b.cage_angle(a1, a2);
+            let d = b.defect.unwrap();
+            let (mut fx, mut fy) = (0.0, 0.0);
+            for k in 0..nb {
+                let g = TAU * k as f64 / nb as f64 + theta_c;
+                let psi_k = (g - (a1 + d.initial_angle)).rem_euclid(TAU);
+                let delta = dx * g.cos() + dy * g.sin() - b.clearance - d.depth_at(psi_k);
+                if delta > 0.0 {
+                    fx += b.stiffness * delta.powf(b.exponent) * g.cos();
+                    fy += b.stiffness * delta.powf(b.exponent) * g.sin();
+                }
+            }
+            let f = b.force(dx, dy, a1, a2);
+            let scale = 1e-9 * (fx.hypot(fy)).max(1e-3);
+            assert!(
+                (f.fx - fx).abs() < scale && (f.fy - fy).abs() < scale,
+                "{f:?} vs {fx} {fy}"
+            );
+        }
+    }
+
+    /// A deterministic uniform stream in [0, 1).
+    fn uniform_stream(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    #[test]
+    fn climbing_finds_the_largest_projection() {
+        let mut uniform = uniform_stream(99);
+        for rollers in [1, 2, 3, 5, 8, 34, 101, 1000] {
+            let mut cfg = RigConfig::preset("sfd", &[]).unwrap();
+            cfg.bearing.rollers = rollers;
+            let b = InterShaftBearing::new(&cfg.bearing, &cfg.defect);
+            let pitch = TAU / rollers as f64;
+            let mut directions: Vec<f64> = (0..2000).map(|_| TAU * uniform() - PI).collect();
+            // On the rollers and half way between them, where a rounded
+            // angle is most easily off by one.
+            for k in 0..rollers.min(200) {
+                let a = k as f64 * pitch;
+                directions.extend([a, a + 0.5 * pitch, a - 0.5 * pitch, a + 0.49 * pitch]);
+            }
+            for a in directions {
+                let (u, v) = (3e-5 * a.cos(), 3e-5 * a.sin());
+                let k = b.climb_to_nearest(b.roller_towards(u, v), u, v);
+                let projection = |k: usize| u * b.offsets[k].1 + v * b.offsets[k].2;
+                let best = (0..b.rollers()).map(projection).fold(f64::MIN, f64::max);
+                assert_eq!(projection(k), best, "{rollers} rollers, direction {a}");
+            }
+        }
+    }
+
+    /// The force summed over every roller, as PHYSICS.md §3 writes it, with
+    /// the force error that the sum's own rounding allows: γk = 2πk/Nb + θc
+    /// is rounded to ulp(γk), which moves δk by up to |d|·ulp(γk), times
+    /// the law's slope Kb·n·δk^(n−1).
+    fn brute_force(
+        b: &InterShaftBearing,
+        dx: f64,
+        dy: f64,
+        a1: f64,
+        a2: f64,
+    ) -> (f64, f64, u32, f64) {
+        let theta_c = b.cage_angle(a1, a2);
+        let (mut fx, mut fy, mut loaded, mut rounding) = (0.0, 0.0, 0, 0.0);
+        for k in 0..b.rollers() {
+            let g = TAU * k as f64 / b.rollers() as f64 + theta_c;
+            let depth = b.defect.map_or(0.0, |d| {
+                d.depth_at((g - (a1 + d.initial_angle)).rem_euclid(TAU))
+            });
+            let delta = dx * g.cos() + dy * g.sin() - b.clearance - depth;
+            if delta > 0.0 {
+                fx += b.stiffness * delta.powf(b.exponent) * g.cos();
+                fy += b.stiffness * delta.powf(b.exponent) * g.sin();
+                loaded += 1;
+                let slope = b.stiffness * b.exponent * delta.powf(b.exponent - 1.0);
+                rounding += slope * dx.hypot(dy) * 4.0 * f64::EPSILON * g.abs().max(1.0);
+            }
+        }
+        (fx, fy, loaded, rounding)
+    }
+
+    #[test]
+    fn contact_window_misses_no_roller_at_its_edges_for_any_law() {
+        // Offsets barely past the clearance load one or two rollers at the
+        // window's edge; many rollers, a deep defect and every contact law.
+        let mut uniform = uniform_stream(2024);
+        for (rollers, exponent) in [(34, 10.0 / 9.0), (200, 10.0 / 9.0), (7, 1.5), (34, 1.3)] {
+            let mut cfg = RigConfig::preset("sfd", &[]).unwrap();
+            cfg.bearing.rollers = rollers;
+            cfg.bearing.exponent = exponent;
+            cfg.defect.present = true;
+            cfg.defect.length = 30e-3;
+            let b = InterShaftBearing::new(&cfg.bearing, &cfg.defect);
+            for i in 0..4000 {
+                let e = if i % 2 == 0 {
+                    b.clearance * (1.0 + 1e-3 * uniform())
+                } else {
+                    b.clearance + 60e-6 * uniform()
+                };
+                let psi = TAU * uniform();
+                let (dx, dy) = (e * psi.cos(), e * psi.sin());
+                let (a1, a2) = (200.0 * uniform() - 100.0, 200.0 * uniform() - 100.0);
+                let (fx, fy, loaded, rounding) = brute_force(&b, dx, dy, a1, a2);
+                let f = b.force(dx, dy, a1, a2);
+                let scale = 1e-12 * fx.hypot(fy) + rounding;
+                assert_eq!(f.rollers_loaded, loaded, "{rollers} rollers, e = {e:e}");
+                assert!(
+                    (f.fx - fx).abs() <= scale && (f.fy - fy).abs() <= scale,
+                    "{f:?} vs {fx} {fy}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_force_does_not_depend_on_the_roller_hint() {
+        // Bit for bit, for every hint; the returned roller is the nearest
+        // one when any is in contact before the defect, else the hint.
+        let mut uniform = uniform_stream(7);
+        for preset in ["defect", "sfd"] {
+            let cfg = RigConfig::preset(preset, &[]).unwrap();
+            let b = InterShaftBearing::new(&cfg.bearing, &cfg.defect);
+            for _ in 0..500 {
+                let (e, psi) = (b.clearance + 40e-6 * uniform(), TAU * uniform());
+                let (dx, dy) = (e * psi.cos(), e * psi.sin());
+                let phase = b.cage_phase(100.0 * uniform(), 100.0 * uniform());
+                let reference = b.force_at(dx, dy, &phase);
+                let Phasor { cos: cc, sin: sc } = phase.cage;
+                let (u, v) = (dx * cc + dy * sc, dy * cc - dx * sc);
+                let deepest = (0..b.rollers())
+                    .map(|k| b.healthy_deformation(k, u, v))
+                    .fold(f64::MIN, f64::max);
+                for hint in (0..b.rollers()).chain([b.rollers(), usize::MAX]) {
+                    let (force, nearest) = b.force_near(dx, dy, &phase, hint);
+                    assert_eq!(force, reference, "hint {hint}");
+                    if deepest > 0.0 {
+                        assert_eq!(b.healthy_deformation(nearest, u, v), deepest);
+                    } else {
+                        assert_eq!(nearest, hint);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn defect_under_a_roller_unloads_it() {
+        let mut cfg = RigConfig::preset("defect", &[]).unwrap();
+        cfg.bearing.rollers = 1;
+        cfg.defect.initial_angle = -0.05; // roller at γ = 0 sits 0.05 rad into the groove
+        let b = InterShaftBearing::new(&cfg.bearing, &cfg.defect);
+        let d = 15e-6; // less than δ0 + δe: the roller over the groove is free
+        assert_eq!(b.force(d, 0.0, 0.0, 0.0).rollers_loaded, 0);
+        cfg.defect.present = false;
+        let healthy = InterShaftBearing::new(&cfg.bearing, &cfg.defect);
+        assert_eq!(healthy.force(d, 0.0, 0.0, 0.0).rollers_loaded, 1);
+    }
+}

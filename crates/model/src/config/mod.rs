@@ -1,0 +1,514 @@
+//! The rig's parameters: serde structs read from the YAML files in `config/`,
+//! validated on load (PHYSICS.md §6 gives the two presets).
+//!
+//! Every struct denies unknown keys, so a misspelt key is an error rather
+//! than a silently ignored default.
+
+mod overrides;
+mod validate;
+
+pub use overrides::apply_override;
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The built-in `defect` preset (the same text as `config/defect.yaml`).
+pub const BUILTIN_DEFECT: &str = include_str!("../../../../config/defect.yaml");
+/// The built-in `sfd` preset (the same text as `config/sfd.yaml`).
+pub const BUILTIN_SFD: &str = include_str!("../../../../config/sfd.yaml");
+
+/// Names of the built-in presets.
+pub const PRESETS: [&str; 2] = ["defect", "sfd"];
+
+/// A configuration problem, naming the source, the field and the rule.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {source}")]
+    Read {
+        /// The file.
+        file: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The YAML did not parse or did not match the schema.
+    #[error("{file}: field `{field}`: {message}")]
+    Schema {
+        /// The file (or preset) name.
+        file: String,
+        /// Dotted path of the field, as far as the parser got.
+        field: String,
+        /// What the parser said.
+        message: String,
+    },
+    /// A value broke a physical rule.
+    #[error("{file}: field `{field}` = {value}: {rule}")]
+    Invalid {
+        /// The file (or preset) name.
+        file: String,
+        /// Dotted path of the field.
+        field: String,
+        /// The offending value, as text.
+        value: String,
+        /// The rule it breaks.
+        rule: String,
+    },
+    /// A `--set KEY=VALUE` override could not be applied.
+    #[error("override `{key}`: {message}")]
+    Override {
+        /// The dotted key.
+        key: String,
+        /// Why it failed.
+        message: String,
+    },
+    /// No preset of that name.
+    #[error("unknown preset `{name}` (known: defect, sfd)")]
+    UnknownPreset {
+        /// The name asked for.
+        name: String,
+    },
+}
+
+/// Mass properties of one rigid rotor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotorParams {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Diametral moment of inertia Jd, kg·m².
+    pub diametral_inertia: f64,
+    /// Polar moment of inertia Jp, kg·m².
+    pub polar_inertia: f64,
+}
+
+/// Both rotors.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rotors {
+    /// Low-pressure rotor.
+    pub lp: RotorParams,
+    /// High-pressure rotor.
+    pub hp: RotorParams,
+}
+
+/// Axial distances from the disc centres (PHYSICS.md §1), m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Geometry {
+    /// LP disc to support 1 (LP front).
+    pub l1: f64,
+    /// LP disc to support 2 (LP rear).
+    pub l2: f64,
+    /// HP disc to support 3 (HP front).
+    pub l3: f64,
+    /// HP disc to the inter-shaft bearing (outer ring).
+    pub l4: f64,
+    /// LP disc to the inter-shaft bearing (inner ring).
+    pub l5: f64,
+}
+
+/// A linear elastic support to ground.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SupportParams {
+    /// Stiffness, N/m.
+    pub stiffness: f64,
+    /// Viscous damping, N·s/m.
+    pub damping: f64,
+}
+
+/// The three supports.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Supports {
+    /// Support 1.
+    pub lp_front: SupportParams,
+    /// Support 2.
+    pub lp_rear: SupportParams,
+    /// Support 3.
+    pub hp_front: SupportParams,
+}
+
+/// Mass eccentricities, m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Unbalance {
+    /// LP eccentricity e1.
+    pub lp_eccentricity: f64,
+    /// HP eccentricity e2.
+    pub hp_eccentricity: f64,
+}
+
+/// Speeds and their limits.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Drive {
+    /// λ = ω2/ω1.
+    pub speed_ratio: f64,
+    /// LP speed held from the start, rad/s.
+    pub initial_lp_speed: f64,
+    /// Largest LP speed a command may ask for, rad/s.
+    pub max_lp_speed: f64,
+    /// Largest ramp rate a command may ask for, rad/s².
+    pub max_ramp_rate: f64,
+    /// Largest speed ratio λ a command may ask for (bounds the HP speed).
+    #[serde(default = "default_max_speed_ratio")]
+    pub max_speed_ratio: f64,
+}
+
+fn default_max_speed_ratio() -> f64 {
+    2.0
+}
+
+/// The inter-shaft cylindrical roller bearing (PHYSICS.md §3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BearingParams {
+    /// Number of rollers Nb.
+    pub rollers: u32,
+    /// Inner race radius ri, m.
+    pub inner_radius: f64,
+    /// Outer race radius ro, m.
+    pub outer_radius: f64,
+    /// Hertz contact stiffness Kb, N/m^n.
+    pub contact_stiffness: f64,
+    /// Contact exponent n (10/9 for line contact).
+    pub exponent: f64,
+    /// Radial clearance δ0, m.
+    pub clearance: f64,
+}
+
+/// The local defect on the inner ring (PHYSICS.md §3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DefectParams {
+    /// Whether the defect is there at all.
+    pub present: bool,
+    /// Depth δe, m.
+    pub depth: f64,
+    /// Arc length le, m.
+    pub length: f64,
+    /// Initial angle φe of the leading edge, rad.
+    pub initial_angle: f64,
+}
+
+/// One squeeze film damper (PHYSICS.md §4).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SfdParams {
+    /// Whether the damper is switched on.
+    pub enabled: bool,
+    /// Journal radius R, m.
+    pub journal_radius: f64,
+    /// Land length L, m.
+    pub land_length: f64,
+    /// Radial clearance cl, m.
+    pub clearance: f64,
+    /// Oil viscosity μ, Pa·s.
+    pub viscosity: f64,
+}
+
+/// What happens when a journal reaches its damper wall.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallParams {
+    /// Eccentricity ratio past which the film is no longer evaluated and a
+    /// stiff contact acts instead (0 < limit < 1).
+    pub eccentricity_limit: f64,
+    /// Radial stiffness of that contact, N/m.
+    pub contact_stiffness: f64,
+}
+
+/// The three dampers and their wall treatment.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Dampers {
+    /// At support 1.
+    pub lp_front: SfdParams,
+    /// At support 2.
+    pub lp_rear: SfdParams,
+    /// At support 3.
+    pub hp_front: SfdParams,
+    /// Contact with the damper wall.
+    pub wall: WallParams,
+}
+
+impl Dampers {
+    /// The dampers in support order (1, 2, 3).
+    pub fn by_support(&self) -> [&SfdParams; 3] {
+        [&self.lp_front, &self.lp_rear, &self.hp_front]
+    }
+
+    /// Mutable access in support order.
+    pub fn by_support_mut(&mut self) -> [&mut SfdParams; 3] {
+        [&mut self.lp_front, &mut self.lp_rear, &mut self.hp_front]
+    }
+}
+
+/// Integrator settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverParams {
+    /// Fixed RK4 step, s.
+    pub time_step: f64,
+}
+
+/// The whole rig's physics: the top-level sections of a rig file that
+/// this crate owns. A rig file may hold further sections (`acquisition`,
+/// `sensors`, `node`), owned by the crates downstream; the loaders here
+/// leave them to those ([`split_document`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigConfig {
+    /// Mass properties.
+    pub rotors: Rotors,
+    /// Axial distances.
+    pub geometry: Geometry,
+    /// Elastic supports.
+    pub supports: Supports,
+    /// Mass unbalance.
+    pub unbalance: Unbalance,
+    /// Speeds.
+    pub drive: Drive,
+    /// Inter-shaft bearing.
+    pub bearing: BearingParams,
+    /// Inner-ring defect.
+    pub defect: DefectParams,
+    /// Squeeze film dampers.
+    pub dampers: Dampers,
+    /// Gravitational acceleration, m/s² (acts along −y).
+    pub gravity: f64,
+    /// Integrator.
+    pub solver: SolverParams,
+}
+
+/// Parse YAML text into its top-level mapping and apply `KEY=VALUE`
+/// overrides (dotted paths into any section), so every layer's section is
+/// overridden by the same rules before it is read.
+pub fn parse_document(
+    text: &str,
+    source: &str,
+    overrides: &[(String, String)],
+) -> Result<serde_yaml::Mapping, ConfigError> {
+    let mut value: serde_yaml::Value =
+        serde_yaml::from_str(text).map_err(|e| ConfigError::Schema {
+            file: source.to_string(),
+            field: "(document)".to_string(),
+            message: e.to_string(),
+        })?;
+    for (key, val) in overrides {
+        apply_override(&mut value, key, val)?;
+    }
+    match value {
+        serde_yaml::Value::Mapping(m) => Ok(m),
+        _ => Err(ConfigError::Schema {
+            file: source.to_string(),
+            field: "(document)".to_string(),
+            message: "a rig file is a mapping of sections".to_string(),
+        }),
+    }
+}
+
+/// Deserialize one section (or, with an empty `prefix`, a tree of
+/// sections) of `source`, naming the dotted field on error.
+pub fn deserialize_section<T: serde::de::DeserializeOwned>(
+    value: serde_yaml::Value,
+    source: &str,
+    prefix: &str,
+) -> Result<T, ConfigError> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let path = e.path().to_string();
+        let field = match (prefix.is_empty(), path.as_str()) {
+            (true, _) => path.clone(),
+            (false, ".") => prefix.to_string(),
+            (false, _) => format!("{prefix}.{path}"),
+        };
+        ConfigError::Schema {
+            file: source.to_string(),
+            field,
+            message: e.inner().to_string(),
+        }
+    })
+}
+
+/// Names of the three damper positions, as used on the command line.
+pub const DAMPER_NAMES: [&str; 3] = ["lp-front", "lp-rear", "hp-front"];
+
+impl RigConfig {
+    /// The top-level keys this crate owns, in file order.
+    pub const SECTIONS: [&'static str; 10] = [
+        "rotors",
+        "geometry",
+        "supports",
+        "unbalance",
+        "drive",
+        "bearing",
+        "defect",
+        "dampers",
+        "gravity",
+        "solver",
+    ];
+
+    /// Parse YAML text, apply `KEY=VALUE` overrides, take this crate's
+    /// sections and validate them. The other sections of the text are
+    /// ignored here (`rotor_session::RigSetup` reads and checks them).
+    /// `source` names the text in messages (a path or `preset NAME`).
+    pub fn from_yaml_str(
+        text: &str,
+        source: &str,
+        overrides: &[(String, String)],
+    ) -> Result<Self, ConfigError> {
+        let mut doc = parse_document(text, source, overrides)?;
+        Self::take_from(&mut doc, source)
+    }
+
+    /// Remove this crate's sections from a parsed document and deserialize
+    /// and validate them; what is left belongs to other layers.
+    pub fn take_from(doc: &mut serde_yaml::Mapping, source: &str) -> Result<Self, ConfigError> {
+        let mut own = serde_yaml::Mapping::new();
+        for key in Self::SECTIONS {
+            if let Some(v) = doc.remove(key) {
+                own.insert(serde_yaml::Value::String(key.to_string()), v);
+            }
+        }
+        Self::from_value(serde_yaml::Value::Mapping(own), source)
+    }
+
+    /// Deserialize an already parsed tree of this crate's sections, then
+    /// validate.
+    pub fn from_value(value: serde_yaml::Value, source: &str) -> Result<Self, ConfigError> {
+        let config: RigConfig = deserialize_section(value, source, "")?;
+        config.validate(source)?;
+        Ok(config)
+    }
+
+    /// Read and validate a YAML file.
+    pub fn from_file(path: &Path, overrides: &[(String, String)]) -> Result<Self, ConfigError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            file: file.clone(),
+            source,
+        })?;
+        Self::from_yaml_str(&text, &file, overrides)
+    }
+
+    /// The YAML text of a built-in preset.
+    pub fn preset_text(name: &str) -> Result<&'static str, ConfigError> {
+        match name {
+            "defect" => Ok(BUILTIN_DEFECT),
+            "sfd" => Ok(BUILTIN_SFD),
+            _ => Err(ConfigError::UnknownPreset {
+                name: name.to_string(),
+            }),
+        }
+    }
+
+    /// A built-in preset with overrides applied.
+    pub fn preset(name: &str, overrides: &[(String, String)]) -> Result<Self, ConfigError> {
+        Self::from_yaml_str(
+            Self::preset_text(name)?,
+            &format!("preset {name}"),
+            overrides,
+        )
+    }
+
+    /// Either a preset name or a path to a YAML file: a name that is a
+    /// built-in preset wins, anything else is read as a file.
+    pub fn load(preset_or_path: &str, overrides: &[(String, String)]) -> Result<Self, ConfigError> {
+        if PRESETS.contains(&preset_or_path) {
+            Self::preset(preset_or_path, overrides)
+        } else {
+            Self::from_file(Path::new(preset_or_path), overrides)
+        }
+    }
+
+    /// Switch dampers on by their command-line names (`lp-front` …).
+    pub fn enable_dampers(&mut self, names: &[String]) -> Result<(), ConfigError> {
+        for name in names {
+            let index = DAMPER_NAMES.iter().position(|n| n == name).ok_or_else(|| {
+                ConfigError::Override {
+                    key: "--sfd".to_string(),
+                    message: format!(
+                        "unknown damper `{name}` (known: {})",
+                        DAMPER_NAMES.join(", ")
+                    ),
+                }
+            })?;
+            self.dampers.by_support_mut()[index].enabled = true;
+        }
+        Ok(())
+    }
+
+    /// The configuration as a YAML tree (for listing parameters).
+    pub fn to_value(&self) -> serde_yaml::Value {
+        // Serializing plain structs of numbers and bools cannot fail.
+        serde_yaml::to_value(self).unwrap_or(serde_yaml::Value::Null)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_carry_model_md_values() {
+        let d = RigConfig::preset("defect", &[]).unwrap();
+        assert_eq!(d.supports.lp_front.stiffness, 6.0e7);
+        assert_eq!(d.bearing.rollers, 8);
+        assert_eq!(d.bearing.contact_stiffness, 1.0e8);
+        assert_eq!(d.bearing.clearance, 1.0e-6);
+        assert_eq!(d.drive.speed_ratio, 1.28);
+        assert_eq!(d.unbalance.lp_eccentricity, 1.2e-6);
+        assert!(d.defect.present);
+        assert_eq!(d.defect.depth, 20e-6);
+        let s = RigConfig::preset("sfd", &[]).unwrap();
+        assert_eq!(s.bearing.rollers, 34);
+        assert_eq!(s.bearing.contact_stiffness, 1.0e9);
+        assert_eq!(s.bearing.clearance, 30e-6);
+        assert_eq!(s.supports.hp_front.damping, 690.0);
+        assert_eq!(s.dampers.hp_front.journal_radius, 0.119);
+        assert!((s.bearing.exponent - 10.0 / 9.0).abs() < 1e-15);
+        for cfg in [&d, &s] {
+            assert_eq!(cfg.rotors.lp.mass, 97.37);
+            assert_eq!(cfg.rotors.hp.polar_inertia, 4.0119);
+            assert_eq!(cfg.geometry.l5, 1.0127);
+            assert_eq!(cfg.gravity, 9.8);
+        }
+    }
+
+    #[test]
+    fn shipped_files_equal_builtin_presets() {
+        for name in PRESETS {
+            let path =
+                Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../config/{name}.yaml"));
+            let from_file = RigConfig::from_file(&path, &[]).unwrap();
+            assert_eq!(from_file, RigConfig::preset(name, &[]).unwrap());
+        }
+    }
+
+    #[test]
+    fn nested_unknown_key_names_its_path() {
+        let text = BUILTIN_DEFECT.replace("rollers: 8", "rollers: 8\n  roolers: 9");
+        let msg = RigConfig::from_yaml_str(&text, "x.yaml", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("bearing") && msg.contains("roolers"), "{msg}");
+    }
+
+    #[test]
+    fn override_by_dotted_path() {
+        let over = [("supports.lp_front.damping".to_string(), "1000".to_string())];
+        let cfg = RigConfig::preset("defect", &over).unwrap();
+        assert_eq!(cfg.supports.lp_front.damping, 1000.0);
+        let bad = [("supports.lp_frnt.damping".to_string(), "1".to_string())];
+        assert!(RigConfig::preset("defect", &bad).is_err());
+    }
+
+    #[test]
+    fn enable_dampers_by_name() {
+        let mut cfg = RigConfig::preset("sfd", &[]).unwrap();
+        cfg.enable_dampers(&["hp-front".to_string()]).unwrap();
+        assert!(cfg.dampers.hp_front.enabled && !cfg.dampers.lp_front.enabled);
+        assert!(cfg.enable_dampers(&["middle".to_string()]).is_err());
+    }
+}

@@ -1,0 +1,230 @@
+//! Physical rules a configuration must satisfy; each failure names the field
+//! and the rule, so the user can fix the file without reading code.
+
+use super::{ConfigError, RigConfig};
+
+/// Collects the checks for one source text.
+struct Checker<'a> {
+    source: &'a str,
+}
+
+impl Checker<'_> {
+    fn err(&self, field: &str, value: impl ToString, rule: &str) -> ConfigError {
+        ConfigError::Invalid {
+            file: self.source.to_string(),
+            field: field.to_string(),
+            value: value.to_string(),
+            rule: rule.to_string(),
+        }
+    }
+
+    fn positive(&self, field: &str, v: f64) -> Result<(), ConfigError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(self.err(field, v, "must be finite and > 0"))
+        }
+    }
+
+    fn non_negative(&self, field: &str, v: f64) -> Result<(), ConfigError> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(self.err(field, v, "must be finite and >= 0"))
+        }
+    }
+
+    fn finite(&self, field: &str, v: f64) -> Result<(), ConfigError> {
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(self.err(field, v, "must be finite"))
+        }
+    }
+}
+
+impl RigConfig {
+    /// Check every physical rule; the first broken one is returned.
+    pub fn validate(&self, source: &str) -> Result<(), ConfigError> {
+        let c = Checker { source };
+        for (name, r) in [("lp", &self.rotors.lp), ("hp", &self.rotors.hp)] {
+            c.positive(&format!("rotors.{name}.mass"), r.mass)?;
+            c.positive(
+                &format!("rotors.{name}.diametral_inertia"),
+                r.diametral_inertia,
+            )?;
+            c.non_negative(&format!("rotors.{name}.polar_inertia"), r.polar_inertia)?;
+        }
+        let g = &self.geometry;
+        for (name, v) in [
+            ("l1", g.l1),
+            ("l2", g.l2),
+            ("l3", g.l3),
+            ("l4", g.l4),
+            ("l5", g.l5),
+        ] {
+            c.non_negative(&format!("geometry.{name}"), v)?;
+        }
+        let s = &self.supports;
+        for (name, sp) in [
+            ("lp_front", &s.lp_front),
+            ("lp_rear", &s.lp_rear),
+            ("hp_front", &s.hp_front),
+        ] {
+            c.positive(&format!("supports.{name}.stiffness"), sp.stiffness)?;
+            c.non_negative(&format!("supports.{name}.damping"), sp.damping)?;
+        }
+        c.non_negative("unbalance.lp_eccentricity", self.unbalance.lp_eccentricity)?;
+        c.non_negative("unbalance.hp_eccentricity", self.unbalance.hp_eccentricity)?;
+
+        let d = &self.drive;
+        c.positive("drive.speed_ratio", d.speed_ratio)?;
+        c.positive("drive.max_lp_speed", d.max_lp_speed)?;
+        c.positive("drive.max_ramp_rate", d.max_ramp_rate)?;
+        c.positive("drive.max_speed_ratio", d.max_speed_ratio)?;
+        if d.speed_ratio > d.max_speed_ratio {
+            return Err(c.err(
+                "drive.speed_ratio",
+                d.speed_ratio,
+                "must not exceed drive.max_speed_ratio",
+            ));
+        }
+        c.non_negative("drive.initial_lp_speed", d.initial_lp_speed)?;
+        if d.initial_lp_speed > d.max_lp_speed {
+            return Err(c.err(
+                "drive.initial_lp_speed",
+                d.initial_lp_speed,
+                "must not exceed drive.max_lp_speed",
+            ));
+        }
+
+        let b = &self.bearing;
+        if b.rollers == 0 {
+            return Err(c.err("bearing.rollers", b.rollers, "must be at least 1"));
+        }
+        c.positive("bearing.inner_radius", b.inner_radius)?;
+        c.positive("bearing.outer_radius", b.outer_radius)?;
+        if b.outer_radius <= b.inner_radius {
+            return Err(c.err(
+                "bearing.outer_radius",
+                b.outer_radius,
+                "must be larger than bearing.inner_radius",
+            ));
+        }
+        // The HP rotor has one support: without the bearing it has no
+        // static equilibrium.
+        c.positive("bearing.contact_stiffness", b.contact_stiffness)?;
+        if !(b.exponent.is_finite() && b.exponent >= 1.0) {
+            return Err(c.err(
+                "bearing.exponent",
+                b.exponent,
+                "must be finite and >= 1 (10/9 for line contact)",
+            ));
+        }
+        c.non_negative("bearing.clearance", b.clearance)?;
+
+        let f = &self.defect;
+        c.non_negative("defect.depth", f.depth)?;
+        c.non_negative("defect.length", f.length)?;
+        c.finite("defect.initial_angle", f.initial_angle)?;
+        if f.present {
+            // A present defect without depth or length would silently be
+            // no defect at all.
+            c.positive("defect.depth", f.depth)?;
+            c.positive("defect.length", f.length)?;
+        }
+        let roller_radius = 0.5 * (b.outer_radius - b.inner_radius);
+        if f.depth >= roller_radius {
+            return Err(c.err(
+                "defect.depth",
+                f.depth,
+                &format!(
+                    "must be smaller than the roller radius (bearing.outer_radius - bearing.inner_radius)/2 = {roller_radius} m"
+                ),
+            ));
+        }
+        if f.length >= std::f64::consts::TAU * b.inner_radius {
+            return Err(c.err(
+                "defect.length",
+                f.length,
+                "must be shorter than the inner ring's circumference",
+            ));
+        }
+
+        for (name, sfd) in ["lp_front", "lp_rear", "hp_front"]
+            .iter()
+            .zip(self.dampers.by_support())
+        {
+            c.positive(
+                &format!("dampers.{name}.journal_radius"),
+                sfd.journal_radius,
+            )?;
+            c.positive(&format!("dampers.{name}.land_length"), sfd.land_length)?;
+            c.positive(&format!("dampers.{name}.clearance"), sfd.clearance)?;
+            c.non_negative(&format!("dampers.{name}.viscosity"), sfd.viscosity)?;
+        }
+        let w = &self.dampers.wall;
+        if !(w.eccentricity_limit > 0.0 && w.eccentricity_limit < 1.0) {
+            return Err(c.err(
+                "dampers.wall.eccentricity_limit",
+                w.eccentricity_limit,
+                "must lie strictly between 0 and 1",
+            ));
+        }
+        c.positive("dampers.wall.contact_stiffness", w.contact_stiffness)?;
+        c.non_negative("gravity", self.gravity)?;
+        c.positive("solver.time_step", self.solver.time_step)?;
+        if self.solver.time_step > 1e-3 {
+            return Err(c.err(
+                "solver.time_step",
+                self.solver.time_step,
+                "must be at most 1e-3 s (RK4 is unstable on these contacts far below that)",
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::config::RigConfig;
+
+    fn refused(key: &str, value: &str, expect_field: &str) {
+        let over = [(key.to_string(), value.to_string())];
+        let msg = RigConfig::preset("defect", &over).unwrap_err().to_string();
+        assert!(
+            msg.contains("preset defect") && msg.contains(expect_field),
+            "{key}={value}: {msg}"
+        );
+    }
+
+    #[test]
+    fn each_rule_names_its_field() {
+        refused("rotors.lp.mass", "0", "rotors.lp.mass");
+        refused("rotors.hp.mass", "-3", "rotors.hp.mass");
+        refused("bearing.rollers", "0", "bearing.rollers");
+        refused("bearing.clearance", "-1e-6", "bearing.clearance");
+        refused("bearing.clearance", ".nan", "bearing.clearance");
+        refused("bearing.clearance", ".inf", "bearing.clearance");
+        refused(
+            "dampers.lp_rear.clearance",
+            "0",
+            "dampers.lp_rear.clearance",
+        );
+        refused("bearing.outer_radius", "0.05", "bearing.outer_radius");
+        refused(
+            "dampers.wall.eccentricity_limit",
+            "1.0",
+            "eccentricity_limit",
+        );
+        refused("drive.initial_lp_speed", "5000", "drive.initial_lp_speed");
+        refused("solver.time_step", "0.01", "solver.time_step");
+        refused("drive.speed_ratio", "2.5", "drive.speed_ratio");
+    }
+
+    #[test]
+    fn wrong_type_names_its_field() {
+        refused("bearing.rollers", "eight", "bearing.rollers");
+        refused("defect.present", "3.5", "defect.present");
+    }
+}

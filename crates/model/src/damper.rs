@@ -1,0 +1,197 @@
+//! Squeeze film dampers: the short-bearing, cavitated (π-film) model of
+//! PHYSICS.md §4, for any radial and tangential journal velocity.
+//!
+//! The film integrals I^lm = ∫ sinˡθ cosᵐθ / (1 + ε cos θ)³ dθ over the
+//! squeezed half film are evaluated in closed form. With the substitution
+//! tan(χ/2) = √((1−ε)/(1+ε))·tan(θ/2) (Booker's), each integrand becomes a
+//! trigonometric polynomial in χ, so no quadrature and no loss of accuracy
+//! near the wall.
+
+use crate::config::{SfdParams, WallParams};
+use std::f64::consts::PI;
+
+/// The three integrals the short-bearing forces need.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FilmIntegrals {
+    /// I^20 = ∫ sin²θ/(1+ε cosθ)³.
+    pub i20: f64,
+    /// I^11 = ∫ sinθ cosθ/(1+ε cosθ)³.
+    pub i11: f64,
+    /// I^02 = ∫ cos²θ/(1+ε cosθ)³.
+    pub i02: f64,
+}
+
+/// χ(θ), continuous in θ: θ − 2·atan(β sinθ / (1 + β cosθ)), β = ε/(1 + √(1−ε²)).
+#[inline]
+fn booker_angle(theta: f64, beta: f64) -> f64 {
+    let (s, c) = theta.sin_cos();
+    theta - 2.0 * (beta * s / (1.0 + beta * c)).atan()
+}
+
+/// I^lm over [θ1, θ2] for eccentricity ratio 0 ≤ ε < 1.
+pub fn film_integrals(eps: f64, theta1: f64, theta2: f64) -> FilmIntegrals {
+    let root = (1.0 - eps * eps).sqrt();
+    let beta = eps / (1.0 + root);
+    let (chi1, chi2) = (booker_angle(theta1, beta), booker_angle(theta2, beta));
+    // ∫ sin²χ dχ and ∫ (cos χ − ε)² dχ, antiderivatives.
+    let sin2 = |chi: f64| 0.5 * chi - 0.25 * (2.0 * chi).sin();
+    let cos2 =
+        |chi: f64| (0.5 + eps * eps) * chi + 0.25 * (2.0 * chi).sin() - 2.0 * eps * chi.sin();
+    // ∫ sinθ cosθ/(1+ε cosθ)³ dθ = −cos²θ / (2 (1+ε cosθ)²).
+    let mixed = |theta: f64| {
+        let c = theta.cos();
+        let w = 1.0 + eps * c;
+        -c * c / (2.0 * w * w)
+    };
+    let r3 = root * root * root;
+    FilmIntegrals {
+        i20: (sin2(chi2) - sin2(chi1)) / r3,
+        i11: mixed(theta2) - mixed(theta1),
+        i02: (cos2(chi2) - cos2(chi1)) / (r3 * root * root),
+    }
+}
+
+/// Radial and tangential film force for a journal at eccentricity `e`
+/// moving with radial speed `e_dot` and tangential speed `e·ψ̇` = `e_psi_dot`.
+/// `coeff` = μRL³/cl³, `eps` = e/cl < 1. Returns (Fr, Ft).
+pub fn polar_film_force(coeff: f64, eps: f64, e_dot: f64, e_psi_dot: f64) -> (f64, f64) {
+    if e_dot == 0.0 && e_psi_dot == 0.0 {
+        return (0.0, 0.0);
+    }
+    // The film is squeezed (∂h/∂t = ė cosθ + eψ̇ sinθ < 0) on the half turn
+    // centred opposite to the direction (ė, eψ̇) in the (cos θ, sin θ) plane.
+    let beta = e_psi_dot.atan2(e_dot);
+    let theta1 = beta + 0.5 * PI;
+    let i = film_integrals(eps, theta1, theta1 + PI);
+    let fr = -coeff * (i.i02 * e_dot + i.i11 * e_psi_dot);
+    let ft = -coeff * (i.i11 * e_dot + i.i20 * e_psi_dot);
+    (fr, ft)
+}
+
+/// Force of one damper on its journal, with whether it touched the wall.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DamperForce {
+    /// x component, N.
+    pub fx: f64,
+    /// y component, N.
+    pub fy: f64,
+    /// The journal was past the eccentricity limit (wall contact).
+    pub wall_contact: bool,
+}
+
+/// One squeeze film damper, its geometry reduced to what the force needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SqueezeFilmDamper {
+    /// μ·R·L³/cl³, N·s/m.
+    pub coeff: f64,
+    /// Radial clearance cl, m.
+    pub clearance: f64,
+    /// Eccentricity ratio past which the wall contact takes over.
+    pub eps_limit: f64,
+    /// Radial stiffness of the wall contact, N/m.
+    pub wall_stiffness: f64,
+}
+
+impl SqueezeFilmDamper {
+    /// From the configuration.
+    pub fn new(p: &SfdParams, wall: &WallParams) -> Self {
+        Self {
+            coeff: p.viscosity * p.journal_radius * p.land_length.powi(3) / p.clearance.powi(3),
+            clearance: p.clearance,
+            eps_limit: wall.eccentricity_limit,
+            wall_stiffness: wall.contact_stiffness,
+        }
+    }
+
+    /// Film force on a journal at (x, y) moving at (vx, vy), fixed frame.
+    ///
+    /// Past the eccentricity limit the film integrals are held at the limit
+    /// (they diverge at ε = 1) and a stiff radial spring
+    /// −k_wall·(e − ε_lim·cl) models the journal meeting the damper wall:
+    /// the force stays finite for any state, and the contact is reported.
+    #[inline]
+    pub fn force(&self, x: f64, y: f64, vx: f64, vy: f64) -> DamperForce {
+        let e = x.hypot(y);
+        // Centred journal: any direction gives the same (isotropic) film.
+        let (ux, uy) = if e > 1e-12 * self.clearance {
+            (x / e, y / e)
+        } else {
+            (1.0, 0.0)
+        };
+        let e_dot = ux * vx + uy * vy;
+        let e_psi_dot = ux * vy - uy * vx;
+        let eps = e / self.clearance;
+        let wall_contact = eps > self.eps_limit;
+        let (mut fr, ft) = polar_film_force(self.coeff, eps.min(self.eps_limit), e_dot, e_psi_dot);
+        if wall_contact {
+            fr -= self.wall_stiffness * (e - self.eps_limit * self.clearance);
+        }
+        DamperForce {
+            fx: fr * ux - ft * uy,
+            fy: fr * uy + ft * ux,
+            wall_contact,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn damper() -> SqueezeFilmDamper {
+        SqueezeFilmDamper {
+            coeff: 6.762e-3 * 0.119 * 0.018_f64.powi(3) / 0.2e-3_f64.powi(3),
+            clearance: 0.2e-3,
+            eps_limit: 0.95,
+            wall_stiffness: 1e9,
+        }
+    }
+
+    #[test]
+    fn circular_orbit_matches_closed_form() {
+        let d = damper();
+        let (mu, r, l, cl) = (6.762e-3, 0.119, 0.018_f64, 0.2e-3_f64);
+        let omega = 400.0;
+        for eps in [0.01, 0.1, 0.3, 0.5, 0.7, 0.9, 0.95] {
+            let e = eps * cl;
+            // journal at angle 0.7 on a circle, velocity tangential (+ψ).
+            let (ps, pc) = 0.7_f64.sin_cos();
+            let f = d.force(e * pc, e * ps, -e * omega * ps, e * omega * pc);
+            let fr = f.fx * pc + f.fy * ps;
+            let ft = -f.fx * ps + f.fy * pc;
+            let one = 1.0 - eps * eps;
+            let fr_exact = -mu * r * l.powi(3) * omega * 2.0 * eps * eps / (cl * cl * one * one);
+            let ft_exact = -mu * r * l.powi(3) * omega * PI * eps / (2.0 * cl * cl * one.powf(1.5));
+            assert!(
+                (fr - fr_exact).abs() <= 1e-6 * fr_exact.abs(),
+                "ε={eps}: {fr} vs {fr_exact}"
+            );
+            assert!(
+                (ft - ft_exact).abs() <= 1e-6 * ft_exact.abs(),
+                "ε={eps}: {ft} vs {ft_exact}"
+            );
+        }
+    }
+
+    #[test]
+    fn pure_squeeze_has_no_tangential_force_and_opposes_motion() {
+        let d = damper();
+        for (eps, v) in [(0.2, 0.01), (0.6, -0.02), (0.9, 0.005)] {
+            let e = eps * d.clearance;
+            let f = d.force(0.0, e, 0.0, v); // journal on +y, moving radially
+            assert!(f.fx.abs() < 1e-12 * f.fy.abs());
+            assert!(f.fy * v < 0.0);
+        }
+    }
+
+    #[test]
+    fn force_stays_finite_at_and_past_the_wall() {
+        let d = damper();
+        for eps in [0.95, 0.999, 1.0, 1.5, 10.0] {
+            let e = eps * d.clearance;
+            let f = d.force(e, 0.0, 0.3, -0.2);
+            assert!(f.fx.is_finite() && f.fy.is_finite());
+            assert_eq!(f.wall_contact, eps > 0.95);
+        }
+    }
+}

@@ -1,0 +1,220 @@
+//! Rotor speeds and angles (PHYSICS.md §1): each rotor's angle is the exact
+//! integral of its speed, which follows a linear ramp toward a target. A new
+//! command starts a new ramp from the current angle and speed, so angles and
+//! speeds are continuous across any command and the unbalance forcing sees
+//! the true angular acceleration.
+
+/// One rotor's speed program: a linear ramp from `speed0` at `t0` toward
+/// `target` at `rate`, then a hold.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedRamp {
+    t0: f64,
+    angle0: f64,
+    speed0: f64,
+    target: f64,
+    rate: f64,
+}
+
+/// Angle (rad), speed (rad/s) and angular acceleration (rad/s²) at an instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Kinematics {
+    /// Rotor angle, rad (unwrapped).
+    pub angle: f64,
+    /// Rotor speed, rad/s.
+    pub speed: f64,
+    /// Angular acceleration, rad/s².
+    pub accel: f64,
+}
+
+impl SpeedRamp {
+    /// Hold `speed` from time `t0` with angle `angle0`.
+    pub fn hold(t0: f64, angle0: f64, speed: f64) -> Self {
+        Self {
+            t0,
+            angle0,
+            speed0: speed,
+            target: speed,
+            rate: 0.0,
+        }
+    }
+
+    /// Time the ramp needs to reach its target.
+    fn ramp_duration(&self) -> f64 {
+        if self.rate > 0.0 {
+            (self.target - self.speed0).abs() / self.rate
+        } else {
+            0.0
+        }
+    }
+
+    /// Kinematics at time `t` (≥ the ramp's start).
+    pub fn at(&self, t: f64) -> Kinematics {
+        let tau = (t - self.t0).max(0.0);
+        let ramp = self.ramp_duration();
+        let sign = (self.target - self.speed0).signum();
+        if tau < ramp {
+            let accel = sign * self.rate;
+            Kinematics {
+                angle: self.angle0 + self.speed0 * tau + 0.5 * accel * tau * tau,
+                speed: self.speed0 + accel * tau,
+                accel,
+            }
+        } else {
+            let ramp_angle = 0.5 * (self.speed0 + self.target) * ramp;
+            Kinematics {
+                angle: self.angle0 + ramp_angle + self.target * (tau - ramp),
+                speed: self.target,
+                accel: 0.0,
+            }
+        }
+    }
+
+    /// From time `t` on, ramp from the present speed toward `target` at `rate`.
+    pub fn retarget(&mut self, t: f64, target: f64, rate: f64) {
+        let now = self.at(t);
+        *self = Self {
+            t0: t,
+            angle0: now.angle,
+            speed0: now.speed,
+            target,
+            rate,
+        };
+    }
+
+    /// From time `t` on, hold `speed` at once (a step in speed, with the
+    /// angle continuous): what a sweep's continuation does between points.
+    pub fn jump_to(&mut self, t: f64, speed: f64) {
+        let now = self.at(t);
+        *self = Self::hold(t, now.angle, speed);
+    }
+
+    /// The speed this ramp is heading for.
+    pub fn target(&self) -> f64 {
+        self.target
+    }
+
+    /// Whether the speed stays constant (at [`Self::target`]) from time `t`
+    /// on: the ramp, if any, is over. Until the next command, the angle then
+    /// grows by target·Δt exactly.
+    pub fn holds_from(&self, t: f64) -> bool {
+        t - self.t0 >= self.ramp_duration()
+    }
+}
+
+/// Both rotors' speed programs. The HP rotor follows the LP one at the speed
+/// ratio λ: commands give the LP target, the HP target is λ times it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Drive {
+    /// LP rotor.
+    pub lp: SpeedRamp,
+    /// HP rotor.
+    pub hp: SpeedRamp,
+    ratio: f64,
+}
+
+/// Both rotors' kinematics at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DriveState {
+    /// LP rotor.
+    pub lp: Kinematics,
+    /// HP rotor.
+    pub hp: Kinematics,
+}
+
+impl Drive {
+    /// Both rotors holding speed from t = 0, angles zero.
+    pub fn constant(lp_speed: f64, ratio: f64) -> Self {
+        Self {
+            lp: SpeedRamp::hold(0.0, 0.0, lp_speed),
+            hp: SpeedRamp::hold(0.0, 0.0, ratio * lp_speed),
+            ratio,
+        }
+    }
+
+    /// Kinematics of both rotors at `t`.
+    pub fn at(&self, t: f64) -> DriveState {
+        DriveState {
+            lp: self.lp.at(t),
+            hp: self.hp.at(t),
+        }
+    }
+
+    /// Whether both rotors hold their speeds from time `t` on (see
+    /// [`SpeedRamp::holds_from`]).
+    pub fn holds_from(&self, t: f64) -> bool {
+        self.lp.holds_from(t) && self.hp.holds_from(t)
+    }
+
+    /// The speed ratio λ in force.
+    pub fn ratio(&self) -> f64 {
+        self.ratio
+    }
+
+    /// Ramp the LP rotor toward `lp_target` at `lp_rate`, and the HP rotor
+    /// toward λ·`lp_target` at λ·`lp_rate` (so the ratio holds throughout
+    /// when it does not change). A new ratio applies to the HP target.
+    pub fn command(&mut self, t: f64, lp_target: f64, lp_rate: f64, ratio: Option<f64>) {
+        if let Some(r) = ratio {
+            self.ratio = r;
+        }
+        let hp_rate = (self.ratio * lp_rate).max(0.0);
+        self.lp.retarget(t, lp_target, lp_rate);
+        self.hp.retarget(t, self.ratio * lp_target, hp_rate);
+    }
+
+    /// Step both speeds at once to `lp_speed` and λ·`lp_speed`, angles
+    /// continuous.
+    pub fn jump_to(&mut self, t: f64, lp_speed: f64) {
+        self.lp.jump_to(t, lp_speed);
+        self.hp.jump_to(t, self.ratio * lp_speed);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ramp_integrates_exactly() {
+        // 100 → 300 rad/s at 50 rad/s²: 4 s of ramp, then hold.
+        let mut r = SpeedRamp::hold(0.0, 1.0, 100.0);
+        r.retarget(2.0, 300.0, 50.0);
+        let k = r.at(2.0 + 3.0);
+        assert!((k.speed - 250.0).abs() < 1e-12);
+        assert_eq!(k.accel, 50.0);
+        // angle: 1 + 100·2 (hold) + 100·3 + ½·50·9
+        assert!((k.angle - (1.0 + 200.0 + 300.0 + 225.0)).abs() < 1e-9);
+        let k = r.at(2.0 + 6.0);
+        assert_eq!(k.speed, 300.0);
+        assert_eq!(k.accel, 0.0);
+        // 4 s ramp covers (100+300)/2·4 = 800 rad, then 2 s at 300.
+        assert!((k.angle - (1.0 + 200.0 + 800.0 + 600.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn holds_once_the_ramp_is_over() {
+        let mut d = Drive::constant(500.0, 1.3);
+        assert!(d.holds_from(0.0));
+        d.command(1.0, 600.0, 100.0, None); // 1 s of ramp for both rotors
+        assert!(!d.holds_from(1.5));
+        assert!(!d.holds_from(1.999));
+        assert!(d.holds_from(2.0 + 1e-9));
+        let (a, b) = (d.at(2.5), d.at(3.0));
+        assert_eq!(a.lp.accel, 0.0);
+        assert!((b.lp.angle - a.lp.angle - 600.0 * 0.5).abs() < 1e-9);
+        d.jump_to(4.0, 700.0);
+        assert!(d.holds_from(4.0));
+    }
+
+    #[test]
+    fn commands_keep_angle_and_speed_continuous() {
+        let mut d = Drive::constant(500.0, 1.3);
+        d.command(0.3, 800.0, 1000.0, None);
+        let before = d.at(0.4);
+        d.command(0.4, 200.0, 300.0, Some(1.5));
+        let after = d.at(0.4);
+        assert!((before.lp.angle - after.lp.angle).abs() < 1e-12);
+        assert!((before.hp.speed - after.hp.speed).abs() < 1e-12);
+        assert_eq!(d.hp.target(), 300.0);
+    }
+}

@@ -1,0 +1,514 @@
+//! The 8-DOF dual-rotor model (PHYSICS.md §1–§2): two rigid rotors on linear
+//! supports, joined by the inter-shaft bearing, with optional squeeze film
+//! dampers, mass unbalance and gravity.
+//!
+//! Every force acts at a point of a shaft; its generalised forces are its
+//! virtual work at that point ([`ShaftPoint::generalised`]), which is what
+//! keeps the linear part passive.
+
+use crate::bearing::{BearingForce, CagePhase, DefectProfile, InterShaftBearing};
+use crate::config::RigConfig;
+use crate::damper::{DamperForce, SqueezeFilmDamper};
+use crate::drive::{DriveState, Kinematics};
+use crate::fastmath::Phasor;
+
+/// Number of generalised coordinates.
+pub const DOF: usize = 8;
+/// Size of the state [q, q̇].
+pub const STATE_LEN: usize = 2 * DOF;
+/// The state s = [q, q̇].
+pub type State = [f64; STATE_LEN];
+
+/// Indices into q (PHYSICS.md §1).
+pub mod coord {
+    /// LP disc x.
+    pub const X1: usize = 0;
+    /// LP disc y.
+    pub const Y1: usize = 1;
+    /// LP tilt about x.
+    pub const THETA_X: usize = 2;
+    /// LP tilt about y.
+    pub const THETA_Y: usize = 3;
+    /// HP disc x.
+    pub const X2: usize = 4;
+    /// HP disc y.
+    pub const Y2: usize = 5;
+    /// HP tilt about x.
+    pub const PHI_X: usize = 6;
+    /// HP tilt about y.
+    pub const PHI_Y: usize = 7;
+    /// Names, for CSV headers and channel lists.
+    pub const NAMES: [&str; 8] = [
+        "x1", "y1", "theta_x", "theta_y", "x2", "y2", "phi_x", "phi_y",
+    ];
+}
+
+/// Which rotor a point belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rotor {
+    /// Low pressure (inner shaft).
+    Lp,
+    /// High pressure (outer shaft).
+    Hp,
+}
+
+impl Rotor {
+    /// Index of the rotor's first coordinate in q.
+    const fn base(self) -> usize {
+        match self {
+            Rotor::Lp => 0,
+            Rotor::Hp => 4,
+        }
+    }
+}
+
+/// A point on a shaft at signed axial position `a` from its disc centre:
+/// x = x_disc + a·tilt_y, y = y_disc − a·tilt_x (PHYSICS.md §1 table, with
+/// a = l1, −l2, l3, −l5 and −l4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShaftPoint {
+    /// The rotor.
+    pub rotor: Rotor,
+    /// Signed axial position, m.
+    pub axial: f64,
+}
+
+impl ShaftPoint {
+    /// (x, y) of the point for coordinates (or velocities, or accelerations) `q`.
+    #[inline]
+    pub fn of(&self, q: &[f64]) -> (f64, f64) {
+        let b = self.rotor.base();
+        (
+            q[b] + self.axial * q[b + 3],
+            q[b + 1] - self.axial * q[b + 2],
+        )
+    }
+
+    /// Add the generalised forces of a force (fx, fy) applied at the point
+    /// to `gen`: its virtual work δW = fx·δx_p + fy·δy_p.
+    #[inline]
+    pub fn generalised(&self, fx: f64, fy: f64, gen: &mut [f64; DOF]) {
+        let b = self.rotor.base();
+        gen[b] += fx;
+        gen[b + 1] += fy;
+        gen[b + 2] -= self.axial * fy;
+        gen[b + 3] += self.axial * fx;
+    }
+}
+
+/// A linear spring and damper from a shaft point to ground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Support {
+    /// Where it holds the shaft.
+    pub point: ShaftPoint,
+    /// Stiffness, N/m.
+    pub stiffness: f64,
+    /// Damping, N·s/m.
+    pub damping: f64,
+}
+
+/// The supports of one rotor as generalised forces, Σk·aⁱ and Σc·aⁱ over
+/// its supports at axial positions a, i = 0, 1, 2. A support's point moves
+/// by x_p = x + a·θy, y_p = y − a·θx, and its force (fx, fy) does the
+/// virtual work of fx on x and a·fx on θy, fy on y and −a·fy on θx; so
+/// −k·(x_p, y_p) − c·(ẋ_p, ẏ_p) summed over the supports is four short
+/// dot products with these sums.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct SupportMoments {
+    /// Σk, Σk·a, Σk·a².
+    stiffness: [f64; 3],
+    /// Σc, Σc·a, Σc·a².
+    damping: [f64; 3],
+}
+
+impl SupportMoments {
+    /// The supports' generalised forces on a rotor at coordinates
+    /// `q` = (x, y, θx, θy) and velocities `v`.
+    #[inline]
+    fn generalised(&self, q: [f64; 4], v: [f64; 4]) -> [f64; 4] {
+        let ([k0, k1, k2], [c0, c1, c2]) = (self.stiffness, self.damping);
+        let ([x, y, tx, ty], [vx, vy, vtx, vty]) = (q, v);
+        // In pairs (x, y) and (θy, −θx), which enter alike: two-lane work.
+        let (p, t, pv, tv) = ([x, y], [ty, -tx], [vx, vy], [vty, -vtx]);
+        let pair = |a: f64, b: f64, c: f64, d: f64, i: usize| {
+            -(a * p[i] + b * t[i] + c * pv[i] + d * tv[i])
+        };
+        let disc = [pair(k0, k1, c0, c1, 0), pair(k0, k1, c0, c1, 1)];
+        let tilt = [pair(k1, k2, c1, c2, 0), pair(k1, k2, c1, c2, 1)];
+        // (gen_x, gen_y, gen_θx, gen_θy) = (disc, −tilt[1], tilt[0]).
+        [disc[0], disc[1], -tilt[1], tilt[0]]
+    }
+}
+
+/// Adds the generalised forces of (fx, fy) at signed axial position
+/// `axial` on the rotor whose coordinates start at `BASE`: constant
+/// indices keep `gen` in registers.
+#[inline(always)]
+fn add_point_force<const BASE: usize>(gen: &mut [f64; DOF], axial: f64, fx: f64, fy: f64) {
+    gen[BASE] += fx;
+    gen[BASE + 1] += fy;
+    gen[BASE + 2] -= axial * fy;
+    gen[BASE + 3] += axial * fx;
+}
+
+impl ShaftPoint {
+    /// [`Self::generalised`] for the hot path (see [`add_point_force`]).
+    #[inline(always)]
+    fn add_force(&self, fx: f64, fy: f64, gen: &mut [f64; DOF]) {
+        match self.rotor {
+            Rotor::Lp => add_point_force::<0>(gen, self.axial, fx, fy),
+            Rotor::Hp => add_point_force::<4>(gen, self.axial, fx, fy),
+        }
+    }
+}
+
+/// Every force of one evaluation, for output and sensors.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Forces {
+    /// Inter-shaft bearing force on the HP rotor.
+    pub bearing: BearingForce,
+    /// Film force of each damper on its journal (zero when off).
+    pub dampers: [DamperForce; 3],
+}
+
+/// What the equations of motion derive from the rotor kinematics alone at
+/// one instant: the angles' trigonometry, the bearing's cage phase, the
+/// unbalance and gravity forces, and the speeds. A stepper builds it once
+/// per stage time ([`Rig::phases`], or [`Rig::phases_with`] from phasors
+/// advanced by a rotation) for all evaluations there. (Under 128 bytes, so
+/// copies of it stay inline moves.)
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DrivePhases {
+    /// Rotor speeds ω1, ω2 (the gyroscopic moments), rad/s.
+    speeds: [f64; 2],
+    /// (cos φ1, sin φ1).
+    pub lp: Phasor,
+    /// (cos φ2, sin φ2).
+    pub hp: Phasor,
+    /// The cage: (cos θc, sin θc) and its angle past the defect.
+    pub cage: CagePhase,
+    /// Unbalance plus gravity on the discs: (x, y) of LP, then of HP, N.
+    disc_forces: [f64; 4],
+}
+
+#[cfg(test)]
+impl DrivePhases {
+    /// The unbalance and gravity forces, for the clock's tests.
+    pub(crate) fn disc_forces_for_tests(&self) -> [f64; 4] {
+        self.disc_forces
+    }
+}
+
+/// The rig's equations of motion, with everything derived from the
+/// configuration once. Nothing outside this crate changes a `Rig`: the
+/// plant ([`crate::sim::Simulation`]) owns it, holds the damper switches
+/// as its own state, and rebuilds what depends on a physical value that a
+/// command changes (the defect).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rig {
+    /// The configuration it was built from (`defect` kept in sync; the
+    /// dampers' `enabled` flags are the plant's initial switch state).
+    pub config: RigConfig,
+    /// Diagonal of M: m1, m1, Jd1, Jd1, m2, m2, Jd2, Jd2.
+    pub mass: [f64; DOF],
+    /// 1 / each entry of `mass` (multiplying is cheaper than dividing).
+    pub inv_mass: [f64; DOF],
+    /// Polar inertias Jp1, Jp2.
+    pub polar: [f64; 2],
+    /// Supports 1 (LP front), 2 (LP rear), 3 (HP front). The equations use
+    /// their sums per rotor, taken once in [`Rig::new`].
+    pub supports: [Support; 3],
+    /// The bearing's point on the LP rotor (inner ring).
+    pub bearing_lp: ShaftPoint,
+    /// The bearing's point on the HP rotor (outer ring).
+    pub bearing_hp: ShaftPoint,
+    /// The inter-shaft bearing.
+    pub bearing: InterShaftBearing,
+    /// The dampers at supports 1, 2, 3 (each acts only while the plant
+    /// has it switched on).
+    pub dampers: [SqueezeFilmDamper; 3],
+    /// m_j·e_j of the LP and HP rotors, kg·m.
+    pub unbalance: [f64; 2],
+    /// g, m/s².
+    pub gravity: f64,
+    /// The LP and HP rotors' supports summed once from `supports`.
+    support_moments: [SupportMoments; 2],
+}
+
+impl Rig {
+    /// Build the model from a validated configuration.
+    pub fn new(config: &RigConfig) -> Self {
+        let (r, g, s) = (&config.rotors, &config.geometry, &config.supports);
+        let point = |rotor, axial| ShaftPoint { rotor, axial };
+        let support = |p, sp: &crate::config::SupportParams| Support {
+            point: p,
+            stiffness: sp.stiffness,
+            damping: sp.damping,
+        };
+        let mass = [
+            r.lp.mass,
+            r.lp.mass,
+            r.lp.diametral_inertia,
+            r.lp.diametral_inertia,
+            r.hp.mass,
+            r.hp.mass,
+            r.hp.diametral_inertia,
+            r.hp.diametral_inertia,
+        ];
+        let supports = [
+            support(point(Rotor::Lp, g.l1), &s.lp_front),
+            support(point(Rotor::Lp, -g.l2), &s.lp_rear),
+            support(point(Rotor::Hp, g.l3), &s.hp_front),
+        ];
+        let mut support_moments = [SupportMoments::default(); 2];
+        for sup in &supports {
+            let m = &mut support_moments[sup.point.rotor.base() / 4];
+            let a = sup.point.axial;
+            for (i, power) in [1.0, a, a * a].into_iter().enumerate() {
+                m.stiffness[i] += sup.stiffness * power;
+                m.damping[i] += sup.damping * power;
+            }
+        }
+        Self {
+            config: config.clone(),
+            mass,
+            inv_mass: mass.map(|m| 1.0 / m),
+            polar: [r.lp.polar_inertia, r.hp.polar_inertia],
+            supports,
+            bearing_lp: point(Rotor::Lp, -g.l5),
+            bearing_hp: point(Rotor::Hp, -g.l4),
+            bearing: InterShaftBearing::new(&config.bearing, &config.defect),
+            dampers: config
+                .dampers
+                .by_support()
+                .map(|p| SqueezeFilmDamper::new(p, &config.dampers.wall)),
+            unbalance: [
+                r.lp.mass * config.unbalance.lp_eccentricity,
+                r.hp.mass * config.unbalance.hp_eccentricity,
+            ],
+            gravity: config.gravity,
+            support_moments,
+        }
+    }
+
+    /// Insert, change or remove the inner-ring defect; it acts from the next
+    /// evaluation on. `config.defect` is kept in sync (its length is
+    /// span·ri). A profile without depth or span counts as no defect, as in
+    /// [`DefectProfile::from_params`].
+    pub(crate) fn set_defect(&mut self, defect: Option<DefectProfile>) {
+        let defect = defect.filter(|d| d.depth > 0.0 && d.span > 0.0);
+        self.bearing.defect = defect;
+        let params = &mut self.config.defect;
+        params.present = defect.is_some();
+        if let Some(d) = defect {
+            params.depth = d.depth;
+            params.length = d.span * self.config.bearing.inner_radius;
+            params.initial_angle = d.initial_angle;
+        }
+    }
+
+    /// The dampers switched on in a fresh plant (the configuration's
+    /// `enabled` flags), in support order.
+    pub fn initial_dampers_on(&self) -> [bool; 3] {
+        self.config.dampers.by_support().map(|p| p.enabled)
+    }
+
+    /// Relative displacement (dx, dy) of the rings: LP (inner) minus HP (outer).
+    #[inline]
+    pub fn bearing_offset(&self, q: &[f64]) -> (f64, f64) {
+        let (xl, yl) = self.bearing_lp.of(q);
+        let (xh, yh) = self.bearing_hp.of(q);
+        (xl - xh, yl - yh)
+    }
+
+    /// What the equations take from the kinematics `drive` alone, with the
+    /// angles' trigonometry from the closed form (three `sin_cos`).
+    #[inline]
+    pub fn phases(&self, drive: &DriveState) -> DrivePhases {
+        let cage = Phasor::of_angle(self.bearing.cage_angle(drive.lp.angle, drive.hp.angle));
+        let (lp, hp) = (
+            Phasor::of_angle(drive.lp.angle),
+            Phasor::of_angle(drive.hp.angle),
+        );
+        self.phases_with(drive, lp, hp, cage)
+    }
+
+    /// The phases at kinematics `drive` when (cos, sin) of the LP, HP and
+    /// cage angles are already known.
+    #[inline]
+    pub fn phases_with(
+        &self,
+        drive: &DriveState,
+        lp: Phasor,
+        hp: Phasor,
+        cage: Phasor,
+    ) -> DrivePhases {
+        // Unbalance m·e·(ω²·cos φ + φ̈·sin φ, ω²·sin φ − φ̈·cos φ), and the
+        // weight, at the disc centres.
+        let disc_force = |j: usize, k: &Kinematics, p: Phasor| {
+            let w2 = k.speed * k.speed;
+            (
+                self.unbalance[j] * (w2 * p.cos + k.accel * p.sin),
+                self.unbalance[j] * (w2 * p.sin - k.accel * p.cos)
+                    - self.mass[4 * j] * self.gravity,
+            )
+        };
+        let (lp_x, lp_y) = disc_force(0, &drive.lp, lp);
+        let (hp_x, hp_y) = disc_force(1, &drive.hp, hp);
+        DrivePhases {
+            speeds: [drive.lp.speed, drive.hp.speed],
+            lp,
+            hp,
+            cage: self
+                .bearing
+                .cage_phase_with(cage, drive.lp.angle, drive.hp.angle),
+            disc_forces: [lp_x, lp_y, hp_x, hp_y],
+        }
+    }
+
+    /// Accelerations q̈ for state `s`, rotor kinematics `drive` and the
+    /// dampers switched on (`dampers_on`, in support order), with the
+    /// forces that produced them. Allocates nothing.
+    #[inline]
+    pub fn accelerations(
+        &self,
+        s: &State,
+        drive: &DriveState,
+        dampers_on: [bool; 3],
+    ) -> ([f64; DOF], Forces) {
+        self.accelerations_at(s, &self.phases(drive), dampers_on)
+    }
+
+    /// [`Self::accelerations`] with the angles' trigonometry given, so an
+    /// evaluation costs no `sin_cos`.
+    #[inline]
+    pub fn accelerations_at(
+        &self,
+        s: &State,
+        phases: &DrivePhases,
+        dampers_on: [bool; 3],
+    ) -> ([f64; DOF], Forces) {
+        let (acc, forces, _) = self.evaluate(s, phases, dampers_on, usize::MAX);
+        (acc, forces)
+    }
+
+    /// The equations of motion, with the bearing's roller hint passed in and
+    /// out (see [`InterShaftBearing::force_near`]; the result does not
+    /// depend on it). Always inlined: [`Self::derivatives_at`] drops the
+    /// forces, and inlined their stores go too.
+    #[inline(always)]
+    pub(crate) fn evaluate(
+        &self,
+        s: &State,
+        phases: &DrivePhases,
+        dampers_on: [bool; 3],
+        roller_hint: usize,
+    ) -> ([f64; DOF], Forces, usize) {
+        let q: &[f64; DOF] = s[..DOF].try_into().expect("q is the first half");
+        let v: &[f64; DOF] = s[DOF..].try_into().expect("q̇ is the second half");
+        let rotor = |x: &[f64; DOF], base: usize| [x[base], x[base + 1], x[base + 2], x[base + 3]];
+        let [lp_moments, hp_moments] = &self.support_moments;
+        let lp = lp_moments.generalised(rotor(q, 0), rotor(v, 0));
+        let hp = hp_moments.generalised(rotor(q, 4), rotor(v, 4));
+        let mut gen = [lp[0], lp[1], lp[2], lp[3], hp[0], hp[1], hp[2], hp[3]];
+        let mut forces = Forces::default();
+
+        for (i, sup) in self.supports.iter().enumerate() {
+            if dampers_on[i] {
+                let (x, y) = sup.point.of(q);
+                let (vx, vy) = sup.point.of(v);
+                let f = self.dampers[i].force(x, y, vx, vy);
+                sup.point.add_force(f.fx, f.fy, &mut gen);
+                forces.dampers[i] = f;
+            }
+        }
+
+        let (dx, dy) = self.bearing_offset(q);
+        let (fb, nearest_roller) = self.bearing.force_near(dx, dy, &phases.cage, roller_hint);
+        self.bearing_hp.add_force(fb.fx, fb.fy, &mut gen);
+        self.bearing_lp.add_force(-fb.fx, -fb.fy, &mut gen);
+        forces.bearing = fb;
+
+        // Unbalance and gravity act at the disc centres.
+        let [lp_x, lp_y, hp_x, hp_y] = phases.disc_forces;
+        gen[0] += lp_x;
+        gen[1] += lp_y;
+        gen[4] += hp_x;
+        gen[5] += hp_y;
+
+        // Gyroscopic moments: Jd·θ̈x = −Jp·ω·θ̇y …, Jd·θ̈y = +Jp·ω·θ̇x.
+        for (j, w) in phases.speeds.iter().enumerate() {
+            let b = 4 * j;
+            let h = self.polar[j] * w;
+            gen[b + 2] -= h * v[b + 3];
+            gen[b + 3] += h * v[b + 2];
+        }
+
+        let mut acc = [0.0; DOF];
+        for i in 0..DOF {
+            acc[i] = gen[i] * self.inv_mass[i];
+        }
+        (acc, forces, nearest_roller)
+    }
+
+    /// ds/dt = [q̇, q̈].
+    #[inline]
+    pub fn derivatives(
+        &self,
+        s: &State,
+        drive: &DriveState,
+        dampers_on: [bool; 3],
+        ds: &mut State,
+    ) {
+        self.derivatives_at(s, &self.phases(drive), dampers_on, ds);
+    }
+
+    /// [`Self::derivatives`] with the angles' trigonometry given.
+    #[inline]
+    pub fn derivatives_at(
+        &self,
+        s: &State,
+        phases: &DrivePhases,
+        dampers_on: [bool; 3],
+        ds: &mut State,
+    ) {
+        self.derivatives_near(s, phases, dampers_on, usize::MAX, ds);
+    }
+
+    /// [`Self::derivatives_at`] with the roller hint of [`Self::evaluate`];
+    /// returns the next hint.
+    #[inline]
+    pub(crate) fn derivatives_near(
+        &self,
+        s: &State,
+        phases: &DrivePhases,
+        dampers_on: [bool; 3],
+        roller_hint: usize,
+        ds: &mut State,
+    ) -> usize {
+        let (acc, _, hint) = self.evaluate(s, phases, dampers_on, roller_hint);
+        ds[..DOF].copy_from_slice(&s[DOF..]);
+        ds[DOF..].copy_from_slice(&acc);
+        hint
+    }
+
+    /// Kinetic energy ½q̇ᵀMq̇ plus the elastic energy of supports and bearing
+    /// at fixed rotor angles (J): the energy the unforced system must not gain.
+    pub fn mechanical_energy(&self, s: &State, drive: &DriveState) -> f64 {
+        let (q, v) = s.split_at(DOF);
+        let kinetic: f64 = (0..DOF).map(|i| 0.5 * self.mass[i] * v[i] * v[i]).sum();
+        let springs: f64 = self
+            .supports
+            .iter()
+            .map(|sup| {
+                let (x, y) = sup.point.of(q);
+                0.5 * sup.stiffness * (x * x + y * y)
+            })
+            .sum();
+        let (dx, dy) = self.bearing_offset(q);
+        let rollers = self
+            .bearing
+            .potential_energy(dx, dy, drive.lp.angle, drive.hp.angle);
+        kinetic + springs + rollers
+    }
+}

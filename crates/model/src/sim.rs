@@ -1,0 +1,585 @@
+//! A running simulation: the model, its speed program, the state and the
+//! clock, advanced by fixed RK4 steps. This is the step loop every front end
+//! (the tool, the node, the recorder) drives.
+
+use crate::bearing::DefectProfile;
+use crate::config::RigConfig;
+use crate::drive::{Drive, DriveState};
+use crate::fastmath::Phasor;
+use crate::linear::static_equilibrium;
+use crate::rig::{DrivePhases, Forces, Rig, State, DOF, STATE_LEN};
+use crate::solver::{Rk4, Stage};
+
+/// Displacements larger than this (m) are taken as a numerical blow-up: the
+/// rig's clearances are tenths of a millimetre.
+pub const BLOW_UP_LIMIT_M: f64 = 0.05;
+
+/// The state went non-finite or absurd.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SimError {
+    /// A state component is NaN or infinite, or beyond [`BLOW_UP_LIMIT_M`].
+    #[error(
+        "numerical blow-up at t = {time:.6} s: state[{index}] = {value:e} (time step {dt:e} s)"
+    )]
+    BlowUp {
+        /// Simulated time of the step that failed.
+        time: f64,
+        /// Offending state index.
+        index: usize,
+        /// Its value.
+        value: f64,
+        /// The step used.
+        dt: f64,
+    },
+}
+
+/// Everything observable at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    /// Simulated time, s.
+    pub time: f64,
+    /// State [q, q̇].
+    pub state: State,
+    /// Accelerations q̈ from the equations of motion at that state.
+    pub accel: [f64; DOF],
+    /// Forces at that state.
+    pub forces: Forces,
+    /// Rotor kinematics.
+    pub drive: DriveState,
+}
+
+/// Steps between resynchronisations of the rotating phasors with the
+/// closed form: each rotation adds about an ulp to an angle, so 512
+/// half-step rotations stay within about 1e-13 rad, and a resync costs
+/// three `sin_cos` per 256 steps.
+const RESYNC_STEPS: u32 = 256;
+
+/// The rotor kinematics and phases at the end of the last step (the start
+/// of the next one), and how to advance them while both rotors hold speed.
+/// RK4's stage times lie on a grid of spacing h/2 (k2 and k3 share the
+/// midpoint, a step's k4 and the next step's k1 its end), so each step
+/// needs the phases at two new instants; at constant speed ω each angle
+/// grows by ω·h/2 between them, a fixed rotation.
+#[derive(Debug, Clone, Copy)]
+struct StageClock {
+    /// The speed program the phases are computed for.
+    drive: Drive,
+    /// The step count at which `now` is the current instant
+    /// ([`StageClock::INVALID`] after a change that invalidates it).
+    step: u64,
+    /// The kinematics then.
+    now_drive: DriveState,
+    /// The phases then: the next step's first stage uses exactly these.
+    now: DrivePhases,
+    /// e^{iω·h/2} of the LP rotor, the HP rotor and the cage, while both
+    /// rotors hold speed.
+    half_step: Option<[Phasor; 3]>,
+    /// Steps since the phasors were last taken from the closed form.
+    since_sync: u32,
+}
+
+impl StageClock {
+    /// A step count no simulation reaches.
+    const INVALID: u64 = u64::MAX;
+
+    /// The clock at step `step` of program `drive`, from the closed form.
+    fn synchronised(rig: &Rig, drive: &Drive, step: u64, dt: f64) -> Self {
+        let now_drive = drive.at(step as f64 * dt);
+        Self {
+            drive: *drive,
+            step,
+            now_drive,
+            now: rig.phases(&now_drive),
+            half_step: None,
+            since_sync: 0,
+        }
+    }
+
+    /// Whether the clock holds step `step` of program `drive`.
+    fn is_at(&self, step: u64, drive: &Drive) -> bool {
+        self.step == step && self.drive == *drive
+    }
+
+    /// Advance by one step of `dt`: returns the phases at the step's
+    /// midpoint, and `now` becomes its end. While both rotors hold speed the
+    /// phasors are rotated (and every [`RESYNC_STEPS`] steps the end is
+    /// taken from the closed form); during a ramp, the closed form at both
+    /// instants.
+    fn advance(&mut self, rig: &Rig, dt: f64) -> DrivePhases {
+        let t = self.step as f64 * dt;
+        let mid_drive = self.drive.at(t + 0.5 * dt);
+        let end_drive = self.drive.at((self.step + 1) as f64 * dt);
+        let rotation = if !self.drive.holds_from(t) {
+            None
+        } else if let Some(rotation) = self.half_step {
+            self.since_sync += 1;
+            Some(rotation)
+        } else {
+            let (lp, hp) = (self.now_drive.lp.speed, self.now_drive.hp.speed);
+            let cage = rig.bearing.cage_speed(lp, hp);
+            self.since_sync = 0;
+            Some([lp, hp, cage].map(|w| Phasor::of_angle(w * (0.5 * dt))))
+        };
+        self.half_step = rotation;
+        self.step += 1;
+        self.now_drive = end_drive;
+        let Some([lp, hp, cage]) = rotation else {
+            self.now = rig.phases(&end_drive);
+            return rig.phases(&mid_drive);
+        };
+        let rotate = |p: &DrivePhases, drive: &DriveState| {
+            rig.phases_with(
+                drive,
+                p.lp.rotated(lp),
+                p.hp.rotated(hp),
+                p.cage.cage.rotated(cage),
+            )
+        };
+        let mid = rotate(&self.now, &mid_drive);
+        self.now = if self.since_sync + 1 >= RESYNC_STEPS {
+            self.since_sync = 0;
+            rig.phases(&end_drive)
+        } else {
+            rotate(&mid, &end_drive)
+        };
+        mid
+    }
+}
+
+/// The simulation.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    rig: Rig,
+    dampers_on: [bool; 3],
+    /// The speed program (commands take effect from the current time).
+    pub drive: Drive,
+    state: State,
+    steps: u64,
+    dt: f64,
+    rk4: Rk4<STATE_LEN>,
+    wall_contacts: u64,
+    /// The instant at the start of the last step, from RK4's first stage.
+    step_start: Observation,
+    /// The rotor trigonometry carried from step to step, updated in place.
+    clock: StageClock,
+    /// The bearing roller nearest to the load at the last evaluation, where
+    /// the next one starts looking for the loaded arc.
+    roller_hint: usize,
+}
+
+impl Simulation {
+    /// Start at the gravity-loaded static equilibrium, at rest, holding the
+    /// configured initial speed.
+    pub fn new(config: &RigConfig) -> Self {
+        let rig = Rig::new(config);
+        let mut state = [0.0; STATE_LEN];
+        // Without an equilibrium (it exists for every valid configuration)
+        // the run simply starts from the centred position.
+        if let Ok(q) = static_equilibrium(&rig, 0.0, 0.0) {
+            state[..DOF].copy_from_slice(&q);
+        }
+        Self::from_state(
+            rig,
+            state,
+            Drive::constant(config.drive.initial_lp_speed, config.drive.speed_ratio),
+        )
+    }
+
+    /// Start from a given state and speed program at t = 0.
+    pub fn from_state(rig: Rig, state: State, drive: Drive) -> Self {
+        let dt = rig.config.solver.time_step;
+        let d0 = drive.at(0.0);
+        let clock = StageClock::synchronised(&rig, &drive, 0, dt);
+        let dampers_on = rig.initial_dampers_on();
+        let (accel, forces) = rig.accelerations(&state, &d0, dampers_on);
+        let step_start = Observation {
+            time: 0.0,
+            state,
+            accel,
+            forces,
+            drive: d0,
+        };
+        Self {
+            rig,
+            dampers_on,
+            drive,
+            state,
+            steps: 0,
+            dt,
+            rk4: Rk4::default(),
+            wall_contacts: 0,
+            step_start,
+            clock,
+            roller_hint: usize::MAX,
+        }
+    }
+
+    /// The model.
+    pub fn rig(&self) -> &Rig {
+        &self.rig
+    }
+
+    /// Which dampers are switched on, in support order.
+    pub fn dampers_on(&self) -> [bool; 3] {
+        self.dampers_on
+    }
+
+    /// Switch the dampers (between steps); the step-start observation
+    /// becomes that of the new condition.
+    pub fn set_dampers(&mut self, on: [bool; 3]) {
+        if on != self.dampers_on {
+            self.dampers_on = on;
+            self.step_start = self.observe();
+        }
+    }
+
+    /// Insert, change or remove the inner-ring defect (between steps): the
+    /// model rebuilds what depends on it. A profile without depth or span
+    /// counts as no defect.
+    pub fn set_defect(&mut self, defect: Option<DefectProfile>) {
+        if self.rig.bearing.defect != defect {
+            self.rig.set_defect(defect);
+            // The cage's angle past the defect changed.
+            self.clock.step = StageClock::INVALID;
+        }
+    }
+
+    /// Simulated time, s (step count × step, so it never drifts).
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.dt
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The fixed step, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// The state [q, q̇].
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Replace the state (e.g. to reset after a blow-up); the step-start
+    /// observation becomes that of the new state.
+    pub fn set_state(&mut self, state: State) {
+        self.state = state;
+        self.step_start = self.observe();
+    }
+
+    /// Steps that ended with a journal past its damper's eccentricity limit.
+    pub fn wall_contacts(&self) -> u64 {
+        self.wall_contacts
+    }
+
+    /// One RK4 step; the state is checked for blow-up. Its first stage is
+    /// kept as [`Self::last_step_start`], so sensors read the instant at
+    /// the start of the step without another evaluation.
+    #[inline]
+    pub fn step(&mut self) -> Result<(), SimError> {
+        if !self.clock.is_at(self.steps, &self.drive) {
+            self.clock = StageClock::synchronised(&self.rig, &self.drive, self.steps, self.dt);
+        }
+        let (start, start_drive) = (self.clock.now, self.clock.now_drive);
+        let mid = self.clock.advance(&self.rig, self.dt);
+        let (rig, on, end) = (&self.rig, self.dampers_on, &self.clock.now);
+        let (accel, forces, mut hint) = rig.evaluate(&self.state, &start, on, self.roller_hint);
+        self.step_start = Observation {
+            time: self.steps as f64 * self.dt,
+            state: self.state,
+            accel,
+            forces,
+            drive: start_drive,
+        };
+        let mut k1 = [0.0; STATE_LEN];
+        k1[..DOF].copy_from_slice(&self.state[DOF..]);
+        k1[DOF..].copy_from_slice(&accel);
+        self.rk4.step_by_stages(
+            |stage, s, ds| {
+                let phases = match stage {
+                    Stage::Midpoint => &mid,
+                    Stage::End => end,
+                };
+                hint = rig.derivatives_near(s, phases, on, hint, ds);
+            },
+            self.dt,
+            &mut self.state,
+            &k1,
+        );
+        self.roller_hint = hint;
+        self.steps += 1;
+        self.check()?;
+        if self.dampers_on.iter().any(|&on| on) {
+            self.count_wall_contact();
+        }
+        Ok(())
+    }
+
+    /// The kinematics and phases now: the clock's, which the last step
+    /// computed for its end, if the speed program is unchanged since (the
+    /// next step's first stage and [`Self::observe`] then agree exactly),
+    /// else the closed form.
+    fn current_phases(&self) -> (DriveState, DrivePhases) {
+        if self.clock.is_at(self.steps, &self.drive) {
+            (self.clock.now_drive, self.clock.now)
+        } else {
+            let drive = self.drive.at(self.time());
+            (drive, self.rig.phases(&drive))
+        }
+    }
+
+    /// Take `n` steps.
+    pub fn advance_steps(&mut self, n: u64) -> Result<(), SimError> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Advance by (the nearest whole number of steps to) `duration` seconds.
+    pub fn advance(&mut self, duration: f64) -> Result<(), SimError> {
+        self.advance_steps(self.steps_for(duration))
+    }
+
+    /// Steps in `duration` seconds, rounded to the nearest whole step.
+    pub fn steps_for(&self, duration: f64) -> u64 {
+        (duration / self.dt).round().max(0.0) as u64
+    }
+
+    /// The instant at the start of the last step (time, state, q̈, forces,
+    /// drive), exactly as RK4's first stage saw it: after step n it is the
+    /// observation of step boundary n − 1, at no extra cost. Before the
+    /// first step it is the initial instant.
+    pub fn last_step_start(&self) -> &Observation {
+        &self.step_start
+    }
+
+    /// What the sensors would see now (one evaluation of the equations).
+    pub fn observe(&self) -> Observation {
+        let (drive, phases) = self.current_phases();
+        let (accel, forces, _) =
+            self.rig
+                .evaluate(&self.state, &phases, self.dampers_on, self.roller_hint);
+        Observation {
+            time: self.time(),
+            state: self.state,
+            accel,
+            forces,
+            drive,
+        }
+    }
+
+    fn check(&self) -> Result<(), SimError> {
+        // One comparison per component (NaN fails `<` too): displacements
+        // below the blow-up limit, velocities finite. The passing case
+        // folds without branches; only a failure looks for the index.
+        let within = |i: usize, x: f64| {
+            let limit = if i < DOF {
+                BLOW_UP_LIMIT_M
+            } else {
+                f64::INFINITY
+            };
+            x.abs() < limit
+        };
+        let (q, v) = self.state.split_at(DOF);
+        let sane = q.iter().fold(true, |ok, &x| ok & within(0, x))
+            & v.iter().fold(true, |ok, &x| ok & within(DOF, x));
+        if sane {
+            return Ok(());
+        }
+        let (index, &value) = (self.state.iter().enumerate())
+            .find(|&(i, &x)| !within(i, x))
+            .expect("a component failed the check");
+        Err(SimError::BlowUp {
+            time: self.time(),
+            index,
+            value,
+            dt: self.dt,
+        })
+    }
+
+    fn count_wall_contact(&mut self) {
+        let q = &self.state[..DOF];
+        for ((sup, sfd), on) in self
+            .rig
+            .supports
+            .iter()
+            .zip(&self.rig.dampers)
+            .zip(self.dampers_on)
+        {
+            if on {
+                let (x, y) = sup.point.of(q);
+                if x.hypot(y) > sfd.eps_limit * sfd.clearance {
+                    self.wall_contacts += 1;
+                    return;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn last_step_start_is_the_instant_before_the_step() {
+        let config = RigConfig::preset("defect", &[]).unwrap();
+        let mut sim = Simulation::new(&config);
+        sim.advance_steps(10).unwrap();
+        sim.drive.command(sim.time(), 900.0, 500.0, None);
+        let before = sim.observe();
+        sim.step().unwrap();
+        assert_eq!(sim.last_step_start(), &before);
+        assert_eq!(sim.last_step_start().time, 10.0 * sim.dt());
+    }
+
+    #[test]
+    fn blow_up_names_the_first_bad_component() {
+        let config = RigConfig::preset("sfd", &[]).unwrap();
+        let mut sim = Simulation::new(&config);
+        assert_eq!(sim.check(), Ok(()));
+        let cases = [
+            (3, BLOW_UP_LIMIT_M, 3),
+            (5, -0.2, 5),
+            (2, f64::NAN, 2),
+            (DOF + 1, f64::INFINITY, DOF + 1),
+            (DOF + 7, f64::NAN, DOF + 7),
+        ];
+        for (index, value, reported) in cases {
+            let mut state = [0.0; STATE_LEN];
+            state[index] = value;
+            state[DOF + 7] = if index < DOF {
+                f64::NAN
+            } else {
+                state[DOF + 7]
+            };
+            sim.state = state;
+            match sim.check() {
+                Err(SimError::BlowUp { index: i, .. }) => assert_eq!(i, reported),
+                other => panic!("{other:?}"),
+            }
+        }
+        // Large but finite velocities are fine.
+        sim.state = [0.0; STATE_LEN];
+        sim.state[DOF] = 1e300;
+        assert_eq!(sim.check(), Ok(()));
+    }
+
+    /// The largest difference between two phases' numbers: absolute for
+    /// the phasors and the defect angle, relative for the disc forces
+    /// (gravity makes them about 1 kN).
+    fn phase_difference(a: &DrivePhases, b: &DrivePhases) -> f64 {
+        let angles = |p: &DrivePhases| {
+            [
+                p.lp.cos,
+                p.lp.sin,
+                p.hp.cos,
+                p.hp.sin,
+                p.cage.cage.cos,
+                p.cage.cage.sin,
+                p.cage.past_defect,
+            ]
+        };
+        let (fa, fb) = (a.disc_forces_for_tests(), b.disc_forces_for_tests());
+        let scale = fb.iter().fold(0.0_f64, |m, f| m.max(f.abs()));
+        let forces = fa.iter().zip(&fb).map(|(x, y)| (x - y).abs() / scale);
+        angles(a)
+            .iter()
+            .zip(&angles(b))
+            .map(|(x, y)| (x - y).abs())
+            .chain(forces)
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn rotated_phases_stay_on_the_closed_form() {
+        // Holding speed, the clock rotates its phasors; over several resyncs
+        // they stay within 1e-13 of the closed form.
+        let config = RigConfig::preset("defect", &[]).unwrap();
+        let mut sim = Simulation::new(&config);
+        let mut worst = 0.0_f64;
+        for _ in 0..3 * RESYNC_STEPS {
+            sim.step().unwrap();
+            assert!(sim.clock.is_at(sim.steps(), &sim.drive));
+            let exact = sim.rig.phases(&sim.drive.at(sim.time()));
+            worst = worst.max(phase_difference(&sim.clock.now, &exact));
+        }
+        println!("rotated phases: worst difference from the closed form {worst:.2e}");
+        assert!(worst < 1e-13, "{worst:e}");
+        assert!(sim.clock.half_step.is_some());
+    }
+
+    #[test]
+    fn ramps_use_the_closed_form_and_a_new_program_resynchronises() {
+        let config = RigConfig::preset("sfd", &[]).unwrap();
+        let mut sim = Simulation::new(&config);
+        sim.advance_steps(100).unwrap();
+        sim.drive.command(sim.time(), 400.0, 2000.0, None); // about 43 ms of ramp
+        for _ in 0..200 {
+            let before = sim.observe();
+            sim.step().unwrap();
+            assert_eq!(sim.last_step_start(), &before);
+            assert!(sim.clock.half_step.is_none(), "ramping: no rotation");
+            let exact = sim.rig.phases(&sim.drive.at(sim.time()));
+            assert_eq!(sim.clock.now, exact);
+        }
+        sim.advance(0.05).unwrap(); // the ramp is over: rotations again
+        assert!(sim.drive.holds_from(sim.time()));
+        assert!(sim.clock.half_step.is_some());
+        let exact = sim.rig.phases(&sim.drive.at(sim.time()));
+        assert!(phase_difference(&sim.clock.now, &exact) < 1e-13);
+    }
+
+    #[test]
+    fn a_new_defect_invalidates_the_clock() {
+        let config = RigConfig::preset("defect", &[]).unwrap();
+        let mut sim = Simulation::new(&config);
+        sim.advance_steps(50).unwrap();
+        let mut defect = sim.rig().bearing.defect.unwrap();
+        defect.initial_angle = 1.0;
+        sim.set_defect(Some(defect));
+        let drive = sim.drive.at(sim.time());
+        let (accel, forces) = sim
+            .rig()
+            .accelerations(sim.state(), &drive, sim.dampers_on());
+        let now = sim.observe();
+        assert_eq!((now.accel, now.forces), (accel, forces));
+        sim.step().unwrap();
+        assert_eq!(sim.last_step_start(), &now);
+    }
+
+    #[test]
+    fn shared_stages_are_textbook_rk4() {
+        // The same steps as RK4 over Rig::derivatives with the closed form
+        // at every stage time, but for rounding.
+        for preset in ["defect", "sfd"] {
+            let config = RigConfig::preset(preset, &[]).unwrap();
+            let mut sim = Simulation::new(&config);
+            sim.advance_steps(200).unwrap();
+            let (rig, drive, on) = (sim.rig().clone(), sim.drive, sim.dampers_on());
+            let (mut y, mut rk4, t0) = (*sim.state(), Rk4::<STATE_LEN>::default(), sim.time());
+            for i in 0..1000 {
+                let t = t0 + i as f64 * sim.dt();
+                rk4.step(
+                    |t, s, ds| rig.derivatives(s, &drive.at(t), on, ds),
+                    t,
+                    sim.dt(),
+                    &mut y,
+                );
+            }
+            sim.advance_steps(1000).unwrap();
+            for (i, (a, b)) in sim.state().iter().zip(&y).enumerate() {
+                let scale = if i < DOF { 1e-4 } else { 1e-1 };
+                assert!(
+                    (a - b).abs() < 1e-11 * scale,
+                    "{preset} [{i}]: {a:e} vs {b:e}"
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,605 @@
+//! The rig's set-up as ROS parameters: what the node starts from, what it
+//! declares (with descriptors), and which sets it takes while running.
+//!
+//! The set-up is the tool's rig file (`rotor_session::RigSetup`: the
+//! model's sections, `acquisition`, `node`, `sensors`), read in ROS
+//! params-file form and from `-p` overrides in command-line order (the
+//! generic reading is `ros2_glue::params_file`). Two names are not paths
+//! of the file: `preset` (start from a built-in preset, default `defect`;
+//! the other keys override it) and `real_time_factor` (an alias of
+//! `node.real_time_factor`); `scenario` runs a scenario from the start and
+//! `use_sim_time` is accepted as in every ROS node.
+//!
+//! Every value is checked by the library (`apply_override`, then
+//! `RigSetup`'s readers and checks), so a bad value is refused with the
+//! library's message naming the field and the rule.
+
+use ros2_client::ParameterValue;
+use ros2_glue::parameters::{Descriptor, ParameterSet, Range};
+use ros2_glue::params_file::{flatten, to_parameter, value_text, Assignment, ParamsFileError};
+use rotor_model::config::{apply_override, ConfigError, PRESETS};
+use rotor_scenario::Scenario;
+use rotor_session::{BlowUpAction, NodeConfig, RigSetup};
+use serde_yaml::Value;
+
+/// Parameter naming the built-in preset to start from.
+pub const PRESET: &str = "preset";
+/// Parameter naming a scenario to run from the start (a built-in name or a
+/// file); empty for none.
+pub const SCENARIO: &str = "scenario";
+/// The preset used when none is given.
+pub const DEFAULT_PRESET: &str = "defect";
+/// Top-level alias of `node.real_time_factor`.
+pub const RTF_ALIAS: &str = "real_time_factor";
+/// The set-up path of the real-time factor.
+pub const RTF: &str = "node.real_time_factor";
+/// The set-up path of the status line's period.
+pub const STATUS_PERIOD: &str = "node.status_period_s";
+/// The set-up path of the reaction to a blow-up.
+pub const ON_BLOW_UP: &str = "node.on_blow_up";
+/// The damper switches, in support order.
+pub const DAMPERS: [&str; 3] = [
+    "dampers.lp_front.enabled",
+    "dampers.lp_rear.enabled",
+    "dampers.hp_front.enabled",
+];
+/// The defect parameters, which follow the rig's defect.
+pub const DEFECT: [&str; 4] = [
+    "defect.present",
+    "defect.depth",
+    "defect.length",
+    "defect.initial_angle",
+];
+
+/// A parameter source that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ParamError {
+    /// A params file or `-p` that cannot be read.
+    #[error(transparent)]
+    Source(#[from] ParamsFileError),
+    /// A value that is not usable for its name.
+    #[error("parameter `{name}` ({origin}): {message}")]
+    Value {
+        /// The parameter.
+        name: String,
+        /// Where it came from.
+        origin: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The library refused the set-up.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The scenario cannot be read or run (file, line and reason).
+    #[error("parameter `scenario`: {0}")]
+    Scenario(#[from] rotor_scenario::ScenarioError),
+}
+
+/// What the node starts with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Startup {
+    /// The validated set-up.
+    pub setup: RigSetup,
+    /// The preset it started from.
+    pub preset: String,
+    /// `use_sim_time`, when given.
+    pub use_sim_time: Option<bool>,
+    /// The scenario to run from the start, with the name or path it was
+    /// given by.
+    pub scenario: Option<(String, Scenario)>,
+    /// Warnings (e.g. a file with no section for this node).
+    pub warnings: Vec<String>,
+}
+
+impl Startup {
+    /// The scenario parameter's value (empty for none).
+    pub fn scenario_name(&self) -> &str {
+        self.scenario.as_ref().map_or("", |(n, _)| n.as_str())
+    }
+}
+
+fn value_error(a: &Assignment, message: impl Into<String>) -> ParamError {
+    ParamError::Value {
+        name: a.name.clone(),
+        origin: a.origin.clone(),
+        message: message.into(),
+    }
+}
+
+/// YAML text of a scalar assignment, for `apply_override`.
+fn scalar_text(a: &Assignment) -> Result<String, ParamError> {
+    match &a.value {
+        Value::Sequence(_) => Err(value_error(a, "no configuration value is a list")),
+        Value::Null => Err(value_error(a, "empty value")),
+        v => serde_yaml::to_string(v).map_err(|e| value_error(a, e.to_string())),
+    }
+}
+
+/// The names that are not paths of the rig file, read first: the preset,
+/// the scenario and `use_sim_time` (the last one given of each wins).
+struct Meta {
+    preset: String,
+    scenario: Option<String>,
+    use_sim_time: Option<bool>,
+}
+
+fn meta(assignments: &[Assignment]) -> Result<Meta, ParamError> {
+    let mut m = Meta {
+        preset: DEFAULT_PRESET.to_string(),
+        scenario: None,
+        use_sim_time: None,
+    };
+    for a in assignments {
+        match a.name.as_str() {
+            SCENARIO => match a.value.as_str() {
+                Some("") => m.scenario = None,
+                Some(s) => m.scenario = Some(s.to_string()),
+                None => {
+                    return Err(value_error(
+                        a,
+                        "must be a string: a built-in scenario name or a file",
+                    ))
+                }
+            },
+            PRESET => match a.value.as_str() {
+                Some(p) if PRESETS.contains(&p) => m.preset = p.to_string(),
+                _ => {
+                    return Err(value_error(
+                        a,
+                        format!(
+                            "{:?} is not a built-in preset (known: {})",
+                            a.value,
+                            PRESETS.join(", ")
+                        ),
+                    ))
+                }
+            },
+            ros2_glue::parameters::USE_SIM_TIME => match a.value.as_bool() {
+                Some(b) => m.use_sim_time = Some(b),
+                None => return Err(value_error(a, "must be true or false")),
+            },
+            _ => {}
+        }
+    }
+    Ok(m)
+}
+
+/// Build the starting set-up from the assignments: the preset's (or the
+/// scenario's) rig file with every section spelt out, then each assignment
+/// in order, then the library's checks.
+pub fn startup(
+    assignments: &[Assignment],
+    mut warnings: Vec<String>,
+) -> Result<Startup, ParamError> {
+    let meta = meta(assignments)?;
+    // With a scenario, the base is the scenario's rig (its `rig:` or else
+    // the preset) with its `set:` applied, as `rotor-rig record` builds it;
+    // the parameters override that.
+    let scenario = match &meta.scenario {
+        Some(n) => Some((n.clone(), Scenario::load(n)?)),
+        None => None,
+    };
+    let base = match &scenario {
+        Some((_, sc)) => sc.rig_with(&meta.preset, &[], RigSetup::load)?,
+        None => RigSetup::preset(&meta.preset, &[])?,
+    };
+    let mut tree = base.to_value();
+    for a in assignments {
+        let name = match a.name.as_str() {
+            PRESET | SCENARIO | ros2_glue::parameters::USE_SIM_TIME => continue,
+            RTF_ALIAS => RTF,
+            other => other,
+        };
+        let text = scalar_text(a)?;
+        apply_override(&mut tree, name, &text).map_err(|e| value_error(a, e.to_string()))?;
+    }
+    let source = format!("ROS parameters (preset {})", meta.preset);
+    let text = serde_yaml::to_string(&tree).map_err(|e| ParamError::Value {
+        name: "(all)".into(),
+        origin: source.clone(),
+        message: e.to_string(),
+    })?;
+    let setup = RigSetup::from_yaml_str(&text, &source, &[])?;
+    if setup.node.real_time_factor != 1.0 && meta.use_sim_time == Some(false) {
+        warnings.push(
+            "use_sim_time is false, but stamps are sim time when real_time_factor != 1".into(),
+        );
+    }
+    if let Some((_, sc)) = &scenario {
+        // Refused before anything runs, naming the line and the reason.
+        sc.check(&setup.rig)?;
+    }
+    Ok(Startup {
+        setup,
+        preset: meta.preset,
+        use_sim_time: meta.use_sim_time,
+        scenario,
+        warnings,
+    })
+}
+
+/// Every set-up value as (dotted name, parameter value).
+pub fn setup_values(setup: &RigSetup) -> Vec<(String, ParameterValue)> {
+    flatten("", &setup.to_value(), "")
+        .iter()
+        .filter_map(|a| Some((a.name.clone(), to_parameter(&a.value)?)))
+        .collect()
+}
+
+/// The configuration path a parameter name stands for.
+pub fn canonical(name: &str) -> &str {
+    if name == RTF_ALIAS {
+        RTF
+    } else {
+        name
+    }
+}
+
+/// Whether a parameter may be set while the node runs.
+pub fn is_live(name: &str) -> bool {
+    let n = canonical(name);
+    n == RTF || n == STATUS_PERIOD || n == ON_BLOW_UP || DAMPERS.contains(&n)
+}
+
+/// Bounds of the node's own settings, as `NodeConfig::check` has them
+/// (a unit test keeps the two equal).
+fn node_range(name: &str) -> Option<Range> {
+    Some(match canonical(name) {
+        RTF => Range::floating(0.0, NodeConfig::MAX_REAL_TIME_FACTOR),
+        STATUS_PERIOD => Range::floating(0.1, 86_400.0),
+        "node.tick_period_s" => Range::floating(1e-3, 1.0),
+        "node.state_rate_hz" => Range::floating(1e-3, 1000.0),
+        _ => return None,
+    })
+}
+
+/// What a parameter is for, in a few words (shown by `ros2 param
+/// describe`); the rig file's documentation has the details.
+fn description(name: &str) -> String {
+    let exact = match canonical(name) {
+        PRESET => "built-in preset the set-up starts from (defect, sfd)",
+        SCENARIO => "scenario run from the start: a built-in name or a YAML file (empty: none)",
+        RTF => "pacing: 1 follows the wall clock, N runs N times faster, 0 as fast as possible",
+        STATUS_PERIOD => "period of the console status line, s of wall time",
+        ON_BLOW_UP => {
+            "what a numerical blow-up does: reset (restart at the commanded speed) or hold"
+        }
+        "node.tick_period_s" => {
+            "timer period, s of wall time; each tick advances real_time_factor times it"
+        }
+        "node.state_rate_hz" => "rate of the state topic, Hz of simulated time",
+        "dampers.lp_front.enabled" => "squeeze film damper at the LP front support switched on",
+        "dampers.lp_rear.enabled" => "squeeze film damper at the LP rear support switched on",
+        "dampers.hp_front.enabled" => "squeeze film damper at the HP front support switched on",
+        "defect.present" => {
+            "the inner ring carries a local defect (follows defect_command and the scenario)"
+        }
+        "defect.depth" => "defect depth, m (follows defect_command and the scenario)",
+        "defect.length" => "defect arc length, m (follows defect_command and the scenario)",
+        "defect.initial_angle" => "defect leading edge relative to the LP rotor's zero, rad",
+        "drive.initial_lp_speed" => "LP speed held from the start until commanded, rad/s",
+        "drive.speed_ratio" => "HP/LP speed ratio",
+        "drive.max_lp_speed" => "largest LP speed a command may ask, rad/s",
+        "drive.max_ramp_rate" => "largest LP ramp rate a command may ask, rad/s^2",
+        "drive.max_speed_ratio" => "largest HP/LP speed ratio a command may ask",
+        "acquisition.sample_rate_hz" => {
+            "sample rate of both sensor streams, Hz (divides the step rate)"
+        }
+        "acquisition.block_size" => "samples per channel in one SampleBlock",
+        "solver.time_step" => "RK4 step, s",
+        "gravity" => "gravitational acceleration along -y, m/s^2",
+        "sensors.kind" => "sensor chain: realistic (filters, noise, ADC) or ideal",
+        "sensors.seed" => "seed of the sensor noise streams",
+        ros2_glue::parameters::USE_SIM_TIME => "follow /clock instead of the system clock",
+        _ => "",
+    };
+    if !exact.is_empty() {
+        return exact.to_string();
+    }
+    let section = name.split('.').next().unwrap_or(name);
+    let what = match section {
+        "rotors" => "rotor mass properties (kg, kg m^2)",
+        "geometry" => "axial distances, m",
+        "supports" => "elastic supports (N/m, N s/m)",
+        "unbalance" => "mass unbalance eccentricity, m",
+        "drive" => "speed program",
+        "bearing" => "inter-shaft roller bearing",
+        "defect" => "inner-ring defect",
+        "dampers" => "squeeze film dampers (m, Pa s)",
+        "solver" => "integrator",
+        "acquisition" => "published sample grid",
+        "node" => "live run",
+        "sensors" => "sensor chains",
+        _ => "rig set-up",
+    };
+    format!("{what}: rig file value `{name}`")
+}
+
+/// The descriptor of a parameter: live ones are settable (with the node's
+/// bounds), every other one is read-only (set it at start with `-p`).
+pub fn descriptor(name: &str) -> Descriptor {
+    let mut d = Descriptor::new(description(name));
+    if !is_live(name) {
+        d = d
+            .read_only()
+            .constraints("read-only while running: restart with -p NAME:=VALUE");
+    } else if canonical(name) == ON_BLOW_UP {
+        d = d.constraints("reset or hold");
+    } else if DAMPERS.contains(&name) {
+        d = d.constraints(
+            "switching on is refused while the journal is beyond dampers.wall.eccentricity_limit",
+        );
+    }
+    if let Some(r) = node_range(name) {
+        d = d.range(r);
+    }
+    d
+}
+
+/// Every parameter the node declares: the set-up's values, `preset`, the
+/// `real_time_factor` alias, `scenario` and `use_sim_time`, each with its
+/// descriptor; read-only refusals say how to set the value instead.
+pub fn declarations(startup: &Startup) -> ParameterSet {
+    let mut set = ParameterSet::new().read_only_reason(|name, value| {
+        let text = value_text(value).unwrap_or_else(|| "VALUE".into());
+        format!("read-only while running: restart with -p {name}:={text}")
+    });
+    let mut values = setup_values(&startup.setup);
+    values.push((
+        PRESET.into(),
+        ParameterValue::String(startup.preset.clone()),
+    ));
+    values.push((
+        RTF_ALIAS.into(),
+        ParameterValue::Double(startup.setup.node.real_time_factor),
+    ));
+    values.push((
+        SCENARIO.into(),
+        ParameterValue::String(startup.scenario_name().to_string()),
+    ));
+    values.push((
+        ros2_glue::parameters::USE_SIM_TIME.into(),
+        ParameterValue::Boolean(startup.use_sim_time.unwrap_or(false)),
+    ));
+    for (name, value) in values {
+        let d = descriptor(&name);
+        set.declare(name, value, d);
+    }
+    set
+}
+
+/// A live set the node takes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LiveChange {
+    /// `real_time_factor` / `node.real_time_factor`.
+    RealTimeFactor(f64),
+    /// `node.status_period_s`.
+    StatusPeriod(f64),
+    /// `node.on_blow_up`.
+    OnBlowUp(BlowUpAction),
+    /// `dampers.<support>.enabled`: (support index, on).
+    Damper(usize, bool),
+}
+
+/// Judge a live set of the node's own settings (`node` as they are now):
+/// the library's bounds apply; the error is the reason the peer gets.
+/// Dampers are judged by the rig (see `commands`); here only their shape.
+pub fn live_change(
+    node: &NodeConfig,
+    name: &str,
+    value: &ParameterValue,
+) -> Result<LiveChange, String> {
+    let key = canonical(name);
+    let mut trial = *node;
+    let change = match (key, value) {
+        (RTF, ParameterValue::Double(v)) => {
+            trial.real_time_factor = *v;
+            LiveChange::RealTimeFactor(*v)
+        }
+        (STATUS_PERIOD, ParameterValue::Double(v)) => {
+            trial.status_period_s = *v;
+            LiveChange::StatusPeriod(*v)
+        }
+        (ON_BLOW_UP, ParameterValue::String(s)) => {
+            let a: BlowUpAction = serde_yaml::from_str(s)
+                .map_err(|_| format!("`{ON_BLOW_UP}` = {s:?}: must be reset or hold"))?;
+            LiveChange::OnBlowUp(a)
+        }
+        (_, ParameterValue::Boolean(on)) if DAMPERS.contains(&key) => {
+            let i = DAMPERS.iter().position(|d| *d == key).unwrap_or(0);
+            LiveChange::Damper(i, *on)
+        }
+        _ if !is_live(name) => {
+            let text = value_text(value).unwrap_or_else(|| "VALUE".into());
+            return Err(format!(
+                "read-only while running: restart with -p {name}:={text}"
+            ));
+        }
+        _ => return Err(format!("`{name}`: wrong type {value:?}")),
+    };
+    trial
+        .check()
+        .map_err(|(field, v, rule)| format!("field `node.{field}` = {v}: {rule}"))?;
+    Ok(change)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ros2_glue::params_file::collect;
+    use ros2_glue::ros_args::ParamItem;
+    use std::io::Write;
+
+    fn over(name: &str, value: &str) -> ParamItem {
+        ParamItem::Override {
+            node: None,
+            name: name.into(),
+            value: value.into(),
+        }
+    }
+
+    fn load(items: &[ParamItem]) -> Result<Startup, ParamError> {
+        let mut w = Vec::new();
+        let a = collect(items, "rotor_rig", "/rig/rotor_rig", &mut w)?;
+        startup(&a, w)
+    }
+
+    #[test]
+    fn default_is_preset_defect() {
+        let s = load(&[]).unwrap();
+        assert_eq!(s.preset, "defect");
+        assert_eq!(s.setup, RigSetup::preset("defect", &[]).unwrap());
+        assert!(s.setup.rig.defect.present);
+        assert!(s.setup.rig.dampers.by_support().iter().all(|d| !d.enabled));
+    }
+
+    #[test]
+    fn params_file_then_overrides_in_order() {
+        let mut f = tempfile::NamedTempFile::new().unwrap();
+        writeln!(
+            f,
+            "/**:\n  ros__parameters:\n    preset: sfd\n    real_time_factor: 0\n\
+             rotor_rig:\n  ros__parameters:\n    supports:\n      lp_front: {{damping: 900.0}}\n    \
+             drive.initial_lp_speed: 400\nother_node:\n  ros__parameters:\n    gravity: 1.0\n"
+        )
+        .unwrap();
+        let s = load(&[
+            ParamItem::File(f.path().into()),
+            over("supports.lp_front.damping", "950"),
+            over("dampers.hp_front.enabled", "true"),
+        ])
+        .unwrap();
+        assert_eq!(s.preset, "sfd");
+        assert_eq!(s.setup.node.real_time_factor, 0.0);
+        assert_eq!(s.setup.rig.supports.lp_front.damping, 950.0);
+        assert_eq!(s.setup.rig.drive.initial_lp_speed, 400.0);
+        assert_eq!(s.setup.rig.gravity, 9.8);
+        assert!(s.setup.rig.dampers.hp_front.enabled);
+        assert_eq!(s.setup.rig.bearing.rollers, 34);
+    }
+
+    #[test]
+    fn library_messages_name_field_and_rule() {
+        let e = load(&[over("node.real_time_factor", "-2")])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("node.real_time_factor"), "{e}");
+        let e = load(&[over("supports.lp_frnt.damping", "1")])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("lp_frnt"), "{e}");
+        let e = load(&[over("preset", "turbo")]).unwrap_err().to_string();
+        assert!(e.contains("turbo") && e.contains("defect, sfd"), "{e}");
+        let e = load(&[over("gravity", "[1, 2]")]).unwrap_err().to_string();
+        assert!(e.contains("list"), "{e}");
+        let e = load(&[over("gravity", "-1")]).unwrap_err().to_string();
+        assert!(e.contains("gravity") && e.contains(">= 0"), "{e}");
+    }
+
+    #[test]
+    fn declared_parameters_cover_the_setup_and_read_back() {
+        let s = load(&[]).unwrap();
+        let set = declarations(&s);
+        let get = |n: &str| {
+            set.declarations()
+                .iter()
+                .find(|d| d.name == n)
+                .map(|d| d.value.clone())
+        };
+        assert_eq!(
+            get("supports.lp_front.damping"),
+            Some(ParameterValue::Double(655.0))
+        );
+        assert_eq!(get("bearing.rollers"), Some(ParameterValue::Integer(8)));
+        assert_eq!(get("defect.present"), Some(ParameterValue::Boolean(true)));
+        assert_eq!(
+            get(ON_BLOW_UP),
+            Some(ParameterValue::String("reset".into()))
+        );
+        assert_eq!(
+            get("acquisition.block_size"),
+            Some(ParameterValue::Integer(512))
+        );
+        assert_eq!(
+            get("sensors.kind"),
+            Some(ParameterValue::String("realistic".into()))
+        );
+        assert_eq!(get(RTF_ALIAS), Some(ParameterValue::Double(1.0)));
+        assert_eq!(get(PRESET), Some(ParameterValue::String("defect".into())));
+        assert_eq!(get(SCENARIO), Some(ParameterValue::String(String::new())));
+        // Every declared set-up value reads back into the same set-up.
+        let items: Vec<ParamItem> = setup_values(&s.setup)
+            .iter()
+            .map(|(k, v)| over(k, &value_text(v).unwrap()))
+            .collect();
+        assert_eq!(load(&items).unwrap().setup, s.setup);
+    }
+
+    #[test]
+    fn descriptors_say_what_may_change() {
+        assert!(descriptor("gravity").read_only);
+        assert!(descriptor("preset").read_only);
+        assert!(!descriptor(RTF_ALIAS).read_only);
+        assert!(!descriptor("dampers.hp_front.enabled").read_only);
+        assert_eq!(
+            descriptor(RTF).range,
+            Some(Range::floating(0.0, NodeConfig::MAX_REAL_TIME_FACTOR))
+        );
+        assert!(descriptor("supports.lp_front.damping")
+            .description
+            .contains("supports"));
+    }
+
+    #[test]
+    fn node_ranges_agree_with_the_library() {
+        // The descriptors' bounds are NodeConfig::check's: edges accepted,
+        // just outside refused.
+        for name in [
+            RTF,
+            STATUS_PERIOD,
+            "node.tick_period_s",
+            "node.state_rate_hz",
+        ] {
+            let Some(Range::Floating { from, to, .. }) = node_range(name) else {
+                panic!("{name} has no range");
+            };
+            let field = name.trim_start_matches("node.");
+            let try_value = |v: f64| {
+                let over = [(name.to_string(), format!("{v:?}"))];
+                RigSetup::preset("defect", &over).map(|_| ())
+            };
+            assert!(try_value(from).is_ok(), "{field} {from}");
+            assert!(try_value(to).is_ok(), "{field} {to}");
+            assert!(try_value(to * 1.001 + 1e-9).is_err(), "{field} above {to}");
+            if from > 0.0 {
+                assert!(try_value(from * 0.999).is_err(), "{field} below {from}");
+            } else {
+                assert!(try_value(-1e-9).is_err(), "{field} below 0");
+            }
+        }
+    }
+
+    #[test]
+    fn live_sets_are_judged_and_the_rest_is_read_only() {
+        let node = NodeConfig::default();
+        assert_eq!(
+            live_change(&node, RTF_ALIAS, &ParameterValue::Double(5.0)),
+            Ok(LiveChange::RealTimeFactor(5.0))
+        );
+        let e = live_change(&node, RTF, &ParameterValue::Double(-1.0)).unwrap_err();
+        assert!(e.contains("node.real_time_factor"), "{e}");
+        let e = live_change(&node, "gravity", &ParameterValue::Double(1.0)).unwrap_err();
+        assert_eq!(e, "read-only while running: restart with -p gravity:=1.0");
+        let e =
+            live_change(&node, ON_BLOW_UP, &ParameterValue::String("explode".into())).unwrap_err();
+        assert!(e.contains("on_blow_up"), "{e}");
+        assert_eq!(
+            live_change(&node, ON_BLOW_UP, &ParameterValue::String("hold".into())),
+            Ok(LiveChange::OnBlowUp(BlowUpAction::Hold))
+        );
+        assert_eq!(
+            live_change(&node, DAMPERS[1], &ParameterValue::Boolean(true)),
+            Ok(LiveChange::Damper(1, true))
+        );
+    }
+}

@@ -1,0 +1,580 @@
+//! # A rosbag2 bag writer (MCAP storage), without DDS
+//!
+//! Writes what a set of publishers would have published into a bag that
+//! `ros2 bag play`, `ros2 bag info`, Foxglove and the `rosbags` library
+//! read: one folder `DIR` holding `DIR_0.mcap` and rosbag2's
+//! `metadata.yaml` (version 9).
+//!
+//! - every message is ROS 2 CDR: the encapsulation header `00 01 00 00`
+//!   (CDR, little endian), then the payload serialized by `cdr-encoding`
+//!   from any [`serde::Serialize`] struct laid out as its `.msg`;
+//! - every type has a `ros2msg` schema: its definition, then each
+//!   dependency under `MSG: pkg/Type` ([`ros2msg_schema`]);
+//! - every channel carries the QoS the publisher offered
+//!   ([`OfferedQos`]), in rosbag2's YAML, as channel metadata
+//!   `offered_qos_profiles` and again in `metadata.yaml`.
+//!
+//! The writer knows topics only by what the caller declares
+//! ([`TopicSpec`]): names, type names, schema texts, QoS. Log and publish
+//! times are whatever the caller passes (ns; simulated time in a
+//! recording of a simulation).
+//!
+//! ```no_run
+//! use ros2_glue::bag::{self, BagOptions, BagWriter, OfferedQos, TopicSpec};
+//!
+//! #[derive(serde::Serialize)]
+//! struct Time { sec: i32, nanosec: u32 }
+//! #[derive(serde::Serialize)]
+//! struct Clock { clock: Time }
+//!
+//! # fn main() -> Result<(), bag::BagError> {
+//! let options = BagOptions::new("my-tool 1.0");
+//! let mut writer = BagWriter::create("out/my_bag".as_ref(), &options)?;
+//! let schema = bag::ros2msg_schema(
+//!     bag::ROSGRAPH_MSGS_CLOCK,
+//!     &[("builtin_interfaces/Time", bag::BUILTIN_INTERFACES_TIME)],
+//! );
+//! let clock = writer.add_topic(&TopicSpec {
+//!     name: "/clock",
+//!     type_name: "rosgraph_msgs/msg/Clock",
+//!     schema: &schema,
+//!     qos: OfferedQos::reliable(1),
+//! })?;
+//! writer.write(clock, 10_000_000, &Clock { clock: Time { sec: 0, nanosec: 10_000_000 } })?;
+//! let summary = writer.finish()?;
+//! assert_eq!(summary.message_count, 1);
+//! # Ok(())
+//! # }
+//! ```
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+/// `builtin_interfaces/msg/Time`.
+pub const BUILTIN_INTERFACES_TIME: &str = "int32 sec\nuint32 nanosec\n";
+/// `std_msgs/msg/Header`.
+pub const STD_MSGS_HEADER: &str = "builtin_interfaces/Time stamp\nstring frame_id\n";
+/// `rosgraph_msgs/msg/Clock`.
+pub const ROSGRAPH_MSGS_CLOCK: &str = "builtin_interfaces/Time clock\n";
+
+/// What rosbag2 puts between the definitions of a `ros2msg` schema.
+const SEPARATOR: &str =
+    "================================================================================\n";
+
+/// Size of the write buffer in front of the MCAP file.
+const BUFFER_BYTES: usize = 1 << 20;
+
+/// A bag could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum BagError {
+    /// The bag folder is there already (a bag is never overwritten).
+    #[error("{}: already exists", .dir.display())]
+    Exists {
+        /// The bag folder.
+        dir: PathBuf,
+    },
+    /// The bag folder's path ends without a name (the MCAP file is named
+    /// after it).
+    #[error("{}: needs a folder name", .dir.display())]
+    NoFolderName {
+        /// The bag folder.
+        dir: PathBuf,
+    },
+    /// The bag folder could not be created.
+    #[error("{}: {source}", .dir.display())]
+    CreateDir {
+        /// The bag folder.
+        dir: PathBuf,
+        /// The file system's error.
+        source: std::io::Error,
+    },
+    /// A file of the bag could not be created or written.
+    #[error("{}: {source}", .path.display())]
+    File {
+        /// The file.
+        path: PathBuf,
+        /// The file system's error.
+        source: std::io::Error,
+    },
+    /// The MCAP file could not be started, declared into or finished.
+    #[error("{}: {source}", .path.display())]
+    Mcap {
+        /// The MCAP file.
+        path: PathBuf,
+        /// The MCAP writer's error.
+        source: mcap::McapError,
+    },
+    /// A message could not be written into the MCAP file.
+    #[error("writing the MCAP file: {0}")]
+    Write(#[source] mcap::McapError),
+    /// A message could not be serialized as CDR.
+    #[error("CDR serialization: {0}")]
+    Cdr(#[from] cdr_encoding::Error),
+    /// A [`TopicId`] that this writer did not hand out.
+    #[error("topic #{0} was not added to this bag")]
+    UnknownTopic(usize),
+}
+
+/// Reliability of an offered QoS.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reliability {
+    /// Resent until acknowledged.
+    Reliable,
+    /// Sent once.
+    BestEffort,
+}
+
+/// Durability of an offered QoS.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Durability {
+    /// Late joiners get nothing sent before.
+    Volatile,
+    /// Late joiners get the last `depth` messages.
+    TransientLocal,
+}
+
+/// The QoS a publisher offered, as rosbag2 records it: history keep-last
+/// `depth`, `reliability`, `durability`; deadline, lifespan and liveliness
+/// lease infinite, liveliness automatic.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct OfferedQos {
+    /// History depth (keep last N).
+    pub depth: u32,
+    /// Reliable or best effort.
+    pub reliability: Reliability,
+    /// Volatile or transient local.
+    pub durability: Durability,
+}
+
+impl OfferedQos {
+    /// Reliable, volatile, keep last `depth`.
+    pub fn reliable(depth: u32) -> Self {
+        Self {
+            depth,
+            reliability: Reliability::Reliable,
+            durability: Durability::Volatile,
+        }
+    }
+
+    /// Best effort, volatile, keep last `depth`.
+    pub fn best_effort(depth: u32) -> Self {
+        Self {
+            depth,
+            reliability: Reliability::BestEffort,
+            durability: Durability::Volatile,
+        }
+    }
+
+    /// rosbag2's YAML of this profile: a list of one profile, each line
+    /// after `indent` (no newline at the end). With an empty indent this is
+    /// the channel metadata `offered_qos_profiles`.
+    pub fn yaml(&self, indent: &str) -> String {
+        // rosbag2's "infinite" duration: i64::MAX ns as sec and nsec.
+        let never = format!("nsec: 854775807\n{indent}    sec: 9223372036");
+        format!(
+            "{i}- avoid_ros_namespace_conventions: false\n\
+             {i}  deadline:\n{i}    {never}\n\
+             {i}  depth: {depth}\n\
+             {i}  durability: {durability}\n\
+             {i}  history: keep_last\n\
+             {i}  lifespan:\n{i}    {never}\n\
+             {i}  liveliness: automatic\n\
+             {i}  liveliness_lease_duration:\n{i}    {never}\n\
+             {i}  reliability: {reliability}",
+            i = indent,
+            depth = self.depth,
+            durability = match self.durability {
+                Durability::Volatile => "volatile",
+                Durability::TransientLocal => "transient_local",
+            },
+            reliability = match self.reliability {
+                Reliability::Reliable => "reliable",
+                Reliability::BestEffort => "best_effort",
+            },
+        )
+    }
+}
+
+/// A `.msg` text without comments and blank lines (as the `rosbags`
+/// library stores definitions).
+pub fn strip_msg(text: &str) -> String {
+    let mut out = String::new();
+    for line in text.lines() {
+        let l = line.split('#').next().unwrap_or("").trim();
+        if !l.is_empty() {
+            out.push_str(l);
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// The `ros2msg` schema of a type: its `.msg` `definition`, then each of
+/// its `dependencies` (full name such as `std_msgs/Header`, `.msg` text)
+/// under `MSG: name`, separated as rosbag2 does. Every text goes through
+/// [`strip_msg`].
+pub fn ros2msg_schema(definition: &str, dependencies: &[(&str, &str)]) -> String {
+    let mut s = strip_msg(definition);
+    for (name, text) in dependencies {
+        s.push_str(SEPARATOR);
+        s.push_str("MSG: ");
+        s.push_str(name);
+        s.push('\n');
+        s.push_str(&strip_msg(text));
+    }
+    s
+}
+
+/// ROS 2 CDR of a message: the encapsulation header (CDR little endian,
+/// `00 01 00 00`), then the payload.
+pub fn cdr<T: Serialize>(msg: &T) -> Result<Vec<u8>, BagError> {
+    let mut buf = vec![0x00, 0x01, 0x00, 0x00];
+    cdr_encoding::to_writer::<T, byteorder::LittleEndian, _>(&mut buf, msg)?;
+    Ok(buf)
+}
+
+/// Settings of a bag.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BagOptions {
+    /// The MCAP header's `library` (the writing program and version).
+    pub library: String,
+    /// `ros_distro` of `metadata.yaml`.
+    pub ros_distro: String,
+}
+
+impl BagOptions {
+    /// A bag written by `library`, for ROS 2 Jazzy.
+    pub fn new(library: impl Into<String>) -> Self {
+        Self {
+            library: library.into(),
+            ros_distro: "jazzy".to_string(),
+        }
+    }
+}
+
+/// A topic of the bag, as its publisher declared it.
+#[derive(Debug, Clone, Copy)]
+pub struct TopicSpec<'a> {
+    /// Fully qualified name (`/ns/name`).
+    pub name: &'a str,
+    /// ROS 2 type name (`pkg/msg/Type`).
+    pub type_name: &'a str,
+    /// The type's `ros2msg` schema text (see [`ros2msg_schema`]).
+    pub schema: &'a str,
+    /// The QoS the publisher offered.
+    pub qos: OfferedQos,
+}
+
+/// A topic added to a [`BagWriter`], to write its messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TopicId(usize);
+
+/// A topic and how many messages it got.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TopicCount {
+    /// Fully qualified name.
+    pub name: String,
+    /// Messages written.
+    pub count: u64,
+}
+
+/// What a finished bag holds.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BagSummary {
+    /// The MCAP file.
+    pub mcap_path: PathBuf,
+    /// The `metadata.yaml` file.
+    pub metadata_path: PathBuf,
+    /// Every topic, in the order added.
+    pub topics: Vec<TopicCount>,
+    /// Messages on all topics.
+    pub message_count: u64,
+    /// Earliest log time, ns (0 in a bag without messages).
+    pub starting_time_ns: u64,
+    /// Latest log time − earliest, ns.
+    pub duration_ns: u64,
+}
+
+struct TopicRecord {
+    name: String,
+    type_name: String,
+    qos: OfferedQos,
+    channel: u16,
+    count: u64,
+}
+
+/// A bag being written: [`BagWriter::create`], [`BagWriter::add_topic`]
+/// for each topic, [`BagWriter::write`] for each message,
+/// [`BagWriter::finish`].
+pub struct BagWriter {
+    writer: mcap::Writer<BufWriter<File>>,
+    dir: PathBuf,
+    file_name: String,
+    path: PathBuf,
+    ros_distro: String,
+    topics: Vec<TopicRecord>,
+    first: Option<u64>,
+    last: u64,
+}
+
+impl BagWriter {
+    /// Create the bag folder `dir` (it must not exist; its parents are
+    /// created) and start `dir/NAME_0.mcap` in it, `NAME` being the
+    /// folder's name: uncompressed, MCAP profile `ros2`.
+    pub fn create(dir: &Path, options: &BagOptions) -> Result<Self, BagError> {
+        if dir.exists() {
+            return Err(BagError::Exists {
+                dir: dir.to_path_buf(),
+            });
+        }
+        let stem = dir
+            .file_name()
+            .and_then(|s| s.to_str())
+            .filter(|s| !s.is_empty())
+            .ok_or_else(|| BagError::NoFolderName {
+                dir: dir.to_path_buf(),
+            })?;
+        let file_name = format!("{stem}_0.mcap");
+        std::fs::create_dir_all(dir).map_err(|source| BagError::CreateDir {
+            dir: dir.to_path_buf(),
+            source,
+        })?;
+        let path = dir.join(&file_name);
+        let file = File::create(&path).map_err(|source| BagError::File {
+            path: path.clone(),
+            source,
+        })?;
+        let writer = mcap::WriteOptions::new()
+            .compression(None)
+            .profile("ros2")
+            .library(options.library.as_str())
+            .create(BufWriter::with_capacity(BUFFER_BYTES, file))
+            .map_err(|source| BagError::Mcap {
+                path: path.clone(),
+                source,
+            })?;
+        Ok(Self {
+            writer,
+            dir: dir.to_path_buf(),
+            file_name,
+            path,
+            ros_distro: options.ros_distro.clone(),
+            topics: Vec::new(),
+            first: None,
+            last: 0,
+        })
+    }
+
+    /// The bag folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Declare a topic: its schema (shared by topics of the same type) and
+    /// its channel, message encoding `cdr`, with the offered QoS as channel
+    /// metadata `offered_qos_profiles`.
+    pub fn add_topic(&mut self, spec: &TopicSpec<'_>) -> Result<TopicId, BagError> {
+        let mcap_err = |source| BagError::Mcap {
+            path: self.path.clone(),
+            source,
+        };
+        let schema_id = self
+            .writer
+            .add_schema(spec.type_name, "ros2msg", spec.schema.as_bytes())
+            .map_err(mcap_err)?;
+        let mut meta = BTreeMap::new();
+        meta.insert("offered_qos_profiles".to_string(), spec.qos.yaml(""));
+        let channel = self
+            .writer
+            .add_channel(schema_id, spec.name, "cdr", &meta)
+            .map_err(mcap_err)?;
+        self.topics.push(TopicRecord {
+            name: spec.name.to_string(),
+            type_name: spec.type_name.to_string(),
+            qos: spec.qos,
+            channel,
+            count: 0,
+        });
+        Ok(TopicId(self.topics.len() - 1))
+    }
+
+    /// Write one message on `topic`, serialized as CDR ([`cdr`]), logged
+    /// and published at `time_ns`; its sequence number is the topic's
+    /// message count so far.
+    pub fn write<T: Serialize>(
+        &mut self,
+        topic: TopicId,
+        time_ns: u64,
+        msg: &T,
+    ) -> Result<(), BagError> {
+        let data = cdr(msg)?;
+        self.write_cdr(topic, time_ns, &data)
+    }
+
+    /// [`Self::write`] of a message already serialized as ROS 2 CDR
+    /// (encapsulation header included).
+    pub fn write_cdr(&mut self, topic: TopicId, time_ns: u64, data: &[u8]) -> Result<(), BagError> {
+        let record = self
+            .topics
+            .get_mut(topic.0)
+            .ok_or(BagError::UnknownTopic(topic.0))?;
+        let header = mcap::records::MessageHeader {
+            channel_id: record.channel,
+            // rosbag2 numbers each channel's messages; MCAP has 32 bits.
+            sequence: record.count as u32,
+            log_time: time_ns,
+            publish_time: time_ns,
+        };
+        record.count += 1;
+        self.writer
+            .write_to_known_channel(&header, data)
+            .map_err(BagError::Write)?;
+        self.first = Some(self.first.map_or(time_ns, |f| f.min(time_ns)));
+        self.last = self.last.max(time_ns);
+        Ok(())
+    }
+
+    /// Every topic so far with its message count, in the order added.
+    pub fn topics(&self) -> impl Iterator<Item = TopicCount> + '_ {
+        self.topics.iter().map(|t| TopicCount {
+            name: t.name.clone(),
+            count: t.count,
+        })
+    }
+
+    /// Finish the MCAP file (summary, footer), then write `metadata.yaml`.
+    pub fn finish(mut self) -> Result<BagSummary, BagError> {
+        self.writer.finish().map_err(|source| BagError::Mcap {
+            path: self.path.clone(),
+            source,
+        })?;
+        let metadata = self.metadata_yaml();
+        let file_err = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| BagError::File { path, source }
+        };
+        let Self {
+            writer,
+            dir,
+            path,
+            topics,
+            first,
+            last,
+            ..
+        } = self;
+        writer.into_inner().flush().map_err(file_err(&path))?;
+        let metadata_path = dir.join("metadata.yaml");
+        let mut f = File::create(&metadata_path).map_err(file_err(&metadata_path))?;
+        f.write_all(metadata.as_bytes())
+            .map_err(file_err(&metadata_path))?;
+        let starting_time_ns = first.unwrap_or(0);
+        Ok(BagSummary {
+            mcap_path: path,
+            metadata_path,
+            message_count: topics.iter().map(|t| t.count).sum(),
+            topics: topics
+                .into_iter()
+                .map(|t| TopicCount {
+                    name: t.name,
+                    count: t.count,
+                })
+                .collect(),
+            starting_time_ns,
+            duration_ns: last.saturating_sub(starting_time_ns),
+        })
+    }
+
+    /// rosbag2's `metadata.yaml` (version 9, one file, no compression).
+    fn metadata_yaml(&self) -> String {
+        let file = &self.file_name;
+        let start = self.first.unwrap_or(0);
+        let duration = self.last.saturating_sub(start);
+        let total: u64 = self.topics.iter().map(|t| t.count).sum();
+        // Writing into a String cannot fail.
+        let mut y = String::from("rosbag2_bagfile_information:\n");
+        y += "  compression_format: ''\n  compression_mode: ''\n  custom_data: {}\n";
+        let _ = write!(y, "  duration:\n    nanoseconds: {duration}\n");
+        let _ = write!(
+            y,
+            "  files:\n  - duration:\n      nanoseconds: {duration}\n    message_count: {total}\n    \
+             path: {file}\n    starting_time:\n      nanoseconds_since_epoch: {start}\n"
+        );
+        let _ = writeln!(y, "  message_count: {total}");
+        let _ = write!(
+            y,
+            "  relative_file_paths:\n  - {file}\n  ros_distro: {}\n",
+            self.ros_distro
+        );
+        let _ = write!(
+            y,
+            "  starting_time:\n    nanoseconds_since_epoch: {start}\n"
+        );
+        y += "  storage_identifier: mcap\n  topics_with_message_count:\n";
+        for t in &self.topics {
+            let _ = write!(
+                y,
+                "  - message_count: {}\n    topic_metadata:\n      name: {}\n      \
+                 offered_qos_profiles:\n{}\n      serialization_format: cdr\n      type: {}\n      \
+                 type_description_hash: ''\n",
+                t.count,
+                t.name,
+                t.qos.yaml("      "),
+                t.type_name
+            );
+        }
+        y += "  version: 9\n";
+        y
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn schema_strips_comments_and_separates_dependencies() {
+        let s = ros2msg_schema(
+            "# a comment\nstd_msgs/Header header  # trailing\n\nfloat64 x\n",
+            &[
+                ("std_msgs/Header", STD_MSGS_HEADER),
+                ("builtin_interfaces/Time", BUILTIN_INTERFACES_TIME),
+            ],
+        );
+        assert_eq!(
+            s,
+            format!(
+                "std_msgs/Header header\nfloat64 x\n{SEPARATOR}MSG: std_msgs/Header\n\
+                 {STD_MSGS_HEADER}{SEPARATOR}MSG: builtin_interfaces/Time\n{BUILTIN_INTERFACES_TIME}"
+            )
+        );
+    }
+
+    #[test]
+    fn qos_yaml_reads_back_as_rosbag2_profile() {
+        let y: serde_yaml::Value =
+            serde_yaml::from_str(&OfferedQos::best_effort(10).yaml("")).unwrap();
+        let p = &y[0];
+        assert_eq!(p["depth"], 10);
+        assert_eq!(p["reliability"], "best_effort");
+        assert_eq!(p["durability"], "volatile");
+        assert_eq!(p["history"], "keep_last");
+        assert_eq!(p["deadline"]["sec"], 9_223_372_036_u64);
+        assert_eq!(p["deadline"]["nsec"], 854_775_807_u64);
+    }
+
+    #[test]
+    fn cdr_has_the_little_endian_encapsulation_header() {
+        #[derive(Serialize)]
+        struct Time {
+            sec: i32,
+            nanosec: u32,
+        }
+        let bytes = cdr(&Time { sec: 1, nanosec: 2 }).unwrap();
+        assert_eq!(bytes, [0, 1, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0]);
+    }
+}

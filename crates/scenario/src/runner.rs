@@ -1,0 +1,208 @@
+//! Turns a checked scenario into the commands due at each step.
+
+use super::{grown, DefectGrowth, Scenario, ScenarioError};
+use rotor_model::command::{Command, CommandError};
+use rotor_model::config::DefectParams;
+use rotor_model::sim::{SimError, Simulation};
+
+/// What a scenario plans at one instant: a command of the rig (applied
+/// by the one validation and application path of
+/// `rotor_model::command::Command`), or the start of a defect growth,
+/// which the runner turns into one defect command per step while it lasts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Planned {
+    /// A command, as a peer would send it.
+    Command(Command),
+    /// Start growing the defect that is there.
+    DefectGrowth(DefectGrowth),
+}
+
+/// A command at a scenario time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimedCommand {
+    /// Scenario time, s.
+    pub time: f64,
+    /// What to do.
+    pub command: Planned,
+    /// Line of the scenario file it comes from.
+    pub line: usize,
+}
+
+/// A growth in progress.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ActiveGrowth {
+    start_step: u64,
+    law: DefectGrowth,
+    base: DefectParams,
+    line: usize,
+}
+
+/// Runs a scenario: before each step it applies the commands that are due,
+/// so a command at scenario time t acts from the step that starts at t
+/// (times are rounded to the nearest step).
+///
+/// ```
+/// use rotor_model::config::RigConfig;
+/// use rotor_scenario::{GroundTruth, Scenario, ScenarioRunner};
+/// use rotor_model::sim::Simulation;
+///
+/// let scenario = Scenario::from_yaml_str(
+///     "duration: 0.01\nspeed: [{ hold: 600.0, for: 0.01 }]\n\
+///      events: [{ at: 0.005, defect: { present: false } }]\n",
+///     "inline",
+/// ).unwrap();
+/// let config = RigConfig::preset("defect", &[]).unwrap();
+/// let mut sim = Simulation::new(&config);
+/// let mut runner = ScenarioRunner::new(&scenario, &sim).unwrap();
+/// while !runner.finished(&sim) {
+///     runner.step(&mut sim).unwrap();
+///     let _truth = GroundTruth::of(&sim); // labels the step's observation
+/// }
+/// assert!(!GroundTruth::of(&sim).defect_present);
+/// ```
+#[derive(Debug, Clone)]
+pub struct ScenarioRunner {
+    commands: Vec<(u64, TimedCommand)>,
+    next: usize,
+    start_step: u64,
+    end_step: u64,
+    growth: Option<ActiveGrowth>,
+}
+
+impl ScenarioRunner {
+    /// Check `scenario` against the simulation's rig and present LP speed;
+    /// the scenario starts at the simulation's present time.
+    ///
+    /// # Errors
+    ///
+    /// Whatever [`Scenario::plan`] refuses, naming the line.
+    pub fn new(scenario: &Scenario, sim: &Simulation) -> Result<Self, ScenarioError> {
+        let speed = sim.drive.at(sim.time()).lp.speed;
+        let plan = scenario.plan(&sim.rig().config, speed)?;
+        let start_step = sim.steps();
+        let commands = plan
+            .into_iter()
+            .map(|c| (start_step + sim.steps_for(c.time), c))
+            .collect();
+        Ok(Self {
+            commands,
+            next: 0,
+            start_step,
+            end_step: start_step + sim.steps_for(scenario.duration).max(1),
+            growth: None,
+        })
+    }
+
+    /// The step count at which the scenario started.
+    pub fn start_step(&self) -> u64 {
+        self.start_step
+    }
+
+    /// The step count at which it ends.
+    pub fn end_step(&self) -> u64 {
+        self.end_step
+    }
+
+    /// Whether every step of the scenario has been taken.
+    pub fn finished(&self, sim: &Simulation) -> bool {
+        sim.steps() >= self.end_step
+    }
+
+    /// Steps still to take.
+    pub fn remaining_steps(&self, sim: &Simulation) -> u64 {
+        self.end_step.saturating_sub(sim.steps())
+    }
+
+    /// The commands, each with the step count before which it applies.
+    pub fn commands(&self) -> impl Iterator<Item = (u64, &TimedCommand)> {
+        self.commands.iter().map(|(s, c)| (*s, c))
+    }
+
+    /// Apply everything due at the simulation's present step (the top of
+    /// the step): the commands whose step has come, then the growing
+    /// defect's present size, each through `Command::apply_to`. A command
+    /// the plant refuses now (say a damper whose journal is beyond its
+    /// wall) leaves the plant unchanged and goes to `refused`. Returns how
+    /// many timed commands came due (accepted or not).
+    pub fn apply_due(
+        &mut self,
+        sim: &mut Simulation,
+        refused: &mut impl FnMut(&TimedCommand, CommandError),
+    ) -> usize {
+        let now = sim.steps();
+        let first = self.next;
+        while let Some(&(step, timed)) = self.commands.get(self.next) {
+            if step > now {
+                break;
+            }
+            self.next += 1;
+            let result = match timed.command {
+                Planned::Command(command) => {
+                    if matches!(command, Command::Defect(_)) {
+                        self.growth = None;
+                    }
+                    command.apply_to(sim)
+                }
+                Planned::DefectGrowth(law) => {
+                    // A defect removed from outside in the meantime has
+                    // nothing to grow.
+                    let base = sim.rig().config.defect;
+                    self.growth = base.present.then_some(ActiveGrowth {
+                        start_step: now,
+                        law,
+                        base,
+                        line: timed.line,
+                    });
+                    Ok(())
+                }
+            };
+            if let Err(e) = result {
+                refused(&timed, e);
+            }
+        }
+        if self.growth.is_some() && !sim.rig().config.defect.present {
+            // Removed from outside (a command of the node): nothing to grow.
+            self.growth = None;
+        }
+        if let Some(g) = self.growth {
+            let elapsed = (now - g.start_step) as f64 * sim.dt();
+            let (depth, length) = grown(&g.law, g.base.depth, g.base.length, elapsed);
+            let grown = Command::Defect(DefectParams {
+                depth,
+                length,
+                ..g.base
+            });
+            if grown != Command::Defect(sim.rig().config.defect) {
+                if let Err(e) = grown.apply_to(sim) {
+                    // Checked before the run: only a rig changed from
+                    // outside can refuse it. The growth ends there.
+                    self.growth = None;
+                    refused(
+                        &TimedCommand {
+                            time: elapsed,
+                            command: Planned::Command(grown),
+                            line: g.line,
+                        },
+                        e,
+                    );
+                    return self.next - first;
+                }
+            }
+            let done =
+                |rate: f64, v: f64, until: Option<f64>| rate <= 0.0 || until.is_none_or(|u| v >= u);
+            if done(g.law.depth_rate, depth, g.law.until_depth)
+                && done(g.law.length_rate, length, g.law.until_length)
+            {
+                self.growth = None;
+            }
+        }
+        self.next - first
+    }
+
+    /// Apply what is due, then take one step; refusals are ignored (a
+    /// test's or an example's loop: the session's loop reports them).
+    pub fn step(&mut self, sim: &mut Simulation) -> Result<(), SimError> {
+        self.apply_due(sim, &mut |_, _| {});
+        sim.step()
+    }
+}

@@ -1,0 +1,71 @@
+//! The ground truth of a run: what the model is doing at an instant, to
+//! label the sensor data with.
+
+use rotor_model::frequencies::CharacteristicFrequencies;
+use rotor_model::sim::Simulation;
+use std::f64::consts::TAU;
+
+/// The rig's true condition at one instant.
+///
+/// Taken right after a step ([`GroundTruth::of`]), it describes the model
+/// that produced that step's observation: events due at this instant are
+/// applied only before the next step, so a sample and its truth always
+/// agree.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GroundTruth {
+    /// Simulated time, s.
+    pub time: f64,
+    /// Whether the inner ring carries a defect.
+    pub defect_present: bool,
+    /// Defect depth δe, m (0 without a defect).
+    pub defect_depth: f64,
+    /// Defect arc length le, m (0 without a defect).
+    pub defect_length: f64,
+    /// Defect angular span Δ = le/ri, rad (0 without a defect).
+    pub defect_span: f64,
+    /// Leading-edge angle θe = φ1 + φe wrapped to [0, 2π), rad (0 without
+    /// a defect).
+    pub defect_angle: f64,
+    /// LP rotor speed, rad/s.
+    pub lp_speed: f64,
+    /// HP rotor speed, rad/s.
+    pub hp_speed: f64,
+    /// LP rotor angle φ1 wrapped to [0, 2π), rad.
+    pub lp_angle: f64,
+    /// HP rotor angle φ2 wrapped to [0, 2π), rad.
+    pub hp_angle: f64,
+    /// Squeeze film dampers on, in support order.
+    pub dampers_on: [bool; 3],
+    /// Characteristic frequencies at the present speeds, Hz.
+    pub frequencies: CharacteristicFrequencies,
+}
+
+impl GroundTruth {
+    /// The truth of the simulation as it stands.
+    pub fn of(sim: &Simulation) -> Self {
+        let t = sim.time();
+        let k = sim.drive.at(t);
+        let b = &sim.rig().bearing;
+        let defect = b.defect;
+        Self {
+            time: t,
+            defect_present: defect.is_some(),
+            defect_depth: defect.map_or(0.0, |d| d.depth),
+            defect_length: defect.map_or(0.0, |d| d.span * b.inner_radius),
+            defect_span: defect.map_or(0.0, |d| d.span),
+            defect_angle: defect.map_or(0.0, |d| (k.lp.angle + d.initial_angle).rem_euclid(TAU)),
+            lp_speed: k.lp.speed,
+            hp_speed: k.hp.speed,
+            lp_angle: k.lp.angle.rem_euclid(TAU),
+            hp_angle: k.hp.angle.rem_euclid(TAU),
+            dampers_on: sim.dampers_on(),
+            frequencies: CharacteristicFrequencies::new(
+                k.lp.speed,
+                k.hp.speed,
+                b.rollers() as u32,
+                b.inner_radius,
+                b.outer_radius,
+            ),
+        }
+    }
+}

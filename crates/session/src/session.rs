@@ -1,0 +1,322 @@
+//! The ROS-free part of the node's tick, shared by the node and the
+//! recorder (`rotor-rig record`) so that the two cannot disagree: advance
+//! the simulation (with the scenario's commands, if any), run the
+//! acquisition, and turn every finished block, every state instant (at
+//! `node.state_rate_hz` of simulated time) and the clock at the end of each
+//! tick into the messages of [`crate::interface`], handed to an [`Outputs`]
+//! sink with their topic.
+
+use std::f64::consts::TAU;
+
+use crate::interface::{Clock, Header, RigState, SampleBlock, Time, Topic};
+use crate::setup::RigSetup;
+use crate::step_loop::{LoopError, StepLoop};
+use rotor_measurement::{Acquisition, AcquisitionError, Block, Quantity};
+use rotor_model::command::{Command, CommandError};
+use rotor_model::sim::SimError;
+use rotor_model::sim::Simulation;
+use rotor_scenario::{GroundTruth, Scenario, ScenarioError, ScenarioRunner, TimedCommand};
+
+/// Where the finished messages go (DDS publishers, a bag writer, a test).
+pub trait Outputs {
+    /// A finished sample block (`topic` is [`Topic::Displacement`] or
+    /// [`Topic::Acceleration`], `quantity` what it measures); the block's
+    /// samples are moved into `msg.data`.
+    fn block(&mut self, topic: Topic, quantity: Quantity, msg: SampleBlock);
+    /// The state at one of its instants ([`Topic::State`]).
+    fn state(&mut self, msg: RigState);
+    /// The clock at the end of a tick ([`Topic::Clock`]).
+    fn clock(&mut self, msg: Clock);
+}
+
+/// Values of [`RigState`] that only the node knows (0 in a recording).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StateExtras {
+    /// Measured real-time factor.
+    pub real_time_factor: f64,
+    /// Overruns so far.
+    pub overruns: u64,
+    /// Refused commands so far.
+    pub refused_commands: u64,
+}
+
+/// A step of the loop failed; the unfinished blocks are dropped by the
+/// caller's [`RigSession::restart`].
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum StepError {
+    /// The simulation blew up.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// A sample came out non-finite.
+    #[error(transparent)]
+    Acquisition(#[from] AcquisitionError),
+}
+
+/// A session could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum SessionError {
+    /// The acquisition set-up.
+    #[error(transparent)]
+    Acquisition(#[from] AcquisitionError),
+    /// The scenario cannot run on this rig.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+}
+
+/// The simulated rig, its sensors, its scenario and its message schedule.
+#[derive(Debug, Clone)]
+pub struct RigSession {
+    steps: StepLoop,
+    acq: Acquisition,
+    /// What the node adds to each state message.
+    pub extras: StateExtras,
+    stamp_offset_ns: i128,
+    state_rate_hz: f64,
+    next_state_step: u64,
+    step_carry: f64,
+    templates: [SampleBlock; 2],
+}
+
+impl RigSession {
+    /// A session at the configuration's start, running `scenario` from
+    /// t = 0 if given (checked here: refused before anything runs). Stamps
+    /// are `stamp_offset_ns` + simulated time (0: simulated time itself).
+    pub fn new(
+        setup: &RigSetup,
+        scenario: Option<&Scenario>,
+        stamp_offset_ns: i128,
+    ) -> Result<Self, SessionError> {
+        let acq = Acquisition::from_config(
+            setup.rig.solver.time_step,
+            &setup.acquisition,
+            &setup.sensors,
+        )?;
+        let sim = Simulation::new(&setup.rig);
+        let runner = scenario.map(|s| ScenarioRunner::new(s, &sim)).transpose()?;
+        let rate = setup.acquisition.sample_rate_hz;
+        let template = |q: Quantity| SampleBlock {
+            header: Header {
+                stamp: Time::ZERO,
+                frame_id: q.frame_id().to_string(),
+            },
+            sample_rate_hz: rate,
+            channel_names: q.channel_names().iter().map(|s| s.to_string()).collect(),
+            unit: q.unit().to_string(),
+            samples_per_channel: setup.acquisition.block_size,
+            data: Vec::new(),
+        };
+        Ok(Self {
+            steps: StepLoop::new(sim, runner),
+            acq,
+            extras: StateExtras::default(),
+            stamp_offset_ns,
+            state_rate_hz: setup.node.state_rate_hz,
+            next_state_step: 0,
+            step_carry: 0.0,
+            templates: [
+                template(Quantity::Displacement),
+                template(Quantity::Acceleration),
+            ],
+        })
+    }
+
+    /// The plant (read only: it changes through [`Self::submit`]).
+    pub fn sim(&self) -> &Simulation {
+        self.steps.sim()
+    }
+
+    /// The acquisition (its step count is the run's timeline).
+    pub fn acquisition(&self) -> &Acquisition {
+        &self.acq
+    }
+
+    /// Validate `command` against the plant as it stands and, if it is
+    /// accepted, queue it for the top of the next step
+    /// ([`StepLoop::submit`]): the one entry for topics and parameter sets
+    /// (scenarios go through the same validation in their runner).
+    pub fn submit(&mut self, command: Command) -> Result<(), CommandError> {
+        self.steps.submit(command)
+    }
+
+    /// The commands the plant refused when they came due, since the last
+    /// call (scenario commands, with their line in the scenario file).
+    pub fn take_refusals(&mut self) -> Vec<(TimedCommand, CommandError)> {
+        self.steps.take_refusals()
+    }
+
+    /// The stamp of simulated time `sim_ns`.
+    pub fn stamp(&self, sim_ns: u128) -> Time {
+        let ns = i128::try_from(sim_ns).unwrap_or(i128::MAX);
+        let total = self.stamp_offset_ns.saturating_add(ns);
+        Time::from_nanos(i64::try_from(total).unwrap_or(i64::MAX))
+    }
+
+    /// Simulated time since the start of the run, ns.
+    pub fn sim_nanos(&self) -> u128 {
+        self.acq.time_nanos()
+    }
+
+    /// Whether a scenario runs and has ended (the rig then holds as it is).
+    pub fn scenario_finished(&self) -> bool {
+        self.steps
+            .runner()
+            .is_some_and(|r| r.finished(self.steps.sim()))
+    }
+
+    /// Steps of the scenario still to run (`None` without a scenario).
+    pub fn scenario_remaining_steps(&self) -> Option<u64> {
+        self.steps
+            .runner()
+            .map(|r| r.remaining_steps(self.steps.sim()))
+    }
+
+    /// Steps for `seconds` of simulated time (the fraction of a step is
+    /// carried to the next call, so no time is lost).
+    /// Not finite or ≤ 0 gives 0 steps (and no carry); a count beyond
+    /// `u64` saturates, so the caller must advance in bounded chunks.
+    pub fn steps_for(&mut self, seconds: f64) -> u64 {
+        let exact = seconds * self.acq.step_clock().rate_hz() + self.step_carry;
+        if !exact.is_finite() || exact <= 0.0 {
+            self.step_carry = 0.0;
+            return 0;
+        }
+        let n = exact.floor();
+        self.step_carry = (exact - n).clamp(0.0, 1.0);
+        // `as` saturates at u64::MAX.
+        n as u64
+    }
+
+    /// One tick: advance `steps` steps ([`Self::advance`]), then the clock.
+    pub fn tick(&mut self, steps: u64, out: &mut impl Outputs) -> Result<(), StepError> {
+        self.advance(steps, out)?;
+        out.clock(self.clock());
+        Ok(())
+    }
+
+    /// The clock message now.
+    pub fn clock(&self) -> Clock {
+        Clock {
+            clock: self.stamp(self.acq.time_nanos()),
+        }
+    }
+
+    /// Advance by `steps` integration steps, handing every finished block
+    /// and every state instant reached to `out`. The scenario's commands
+    /// apply before the steps they are due at. On an error (a blow-up) the
+    /// unfinished blocks are dropped by the caller's [`Self::restart`].
+    pub fn advance(&mut self, steps: u64, out: &mut impl Outputs) -> Result<(), StepError> {
+        let mut remaining = steps;
+        loop {
+            let to_state = self.next_state_step.saturating_sub(self.acq.step());
+            let k = remaining.min(to_state);
+            {
+                let Self {
+                    steps,
+                    acq,
+                    templates,
+                    stamp_offset_ns,
+                    ..
+                } = self;
+                let offset = *stamp_offset_ns;
+                let mut sink = |b: Block| {
+                    let (idx, topic) = match b.quantity {
+                        Quantity::Displacement => (0, Topic::Displacement),
+                        Quantity::Acceleration => (1, Topic::Acceleration),
+                    };
+                    let t = &templates[idx];
+                    let ns = i128::try_from(b.start_nanos()).unwrap_or(i128::MAX);
+                    let stamp = Time::from_nanos(
+                        i64::try_from(offset.saturating_add(ns)).unwrap_or(i64::MAX),
+                    );
+                    let msg = SampleBlock {
+                        header: Header {
+                            stamp,
+                            frame_id: t.header.frame_id.clone(),
+                        },
+                        sample_rate_hz: t.sample_rate_hz,
+                        channel_names: t.channel_names.clone(),
+                        unit: t.unit.clone(),
+                        samples_per_channel: b.samples_per_channel as u32,
+                        data: b.data,
+                    };
+                    out.block(topic, b.quantity, msg);
+                };
+                steps
+                    .run(k, |rig, instant| acq.feed(rig, instant, &mut sink))
+                    .map_err(|e| match e {
+                        LoopError::Sim(e) => StepError::Sim(e),
+                        LoopError::Observer(e) => StepError::Acquisition(e),
+                    })?;
+            }
+            remaining -= k;
+            if self.acq.step() == self.next_state_step {
+                out.state(self.state());
+                self.next_state_step = self.state_step_at_or_after(self.acq.step() + 1);
+            }
+            if remaining == 0 {
+                return Ok(());
+            }
+        }
+    }
+
+    /// After a blow-up: continue with the fresh simulation `sim` at the
+    /// next block boundary (the unfinished blocks are dropped); the
+    /// scenario is dropped. Returns the global step where `sim` starts.
+    pub fn restart(&mut self, sim: Simulation) -> u64 {
+        self.steps.restart(sim);
+        let at = self.acq.restart();
+        self.next_state_step = self.state_step_at_or_after(at);
+        at
+    }
+
+    /// The global step of the first state instant at or after `step`.
+    fn state_step_at_or_after(&self, step: u64) -> u64 {
+        let steps_per_state = self.acq.step_clock().rate_hz() / self.state_rate_hz;
+        let mut j = (step as f64 / steps_per_state).floor();
+        loop {
+            let s = (j * steps_per_state).round();
+            if s >= step as f64 {
+                return s as u64;
+            }
+            j += 1.0;
+        }
+    }
+
+    /// The state message now: the ground truth ([`GroundTruth::of`]) of
+    /// the simulation as it stands, stamped at the present step.
+    pub fn state(&self) -> RigState {
+        let g = GroundTruth::of(self.steps.sim());
+        let f = g.frequencies;
+        let sim_ns = self.acq.time_nanos();
+        RigState {
+            header: Header {
+                stamp: self.stamp(sim_ns),
+                frame_id: "rig".into(),
+            },
+            sim_time_s: sim_ns as f64 * 1e-9,
+            lp_speed_rad_s: g.lp_speed,
+            hp_speed_rad_s: g.hp_speed,
+            lp_angle_rad: g.lp_angle.rem_euclid(TAU),
+            hp_angle_rad: g.hp_angle.rem_euclid(TAU),
+            speed_ratio: self.steps.sim().drive.ratio(),
+            target_lp_speed_rad_s: self.steps.sim().drive.lp.target(),
+            sfd_lp_front: g.dampers_on[0],
+            sfd_lp_rear: g.dampers_on[1],
+            sfd_hp_front: g.dampers_on[2],
+            defect_present: g.defect_present,
+            defect_depth_m: g.defect_depth,
+            defect_length_m: g.defect_length,
+            defect_span_rad: g.defect_span,
+            defect_angle_rad: g.defect_angle,
+            cage_freq_hz: f.cage_hz,
+            lp_freq_hz: f.lp_hz,
+            hp_freq_hz: f.hp_hz,
+            inner_defect_freq_hz: f.inner_defect_hz,
+            outer_defect_freq_hz: f.outer_defect_hz,
+            roller_pass_freq_hz: f.varying_compliance_hz,
+            real_time_factor: self.extras.real_time_factor,
+            overruns: self.extras.overruns,
+            refused_commands: self.extras.refused_commands,
+        }
+    }
+}

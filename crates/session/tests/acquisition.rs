@@ -1,0 +1,384 @@
+//! The acquisition on the whole rig: blocks and timestamps through a rig
+//! file, channel values against the model, resets with fresh simulations,
+//! the configured chains (the block, grid and amplitude logic on its own
+//! is tested in `crates/measurement/tests/acquisition.rs`).
+
+use rotor_measurement::acquisition::{Acquisition, AcquisitionError, Block};
+use rotor_measurement::channels::{Quantity, ACCELERATION_CHANNELS, DISPLACEMENT_CHANNELS};
+use rotor_measurement::clock::NANOS_PER_SEC;
+use rotor_measurement::grid::GridError;
+use rotor_measurement::sensors::noise::noise_sigma;
+use rotor_model::sim::Simulation;
+use rotor_model::{coord, DOF};
+use rotor_session::RigSetup;
+
+fn preset(name: &str, over: &[(&str, &str)]) -> RigSetup {
+    let over: Vec<(String, String)> = over
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    RigSetup::preset(name, &over).expect("preset")
+}
+
+/// `steps` steps of `sim`, each step's first stage fed to `acq`, as the
+/// session's loop does.
+fn advance(
+    acq: &mut Acquisition,
+    sim: &mut Simulation,
+    steps: u64,
+    sink: &mut impl FnMut(Block),
+) -> Result<(), String> {
+    for _ in 0..steps {
+        sim.step().map_err(|e| e.to_string())?;
+        acq.feed(sim.rig(), sim.last_step_start(), sink)
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+fn ideal_acquisition(setup: &RigSetup) -> Acquisition {
+    Acquisition::ideal(setup.rig.solver.time_step, &setup.acquisition).expect("acquisition")
+}
+
+fn run(setup: &RigSetup, steps: u64) -> (Vec<Block>, Acquisition, Simulation) {
+    let mut sim = Simulation::new(&setup.rig);
+    let mut acq = ideal_acquisition(setup);
+    let mut blocks = Vec::new();
+    // In uneven pieces, as the node's ticks would cut it.
+    let mut left = steps;
+    let mut piece = 1;
+    while left > 0 {
+        let k = piece.min(left);
+        advance(&mut acq, &mut sim, k, &mut |b| blocks.push(b)).expect("stable");
+        left -= k;
+        piece = piece * 3 % 997 + 1;
+    }
+    (blocks, acq, sim)
+}
+
+#[test]
+fn blocks_are_contiguous_with_exact_stamps() {
+    let cfg = preset("defect", &[("acquisition.block_size", "64")]);
+    let d = cfg
+        .acquisition
+        .grid(cfg.rig.solver.time_step)
+        .unwrap()
+        .decimation();
+    assert_eq!(d, 2, "25.6 kHz from a 51.2 kHz step");
+    let steps = 20 * 64 * d + 37;
+    let (blocks, acq, _) = run(&cfg, steps);
+    let disp: Vec<&Block> = blocks
+        .iter()
+        .filter(|b| b.quantity == Quantity::Displacement)
+        .collect();
+    let acc: Vec<&Block> = blocks
+        .iter()
+        .filter(|b| b.quantity == Quantity::Acceleration)
+        .collect();
+    // Samples 0..=steps/d were taken; 20 full blocks of 64 of each set.
+    assert_eq!(disp.len(), 20);
+    assert_eq!(acc.len(), 20);
+    for set in [&disp, &acc] {
+        for (i, b) in set.iter().enumerate() {
+            assert_eq!(b.first_sample, 64 * i as u64);
+            assert_eq!(b.samples_per_channel, 64);
+            assert_eq!(b.data.len(), 64 * b.channel_names().len());
+            // Exactly first_sample / 25600 s: 2.5 ms per block.
+            assert_eq!(b.start_nanos(), 2_500_000 * i as u128);
+            if i > 0 {
+                assert_eq!(set[i - 1].end_sample(), b.first_sample, "gap or overlap");
+            }
+            assert!(b.data.iter().all(|v| v.is_finite()));
+        }
+    }
+    assert_eq!(acq.step(), steps);
+    assert_eq!(acq.displacement.next_sample(), steps / d + 1);
+    assert_eq!(acq.displacement.pending(), ((steps / d + 1) % 64) as usize);
+    assert_eq!(disp[0].channel_names(), &DISPLACEMENT_CHANNELS);
+    assert_eq!(disp[0].unit(), "m");
+    assert_eq!(acc[0].channel_names(), &ACCELERATION_CHANNELS);
+    assert_eq!(acc[0].unit(), "m/s^2");
+}
+
+#[test]
+fn displacement_samples_are_the_model_at_the_sample_instants() {
+    let cfg = preset("sfd", &[("acquisition.block_size", "32")]);
+    let d = cfg
+        .acquisition
+        .grid(cfg.rig.solver.time_step)
+        .unwrap()
+        .decimation();
+    let (blocks, _, _) = run(&cfg, 32 * d * 3);
+    let disp: Vec<&Block> = blocks
+        .iter()
+        .filter(|b| b.quantity == Quantity::Displacement)
+        .collect();
+    let mut sim = Simulation::new(&cfg.rig);
+    for k in 0..96_u64 {
+        if k > 0 {
+            sim.advance_steps(d).unwrap();
+        }
+        let q = &sim.state()[..DOF];
+        let b = disp[(k / 32) as usize];
+        let j = (k % 32) as usize;
+        let sample = |name: &str| b.channel_by_name(name).unwrap()[j];
+        assert_eq!(sample("lp_disc_x"), q[coord::X1]);
+        assert_eq!(sample("lp_disc_y"), q[coord::Y1]);
+        assert_eq!(sample("hp_disc_x"), q[coord::X2]);
+        assert_eq!(sample("hp_disc_y"), q[coord::Y2]);
+        for (i, name) in ["lp_front", "lp_rear", "hp_front"].iter().enumerate() {
+            let (x, y) = sim.rig().supports[i].point.of(q);
+            assert_eq!(sample(&format!("{name}_x")), x);
+            assert_eq!(sample(&format!("{name}_y")), y);
+        }
+    }
+}
+
+#[test]
+fn accelerations_are_the_equations_of_motion_and_the_velocities_agree() {
+    let cfg = preset("defect", &[("acquisition.block_size", "16")]);
+    let d = cfg
+        .acquisition
+        .grid(cfg.rig.solver.time_step)
+        .unwrap()
+        .decimation();
+    let (blocks, _, _) = run(&cfg, 16 * d * 4);
+    let acc: Vec<&Block> = blocks
+        .iter()
+        .filter(|b| b.quantity == Quantity::Acceleration)
+        .collect();
+    // Every step's state, to check the samples against q̈ exactly and
+    // against the central difference of the support velocities.
+    let mut sim = Simulation::new(&cfg.rig);
+    let dt = sim.dt();
+    let mut obs = vec![sim.observe()];
+    for _ in 0..16 * d * 4 + 1 {
+        sim.step().unwrap();
+        obs.push(sim.observe());
+    }
+    let mut pairs = Vec::new();
+    for k in 0..64_usize {
+        let n = k * d as usize;
+        let b = acc[k / 16];
+        let j = k % 16;
+        for i in 0..3 {
+            let p = sim.rig().supports[i].point;
+            let (ax, ay) = p.of(&obs[n].accel);
+            assert_eq!(b.channel(2 * i)[j], ax);
+            assert_eq!(b.channel(2 * i + 1)[j], ay);
+            if n < 2 {
+                continue;
+            }
+            // Fourth-order central difference of the support velocity.
+            let v = |m: usize| p.of(&obs[m].state[DOF..]);
+            let (v2, v1, w1, w2) = (v(n + 2), v(n + 1), v(n - 1), v(n - 2));
+            let fd = |a: f64, b: f64, c: f64, e: f64| (-a + 8.0 * b - 8.0 * c + e) / (12.0 * dt);
+            pairs.push((ax, fd(v2.0, v1.0, w1.0, w2.0)));
+            pairs.push((ay, fd(v2.1, v1.1, w1.1, w2.1)));
+        }
+    }
+    // Relative to the larger of the value and 5 % of the largest value. The
+    // roller contacts switch on and off ([δ]₊^(10/9) is not smooth), so a
+    // few differences near those instants are poor: the bulk must agree.
+    let scale = pairs.iter().fold(0.0_f64, |m, (a, _)| m.max(a.abs()));
+    let mut rel: Vec<f64> = pairs
+        .iter()
+        .map(|(a, fd)| (fd - a).abs() / a.abs().max(0.05 * scale))
+        .collect();
+    rel.sort_by(f64::total_cmp);
+    let (median, p90) = (rel[rel.len() / 2], rel[rel.len() * 9 / 10]);
+    assert!(
+        median < 1e-3 && p90 < 1e-2,
+        "central difference vs q̈: median {median:e}, 90th percentile {p90:e}"
+    );
+}
+
+#[test]
+fn a_reset_drops_the_unfinished_block_and_resumes_at_the_next_boundary() {
+    let cfg = preset("defect", &[("acquisition.block_size", "10")]);
+    let mut sim = Simulation::new(&cfg.rig);
+    let mut acq = ideal_acquisition(&cfg);
+    let mut blocks = Vec::new();
+    advance(&mut acq, &mut sim, 45, &mut |b| blocks.push(b)).unwrap();
+    // Samples 0..=22 taken (steps 0..=44): blocks 0–9 and 10–19 published.
+    assert_eq!(
+        blocks
+            .iter()
+            .filter(|b| b.quantity == Quantity::Displacement)
+            .count(),
+        2
+    );
+    let at = acq.restart();
+    assert_eq!(at, 60, "next boundary: sample 30 = step 60");
+    let mut sim = Simulation::new(&cfg.rig);
+    let mut after = Vec::new();
+    advance(&mut acq, &mut sim, 20, &mut |b| after.push(b)).unwrap();
+    let firsts: Vec<u64> = after
+        .iter()
+        .filter(|b| b.quantity == Quantity::Displacement)
+        .map(|b| b.first_sample)
+        .collect();
+    assert_eq!(firsts, vec![30]);
+    assert_eq!(acq.time_nanos(), 80 * NANOS_PER_SEC / 51_200);
+}
+
+#[test]
+fn a_reset_on_a_block_boundary_drops_nothing_and_leaves_no_gap() {
+    let cfg = preset("defect", &[("acquisition.block_size", "10")]);
+    let mut sim = Simulation::new(&cfg.rig);
+    let mut acq = ideal_acquisition(&cfg);
+    let mut blocks = Vec::new();
+    // 60 steps = samples 0..=29: blocks 0–9, 10–19, 20–29 all complete.
+    advance(&mut acq, &mut sim, 60, &mut |b| blocks.push(b)).unwrap();
+    let disp = |v: &[rotor_measurement::acquisition::Block]| -> Vec<u64> {
+        v.iter()
+            .filter(|b| b.quantity == Quantity::Displacement)
+            .map(|b| b.first_sample)
+            .collect()
+    };
+    assert_eq!(disp(&blocks), vec![0, 10, 20]);
+    let at = acq.restart();
+    assert_eq!(
+        at, 60,
+        "on the boundary: the fresh simulation starts right there"
+    );
+    let mut sim = Simulation::new(&cfg.rig);
+    let mut after = Vec::new();
+    advance(&mut acq, &mut sim, 20, &mut |b| after.push(b)).unwrap();
+    assert_eq!(disp(&after), vec![30], "no empty block skipped");
+}
+
+#[test]
+fn the_sample_rate_must_divide_the_step_rate() {
+    let mut c = preset("defect", &[]);
+    c.acquisition.sample_rate_hz = 30_000.0;
+    let e = Acquisition::ideal(c.rig.solver.time_step, &c.acquisition).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            AcquisitionError::Grid(GridError::NotWholeMultiple {
+                step_rate_hz: 51_200.0,
+                sample_rate_hz: 30_000.0,
+                ..
+            })
+        ),
+        "{e:?}"
+    );
+    // A rig file with it is refused by name.
+    let over = [(
+        "acquisition.sample_rate_hz".to_string(),
+        "30000".to_string(),
+    )];
+    let msg = RigSetup::preset("defect", &over).unwrap_err().to_string();
+    assert!(
+        msg.contains("acquisition.sample_rate_hz") && msg.contains("whole multiple"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn the_configured_sensor_chain_is_reproducible_and_ideal_matches_the_ideal_sensor() {
+    let collect = |cfg: &RigSetup| -> Vec<Block> {
+        let mut sim = Simulation::new(&cfg.rig);
+        let mut acq =
+            Acquisition::from_config(cfg.rig.solver.time_step, &cfg.acquisition, &cfg.sensors)
+                .unwrap();
+        let mut blocks = Vec::new();
+        advance(&mut acq, &mut sim, 4 * 64 * 2 + 3, &mut |b| blocks.push(b)).unwrap();
+        blocks
+    };
+    // Ideal kind: exactly the ideal sensor's blocks.
+    let ideal = preset(
+        "defect",
+        &[("acquisition.block_size", "64"), ("sensors.kind", "ideal")],
+    );
+    let (plain, _, _) = run(&ideal, 4 * 64 * 2 + 3);
+    let mut a = collect(&ideal);
+    let mut b = plain;
+    a.sort_by_key(|x| (x.first_sample, x.quantity == Quantity::Acceleration));
+    b.sort_by_key(|x| (x.first_sample, x.quantity == Quantity::Acceleration));
+    assert_eq!(a, b);
+    // Realistic: same seed, same samples; another seed, other noise; the
+    // probes read gap + displacement.
+    let real = preset(
+        "defect",
+        &[
+            ("acquisition.block_size", "64"),
+            ("sensors.kind", "realistic"),
+        ],
+    );
+    let r1 = collect(&real);
+    assert_eq!(r1, collect(&real));
+    let mut other = real.clone();
+    other.sensors.seed += 1;
+    assert_ne!(r1, collect(&other));
+    assert_eq!(r1.len(), 8);
+    // The probes read gap + the ideal run's displacement, sample by sample.
+    // The anti-alias filter is off here (it delays and attenuates the
+    // signal, which a sample-wise check cannot bound simply), so the only
+    // difference is the white noise, added per sample with σ = ρ·√(fs/2)
+    // (noise_sigma): every sample within 6σ, and without noise exactly.
+    let displacements = |blocks: &[Block]| -> Vec<Block> {
+        blocks
+            .iter()
+            .filter(|b| b.quantity == Quantity::Displacement)
+            .cloned()
+            .collect()
+    };
+    let ideal_disp = displacements(&b);
+    let probe = |noise: &str| {
+        let cfg = preset(
+            "defect",
+            &[
+                ("acquisition.block_size", "64"),
+                ("sensors.kind", "realistic"),
+                ("sensors.anti_alias.enabled", "false"),
+                ("sensors.probes.noise.enabled", noise),
+            ],
+        );
+        (cfg.clone(), displacements(&collect(&cfg)))
+    };
+    let (cfg, noisy) = probe("true");
+    let gap = cfg.sensors.probes.gap;
+    let sample_rate = ideal_acquisition(&cfg).grid().sample_rate_hz();
+    let sigma = noise_sigma(cfg.sensors.probes.noise.density, sample_rate);
+    assert!(sigma > 0.0);
+    assert_eq!(noisy.len(), ideal_disp.len());
+    let mut sq = 0.0;
+    let mut n = 0.0;
+    for (r, i) in noisy.iter().zip(&ideal_disp) {
+        assert_eq!(r.first_sample, i.first_sample);
+        for (k, (&v, &x)) in r.data.iter().zip(&i.data).enumerate() {
+            let e = v - (gap + x);
+            assert!(
+                e.abs() <= 6.0 * sigma,
+                "sample {k}: {v} vs {gap} + {x} (σ {sigma})"
+            );
+            sq += e * e;
+            n += 1.0;
+        }
+    }
+    let rms = (sq / n).sqrt();
+    assert!(
+        rms > 0.8 * sigma && rms < 1.2 * sigma,
+        "noise rms {rms} vs σ {sigma}"
+    );
+    let (cfg, quiet) = probe("false");
+    for (r, i) in quiet.iter().zip(&ideal_disp) {
+        let want: Vec<f64> = i.data.iter().map(|x| cfg.sensors.probes.gap + x).collect();
+        assert_eq!(r.data, want);
+    }
+}
+
+#[test]
+fn steps_for_never_panics_and_saturates() {
+    let cfg = preset("defect", &[]);
+    let mut s = rotor_session::session::RigSession::new(&cfg, None, 0).unwrap();
+    assert_eq!(s.steps_for(f64::NAN), 0);
+    assert_eq!(s.steps_for(-1.0), 0);
+    assert_eq!(s.steps_for(f64::INFINITY), 0, "not finite: nothing");
+    assert_eq!(s.steps_for(1e300), u64::MAX, "huge: saturates");
+    // The carry is not poisoned: a normal tick is exact again.
+    let rate = s.acquisition().step_clock().rate_hz();
+    assert_eq!(s.steps_for(100.0 / rate), 100);
+}

@@ -1,0 +1,351 @@
+//! Scenarios: the shipped examples load and check, every refusal names its
+//! line, events act at step boundaries, speed segments and defect growth
+//! follow their closed forms, and a fault onset shows fi only after the
+//! onset, with the ground truth switching at the same sample as the model.
+
+use rotor_analysis::envelope::envelope_spectrum;
+use rotor_analysis::spectrum::Spectrum;
+use rotor_measurement::sensors::SensorBank;
+use rotor_model::command::Command;
+use rotor_model::config::RigConfig;
+use rotor_model::sim::Simulation;
+use rotor_scenario::{
+    GroundTruth, Planned, Scenario, ScenarioError, ScenarioRunner, BUILTIN_SCENARIOS,
+};
+use rotor_session::RigSetup;
+use std::path::Path;
+
+fn scenario(text: &str) -> Scenario {
+    Scenario::from_yaml_str(text, "test.yaml").unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn defect_rig() -> RigConfig {
+    RigConfig::preset("defect", &[]).unwrap()
+}
+
+#[test]
+fn shipped_scenarios_load_and_check() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/scenarios");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    let mut builtin: Vec<&str> = BUILTIN_SCENARIOS.iter().map(|(n, _)| *n).collect();
+    builtin.sort();
+    assert_eq!(names, builtin, "every shipped file is built in");
+    for (name, text) in BUILTIN_SCENARIOS {
+        let path = dir.join(format!("{name}.yaml"));
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), text);
+        let s = Scenario::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
+        let config = s
+            .rig_config("defect", &[])
+            .unwrap_or_else(|e| panic!("{e}"));
+        let plan = s.check(&config).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!plan.is_empty(), "{name}");
+        assert!(Scenario::load(name).is_ok());
+    }
+    assert!(matches!(
+        Scenario::load("nonesuch"),
+        Err(ScenarioError::Unknown { .. })
+    ));
+    assert!(matches!(
+        Scenario::load("missing/scenario.yaml"),
+        Err(ScenarioError::Read { .. })
+    ));
+    // The run-up crosses both main resonances of preset defect (550 … 900 rad/s).
+    let runup = Scenario::load("runup").unwrap();
+    let config = runup.rig_config("sfd", &[]).unwrap();
+    assert!(!config.defect.present);
+    let top = runup
+        .check(&config)
+        .unwrap()
+        .iter()
+        .filter_map(|c| match c.command {
+            Planned::Command(Command::Speed {
+                target_lp_speed, ..
+            }) => Some(target_lp_speed),
+            _ => None,
+        })
+        .fold(0.0, f64::max);
+    assert!(top > 900.0);
+}
+
+/// The error of a scenario, parsed and checked against preset `defect`.
+fn refusal(text: &str) -> ScenarioError {
+    match Scenario::from_yaml_str(text, "bad.yaml") {
+        Err(e) => e,
+        Ok(s) => match s.rig_config("defect", &[]).and_then(|c| s.check(&c)) {
+            Err(e) => e,
+            Ok(_) => panic!("accepted:\n{text}"),
+        },
+    }
+}
+
+fn line(e: &ScenarioError) -> usize {
+    match e {
+        ScenarioError::Syntax { line, .. }
+        | ScenarioError::Invalid { line, .. }
+        | ScenarioError::Rig { line, .. } => *line,
+        other => panic!("no line: {other}"),
+    }
+}
+
+#[test]
+fn every_refusal_names_the_line_and_the_reason() {
+    let head = "duration: 10.0\nspeed:\n  - { hold: 600.0, for: 1.0 }\n";
+    let cases: &[(&str, usize, &str)] = &[
+        // YAML and schema errors, from the parser.
+        ("duration: 10.0\nevents: [ { at: 1.0 }\n", 3, ""),
+        (
+            &format!("{head}events:\n  - at: 1.0\n    sfd: {{ hp_frnt: true }}\n"),
+            6,
+            "hp_frnt",
+        ),
+        (&format!("{head}  - {{ hold: 600.0, fro: 1.0 }}\n"), 4, "fro"),
+        (&format!("{head}events:\n  - {{ at: soon, sfd: {{}} }}\n"), 5, "at"),
+        ("speed: []\n", 1, "duration"),
+        // Rules of the file itself.
+        ("duration: -1.0\n", 1, "duration"),
+        (
+            &format!("{head}events:\n  - {{ at: 2.0, sfd: {{ lp_rear: true }} }}\n  - {{ at: 1.0, sfd: {{ lp_rear: false }} }}\n"),
+            6,
+            "time order",
+        ),
+        (
+            &format!("{head}events:\n  - {{ at: -0.5, sfd: {{ lp_rear: true }} }}\n"),
+            5,
+            ">= 0",
+        ),
+        (
+            &format!("{head}events:\n\n  - at: 10.0\n    sfd: {{ lp_rear: true }}\n"),
+            6,
+            "before the end",
+        ),
+        (
+            &format!("{head}events:\n  - {{ at: 1.0, sfd: {{ lp_rear: true }}, defect: {{ present: false }} }}\n"),
+            5,
+            "exactly one",
+        ),
+        (&format!("{head}  - {{ ramp: 700.0 }}\n"), 4, "needs `rate`"),
+        (&format!("{head}  - {{ ramp: 700.0, rate: 0.0 }}\n"), 4, "> 0"),
+        (&format!("{head}  - {{ ramp: 700.0, hold: 1.0, rate: 1.0 }}\n"), 4, "exactly one"),
+        (&format!("{head}  - {{ dwell: -2.0 }}\n"), 4, "dwell"),
+        (&format!("{head}  - {{ hold: 600.0 }}\n"), 4, "needs `for`"),
+        // Rules against the rig (preset defect: 1500 rad/s, 2000 rad/s²).
+        (&format!("{head}  - {{ ramp: 1600.0, rate: 10.0 }}\n"), 4, "max_lp_speed"),
+        (&format!("{head}  - {{ ramp: 700.0, rate: 5000.0 }}\n"), 4, "max_ramp_rate"),
+        (&format!("{head}  - {{ ramp: 1000.0, rate: 10.0 }}\n"), 4, "after the end"),
+        (
+            &format!("set: {{ defect.present: false }}\n{head}events:\n  - {{ at: 1.0, defect_growth: {{ depth_rate: 1.0e-6, until_depth: 3.0e-5 }} }}\n"),
+            6,
+            "no defect",
+        ),
+        (
+            &format!("{head}events:\n  - {{ at: 1.0, defect_growth: {{ depth_rate: 1.0e-6 }} }}\n"),
+            5,
+            "until_depth",
+        ),
+        (
+            &format!("{head}events:\n  - {{ at: 1.0, defect: {{ present: true, length: 1.0 }} }}\n"),
+            5,
+            "circumference",
+        ),
+        ("set:\n  defect.presnt: false\nduration: 1.0\n", 2, "presnt"),
+        ("rig: no-such-rig.yaml\nduration: 1.0\n", 1, "no-such-rig"),
+    ];
+    for (text, want_line, want) in cases {
+        let e = refusal(text);
+        let msg = e.to_string();
+        eprintln!("{msg}");
+        assert_eq!(line(&e), *want_line, "{msg}\n---\n{text}");
+        assert!(msg.starts_with(&format!("bad.yaml:{want_line}:")), "{msg}");
+        assert!(msg.contains(want), "`{want}` not in: {msg}");
+    }
+}
+
+#[test]
+fn events_apply_before_the_step_that_starts_at_their_time() {
+    let s = scenario(
+        "duration: 0.01\nevents:\n  - { at: 0.005, sfd: { hp_front: true } }\n  - { at: 0.005, defect: { present: false } }\n",
+    );
+    let mut sim = Simulation::new(&defect_rig());
+    let mut runner = ScenarioRunner::new(&s, &sim).unwrap();
+    let due = sim.steps_for(0.005);
+    assert_eq!(due, 256);
+    assert_eq!(runner.end_step(), 512);
+    while !runner.finished(&sim) {
+        let before = sim.steps();
+        let applied = runner.apply_due(&mut sim, &mut |c, e| panic!("{c:?}: {e}"));
+        assert_eq!(applied, if before == due { 2 } else { 0 }, "step {before}");
+        assert_eq!(sim.dampers_on()[2], before >= due);
+        assert_eq!(sim.rig().bearing.defect.is_some(), before < due);
+        assert_eq!(sim.rig().config.defect.present, before < due);
+        sim.step().unwrap();
+    }
+    assert_eq!(sim.steps(), 512);
+}
+
+#[test]
+fn speed_segments_hold_ramp_and_dwell() {
+    let s = scenario(
+        "duration: 0.05\nspeed:\n  - { hold: 600.0, for: 0.01 }\n  - { ramp: 620.0, rate: 1000.0, ratio: 1.3 }\n  - { dwell: 0.01 }\n  - { ramp: 610.0, rate: 2000.0 }\n",
+    );
+    let mut sim = Simulation::new(&defect_rig());
+    let mut runner = ScenarioRunner::new(&s, &sim).unwrap();
+    let mut at = |t: f64, sim: &mut Simulation| {
+        while sim.time() < t - 1e-12 {
+            runner.step(sim).unwrap();
+        }
+        sim.drive.at(sim.time())
+    };
+    let k = at(0.005, &mut sim);
+    assert_eq!(k.lp.speed, 600.0);
+    assert!((k.hp.speed - 1.28 * 600.0).abs() < 1e-9);
+    // Ramp 600 → 620 at 1000 rad/s² from 0.01 s: 20 ms, HP at 1.3×.
+    let k = at(0.02, &mut sim);
+    assert!((k.lp.speed - 610.0).abs() < 1e-9, "{}", k.lp.speed);
+    assert!((k.lp.accel - 1000.0).abs() < 1e-9);
+    assert!((k.hp.accel - 1300.0).abs() < 1e-9);
+    let k = at(0.035, &mut sim);
+    assert!((k.lp.speed - 620.0).abs() < 1e-9);
+    assert_eq!(k.lp.accel, 0.0);
+    // Dwell 0.03 … 0.04, then down to 610 at 2000 rad/s² (5 ms).
+    let k = at(0.0425, &mut sim);
+    assert!((k.lp.speed - 615.0).abs() < 1e-9, "{}", k.lp.speed);
+    let k = at(0.05, &mut sim);
+    assert!((k.lp.speed - 610.0).abs() < 1e-9);
+    assert!((k.hp.speed - 1.3 * 610.0).abs() < 1e-9);
+}
+
+#[test]
+fn defect_grows_linearly_and_stops_at_its_limit() {
+    let s = scenario(
+        "duration: 0.05\nevents:\n  - { at: 0.0, defect: { present: true, depth: 10.0e-6, length: 5.0e-3, initial_angle: 0.5 } }\n  - { at: 0.01, defect_growth: { depth_rate: 1.0e-3, until_depth: 30.0e-6, length_rate: 0.1, until_length: 6.0e-3 } }\n",
+    );
+    let mut sim = Simulation::new(&defect_rig());
+    let mut runner = ScenarioRunner::new(&s, &sim).unwrap();
+    let mut seen = Vec::new();
+    while !runner.finished(&sim) {
+        runner.step(&mut sim).unwrap();
+        seen.push(GroundTruth::of(&sim));
+    }
+    let dt = sim.dt();
+    for g in &seen {
+        // The truth of a step is the model that made it: the growth at the
+        // step's start, (time − dt).
+        let t = g.time - dt;
+        let grow = (t - 0.01).max(0.0);
+        let depth = (10e-6 + 1e-3 * grow).min(30e-6);
+        let length = (5e-3 + 0.1 * grow).min(6e-3);
+        assert!(g.defect_present);
+        assert!(
+            (g.defect_depth - depth).abs() < 1e-12,
+            "t = {t}: {}",
+            g.defect_depth
+        );
+        assert!(
+            (g.defect_length - length).abs() < 1e-12,
+            "t = {t}: {}",
+            g.defect_length
+        );
+        assert!((g.defect_span - g.defect_length / 0.058).abs() < 1e-12);
+        let theta = (g.lp_angle + 0.5).rem_euclid(std::f64::consts::TAU);
+        assert!((g.defect_angle - theta).abs() < 1e-9);
+    }
+    assert_eq!(sim.rig().config.defect.depth, 30e-6);
+    assert!((sim.rig().config.defect.length - 6e-3).abs() < 1e-15);
+}
+
+/// Height of the line at `f` over the median of the spectrum within
+/// ±40 Hz of it (leaving out ±3 Hz around the line).
+fn line_over_background(s: &Spectrum, f: f64) -> f64 {
+    s.line_over_background(f, 3.0, 40.0).expect("a background")
+}
+
+#[test]
+fn fault_onset_shows_fi_only_after_it_and_the_truth_switches_with_the_model() {
+    let onset = 0.8;
+    let s = scenario(&format!(
+        "rig: defect\nset: {{ defect.present: false }}\nduration: 1.5\nspeed:\n  - {{ hold: 700.0, for: 1.5 }}\nevents:\n  - {{ at: {onset}, defect: {{ present: true, depth: 20.0e-6, length: 10.0e-3 }} }}\n"
+    ));
+    let setup = s.rig_with("sfd", &[], RigSetup::load).unwrap();
+    let config = &setup.rig;
+    let mut sim = Simulation::new(config);
+    let mut runner = ScenarioRunner::new(&s, &sim).unwrap();
+    let mut bank =
+        SensorBank::new(config.solver.time_step, &setup.acquisition, &setup.sensors).unwrap();
+    let (mut times, mut accel, mut truth, mut model) = (vec![], vec![], vec![], vec![]);
+    while !runner.finished(&sim) {
+        runner.step(&mut sim).unwrap();
+        if let Some(frame) = bank.sample(&sim) {
+            times.push(frame.time);
+            accel.push(frame.accel[1][1]);
+            truth.push(GroundTruth::of(&sim));
+            model.push(sim.rig().bearing.defect.is_some());
+        }
+    }
+    let fs = bank.sample_rate_hz();
+    assert_eq!(times.len(), 38_400);
+    // The truth switches once, at the same sample as the model, and that
+    // sample is the first one the defective model produced: 1/fs after
+    // the onset.
+    let first = truth.iter().position(|g| g.defect_present).unwrap();
+    assert!(truth[first..].iter().all(|g| g.defect_present));
+    assert_eq!(model.iter().position(|&m| m), Some(first));
+    assert!(truth
+        .iter()
+        .zip(&model)
+        .all(|(g, m)| g.defect_present == *m));
+    assert!(
+        (times[first] - (onset + 1.0 / fs)).abs() < 1e-9,
+        "{}",
+        times[first]
+    );
+    assert_eq!(truth[first].defect_depth, 20e-6);
+    assert_eq!(truth[first - 1].defect_depth, 0.0);
+
+    let fi = truth[first].frequencies.inner_defect_hz;
+    let band = setup
+        .sensors
+        .accelerometers
+        .housing_resonance
+        .envelope_band_hz();
+    let n = 16_384;
+    let before = envelope_spectrum(&accel[first - n..first], fs, band).unwrap();
+    // After the filters' ring-down (a few ms), a window of the same length.
+    let start = first + 512;
+    let after = envelope_spectrum(&accel[start..start + n], fs, band).unwrap();
+    let (b, a) = (
+        line_over_background(&before, fi),
+        line_over_background(&after, fi),
+    );
+    eprintln!("fi = {fi:.2} Hz: line/background before {b:.2}, after {a:.1}");
+    assert!(b < 4.0, "before the onset: {b}");
+    assert!(a > 10.0, "after the onset: {a}");
+    assert!(after.amplitude_at(fi) > 50.0 * before.amplitude_at(fi));
+}
+
+#[test]
+fn a_runner_started_mid_run_counts_from_its_start() {
+    // As the node does: the simulation has been running at 700 rad/s.
+    let s = scenario("duration: 0.01\nspeed:\n  - { ramp: 710.0, rate: 2000.0 }\nevents:\n  - { at: 0.002, sfd: { lp_front: true } }\n");
+    let mut sim = Simulation::new(&defect_rig());
+    sim.advance_steps(1_000).unwrap();
+    let mut runner = ScenarioRunner::new(&s, &sim).unwrap();
+    assert_eq!(runner.start_step(), 1_000);
+    assert_eq!(runner.end_step(), 1_000 + 512);
+    let on_at = 1_000 + sim.steps_for(0.002);
+    while !runner.finished(&sim) {
+        let before = sim.steps();
+        runner.step(&mut sim).unwrap();
+        assert_eq!(sim.dampers_on()[0], before >= on_at);
+    }
+    // 700 → 710 rad/s at 2000 rad/s² takes 5 ms, from the runner's start.
+    let k = sim.drive.at(sim.time());
+    assert_eq!(k.lp.speed, 710.0);
+    let t_mid = 1_000.0 * sim.dt() + 0.0025;
+    assert!((sim.drive.at(t_mid).lp.speed - 705.0).abs() < 1e-9);
+}
