@@ -192,10 +192,8 @@ impl Command {
             } => check_speed(target_lp_speed, ramp, speed_ratio, config),
             Command::Dampers(_) => Ok(()),
             Command::Defect(defect) => {
-                let mut trial = config.clone();
-                trial.defect = defect;
-                trial
-                    .validate("defect command")
+                defect
+                    .check(&config.bearing, "defect command")
                     .map_err(|e| CommandError::Defect {
                         message: e.to_string(),
                     })

@@ -237,10 +237,17 @@ impl Simulation {
     /// model rebuilds what depends on it. A profile without depth or span
     /// counts as no defect.
     pub fn set_defect(&mut self, defect: Option<DefectProfile>) {
-        if self.rig.bearing.defect != defect {
+        let old = self.rig.bearing.defect;
+        if old != defect {
             self.rig.set_defect(defect);
-            // The cage's angle past the defect changed.
-            self.clock.step = StageClock::INVALID;
+            // The clock's phases hold the cage's angle past the defect's
+            // leading edge: they go stale when the defect appears, goes or
+            // moves, not when it only grows (a scenario's growth changes
+            // depth and span at every step).
+            let edge = |d: Option<DefectProfile>| d.map(|d| d.initial_angle);
+            if edge(old) != edge(defect) {
+                self.clock.step = StageClock::INVALID;
+            }
         }
     }
 
@@ -512,6 +519,35 @@ mod tests {
         println!("rotated phases: worst difference from the closed form {worst:.2e}");
         assert!(worst < 1e-13, "{worst:e}");
         assert!(sim.clock.half_step.is_some());
+    }
+
+    #[test]
+    fn a_growing_defect_keeps_the_phases_exact() {
+        // Growth changes depth and span at every step and keeps the
+        // rotating phasors; removing and re-inserting the defect between
+        // the same steps forces the closed form. The two runs agree to the
+        // recurrence's own error.
+        let config = RigConfig::preset("defect", &[]).unwrap();
+        let mut kept = Simulation::new(&config);
+        let mut resynced = kept.clone();
+        let base = kept.rig().bearing.defect.unwrap();
+        for k in 0..2000 {
+            let grown = DefectProfile {
+                depth: base.depth * (1.0 + 1e-4 * k as f64),
+                ..base
+            };
+            kept.set_defect(Some(grown));
+            resynced.set_defect(None);
+            resynced.set_defect(Some(grown));
+            kept.step().unwrap();
+            resynced.step().unwrap();
+        }
+        let scale = resynced.state()[..DOF]
+            .iter()
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        for (a, b) in kept.state()[..DOF].iter().zip(&resynced.state()[..DOF]) {
+            assert!((a - b).abs() <= 1e-10 * scale, "{a} vs {b}");
+        }
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! Physical rules a configuration must satisfy; each failure names the field
 //! and the rule, so the user can fix the file without reading code.
 
-use super::{ConfigError, RigConfig};
+use super::{BearingParams, ConfigError, DefectParams, RigConfig};
 
 /// Collects the checks for one source text.
 struct Checker<'a> {
@@ -40,6 +40,45 @@ impl Checker<'_> {
         } else {
             Err(self.err(field, v, "must be finite"))
         }
+    }
+}
+
+impl DefectParams {
+    /// The defect's own rules on bearing `b`: finite, non-negative sizes,
+    /// depth and length when present, a depth below the roller radius and
+    /// a length below the inner ring's circumference. A defect command is
+    /// judged by these alone (it changes nothing else), at every step of a
+    /// growth, so they cost no allocation when they pass.
+    pub fn check(&self, b: &BearingParams, source: &str) -> Result<(), ConfigError> {
+        let c = Checker { source };
+        let f = self;
+        c.non_negative("defect.depth", f.depth)?;
+        c.non_negative("defect.length", f.length)?;
+        c.finite("defect.initial_angle", f.initial_angle)?;
+        if f.present {
+            // A present defect without depth or length would silently be
+            // no defect at all.
+            c.positive("defect.depth", f.depth)?;
+            c.positive("defect.length", f.length)?;
+        }
+        let roller_radius = 0.5 * (b.outer_radius - b.inner_radius);
+        if f.depth >= roller_radius {
+            return Err(c.err(
+            "defect.depth",
+            f.depth,
+            &format!(
+                "must be smaller than the roller radius (bearing.outer_radius - bearing.inner_radius)/2 = {roller_radius} m"
+            ),
+        ));
+        }
+        if f.length >= std::f64::consts::TAU * b.inner_radius {
+            return Err(c.err(
+                "defect.length",
+                f.length,
+                "must be shorter than the inner ring's circumference",
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -123,33 +162,7 @@ impl RigConfig {
         }
         c.non_negative("bearing.clearance", b.clearance)?;
 
-        let f = &self.defect;
-        c.non_negative("defect.depth", f.depth)?;
-        c.non_negative("defect.length", f.length)?;
-        c.finite("defect.initial_angle", f.initial_angle)?;
-        if f.present {
-            // A present defect without depth or length would silently be
-            // no defect at all.
-            c.positive("defect.depth", f.depth)?;
-            c.positive("defect.length", f.length)?;
-        }
-        let roller_radius = 0.5 * (b.outer_radius - b.inner_radius);
-        if f.depth >= roller_radius {
-            return Err(c.err(
-                "defect.depth",
-                f.depth,
-                &format!(
-                    "must be smaller than the roller radius (bearing.outer_radius - bearing.inner_radius)/2 = {roller_radius} m"
-                ),
-            ));
-        }
-        if f.length >= std::f64::consts::TAU * b.inner_radius {
-            return Err(c.err(
-                "defect.length",
-                f.length,
-                "must be shorter than the inner ring's circumference",
-            ));
-        }
+        self.defect.check(b, source)?;
 
         for (name, sfd) in ["lp_front", "lp_rear", "hp_front"]
             .iter()
