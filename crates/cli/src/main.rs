@@ -241,7 +241,7 @@ pub struct EnvelopeArgs {
     /// Axis: x or y.
     #[arg(long, default_value = "y")]
     pub axis: String,
-    /// Band-pass around the housing resonance, Hz: LOW,HIGH.
+    /// Band-pass around the housing resonance, Hz: LOW HIGH (two values).
     #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [4000.0, 6000.0])]
     pub band: Vec<f64>,
     /// CSV output: frequency_hz,amplitude_m_s2.
