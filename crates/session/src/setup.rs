@@ -5,7 +5,7 @@
 //! that no layer owns is an error.
 
 use rotor_measurement::config::{AcquisitionConfig, SensorsConfig};
-use rotor_model::config::{deserialize_section, parse_document, ConfigError, RigConfig, PRESETS};
+use rotor_model::config::{deserialize_section, parse_document, ConfigError, RigConfig, RigSource};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -161,31 +161,18 @@ impl RigSetup {
 
     /// Read and check a YAML file.
     pub fn from_file(path: &Path, overrides: &[(String, String)]) -> Result<Self, ConfigError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-            file: file.clone(),
-            source,
-        })?;
-        Self::from_yaml_str(&text, &file, overrides)
+        RigSource::File(path).read(overrides, Self::from_yaml_str)
     }
 
     /// A built-in preset with overrides applied.
     pub fn preset(name: &str, overrides: &[(String, String)]) -> Result<Self, ConfigError> {
-        Self::from_yaml_str(
-            RigConfig::preset_text(name)?,
-            &format!("preset {name}"),
-            overrides,
-        )
+        RigSource::Preset(name).read(overrides, Self::from_yaml_str)
     }
 
     /// Either a preset name or a path to a YAML file: a name that is a
     /// built-in preset wins, anything else is read as a file.
     pub fn load(preset_or_path: &str, overrides: &[(String, String)]) -> Result<Self, ConfigError> {
-        if PRESETS.contains(&preset_or_path) {
-            Self::preset(preset_or_path, overrides)
-        } else {
-            Self::from_file(Path::new(preset_or_path), overrides)
-        }
+        RigSource::named(preset_or_path).read(overrides, Self::from_yaml_str)
     }
 
     /// The whole set-up as a YAML tree, in file layout (for listing
@@ -199,6 +186,7 @@ impl RigSetup {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rotor_model::config::PRESETS;
 
     fn refused(key: &str, value: &str, field: &str) {
         let over = [(key.to_string(), value.to_string())];

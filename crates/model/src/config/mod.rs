@@ -282,6 +282,51 @@ pub struct RigConfig {
     pub solver: SolverParams,
 }
 
+/// Where a rig file comes from: a built-in preset or a file. Every layer
+/// that reads a whole or a part of a rig file resolves it here.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RigSource<'a> {
+    /// A built-in preset by name.
+    Preset(&'a str),
+    /// A YAML file.
+    File(&'a Path),
+}
+
+impl<'a> RigSource<'a> {
+    /// A preset name or a path: a name that is a built-in preset wins.
+    pub fn named(preset_or_path: &'a str) -> Self {
+        if PRESETS.contains(&preset_or_path) {
+            RigSource::Preset(preset_or_path)
+        } else {
+            RigSource::File(Path::new(preset_or_path))
+        }
+    }
+
+    /// Read the text and hand it, its name for messages and `overrides` to
+    /// `parse` (`RigConfig::from_yaml_str`, or a loader of more sections).
+    pub fn read<T>(
+        self,
+        overrides: &[(String, String)],
+        parse: impl FnOnce(&str, &str, &[(String, String)]) -> Result<T, ConfigError>,
+    ) -> Result<T, ConfigError> {
+        match self {
+            RigSource::Preset(name) => parse(
+                RigConfig::preset_text(name)?,
+                &format!("preset {name}"),
+                overrides,
+            ),
+            RigSource::File(path) => {
+                let file = path.display().to_string();
+                let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+                    file: file.clone(),
+                    source,
+                })?;
+                parse(&text, &file, overrides)
+            }
+        }
+    }
+}
+
 /// Parse YAML text into its top-level mapping and apply `KEY=VALUE`
 /// overrides (dotted paths into any section), so every layer's section is
 /// overridden by the same rules before it is read.
@@ -384,12 +429,7 @@ impl RigConfig {
 
     /// Read and validate a YAML file.
     pub fn from_file(path: &Path, overrides: &[(String, String)]) -> Result<Self, ConfigError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-            file: file.clone(),
-            source,
-        })?;
-        Self::from_yaml_str(&text, &file, overrides)
+        RigSource::File(path).read(overrides, Self::from_yaml_str)
     }
 
     /// The YAML text of a built-in preset.
@@ -405,21 +445,13 @@ impl RigConfig {
 
     /// A built-in preset with overrides applied.
     pub fn preset(name: &str, overrides: &[(String, String)]) -> Result<Self, ConfigError> {
-        Self::from_yaml_str(
-            Self::preset_text(name)?,
-            &format!("preset {name}"),
-            overrides,
-        )
+        RigSource::Preset(name).read(overrides, Self::from_yaml_str)
     }
 
     /// Either a preset name or a path to a YAML file: a name that is a
     /// built-in preset wins, anything else is read as a file.
     pub fn load(preset_or_path: &str, overrides: &[(String, String)]) -> Result<Self, ConfigError> {
-        if PRESETS.contains(&preset_or_path) {
-            Self::preset(preset_or_path, overrides)
-        } else {
-            Self::from_file(Path::new(preset_or_path), overrides)
-        }
+        RigSource::named(preset_or_path).read(overrides, Self::from_yaml_str)
     }
 
     /// Switch dampers on by their command-line names (`lp-front` …).
