@@ -30,11 +30,13 @@ What it does, in order:
      the right-hand side and of RK4 come from it;
    - `rotor-rig record --scenario fault_onset` (6 s simulated into an MCAP
      bag of the node's topics): simulated seconds over the process's wall
-     seconds;
+     seconds, the median of 5 runs with their range;
    - the node running free, `rotor_rig_node --sim-duration-s S --ros-args
      -p real_time_factor:=0 -p preset:=P`, inside `unshare -n` with only the
      loopback up (no DDS traffic leaves the machine; needs root): the
-     `real_time_factor` of its `FINAL` line, nobody subscribed;
+     `real_time_factor` of its `FINAL` line, nobody subscribed, the median
+     of 5 runs with their range (a run lasts a fraction of a second of wall
+     time on a machine shared with others);
 3. on two cores (`taskset -c 0,1`): the 400-point up+down sweep of preset
    `defect`, `rotor-rig sweep --preset defect --from 550 --to 900 --step
    0.87719298 --direction both` (the two directions run on two threads):
@@ -138,21 +140,42 @@ def numpy_baseline(preset):
     return json.loads(out.strip().splitlines()[-1])
 
 
+REPEATS = 5  # runs of each whole-program figure; the median is reported
+
+
+def spread(values):
+    """'median (min-max of n)' of a list of factors."""
+    v = sorted(values)
+    return f"{v[len(v) // 2]:.1f}x real time ({v[0]:.1f}-{v[-1]:.1f}, {len(v)} runs)"
+
+
 def record(rig, tmp):
-    """`rotor-rig record --scenario fault_onset` on core 0: x real time."""
-    log("rotor-rig record --scenario fault_onset, on core 0")
-    bag = os.path.join(tmp, "bag")
-    t0 = time.perf_counter()
-    r = subprocess.run(ONE_CORE + [rig, "record", "--scenario", "fault_onset", "--out", bag],
-                       capture_output=True, text=True, check=True)
-    wall = time.perf_counter() - t0
-    m = re.search(r"([\d.]+) s simulated", r.stdout)
-    sim = float(m.group(1)) if m else 6.0  # fault_onset's duration
-    return sim / wall
+    """`rotor-rig record --scenario fault_onset` on core 0: x real time of
+    each of REPEATS runs (one run lasts a fraction of a second, so a single
+    one is at the mercy of the machine's neighbours)."""
+    log(f"rotor-rig record --scenario fault_onset, on core 0, {REPEATS} runs")
+    factors = []
+    for i in range(REPEATS):
+        bag = os.path.join(tmp, f"bag{i}")
+        t0 = time.perf_counter()
+        r = subprocess.run(ONE_CORE + [rig, "record", "--scenario", "fault_onset", "--out", bag],
+                           capture_output=True, text=True, check=True)
+        wall = time.perf_counter() - t0
+        m = re.search(r"([\d.]+) s simulated", r.stdout)
+        sim = float(m.group(1)) if m else 6.0  # fault_onset's duration
+        factors.append(sim / wall)
+        shutil.rmtree(bag, ignore_errors=True)
+    return factors
 
 
 def node(exe, preset, seconds):
-    """The node running free in a private network namespace: its FINAL factor."""
+    """The node running free in a private network namespace: its FINAL
+    factors over REPEATS runs."""
+    return [node_once(exe, preset, seconds) for _ in range(REPEATS)]
+
+
+def node_once(exe, preset, seconds):
+    """One free run of the node in a private network namespace: its FINAL factor."""
     log(f"rotor_rig_node {preset}, {seconds} s simulated, on core 0, in unshare -n")
     script = ('ip link set lo up && exec taskset -c 0 "$0" --sim-duration-s "$1" '
               '--ros-args -p real_time_factor:=0 -p preset:="$2"')
@@ -248,8 +271,9 @@ def main():
         rig = built["rotor-rig"]
         if rig:
             try:
-                rtf = record(rig, tmp)
-                targets.add("rotor-rig record fault_onset (1 core)", f"{rtf:.1f}x real time",
+                runs = record(rig, tmp)
+                rtf = sorted(runs)[len(runs) // 2]
+                targets.add("rotor-rig record fault_onset (1 core)", spread(runs),
                             ">= 35x", ok=rtf >= 35)
             except subprocess.CalledProcessError as e:
                 failed = True
@@ -264,8 +288,9 @@ def main():
                 targets.add(measure, "not built", ">= 40x")
                 continue
             try:
-                rtf = node(built["rotor_rig_node"], p, args.node_seconds)
-                targets.add(measure, f"{rtf:.1f}x real time", ">= 40x", ok=rtf >= 40)
+                runs = node(built["rotor_rig_node"], p, args.node_seconds)
+                rtf = sorted(runs)[len(runs) // 2]
+                targets.add(measure, spread(runs), ">= 40x", ok=rtf >= 40)
             except (RuntimeError, subprocess.TimeoutExpired) as e:
                 failed = True
                 log(str(e))
