@@ -1,7 +1,10 @@
 //! The acquisition: the sample grid, blocks contiguous with exact stamps
 //! for ideal and realistic chains, restarts, refused samples,
-//! reproducibility by seed, and the amplitude meter.
+//! reproducibility by seed (the amplitude meter is tested in rotor-session).
 
+mod common;
+
+use common::mean_chain;
 use rotor_measurement::acquisition::{Acquisition, AcquisitionError, Block, ChannelSet};
 use rotor_measurement::channels::{
     Location, Quantity, ACCELERATION_CHANNELS, DISPLACEMENT_CHANNELS,
@@ -9,7 +12,7 @@ use rotor_measurement::channels::{
 use rotor_measurement::clock::{SampleClock, NANOS_PER_SEC};
 use rotor_measurement::config::{AcquisitionConfig, SensorKind, SensorsConfig};
 use rotor_measurement::grid::{GridError, SampleGrid};
-use rotor_measurement::sensors::{Rate, SensorBank, SensorChain, Stage};
+use rotor_measurement::sensors::SensorBank;
 use rotor_model::config::RigConfig;
 use rotor_model::sim::{Observation, Simulation};
 
@@ -220,57 +223,6 @@ fn a_reset_drops_the_unfinished_block_and_resumes_at_the_next_boundary() {
     assert_eq!(acq.restart(), 60);
     let after = feed_all(&mut acq, &sim, &obs[..20]);
     assert_eq!(of(&after, Quantity::Displacement)[0].first_sample, 30);
-}
-
-/// The mean of every channel's values since the last sample: a running
-/// sum at the step rate, differenced at the sample rate.
-fn mean_chain(quantity: Quantity, decimation: f64) -> SensorChain {
-    #[derive(Debug, Clone)]
-    struct Sum(Vec<f64>);
-    impl Stage for Sum {
-        fn kind(&self) -> &'static str {
-            "sum"
-        }
-        fn rate(&self) -> Rate {
-            Rate::Step
-        }
-        fn process(&mut self, values: &mut [f64]) {
-            for (s, v) in self.0.iter_mut().zip(values) {
-                *s += *v;
-                *v = *s;
-            }
-        }
-        fn clone_box(&self) -> Box<dyn Stage> {
-            Box::new(self.clone())
-        }
-    }
-    #[derive(Debug, Clone)]
-    struct Difference(Vec<f64>, f64);
-    impl Stage for Difference {
-        fn kind(&self) -> &'static str {
-            "difference"
-        }
-        fn rate(&self) -> Rate {
-            Rate::Sample
-        }
-        fn process(&mut self, values: &mut [f64]) {
-            for (l, v) in self.0.iter_mut().zip(values) {
-                (*l, *v) = (*v, (*v - *l) / self.1);
-            }
-        }
-        fn clone_box(&self) -> Box<dyn Stage> {
-            Box::new(self.clone())
-        }
-    }
-    let n = quantity.channel_count();
-    SensorChain::with_stages(
-        quantity,
-        vec![
-            Box::new(Sum(vec![0.0; n])),
-            Box::new(Difference(vec![0.0; n], decimation)),
-        ],
-    )
-    .unwrap()
 }
 
 #[test]

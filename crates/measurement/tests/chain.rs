@@ -4,6 +4,9 @@
 //! against the configured ρ² (Welch estimate), reproducibility by seed,
 //! and the open stage interface.
 
+mod common;
+
+use common::{MeanSinceLast, Sum};
 use realfft::RealFftPlanner;
 use rotor_measurement::channels::{Quantity, CHANNELS};
 use rotor_measurement::config::{
@@ -408,55 +411,6 @@ fn noise_is_reproducible_by_seed_and_independent_between_channels() {
         .collect();
     assert_eq!(streams, [10, 11, 12, 13, 14, 15]);
     assert_eq!(CHANNELS.len(), 16);
-}
-
-/// The running sum of every channel's values (at the step rate).
-#[derive(Debug, Clone)]
-struct Sum(Vec<f64>);
-
-impl Stage for Sum {
-    fn kind(&self) -> &'static str {
-        "sum"
-    }
-    fn rate(&self) -> Rate {
-        Rate::Step
-    }
-    fn process(&mut self, values: &mut [f64]) {
-        for (s, v) in self.0.iter_mut().zip(values) {
-            *s += *v;
-            *v = *s;
-        }
-    }
-    fn clone_box(&self) -> Box<dyn Stage> {
-        Box::new(self.clone())
-    }
-}
-
-/// The increase of every channel's value since the last sample, over the
-/// decimation (at the sample rate).
-#[derive(Debug, Clone)]
-struct MeanSinceLast {
-    last: Vec<f64>,
-    decimation: f64,
-}
-
-impl Stage for MeanSinceLast {
-    fn kind(&self) -> &'static str {
-        "mean_since_last"
-    }
-    fn rate(&self) -> Rate {
-        Rate::Sample
-    }
-    fn process(&mut self, values: &mut [f64]) {
-        for (l, v) in self.last.iter_mut().zip(values) {
-            let sum = *v;
-            *v = (sum - *l) / self.decimation;
-            *l = sum;
-        }
-    }
-    fn clone_box(&self) -> Box<dyn Stage> {
-        Box::new(self.clone())
-    }
 }
 
 #[test]

@@ -27,6 +27,7 @@ use crate::channels::{Quantity, MAX_CHANNELS};
 use crate::clock::SampleClock;
 use crate::config::{AcquisitionConfig, SensorConfigError, SensorsConfig};
 use crate::grid::{GridError, SampleGrid};
+use crate::sensors::configured_chains;
 use crate::sensors::SensorChain;
 use rotor_model::sim::Observation;
 use rotor_model::Rig;
@@ -88,14 +89,13 @@ impl Acquisition {
         acquisition: &AcquisitionConfig,
         sensors: &SensorsConfig,
     ) -> Result<Self, AcquisitionError> {
-        let grid = acquisition.grid(time_step)?;
-        sensors.check(grid.sample_rate_hz())?;
-        let chain = |q| SensorChain::from_config(q, sensors, &grid);
+        let (grid, [displacement, acceleration]) =
+            configured_chains(time_step, acquisition, sensors)?;
         Self::with_chains(
             grid,
             acquisition.block_size as usize,
-            chain(Quantity::Displacement),
-            chain(Quantity::Acceleration),
+            displacement,
+            acceleration,
         )
     }
 

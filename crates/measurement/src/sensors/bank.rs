@@ -2,7 +2,7 @@
 //! envelope`, tests): both sets' chains of the acquisition, without the
 //! blocks, with the samples of one instant as a [`SensorFrame`].
 
-use super::chain::SensorChain;
+use super::chain::{configured_chains, SensorChain};
 use crate::acquisition::AcquisitionError;
 use crate::channels::{ChannelSpec, Location, Quantity, MAX_CHANNELS};
 use crate::config::{AcquisitionConfig, SensorsConfig};
@@ -86,11 +86,11 @@ impl SensorBank {
         acquisition: &AcquisitionConfig,
         sensors: &SensorsConfig,
     ) -> Result<Self, AcquisitionError> {
-        let grid = acquisition.grid(time_step)?;
-        sensors.check(grid.sample_rate_hz())?;
+        let (grid, [displacement, acceleration]) =
+            configured_chains(time_step, acquisition, sensors)?;
         Ok(Self {
-            displacement: SensorChain::from_config(Quantity::Displacement, sensors, &grid),
-            acceleration: SensorChain::from_config(Quantity::Acceleration, sensors, &grid),
+            displacement,
+            acceleration,
             grid,
             phase: 0,
         })

@@ -11,7 +11,8 @@ use crate::channels::{Quantity, MAX_CHANNELS};
 const ACCELEROMETERS: usize = Quantity::Acceleration.channel_count();
 /// Channels of the displacement set.
 const PROBES: usize = Quantity::Displacement.channel_count();
-use crate::config::{SensorKind, SensorsConfig};
+use crate::acquisition::AcquisitionError;
+use crate::config::{AcquisitionConfig, SensorKind, SensorsConfig};
 use crate::grid::SampleGrid;
 
 /// A chain that cannot be built from the stages given.
@@ -50,6 +51,26 @@ fn push_stage<S: Stage + 'static>(stages: &mut Vec<Box<dyn Stage>>, stage: Optio
     if let Some(s) = stage {
         stages.push(Box::new(s));
     }
+}
+
+/// The sample grid of `time_step` and `acquisition`, with the configured
+/// chains of both sets on it (displacement, acceleration): what the node's
+/// acquisition and the offline bank are built from, checked once.
+///
+/// # Errors
+///
+/// No grid ([`AcquisitionError::Grid`]), or a broken rule of
+/// [`SensorsConfig::check`] ([`AcquisitionError::Sensors`]).
+pub fn configured_chains(
+    time_step: f64,
+    acquisition: &AcquisitionConfig,
+    sensors: &SensorsConfig,
+) -> Result<(SampleGrid, [SensorChain; 2]), AcquisitionError> {
+    let grid = acquisition.grid(time_step)?;
+    sensors.check(grid.sample_rate_hz())?;
+    let chain = |q| SensorChain::from_config(q, sensors, &grid);
+    let chains = [chain(Quantity::Displacement), chain(Quantity::Acceleration)];
+    Ok((grid, chains))
 }
 
 impl SensorChain {

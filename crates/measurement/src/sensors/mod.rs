@@ -70,5 +70,5 @@ pub mod noise;
 mod stage;
 
 pub use bank::{ClipCounts, SensorBank, SensorFrame};
-pub use chain::{ChainError, SensorChain};
+pub use chain::{configured_chains, ChainError, SensorChain};
 pub use stage::{Rate, Stage};
