@@ -37,15 +37,11 @@ fn main() {
             }
         }
     }
-    let overrides: Vec<(String, String)> = if dampers {
-        ["lp_front", "lp_rear", "hp_front"]
-            .iter()
-            .map(|d| (format!("dampers.{d}.enabled"), "true".to_string()))
-            .collect()
-    } else {
-        Vec::new()
-    };
-    let config = RigConfig::preset(&preset, &overrides).expect("preset");
+    let mut config = RigConfig::preset(&preset, &[]).expect("preset");
+    if dampers {
+        let all = ["lp-front", "lp-rear", "hp-front"].map(String::from);
+        config.enable_dampers(&all).expect("damper names");
+    }
     let mut sim = Simulation::new(&config);
     sim.advance_steps(warmup).expect("stable");
     let start = Instant::now();

@@ -84,15 +84,11 @@ fn state_after_half_a_second_matches_the_reference_run() {
     let runs = references();
     assert_eq!(runs.len(), 3);
     for r in runs {
-        let overrides: Vec<(String, String)> = if r.dampers {
-            ["lp_front", "lp_rear", "hp_front"]
-                .iter()
-                .map(|d| (format!("dampers.{d}.enabled"), "true".to_string()))
-                .collect()
-        } else {
-            Vec::new()
-        };
-        let config = RigConfig::preset(&r.preset, &overrides).unwrap();
+        let mut config = RigConfig::preset(&r.preset, &[]).expect("preset");
+        if r.dampers {
+            let all = ["lp-front", "lp-rear", "hp-front"].map(String::from);
+            config.enable_dampers(&all).expect("damper names");
+        }
         let mut sim = Simulation::new(&config);
         sim.advance(0.5).unwrap();
         assert_eq!(sim.steps(), r.steps);
