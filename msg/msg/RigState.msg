@@ -29,6 +29,15 @@ bool sfd_lp_front
 bool sfd_lp_rear
 bool sfd_hp_front
 
+# Largest eccentricity ratio e/cl of each damper's journal since the previous
+# state message, whether the damper is on or off (above 1: beyond the clearance).
+float64 sfd_lp_front_max_eccentricity
+float64 sfd_lp_rear_max_eccentricity
+float64 sfd_hp_front_max_eccentricity
+# Integration steps that ended with a journal against its damper's wall, since
+# the simulation started (all dampers; see docs/PHYSICS.md 8.2).
+uint64 sfd_wall_contacts
+
 # Inner-ring defect of the inter-shaft bearing.
 # Whether a defect is present.
 bool defect_present

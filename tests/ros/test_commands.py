@@ -11,8 +11,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from rotor_rig_msgs.msg import DefectCommand, SfdEnable, SpeedCommand
 
-from rig_helpers import (RELIABLE10, Collector, blocks, latest_state, publish_when_matched, stamp_ns,
-                         states)
+from rig_helpers import (RELIABLE10, Collector, blocks, channel, latest_state, publish_when_matched,
+                         stamp_ns, states, wait_contiguous)
 
 ROSOUT_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.TRANSIENT_LOCAL, history=HistoryPolicy.KEEP_LAST)
@@ -107,30 +107,45 @@ def test_speed_ratio_and_ramp_keep_speed_continuous(ros):
             assert abs(b.lp_speed_rad_s - a.lp_speed_rad_s) <= 200.0 * dt + 1e-9
 
 
-def test_sfd_enable_and_refusal_beyond_the_clearance(ros):
-    # Preset sfd at fL = 60 Hz, on its first resonance with the dampers off:
-    # the journals orbit beyond the dampers' clearance, so switching the
-    # dampers on is refused. At fL = 40 Hz they are well inside, and the
-    # same command is accepted.
-    ros.start_rig("-p", "preset:=sfd", "-p", f"drive.initial_lp_speed:={2 * math.pi * 60}", *FAST)
+def _lp_orbit(run):
+    """RMS orbit radius of the LP disc over a run of displacement blocks."""
+    x, y = channel(run, "lp_disc_x"), channel(run, "lp_disc_y")
+    return math.sqrt(((x - x.mean()) ** 2 + (y - y.mean()) ** 2).mean())
+
+
+def test_sfds_switched_on_at_the_resonance_take_the_orbit_down(ros):
+    # Preset sfd held at 385 rad/s, its first-order resonance with the
+    # dampers off: the journals orbit beyond the dampers' clearance (LP rear
+    # at e/cl about 1.5). All three are switched on there (PHYSICS.md 8.2:
+    # accepted at any orbit, each wall found where its journal is). The
+    # SFD-on run-up gives 71 um against 265 um off at this speed (x0.27):
+    # within 5 s the LP orbit must be 0.15-0.45 of its value before, with
+    # nothing refused and no reset.
+    ros.start_rig("-p", "preset:=sfd", "-p", "drive.initial_lp_speed:=385.0", *FAST)
     st = states(ros)
-    logs = Collector(ros, Log, "/rosout", ROSOUT_QOS)
+    disp = blocks(ros, "displacement")
+    diag = Collector(ros, DiagnosticArray, "/diagnostics", RELIABLE10)
     pub = ros.node.create_publisher(SfdEnable, "/rig/sfd_enable", RELIABLE10)
-    cmd = ros.node.create_publisher(SpeedCommand, "/rig/speed_command", RELIABLE10)
-    latest_state(ros, st, lambda s: s.sim_time_s > 1.5)
+    settled = latest_state(ros, st, lambda s: s.sim_time_s > 2.0)
+    assert settled.sfd_lp_rear_max_eccentricity > 1.0, settled.sfd_lp_rear_max_eccentricity
+    before = _lp_orbit(wait_contiguous(ros, disp, 10, after_ns=stamp_ns(settled.header.stamp)))
     publish_when_matched(ros, pub, SfdEnable(lp_front=True, lp_rear=True, hp_front=True))
-    refused = latest_state(ros, st, lambda s: s.refused_commands >= 1)
-    assert not (refused.sfd_lp_front or refused.sfd_lp_rear or refused.sfd_hp_front)
-    assert ros.spin_until(lambda: any("eccentricity ratio" in m.msg and m.level == Log.WARN
-                                      for m in logs.msgs), 30)
-    slow = 2 * math.pi * 40
-    publish_when_matched(ros, cmd, SpeedCommand(target_lp_speed_rad_s=slow, ramp_rate_rad_s2=200.0, speed_ratio=0.0))
-    at_40 = latest_state(ros, st, lambda s: s.lp_speed_rad_s == slow)
-    latest_state(ros, st, lambda s: s.sim_time_s > at_40.sim_time_s + 1.5)
-    pub.publish(SfdEnable(lp_front=True, lp_rear=True, hp_front=True))
     on = latest_state(ros, st, lambda s: s.sfd_lp_front and s.sfd_lp_rear and s.sfd_hp_front)
-    assert on.refused_commands == refused.refused_commands
-    # Switching one off again.
+    t_on = stamp_ns(on.header.stamp)
+    after = _lp_orbit(wait_contiguous(ros, disp, 10, after_ns=t_on + 4_000_000_000))
+    ratio = after / before
+    print(f"LP orbit at 385 rad/s: {before * 1e6:.1f} um off, {after * 1e6:.1f} um 4 s after the switch (x{ratio:.2f})")
+    assert 0.15 <= ratio <= 0.45, ratio
+    late = latest_state(ros, st, lambda s: stamp_ns(s.header.stamp) > t_on + 4_000_000_000)
+    assert late.sfd_lp_front and late.sfd_lp_rear and late.sfd_hp_front
+    assert late.refused_commands == 0
+    assert max(late.sfd_lp_front_max_eccentricity, late.sfd_lp_rear_max_eccentricity,
+               late.sfd_hp_front_max_eccentricity) < 0.95
+    assert late.sim_time_s > on.sim_time_s, "no reset"
+    assert ros.spin_until(lambda: any(True for _ in _diag_status(diag.msgs, ": dampers")), 30)
+    resets = [kv.value for _, s in _diag_status(diag.msgs, ": numerics") for kv in s.values if kv.key == "resets"]
+    assert resets and resets[0] == "0", resets
+    # Switching one off again is taken too.
     pub.publish(SfdEnable(lp_front=True, lp_rear=False, hp_front=True))
     latest_state(ros, st, lambda s: s.sfd_lp_front and not s.sfd_lp_rear and s.sfd_hp_front)
 

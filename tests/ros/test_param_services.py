@@ -93,23 +93,24 @@ def test_a_set_out_of_range_or_read_only_is_refused_with_the_reason(ros):
     assert [v.double_value for v in g.values] == [4.0, 2.0, 9.8]
 
 
-def test_a_damper_set_the_rig_refuses_is_answered_unsuccessful(ros):
+def test_a_damper_set_at_the_resonance_is_answered_successful_and_takes_effect(ros):
     # Preset sfd at fL = 60 Hz, on its first resonance with the dampers off:
-    # the journals orbit beyond the clearance, so the rig refuses to switch a
-    # damper on, and the set says so at once (nothing is applied).
+    # the journals orbit beyond the clearance. The parameters take the same
+    # path as sfd_enable (PHYSICS.md 8.2: dampers switch at any orbit), so
+    # the set succeeds, and a set answered successful has taken effect.
     ros.start_rig("-p", "preset:=sfd", "-p", f"drive.initial_lp_speed:={2 * math.pi * 60}",
                   "-p", "real_time_factor:=5.0")
     st = states(ros)
-    latest_state(ros, st, lambda s: s.sim_time_s > 1.5)
+    before = latest_state(ros, st, lambda s: s.sim_time_s > 1.5)
+    assert before.sfd_lp_rear_max_eccentricity > 1.0, before.sfd_lp_rear_max_eccentricity
     names = ["dampers.lp_front.enabled", "dampers.lp_rear.enabled", "dampers.hp_front.enabled"]
     r = _call(ros, SetParametersAtomically, f"{FQ}/set_parameters_atomically",
               SetParametersAtomically.Request(parameters=[_bool(n, True) for n in names]))
-    assert not r.result.successful
-    assert "eccentricity ratio" in r.result.reason, r.result.reason
+    assert r.result.successful, r.result.reason
     g = _call(ros, GetParameters, f"{FQ}/get_parameters", GetParameters.Request(names=names))
-    assert [v.bool_value for v in g.values] == [False, False, False]
-    s = latest_state(ros, st, lambda s: s.refused_commands >= 1)
-    assert not (s.sfd_lp_front or s.sfd_lp_rear or s.sfd_hp_front)
+    assert [v.bool_value for v in g.values] == [True, True, True]
+    s = latest_state(ros, st, lambda s: s.sfd_lp_front and s.sfd_lp_rear and s.sfd_hp_front)
+    assert s.refused_commands == 0
 
 
 def test_concurrent_calls_are_all_answered(ros):

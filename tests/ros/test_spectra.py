@@ -102,10 +102,10 @@ def _disc_amplitude(run, prefix="lp_disc"):
 def test_sfd_lowers_a_resonance(ros):
     # Two rigs of preset sfd start at fL = 40 Hz, where every journal is well
     # inside its damper's clearance; the "damped" one switches its three
-    # SFDs on there (near the resonance without them the journals orbit
-    # beyond the clearance, and switching on is refused, see
-    # test_commands). Both then ramp to fL = 60 Hz, onto the first
-    # resonance, and the LP disc amplitudes are compared.
+    # SFDs on there (switching on at the resonance itself is
+    # test_commands' test_sfds_switched_on_at_the_resonance_take_the_orbit_down).
+    # Both then ramp to fL = 60 Hz, onto the first resonance, and the LP
+    # disc amplitudes are compared.
     start, speed = 2 * math.pi * 40.0, 2 * math.pi * 60.0
     for ns in ("/dry", "/damped"):
         ros.start_rig("-r", f"__ns:={ns}", "-p", "preset:=sfd", "-p", f"drive.initial_lp_speed:={start}", *FAST)

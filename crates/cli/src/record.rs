@@ -28,7 +28,7 @@ use serde::Serialize;
 /// Arguments of `record`.
 #[derive(Args)]
 pub struct RecordArgs {
-    /// Scenario: a built-in name (runup, fault_onset, sfd_switching) or a YAML file.
+    /// Scenario: a built-in name (runup, fault_onset, sfd_switching, sfd_on_at_resonance) or a YAML file.
     #[arg(long)]
     pub scenario: String,
     /// Bag folder to create (must not exist).

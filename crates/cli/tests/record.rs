@@ -190,3 +190,88 @@ fn a_recorded_bag_holds_the_node_topics_with_exact_counts_and_stamps() {
     assert_eq!(clocks, direct.clocks);
     assert!(Path::new(&mcap_path).exists());
 }
+
+/// The LP disc's RMS orbit radius over the displacement blocks stamped in
+/// [from, to) seconds.
+fn lp_orbit(blocks: &[SampleBlock], from: f64, to: f64) -> f64 {
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    for b in blocks {
+        let t = b.header.stamp.to_nanos() as f64 * 1e-9;
+        if t >= from && t < to {
+            let n = b.samples_per_channel as usize;
+            let at = |name: &str| b.channel_names.iter().position(|c| c == name).unwrap();
+            let (cx, cy) = (at("lp_disc_x"), at("lp_disc_y"));
+            x.extend_from_slice(&b.data[cx * n..(cx + 1) * n]);
+            y.extend_from_slice(&b.data[cy * n..(cy + 1) * n]);
+        }
+    }
+    rotor_analysis::rms::orbit_rms(&x, &y).unwrap()
+}
+
+#[test]
+fn dampers_switched_on_at_the_resonance_record_through_and_take_the_orbit_down() {
+    // config/scenarios/sfd_on_at_resonance.yaml: 385 rad/s, the three SFDs
+    // switched on at 2 s with the LP rear journal beyond its clearance.
+    // The SFD-on run-up has 71 µm there against 265 µm off (x0.27).
+    let scenario = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../config/scenarios/sfd_on_at_resonance.yaml"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let bag = dir.path().join("bag");
+    let out = Command::new(env!("CARGO_BIN_EXE_rotor-rig"))
+        .args(["record", "--scenario", scenario, "--out"])
+        .arg(&bag)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mcap_file = std::fs::read_dir(&bag)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "mcap"))
+        .expect("an MCAP file in the bag");
+    let bytes = std::fs::read(mcap_file).unwrap();
+    let (mut blocks, mut states) = (Vec::new(), Vec::<RigState>::new());
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        match m.channel.topic.as_str() {
+            "/rig/displacement" => blocks.push(cdr::<SampleBlock>(&m.data)),
+            "/rig/state" => states.push(cdr(&m.data)),
+            _ => {}
+        }
+    }
+    let (before, after) = (lp_orbit(&blocks, 1.6, 2.0), lp_orbit(&blocks, 3.6, 4.0));
+    println!("LP orbit {:.1} µm -> {:.1} µm", before * 1e6, after * 1e6);
+    assert!(
+        (0.15..=0.45).contains(&(after / before)),
+        "{before} -> {after}"
+    );
+    for s in &states {
+        let on = s.sim_time_s > 2.0 + 1e-9;
+        assert_eq!(
+            [s.sfd_lp_front, s.sfd_lp_rear, s.sfd_hp_front],
+            [on; 3],
+            "{}",
+            s.sim_time_s
+        );
+    }
+    // The ground truth shows the journals beyond the clearance before the
+    // switch and back inside the limit at the end.
+    let at = |t: f64| {
+        states
+            .iter()
+            .find(|s| (s.sim_time_s - t).abs() < 1e-6)
+            .unwrap()
+    };
+    assert!(at(2.0).sfd_lp_rear_max_eccentricity > 1.0);
+    let last = states.last().unwrap();
+    assert!(
+        last.sfd_lp_rear_max_eccentricity < 0.95,
+        "{}",
+        last.sfd_lp_rear_max_eccentricity
+    );
+}

@@ -7,8 +7,7 @@
 //! the rule, and leaves the plant unchanged.
 
 use crate::bearing::DefectProfile;
-use crate::config::{DefectParams, RigConfig, DAMPER_NAMES};
-use crate::rig::DOF;
+use crate::config::{DefectParams, RigConfig};
 use crate::sim::Simulation;
 
 /// Why a command was refused.
@@ -70,21 +69,6 @@ pub enum CommandError {
         value: f64,
         /// drive.max_speed_ratio.
         max: f64,
-    },
-    /// Switching a damper on while its journal is beyond the damper's
-    /// eccentricity limit: the journal would start inside the wall, and the
-    /// model's wall regime (film held at the limit plus a stiff contact) is
-    /// not stable for RK4 at the usual steps from such a start.
-    #[error(
-        "SFD enable: the journal at {support} is at eccentricity ratio {ratio:.3}, beyond dampers.wall.eccentricity_limit = {limit}; switching that damper on now would start it inside the wall: refused (switch it on at a speed where the orbit is smaller)"
-    )]
-    JournalOutsideClearance {
-        /// The damper position (`lp-front` …).
-        support: &'static str,
-        /// The journal's e / cl now.
-        ratio: f64,
-        /// The configured limit.
-        limit: f64,
     },
     /// A defect command whose geometry breaks a configuration rule.
     #[error("defect command: {message}")]
@@ -201,15 +185,10 @@ impl Command {
         }
     }
 
-    /// [`Self::check`] against the plant's rig, then the rules that depend
-    /// on the plant's present state (a damper switched on must find its
-    /// journal inside the eccentricity limit).
+    /// [`Self::check`] against the plant's rig. No rule depends on the
+    /// plant's present state: dampers switch at any orbit (PHYSICS.md §8.2).
     pub fn validate(&self, sim: &Simulation) -> Result<(), CommandError> {
-        self.check(&sim.rig().config)?;
-        if let Command::Dampers(wanted) = self {
-            check_dampers(wanted, sim)?;
-        }
-        Ok(())
+        self.check(&sim.rig().config)
     }
 
     /// Validate, then change the plant (between steps): the one path by
@@ -297,38 +276,6 @@ fn check_speed(
                 value: ratio,
                 max: d.max_speed_ratio,
             });
-        }
-    }
-    Ok(())
-}
-
-/// Every damper to be switched on must have its journal inside the
-/// damper's eccentricity limit now (a damper that is off has no wall in
-/// the model, so near a resonance the journal may be beyond it).
-/// Switching off is always accepted.
-fn check_dampers(wanted: &[Option<bool>; 3], sim: &Simulation) -> Result<(), CommandError> {
-    let config = &sim.rig().config;
-    let limit = config.dampers.wall.eccentricity_limit;
-    let q = &sim.state()[..DOF];
-    let on = sim.dampers_on();
-    for (i, params) in config.dampers.by_support().iter().enumerate() {
-        if wanted[i] == Some(true) && !on[i] {
-            let (x, y) = sim.rig().supports[i].point.of(q);
-            let ratio = x.hypot(y) / params.clearance;
-            if !ratio.is_finite() {
-                return Err(CommandError::NotFinite {
-                    command: "SFD enable",
-                    field: "journal eccentricity ratio",
-                    value: ratio,
-                });
-            }
-            if ratio > limit {
-                return Err(CommandError::JournalOutsideClearance {
-                    support: DAMPER_NAMES[i],
-                    ratio,
-                    limit,
-                });
-            }
         }
     }
     Ok(())

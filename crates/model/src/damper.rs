@@ -103,14 +103,21 @@ impl SqueezeFilmDamper {
         }
     }
 
-    /// Film force on a journal at (x, y) moving at (vx, vy), fixed frame.
+    /// The wall's radius when nothing has pushed it out: ε_lim·cl, m.
+    pub fn nominal_wall(&self) -> f64 {
+        self.eps_limit * self.clearance
+    }
+
+    /// Film force on a journal at (x, y) moving at (vx, vy), fixed frame,
+    /// with the damper wall at radius `wall` (≥ [`Self::nominal_wall`]; see
+    /// PHYSICS.md §8.2 for why it can lie further out after a switch-on).
     ///
     /// Past the eccentricity limit the film integrals are held at the limit
-    /// (they diverge at ε = 1) and a stiff radial spring
-    /// −k_wall·(e − ε_lim·cl) models the journal meeting the damper wall:
-    /// the force stays finite for any state, and the contact is reported.
+    /// (they diverge at ε = 1); past the wall a stiff radial spring
+    /// −k_wall·(e − wall) models the journal meeting the housing: the force
+    /// stays finite for any state, and the contact is reported.
     #[inline]
-    pub fn force(&self, x: f64, y: f64, vx: f64, vy: f64) -> DamperForce {
+    pub fn force(&self, x: f64, y: f64, vx: f64, vy: f64, wall: f64) -> DamperForce {
         let e = x.hypot(y);
         // Centred journal: any direction gives the same (isotropic) film.
         let (ux, uy) = if e > 1e-12 * self.clearance {
@@ -121,16 +128,37 @@ impl SqueezeFilmDamper {
         let e_dot = ux * vx + uy * vy;
         let e_psi_dot = ux * vy - uy * vx;
         let eps = e / self.clearance;
-        let wall_contact = eps > self.eps_limit;
+        let wall_contact = e > wall;
         let (mut fr, ft) = polar_film_force(self.coeff, eps.min(self.eps_limit), e_dot, e_psi_dot);
         if wall_contact {
-            fr -= self.wall_stiffness * (e - self.eps_limit * self.clearance);
+            fr -= self.wall_stiffness * (e - wall);
         }
         DamperForce {
             fx: fr * ux - ft * uy,
             fy: fr * uy + ft * ux,
             wall_contact,
         }
+    }
+
+    /// An upper bound on the film's damping coefficient (N·s/m) at
+    /// eccentricity ratio `eps` (held at the limit beyond it), for any
+    /// direction of motion: the largest eigenvalue of the film's 2×2
+    /// damping matrix coeff·[[I02, I11], [I11, I20]] is at most its trace,
+    /// and the trace over the squeezed half is at most the whole turn,
+    /// ∫ dθ/(1 + ε cos θ)³ = π(2 + ε²)/(1 − ε²)^(5/2).
+    #[inline]
+    pub fn damping_bound(&self, eps: f64) -> f64 {
+        let eps = eps.min(self.eps_limit);
+        let one = 1.0 - eps * eps;
+        self.coeff * PI * (2.0 + eps * eps) / (one * one * one.sqrt())
+    }
+
+    /// Elastic energy stored in the wall contact, J, for a journal at
+    /// radius `e` with the wall at `wall`.
+    #[inline]
+    pub fn wall_energy(&self, e: f64, wall: f64) -> f64 {
+        let penetration = (e - wall).max(0.0);
+        0.5 * self.wall_stiffness * penetration * penetration
     }
 }
 
@@ -156,7 +184,13 @@ mod tests {
             let e = eps * cl;
             // journal at angle 0.7 on a circle, velocity tangential (+ψ).
             let (ps, pc) = 0.7_f64.sin_cos();
-            let f = d.force(e * pc, e * ps, -e * omega * ps, e * omega * pc);
+            let f = d.force(
+                e * pc,
+                e * ps,
+                -e * omega * ps,
+                e * omega * pc,
+                d.nominal_wall(),
+            );
             let fr = f.fx * pc + f.fy * ps;
             let ft = -f.fx * ps + f.fy * pc;
             let one = 1.0 - eps * eps;
@@ -178,7 +212,7 @@ mod tests {
         let d = damper();
         for (eps, v) in [(0.2, 0.01), (0.6, -0.02), (0.9, 0.005)] {
             let e = eps * d.clearance;
-            let f = d.force(0.0, e, 0.0, v); // journal on +y, moving radially
+            let f = d.force(0.0, e, 0.0, v, d.nominal_wall()); // journal on +y, moving radially
             assert!(f.fx.abs() < 1e-12 * f.fy.abs());
             assert!(f.fy * v < 0.0);
         }
@@ -189,7 +223,7 @@ mod tests {
         let d = damper();
         for eps in [0.95, 0.999, 1.0, 1.5, 10.0] {
             let e = eps * d.clearance;
-            let f = d.force(e, 0.0, 0.3, -0.2);
+            let f = d.force(e, 0.0, 0.3, -0.2, d.nominal_wall());
             assert!(f.fx.is_finite() && f.fy.is_finite());
             assert_eq!(f.wall_contact, eps > 0.95);
         }

@@ -233,6 +233,9 @@ pub struct Rig {
     pub gravity: f64,
     /// The LP and HP rotors' supports summed once from `supports`.
     support_moments: [SupportMoments; 2],
+    /// 1/m_eff at each damper's journal, 1/m + a²/Jd (1/kg): how hard a
+    /// radial force there accelerates it, for the step's stiffness bound.
+    journal_mobility: [f64; 3],
 }
 
 impl Rig {
@@ -288,7 +291,30 @@ impl Rig {
             ],
             gravity: config.gravity,
             support_moments,
+            journal_mobility: supports.map(|sup| {
+                let b = sup.point.rotor.base();
+                1.0 / mass[b] + sup.point.axial * sup.point.axial / mass[b + 2]
+            }),
         }
+    }
+
+    /// Each damper's wall at its nominal radius ε_lim·cl, m.
+    pub fn nominal_walls(&self) -> [f64; 3] {
+        self.dampers.map(|d| d.nominal_wall())
+    }
+
+    /// 1/m_eff at each damper's journal (1/kg), in support order.
+    pub fn journal_mobility(&self) -> [f64; 3] {
+        self.journal_mobility
+    }
+
+    /// Each journal's radial offset e from its damper's centre, m.
+    #[inline]
+    pub fn journal_offsets(&self, q: &[f64]) -> [f64; 3] {
+        self.supports.map(|sup| {
+            let (x, y) = sup.point.of(q);
+            x.hypot(y)
+        })
     }
 
     /// Insert, change or remove the inner-ring defect; it acts from the next
@@ -379,6 +405,20 @@ impl Rig {
         self.accelerations_at(s, &self.phases(drive), dampers_on)
     }
 
+    /// [`Self::accelerations`] with the damper walls at radii `walls`
+    /// instead of their nominal ones (the plant's seated walls, §8.2).
+    #[inline]
+    pub fn accelerations_with_walls(
+        &self,
+        s: &State,
+        drive: &DriveState,
+        dampers_on: [bool; 3],
+        walls: &[f64; 3],
+    ) -> ([f64; DOF], Forces) {
+        let (acc, forces, _) = self.evaluate(s, &self.phases(drive), dampers_on, walls, usize::MAX);
+        (acc, forces)
+    }
+
     /// [`Self::accelerations`] with the angles' trigonometry given, so an
     /// evaluation costs no `sin_cos`.
     #[inline]
@@ -388,7 +428,8 @@ impl Rig {
         phases: &DrivePhases,
         dampers_on: [bool; 3],
     ) -> ([f64; DOF], Forces) {
-        let (acc, forces, _) = self.evaluate(s, phases, dampers_on, usize::MAX);
+        let walls = self.nominal_walls();
+        let (acc, forces, _) = self.evaluate(s, phases, dampers_on, &walls, usize::MAX);
         (acc, forces)
     }
 
@@ -402,6 +443,7 @@ impl Rig {
         s: &State,
         phases: &DrivePhases,
         dampers_on: [bool; 3],
+        walls: &[f64; 3],
         roller_hint: usize,
     ) -> ([f64; DOF], Forces, usize) {
         let q: &[f64; DOF] = s[..DOF].try_into().expect("q is the first half");
@@ -417,7 +459,7 @@ impl Rig {
             if dampers_on[i] {
                 let (x, y) = sup.point.of(q);
                 let (vx, vy) = sup.point.of(v);
-                let f = self.dampers[i].force(x, y, vx, vy);
+                let f = self.dampers[i].force(x, y, vx, vy, walls[i]);
                 sup.point.add_force(f.fx, f.fy, &mut gen);
                 forces.dampers[i] = f;
             }
@@ -472,7 +514,8 @@ impl Rig {
         dampers_on: [bool; 3],
         ds: &mut State,
     ) {
-        self.derivatives_near(s, phases, dampers_on, usize::MAX, ds);
+        let walls = self.nominal_walls();
+        self.derivatives_near(s, phases, dampers_on, &walls, usize::MAX, ds);
     }
 
     /// [`Self::derivatives_at`] with the roller hint of [`Self::evaluate`];
@@ -483,10 +526,11 @@ impl Rig {
         s: &State,
         phases: &DrivePhases,
         dampers_on: [bool; 3],
+        walls: &[f64; 3],
         roller_hint: usize,
         ds: &mut State,
     ) -> usize {
-        let (acc, _, hint) = self.evaluate(s, phases, dampers_on, roller_hint);
+        let (acc, _, hint) = self.evaluate(s, phases, dampers_on, walls, roller_hint);
         ds[..DOF].copy_from_slice(&s[DOF..]);
         ds[DOF..].copy_from_slice(&acc);
         hint
@@ -510,5 +554,22 @@ impl Rig {
             .bearing
             .potential_energy(dx, dy, drive.lp.angle, drive.hp.angle);
         kinetic + springs + rollers
+    }
+
+    /// [`Self::mechanical_energy`] plus the elastic energy of the wall
+    /// contacts of the dampers switched on, with their walls at `walls`.
+    pub fn mechanical_energy_with_walls(
+        &self,
+        s: &State,
+        drive: &DriveState,
+        dampers_on: [bool; 3],
+        walls: &[f64; 3],
+    ) -> f64 {
+        let offsets = self.journal_offsets(&s[..DOF]);
+        let wall: f64 = (0..3)
+            .filter(|&i| dampers_on[i])
+            .map(|i| self.dampers[i].wall_energy(offsets[i], walls[i]))
+            .sum();
+        self.mechanical_energy(s, drive) + wall
     }
 }

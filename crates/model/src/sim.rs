@@ -54,6 +54,18 @@ pub struct Observation {
 /// three `sin_cos` per 256 steps.
 const RESYNC_STEPS: u32 = 256;
 
+/// The largest rate bound × step a step is taken with: inside RK4's
+/// stability region on the negative real axis (to 2.785) and the
+/// imaginary axis (to 2.828), with a margin for the bound's first-order
+/// reach and for eigenvalues between the axes.
+pub const STABLE_RATE_STEP: f64 = 2.0;
+
+/// At most this many sub-steps per step. The film is held at ε_lim and the
+/// wall is linear, so the bound never asks for more than a few dozen
+/// (PHYSICS.md §8.2); the cap only guards against a configuration that
+/// would.
+pub const MAX_SUBSTEPS: u32 = 256;
+
 /// The rotor kinematics and phases at the end of the last step (the start
 /// of the next one), and how to advance them while both rotors hold speed.
 /// RK4's stage times lie on a grid of spacing h/2 (k2 and k3 share the
@@ -157,7 +169,16 @@ pub struct Simulation {
     steps: u64,
     dt: f64,
     rk4: Rk4<STATE_LEN>,
-    wall_contacts: u64,
+    /// Each damper's wall radius, m: nominally ε_lim·cl, further out while
+    /// a journal switched on beyond it has not yet come back inside
+    /// (PHYSICS.md §8.2, "switching on at any orbit").
+    walls: [f64; 3],
+    /// Steps that ended with each damper's journal against its wall.
+    wall_contacts: [u64; 3],
+    /// Each journal's largest e² since [`Self::take_journal_peaks`], m².
+    journal_peak_sq: [f64; 3],
+    /// Steps that needed sub-steps (the film or wall was stiff).
+    substepped_steps: u64,
     /// The instant at the start of the last step, from RK4's first stage.
     step_start: Observation,
     /// The rotor trigonometry carried from step to step, updated in place.
@@ -191,7 +212,8 @@ impl Simulation {
         let d0 = drive.at(0.0);
         let clock = StageClock::synchronised(&rig, &drive, 0, dt);
         let dampers_on = rig.initial_dampers_on();
-        let (accel, forces) = rig.accelerations(&state, &d0, dampers_on);
+        let walls = seated_walls(&rig, &state, dampers_on, rig.nominal_walls());
+        let (accel, forces) = rig.accelerations_with_walls(&state, &d0, dampers_on, &walls);
         let step_start = Observation {
             time: 0.0,
             state,
@@ -207,7 +229,10 @@ impl Simulation {
             steps: 0,
             dt,
             rk4: Rk4::default(),
-            wall_contacts: 0,
+            walls,
+            wall_contacts: [0; 3],
+            journal_peak_sq: [0.0; 3],
+            substepped_steps: 0,
             step_start,
             clock,
             roller_hint: usize::MAX,
@@ -224,13 +249,32 @@ impl Simulation {
         self.dampers_on
     }
 
-    /// Switch the dampers (between steps); the step-start observation
-    /// becomes that of the new condition.
+    /// Switch the dampers (between steps), at any orbit: a damper switched
+    /// on with its journal beyond its wall finds the wall where the journal
+    /// is (no spring is compressed by the switch, PHYSICS.md §8.2). The
+    /// step-start observation becomes that of the new condition.
     pub fn set_dampers(&mut self, on: [bool; 3]) {
         if on != self.dampers_on {
+            let switched_on = [0, 1, 2].map(|i| on[i] && !self.dampers_on[i]);
+            let seated = seated_walls(
+                &self.rig,
+                &self.state,
+                switched_on,
+                self.rig.nominal_walls(),
+            );
+            for i in 0..3 {
+                if switched_on[i] {
+                    self.walls[i] = seated[i];
+                }
+            }
             self.dampers_on = on;
             self.step_start = self.observe();
         }
+    }
+
+    /// Each damper's wall radius now, m (see the field).
+    pub fn walls(&self) -> [f64; 3] {
+        self.walls
     }
 
     /// Insert, change or remove the inner-ring defect (between steps): the
@@ -275,17 +319,52 @@ impl Simulation {
     /// observation becomes that of the new state.
     pub fn set_state(&mut self, state: State) {
         self.state = state;
+        let nominal = self.rig.nominal_walls();
+        self.walls = seated_walls(&self.rig, &state, self.dampers_on, nominal);
         self.step_start = self.observe();
     }
 
-    /// Steps that ended with a journal past its damper's eccentricity limit.
+    /// Steps that ended with a journal against its wall, all dampers.
     pub fn wall_contacts(&self) -> u64 {
+        self.wall_contacts.iter().sum()
+    }
+
+    /// Steps that ended with each damper's journal against its wall.
+    pub fn wall_contacts_by_damper(&self) -> [u64; 3] {
         self.wall_contacts
+    }
+
+    /// Steps that the film or wall made stiff enough to need sub-steps.
+    pub fn substepped_steps(&self) -> u64 {
+        self.substepped_steps
+    }
+
+    /// Each journal's largest eccentricity ratio e/cl at a step end since
+    /// [`Self::restart_journal_peaks`] (or the start), in support order,
+    /// whether its damper is on or off (above 1: beyond the clearance).
+    pub fn journal_peaks(&self) -> [f64; 3] {
+        let clearances = self.rig.dampers.map(|d| d.clearance);
+        [0, 1, 2].map(|i| self.journal_peak_sq[i].sqrt() / clearances[i])
+    }
+
+    /// Start the record of [`Self::journal_peaks`] again from now.
+    pub fn restart_journal_peaks(&mut self) {
+        let now = self.rig.journal_offsets(&self.state[..DOF]);
+        self.journal_peak_sq = now.map(|e| e * e);
+    }
+
+    /// Kinetic plus elastic energy (supports, bearing, damper walls), J.
+    pub fn mechanical_energy(&self) -> f64 {
+        let drive = self.drive.at(self.time());
+        self.rig
+            .mechanical_energy_with_walls(&self.state, &drive, self.dampers_on, &self.walls)
     }
 
     /// One RK4 step; the state is checked for blow-up. Its first stage is
     /// kept as [`Self::last_step_start`], so sensors read the instant at
-    /// the start of the step without another evaluation.
+    /// the start of the step without another evaluation. Where a damper's
+    /// film or wall is too stiff for the step, the step is taken as
+    /// [`Self::substeps_needed`] equal RK4 sub-steps (PHYSICS.md §8.2).
     #[inline]
     pub fn step(&mut self) -> Result<(), SimError> {
         if !self.clock.is_at(self.steps, &self.drive) {
@@ -293,8 +372,9 @@ impl Simulation {
         }
         let (start, start_drive) = (self.clock.now, self.clock.now_drive);
         let mid = self.clock.advance(&self.rig, self.dt);
-        let (rig, on, end) = (&self.rig, self.dampers_on, &self.clock.now);
-        let (accel, forces, mut hint) = rig.evaluate(&self.state, &start, on, self.roller_hint);
+        let (rig, on, walls, end) = (&self.rig, self.dampers_on, &self.walls, &self.clock.now);
+        let (accel, forces, mut hint) =
+            rig.evaluate(&self.state, &start, on, walls, self.roller_hint);
         self.step_start = Observation {
             time: self.steps as f64 * self.dt,
             state: self.state,
@@ -305,25 +385,128 @@ impl Simulation {
         let mut k1 = [0.0; STATE_LEN];
         k1[..DOF].copy_from_slice(&self.state[DOF..]);
         k1[DOF..].copy_from_slice(&accel);
-        self.rk4.step_by_stages(
-            |stage, s, ds| {
-                let phases = match stage {
-                    Stage::Midpoint => &mid,
-                    Stage::End => end,
-                };
-                hint = rig.derivatives_near(s, phases, on, hint, ds);
-            },
-            self.dt,
-            &mut self.state,
-            &k1,
-        );
+        let any_on = on.iter().any(|&on| on);
+        let substeps = if any_on { self.substeps_needed() } else { 1 };
+        if substeps == 1 {
+            let (rig, end) = (&self.rig, &self.clock.now);
+            self.rk4.step_by_stages(
+                |stage, s, ds| {
+                    let phases = match stage {
+                        Stage::Midpoint => &mid,
+                        Stage::End => end,
+                    };
+                    hint = rig.derivatives_near(s, phases, on, walls, hint, ds);
+                },
+                self.dt,
+                &mut self.state,
+                &k1,
+            );
+        } else {
+            hint = self.substeps(substeps, k1, *end, hint);
+            self.substepped_steps += 1;
+        }
         self.roller_hint = hint;
         self.steps += 1;
         self.check()?;
-        if self.dampers_on.iter().any(|&on| on) {
-            self.count_wall_contact();
-        }
+        self.record_journals(any_on);
         Ok(())
+    }
+
+    /// The RK4 sub-steps that keep this step stable: the step's stiffest
+    /// rate bound ρ = Σ c_i·μ_i + max √(k_wall·μ_i) over the dampers on
+    /// (c_i the film's damping bound at the eccentricity the journal can
+    /// reach within the step, μ_i = 1/m_eff at the journal; the wall term
+    /// where it can reach its wall) kept to ρ·h ≤ [`STABLE_RATE_STEP`].
+    /// One (no cost) where no damper is near its wall.
+    // One index over the parallel per-damper arrays reads plainest.
+    #[allow(clippy::needless_range_loop)]
+    pub fn substeps_needed(&self) -> u32 {
+        let (q, v) = self.state.split_at(DOF);
+        let mobility = self.rig.journal_mobility();
+        let (mut damping_rate, mut wall_rate) = (0.0_f64, 0.0_f64);
+        for i in 0..3 {
+            if !self.dampers_on[i] {
+                continue;
+            }
+            let (sfd, point) = (&self.rig.dampers[i], self.rig.supports[i].point);
+            let (x, y) = point.of(q);
+            let (vx, vy) = point.of(v);
+            // How far out the journal can get within the step, to first order.
+            let reach = x.hypot(y) + vx.hypot(vy) * self.dt;
+            damping_rate += sfd.damping_bound(reach / sfd.clearance) * mobility[i];
+            if reach > self.walls[i] {
+                wall_rate = wall_rate.max((sfd.wall_stiffness * mobility[i]).sqrt());
+            }
+        }
+        let rate_step = (damping_rate + wall_rate) * self.dt;
+        if rate_step <= STABLE_RATE_STEP {
+            1
+        } else {
+            ((rate_step / STABLE_RATE_STEP).ceil() as u32).min(MAX_SUBSTEPS)
+        }
+    }
+
+    /// The step as `n` equal RK4 sub-steps from first stage `k1`, the
+    /// sub-steps' stage times from the closed form but the step's end,
+    /// which is the clock's (`end`). Returns the roller hint.
+    #[cold]
+    fn substeps(&mut self, n: u32, k1: State, end: DrivePhases, mut hint: usize) -> usize {
+        let (rig, on, walls) = (&self.rig, self.dampers_on, self.walls);
+        let h = self.dt / n as f64;
+        let t0 = self.steps as f64 * self.dt;
+        let phases_at = |t: f64| rig.phases(&self.drive.at(t));
+        let mut k1 = k1;
+        for j in 0..n {
+            let t = t0 + j as f64 * h;
+            let mid = phases_at(t + 0.5 * h);
+            let sub_end = if j + 1 == n { end } else { phases_at(t + h) };
+            if j > 0 {
+                let start = phases_at(t);
+                hint = rig.derivatives_near(&self.state, &start, on, &walls, hint, &mut k1);
+            }
+            self.rk4.step_by_stages(
+                |stage, s, ds| {
+                    let phases = match stage {
+                        Stage::Midpoint => &mid,
+                        Stage::End => &sub_end,
+                    };
+                    hint = rig.derivatives_near(s, phases, on, &walls, hint, ds);
+                },
+                h,
+                &mut self.state,
+                &k1,
+            );
+        }
+        hint
+    }
+
+    /// After a step: each journal's peak, and for the dampers on, wall
+    /// contact counts and the walls' return toward nominal (a wall seated
+    /// beyond nominal follows the journal in, never out).
+    #[inline]
+    #[allow(clippy::needless_range_loop)] // as in `substeps_needed`
+    fn record_journals(&mut self, any_on: bool) {
+        let q = &self.state[..DOF];
+        let mut offsets_sq = [0.0; 3];
+        for (i, sup) in self.rig.supports.iter().enumerate() {
+            let (x, y) = sup.point.of(q);
+            offsets_sq[i] = x * x + y * y;
+            self.journal_peak_sq[i] = self.journal_peak_sq[i].max(offsets_sq[i]);
+        }
+        if !any_on {
+            return;
+        }
+        for i in 0..3 {
+            if self.dampers_on[i] {
+                let wall = self.walls[i];
+                if offsets_sq[i] > wall * wall {
+                    self.wall_contacts[i] += 1;
+                } else {
+                    let nominal = self.rig.dampers[i].nominal_wall();
+                    self.walls[i] = offsets_sq[i].sqrt().clamp(nominal, wall);
+                }
+            }
+        }
     }
 
     /// The kinematics and phases now: the clock's, which the last step
@@ -368,9 +551,13 @@ impl Simulation {
     /// What the sensors would see now (one evaluation of the equations).
     pub fn observe(&self) -> Observation {
         let (drive, phases) = self.current_phases();
-        let (accel, forces, _) =
-            self.rig
-                .evaluate(&self.state, &phases, self.dampers_on, self.roller_hint);
+        let (accel, forces, _) = self.rig.evaluate(
+            &self.state,
+            &phases,
+            self.dampers_on,
+            &self.walls,
+            self.roller_hint,
+        );
         Observation {
             time: self.time(),
             state: self.state,
@@ -408,25 +595,20 @@ impl Simulation {
             dt: self.dt,
         })
     }
+}
 
-    fn count_wall_contact(&mut self) {
-        let q = &self.state[..DOF];
-        for ((sup, sfd), on) in self
-            .rig
-            .supports
-            .iter()
-            .zip(&self.rig.dampers)
-            .zip(self.dampers_on)
-        {
-            if on {
-                let (x, y) = sup.point.of(q);
-                if x.hypot(y) > sfd.eps_limit * sfd.clearance {
-                    self.wall_contacts += 1;
-                    return;
-                }
-            }
+/// The walls `walls` of the dampers `on`, each moved out to its journal
+/// where the journal lies beyond it: the radius at which a damper switched
+/// on (or a state set) finds its wall without compressing it.
+fn seated_walls(rig: &Rig, state: &State, on: [bool; 3], walls: [f64; 3]) -> [f64; 3] {
+    let offsets = rig.journal_offsets(&state[..DOF]);
+    [0, 1, 2].map(|i| {
+        if on[i] && offsets[i].is_finite() {
+            walls[i].max(offsets[i])
+        } else {
+            walls[i]
         }
-    }
+    })
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! The one command type: every rule of its validation, refusals that
 //! change nothing, and the plant's response to accepted commands.
 
-use rotor_model::command::{Command, CommandError};
+use rotor_model::command::Command;
 use rotor_model::config::RigConfig;
 use rotor_model::coord;
 use rotor_model::sim::Simulation;
@@ -80,7 +80,7 @@ fn a_speed_command_ramps_with_continuous_angles() {
 }
 
 #[test]
-fn dampers_switch_between_steps_unless_the_journal_is_beyond_the_wall() {
+fn dampers_switch_between_steps_at_any_orbit() {
     let cfg = preset("sfd", &[]);
     let mut sim = Simulation::new(&cfg);
     Command::dampers([true, false, true])
@@ -89,29 +89,19 @@ fn dampers_switch_between_steps_unless_the_journal_is_beyond_the_wall() {
     assert_eq!(sim.dampers_on(), [true, false, true]);
     sim.advance(0.05).unwrap();
     // Put the LP journals beyond their clearance: switching LP rear on is
-    // refused (LP front is on already and is not judged again).
+    // accepted, and its wall is seated at the journal (PHYSICS.md §8.2).
     let mut state = *sim.state();
     state[coord::Y1] = -0.5e-3;
     sim.set_state(state);
-    let e = Command::dampers([true; 3]).apply_to(&mut sim).unwrap_err();
-    assert_eq!(
-        sim.dampers_on(),
-        [true, false, true],
-        "a refusal changes nothing"
-    );
-    assert!(
-        matches!(e, CommandError::JournalOutsideClearance { support: "lp-rear", ratio, .. } if ratio > 1.0),
-        "{e:?}"
-    );
-    assert!(e.to_string().contains("eccentricity ratio"), "{e}");
-    // Switching off is always accepted.
+    Command::dampers([true; 3]).apply_to(&mut sim).unwrap();
+    assert_eq!(sim.dampers_on(), [true; 3]);
+    let (x, y) = sim.rig().supports[1].point.of(&sim.state()[..8]);
+    assert_eq!(sim.walls()[1], x.hypot(y));
+    assert!(sim.walls()[1] > cfg.dampers.lp_rear.clearance);
+    sim.advance(0.05).unwrap();
+    // Switching off is accepted too.
     Command::dampers([false; 3]).apply_to(&mut sim).unwrap();
     assert_eq!(sim.dampers_on(), [false; 3]);
-    // A state that is not finite cannot be judged.
-    state[coord::X1] = f64::NAN;
-    sim.set_state(state);
-    let e = Command::dampers([true; 3]).validate(&sim).unwrap_err();
-    assert!(matches!(e, CommandError::NotFinite { .. }), "{e:?}");
 }
 
 #[test]

@@ -392,7 +392,7 @@ fn film_force_is_passive_in_every_state() {
         let e = 0.95 * d.clearance * rng.gen::<f64>();
         let psi = std::f64::consts::TAU * rng.gen::<f64>();
         let (vx, vy) = (rng.gen_range(-0.1..0.1), rng.gen_range(-0.1..0.1));
-        let f = d.force(e * psi.cos(), e * psi.sin(), vx, vy);
+        let f = d.force(e * psi.cos(), e * psi.sin(), vx, vy, d.nominal_wall());
         assert!(
             f.fx * vx + f.fy * vy <= 1e-18,
             "power {}",

@@ -228,7 +228,7 @@ impl ParameterOwner for LiveSets<'_> {
                 let mut wanted = [None; 3];
                 wanted[i] = Some(on);
                 let c = Command::Dampers(wanted);
-                // The plant's rules now (the wall check), so that a set
+                // The plant's rules now, so that a set
                 // answered successful is one the rig takes.
                 c.validate(self.rig.sim()).map_err(|e| {
                     let reason = e.to_string();

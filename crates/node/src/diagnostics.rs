@@ -50,6 +50,7 @@ pub struct Marks {
     refused: u64,
     blow_ups: u64,
     publish_failures: u64,
+    wall_contacts: [u64; 3],
 }
 
 /// Values the loop knows besides the counters.
@@ -67,8 +68,8 @@ pub struct Snapshot {
     pub time_base: &'static str,
     /// Steps taken by the current simulation.
     pub steps: u64,
-    /// Journal-at-wall contacts of the current simulation.
-    pub wall_contacts: u64,
+    /// The dampers, in support order.
+    pub dampers: DamperSnapshot,
     /// The LP and HP disc amplitudes over the last period, m.
     pub amplitudes: Option<(f64, f64)>,
     /// Sample rate, Hz.
@@ -78,6 +79,22 @@ pub struct Snapshot {
     /// on_blow_up setting.
     pub on_blow_up: &'static str,
 }
+
+/// The dampers' side of a [`Snapshot`], in support order.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct DamperSnapshot {
+    /// Switched on.
+    pub on: [bool; 3],
+    /// Each journal's largest eccentricity ratio e/cl over the last period.
+    pub peak_eccentricity: [f64; 3],
+    /// Steps that ended with the journal against its wall, this simulation.
+    pub wall_contacts: [u64; 3],
+    /// Steps the film or wall made stiff enough for sub-steps, this simulation.
+    pub substepped_steps: u64,
+}
+
+/// The damper positions as the diagnostics name them.
+const DAMPER_KEYS: [&str; 3] = ["lp_front", "lp_rear", "hp_front"];
 
 /// A short description of a publish failure (never the message itself).
 pub fn write_failure<D>(topic: &str, e: &WriteError<D>) -> String {
@@ -118,11 +135,22 @@ pub fn build(c: &Counters, s: &Snapshot, marks: &mut Marks, stamp: Time) -> Diag
     let new_refused = c.refused - marks.refused;
     let new_blowups = c.blow_ups - marks.blow_ups;
     let new_failures = c.publish_failures - marks.publish_failures;
+    let d = &s.dampers;
+    // A reset starts the simulation's counts again from 0.
+    let new_contacts = [0, 1, 2].map(|i| {
+        let (now, mark) = (d.wall_contacts[i], marks.wall_contacts[i]);
+        if now >= mark {
+            now - mark
+        } else {
+            now
+        }
+    });
     *marks = Marks {
         overruns: c.overruns,
         refused: c.refused,
         blow_ups: c.blow_ups,
         publish_failures: c.publish_failures,
+        wall_contacts: d.wall_contacts,
     };
 
     let (level, message) = if new_overruns > 0 {
@@ -210,7 +238,8 @@ pub fn build(c: &Counters, s: &Snapshot, marks: &mut Marks, stamp: Time) -> Diag
             KeyValue::new("on_blow_up", s.on_blow_up),
             KeyValue::new("last_error", c.last_error.as_deref().unwrap_or("")),
             KeyValue::new("steps", s.steps),
-            KeyValue::new("damper_wall_contacts", s.wall_contacts),
+            KeyValue::new("damper_wall_contacts", d.wall_contacts.iter().sum::<u64>()),
+            KeyValue::new("substepped_steps", d.substepped_steps),
             KeyValue::new(
                 "max_abs_displacement_m",
                 format!("{:.4e}", c.max_abs_displacement),
@@ -219,6 +248,39 @@ pub fn build(c: &Counters, s: &Snapshot, marks: &mut Marks, stamp: Time) -> Diag
             KeyValue::new("amplitude_hp_m", amp_hp),
         ],
     );
+
+    let touching: Vec<String> = (0..3)
+        .filter(|&i| new_contacts[i] > 0)
+        .map(|i| format!("{} ({} steps)", DAMPER_KEYS[i], new_contacts[i]))
+        .collect();
+    let (level, message) = if touching.is_empty() {
+        (DiagnosticStatus::OK, "no journal at its wall".to_string())
+    } else {
+        (
+            DiagnosticStatus::WARN,
+            format!(
+                "journal against its damper wall in the last period: {}",
+                touching.join(", ")
+            ),
+        )
+    };
+    let mut values = Vec::new();
+    for (i, key) in DAMPER_KEYS.iter().enumerate() {
+        values.push(KeyValue::new(&format!("{key}_enabled"), d.on[i]));
+        values.push(KeyValue::new(
+            &format!("{key}_max_eccentricity"),
+            format!("{:.4}", d.peak_eccentricity[i]),
+        ));
+        values.push(KeyValue::new(
+            &format!("{key}_wall_contacts"),
+            d.wall_contacts[i],
+        ));
+        values.push(KeyValue::new(
+            &format!("{key}_wall_contacts_last_period"),
+            new_contacts[i],
+        ));
+    }
+    let dampers = status(level, &format!("{prefix}: dampers"), message, hw, values);
 
     let (level, message) = if new_failures > 0 {
         (
@@ -251,6 +313,6 @@ pub fn build(c: &Counters, s: &Snapshot, marks: &mut Marks, stamp: Time) -> Diag
             stamp,
             frame_id: String::new(),
         },
-        status: vec![timing, commands, numerics, streams],
+        status: vec![timing, commands, numerics, dampers, streams],
     }
 }

@@ -327,7 +327,7 @@ pub fn descriptor(name: &str) -> Descriptor {
         d = d.constraints("reset or hold");
     } else if DAMPERS.contains(&name) {
         d = d.constraints(
-            "switching on is refused while the journal is beyond dampers.wall.eccentricity_limit",
+            "switches at any orbit: a journal beyond the wall finds it where it is (docs/PHYSICS.md 8.2)",
         );
     }
     if let Some(r) = node_range(name) {

@@ -20,7 +20,7 @@ use rotor_session::session::{Outputs, RigSession, SessionError, StateExtras, Ste
 use rotor_session::{AmplitudeMeter, Amplitudes};
 use rotor_session::{BlowUpAction, NodeConfig, RigSetup};
 
-use crate::diagnostics::{self, Counters, Marks, Snapshot};
+use crate::diagnostics::{self, Counters, DamperSnapshot, Marks, Snapshot};
 use crate::msgs::{self, Ros};
 use crate::topics::Publishers;
 
@@ -368,7 +368,12 @@ impl RigLoop {
             rtf_measured: self.rtf_measured,
             time_base: self.time_base.name(),
             steps: self.session.sim().steps(),
-            wall_contacts: self.session.sim().wall_contacts(),
+            dampers: DamperSnapshot {
+                on: self.session.sim().dampers_on(),
+                peak_eccentricity: self.session.take_journal_peaks(),
+                wall_contacts: self.session.sim().wall_contacts_by_damper(),
+                substepped_steps: self.session.sim().substepped_steps(),
+            },
             amplitudes: amps,
             sample_rate_hz: self.sample_rate_hz,
             block_size: self.block_size,

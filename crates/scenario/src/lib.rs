@@ -53,7 +53,7 @@ use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
 
 /// The scenarios shipped in `config/scenarios/`, by name.
-pub const BUILTIN_SCENARIOS: [(&str, &str); 3] = [
+pub const BUILTIN_SCENARIOS: [(&str, &str); 4] = [
     (
         "runup",
         include_str!("../../../config/scenarios/runup.yaml"),
@@ -65,6 +65,10 @@ pub const BUILTIN_SCENARIOS: [(&str, &str); 3] = [
     (
         "sfd_switching",
         include_str!("../../../config/scenarios/sfd_switching.yaml"),
+    ),
+    (
+        "sfd_on_at_resonance",
+        include_str!("../../../config/scenarios/sfd_on_at_resonance.yaml"),
     ),
 ];
 
@@ -113,7 +117,7 @@ pub enum ScenarioError {
         source: Box<ConfigError>,
     },
     /// No built-in scenario of that name and no such file.
-    #[error("unknown scenario `{name}` (built in: runup, fault_onset, sfd_switching; or a path)")]
+    #[error("unknown scenario `{name}` (built in: runup, fault_onset, sfd_switching, sfd_on_at_resonance; or a path)")]
     Unknown {
         /// The name asked for.
         name: String,

@@ -36,6 +36,13 @@ pub struct GroundTruth {
     pub hp_angle: f64,
     /// Squeeze film dampers on, in support order.
     pub dampers_on: [bool; 3],
+    /// Each damper's journal: its largest eccentricity ratio e/cl since the
+    /// plant's record of peaks was last restarted (the previous state
+    /// instant, in a session), on or off; above 1 is beyond the clearance.
+    pub journal_peak_eccentricity: [f64; 3],
+    /// Steps that ended with each damper's journal against its wall, since
+    /// the plant started.
+    pub wall_contacts: [u64; 3],
     /// Characteristic frequencies at the present speeds, Hz.
     pub frequencies: CharacteristicFrequencies,
 }
@@ -59,6 +66,8 @@ impl GroundTruth {
             lp_angle: k.lp.angle.rem_euclid(TAU),
             hp_angle: k.hp.angle.rem_euclid(TAU),
             dampers_on: sim.dampers_on(),
+            journal_peak_eccentricity: sim.journal_peaks(),
+            wall_contacts: sim.wall_contacts_by_damper(),
             frequencies: CharacteristicFrequencies::new(
                 k.lp.speed,
                 k.hp.speed,

@@ -75,6 +75,9 @@ pub struct RigSession {
     next_state_step: u64,
     step_carry: f64,
     templates: [SampleBlock; 2],
+    /// Each journal's largest eccentricity ratio over the state periods
+    /// since [`Self::take_journal_peaks`].
+    journal_peaks: [f64; 3],
 }
 
 impl RigSession {
@@ -117,6 +120,7 @@ impl RigSession {
                 template(Quantity::Displacement),
                 template(Quantity::Acceleration),
             ],
+            journal_peaks: [0.0; 3],
         })
     }
 
@@ -142,6 +146,15 @@ impl RigSession {
     /// call (scenario commands, with their line in the scenario file).
     pub fn take_refusals(&mut self) -> Vec<(TimedCommand, CommandError)> {
         self.steps.take_refusals()
+    }
+
+    /// Each journal's largest eccentricity ratio e/cl since the last call
+    /// (for a diagnostics period), in support order.
+    pub fn take_journal_peaks(&mut self) -> [f64; 3] {
+        let now = self.steps.sim().journal_peaks();
+        let peaks = [0, 1, 2].map(|i| self.journal_peaks[i].max(now[i]));
+        self.journal_peaks = [0.0; 3];
+        peaks
     }
 
     /// The stamp of simulated time `sim_ns`.
@@ -251,6 +264,12 @@ impl RigSession {
             remaining -= k;
             if self.acq.step() == self.next_state_step {
                 out.state(self.state());
+                // Each state message carries the peaks of its own period.
+                let peaks = self.steps.sim().journal_peaks();
+                for (kept, new) in self.journal_peaks.iter_mut().zip(peaks) {
+                    *kept = kept.max(new);
+                }
+                self.steps.restart_journal_peaks();
                 self.next_state_step = self.state_step_at_or_after(self.acq.step() + 1);
             }
             if remaining == 0 {
@@ -303,6 +322,10 @@ impl RigSession {
             sfd_lp_front: g.dampers_on[0],
             sfd_lp_rear: g.dampers_on[1],
             sfd_hp_front: g.dampers_on[2],
+            sfd_lp_front_max_eccentricity: g.journal_peak_eccentricity[0],
+            sfd_lp_rear_max_eccentricity: g.journal_peak_eccentricity[1],
+            sfd_hp_front_max_eccentricity: g.journal_peak_eccentricity[2],
+            sfd_wall_contacts: g.wall_contacts.iter().sum(),
             defect_present: g.defect_present,
             defect_depth_m: g.defect_depth,
             defect_length_m: g.defect_length,

@@ -72,6 +72,12 @@ impl StepLoop {
         Ok(())
     }
 
+    /// Start the plant's record of journal peaks again
+    /// ([`Simulation::restart_journal_peaks`]).
+    pub fn restart_journal_peaks(&mut self) {
+        self.sim.restart_journal_peaks();
+    }
+
     /// The commands the plant refused when they came due, since the last
     /// call (scenario commands carry their line in the scenario file).
     pub fn take_refusals(&mut self) -> Vec<(TimedCommand, CommandError)> {
