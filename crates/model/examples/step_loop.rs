@@ -1,7 +1,7 @@
 //! Runs `Simulation::step` in a loop and prints the speed, for timing runs
 //! and instruction counts (callgrind) before and after a change:
 //!
-//! `cargo run --release -p rotor-model --example step_loop -- PRESET [STEPS] [--dampers] [--warmup N]`
+//! `cargo run --release -p rotor-model --example step_loop -- PRESET [STEPS] [--dampers] [--speed W] [--warmup N]`
 //!
 //! `--dampers` switches all three squeeze film dampers on; `--warmup N`
 //! (default 0) steps first, untimed, so the timed part sees the running
@@ -17,10 +17,12 @@ fn main() {
     let mut steps: u64 = 200_000;
     let mut warmup: u64 = 0;
     let mut dampers = false;
+    let mut speed: Option<f64> = None;
     let mut positional = 0;
     while let Some(arg) = args.next() {
         match arg.as_str() {
             "--dampers" => dampers = true,
+            "--speed" => speed = Some(args.next().and_then(|w| w.parse().ok()).expect("--speed W")),
             "--warmup" => {
                 warmup = args
                     .next()
@@ -42,6 +44,9 @@ fn main() {
         let all = ["lp-front", "lp-rear", "hp-front"].map(String::from);
         config.enable_dampers(&all).expect("damper names");
     }
+    if let Some(w) = speed {
+        config.drive.initial_lp_speed = w;
+    }
     let mut sim = Simulation::new(&config);
     sim.advance_steps(warmup).expect("stable");
     let start = Instant::now();
@@ -49,11 +54,13 @@ fn main() {
     let wall = start.elapsed().as_secs_f64();
     let simulated = steps as f64 * sim.dt();
     println!(
-        "preset={preset} dampers={dampers} steps={steps} wall={wall:.4}s steps/s={:.0} \
-         ns/step={:.1} real_time_factor={:.2} x1={:e}",
+        "preset={preset} dampers={dampers} speed={} steps={steps} wall={wall:.4}s steps/s={:.0} \
+         ns/step={:.1} real_time_factor={:.2} substepped={} x1={:e}",
+        config.drive.initial_lp_speed,
         steps as f64 / wall,
         1e9 * wall / steps as f64,
         simulated / wall,
+        sim.substepped_steps(),
         sim.state()[0],
     );
 }

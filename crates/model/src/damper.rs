@@ -51,18 +51,52 @@ pub fn film_integrals(eps: f64, theta1: f64, theta2: f64) -> FilmIntegrals {
     }
 }
 
+/// I^lm over the half turn [θ1, θ1 + π] from (cos θ1, sin θ1), for
+/// 0 ≤ ε < 1: [`film_integrals`] with no angle computed. At the two ends
+/// cos θ and sin θ change sign; Booker's χ has, algebraically,
+/// cos χ = (cos θ + ε)/(1 + ε cos θ) and sin χ = √(1−ε²)·sin θ/(1 + ε cos θ),
+/// and the one angle the antiderivatives need, χ2 − χ1, is
+/// π + 2·atan(ε·sin θ1/√(1−ε²)) (PHYSICS.md §4). One `atan`, one `sqrt`.
+#[inline]
+pub fn half_film_integrals(eps: f64, cos1: f64, sin1: f64) -> FilmIntegrals {
+    let root = (1.0 - eps * eps).sqrt();
+    let delta_chi = PI + 2.0 * (eps * sin1 / root).atan();
+    // (sin χ, sin 2χ) at an end (c, s) = (cos θ, sin θ).
+    let chi_sines = |c: f64, s: f64| {
+        let w = 1.0 / (1.0 + eps * c);
+        let (cos_chi, sin_chi) = ((c + eps) * w, root * s * w);
+        (sin_chi, 2.0 * sin_chi * cos_chi)
+    };
+    let (sin_chi1, sin2_chi1) = chi_sines(cos1, sin1);
+    let (sin_chi2, sin2_chi2) = chi_sines(-cos1, -sin1);
+    let d_sin2 = sin2_chi2 - sin2_chi1;
+    // −cos²θ/(2(1 + ε cos θ)²) between the ends.
+    let mixed = |c: f64| {
+        let w = 1.0 + eps * c;
+        -c * c / (2.0 * w * w)
+    };
+    let r3 = root * root * root;
+    FilmIntegrals {
+        i20: (0.5 * delta_chi - 0.25 * d_sin2) / r3,
+        i11: mixed(-cos1) - mixed(cos1),
+        i02: ((0.5 + eps * eps) * delta_chi + 0.25 * d_sin2 - 2.0 * eps * (sin_chi2 - sin_chi1))
+            / (r3 * root * root),
+    }
+}
+
 /// Radial and tangential film force for a journal at eccentricity `e`
 /// moving with radial speed `e_dot` and tangential speed `e·ψ̇` = `e_psi_dot`.
 /// `coeff` = μRL³/cl³, `eps` = e/cl < 1. Returns (Fr, Ft).
+#[inline]
 pub fn polar_film_force(coeff: f64, eps: f64, e_dot: f64, e_psi_dot: f64) -> (f64, f64) {
-    if e_dot == 0.0 && e_psi_dot == 0.0 {
+    let speed = e_dot.hypot(e_psi_dot);
+    if speed == 0.0 {
         return (0.0, 0.0);
     }
     // The film is squeezed (∂h/∂t = ė cosθ + eψ̇ sinθ < 0) on the half turn
-    // centred opposite to the direction (ė, eψ̇) in the (cos θ, sin θ) plane.
-    let beta = e_psi_dot.atan2(e_dot);
-    let theta1 = beta + 0.5 * PI;
-    let i = film_integrals(eps, theta1, theta1 + PI);
+    // starting at θ1 = β + π/2, β = atan2(eψ̇, ė): (cos θ1, sin θ1) =
+    // (−sin β, cos β).
+    let i = half_film_integrals(eps, -e_psi_dot / speed, e_dot / speed);
     let fr = -coeff * (i.i02 * e_dot + i.i11 * e_psi_dot);
     let ft = -coeff * (i.i11 * e_dot + i.i20 * e_psi_dot);
     (fr, ft)
@@ -215,6 +249,31 @@ mod tests {
             let f = d.force(0.0, e, 0.0, v, d.nominal_wall()); // journal on +y, moving radially
             assert!(f.fx.abs() < 1e-12 * f.fy.abs());
             assert!(f.fy * v < 0.0);
+        }
+    }
+
+    #[test]
+    fn half_film_integrals_equal_the_general_form() {
+        // The angle-free half-turn form against `film_integrals` over
+        // [θ1, θ1 + π], for ε up to the limit and every start angle.
+        for k in 0..=40 {
+            let eps = 0.95 * f64::from(k) / 40.0;
+            for j in 0..64 {
+                let theta1 = -PI + 2.0 * PI * f64::from(j) / 64.0 + 0.01;
+                let general = film_integrals(eps, theta1, theta1 + PI);
+                let fast = half_film_integrals(eps, theta1.cos(), theta1.sin());
+                let scale = general.i20.abs().max(general.i02.abs());
+                for (a, b) in [
+                    (fast.i20, general.i20),
+                    (fast.i11, general.i11),
+                    (fast.i02, general.i02),
+                ] {
+                    assert!(
+                        (a - b).abs() <= 1e-12 * scale,
+                        "ε={eps} θ1={theta1}: {a} vs {b}"
+                    );
+                }
+            }
         }
     }
 

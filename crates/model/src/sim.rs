@@ -372,7 +372,8 @@ impl Simulation {
         }
         let (start, start_drive) = (self.clock.now, self.clock.now_drive);
         let mid = self.clock.advance(&self.rig, self.dt);
-        let (rig, on, walls, end) = (&self.rig, self.dampers_on, &self.walls, &self.clock.now);
+        let walls = &self.walls;
+        let (rig, on, end) = (&self.rig, self.dampers_on, &self.clock.now);
         let (accel, forces, mut hint) =
             rig.evaluate(&self.state, &start, on, walls, self.roller_hint);
         self.step_start = Observation {
@@ -449,7 +450,7 @@ impl Simulation {
     /// The step as `n` equal RK4 sub-steps from first stage `k1`, the
     /// sub-steps' stage times from the closed form but the step's end,
     /// which is the clock's (`end`). Returns the roller hint.
-    #[cold]
+    #[inline(never)]
     fn substeps(&mut self, n: u32, k1: State, end: DrivePhases, mut hint: usize) -> usize {
         let (rig, on, walls) = (&self.rig, self.dampers_on, self.walls);
         let h = self.dt / n as f64;

@@ -100,11 +100,14 @@ fn violent_state(rng: &mut ChaCha8Rng, rig: &Rig) -> State {
 }
 
 /// Every step from `sim` (the dampers on) for `steps` steps: finite, and
-/// the energy never grows (to rounding); returns (initial, final) energy.
-fn run_energy(sim: &mut Simulation, steps: usize) -> (f64, f64) {
+/// the energy never grows (to rounding); returns (initial, final) energy
+/// and the most sub-steps a step took.
+fn run_energy(sim: &mut Simulation, steps: usize) -> (f64, f64, u32) {
     let e0 = sim.mechanical_energy();
     let mut e_prev = e0;
+    let mut most = 0;
     for k in 0..steps {
+        most = most.max(sim.substeps_needed());
         sim.step().unwrap_or_else(|e| panic!("step {k}: {e}"));
         let e = sim.mechanical_energy();
         assert!(
@@ -113,7 +116,7 @@ fn run_energy(sim: &mut Simulation, steps: usize) -> (f64, f64) {
         );
         e_prev = e;
     }
-    (e0, e_prev)
+    (e0, e_prev, most)
 }
 
 #[test]
@@ -123,6 +126,7 @@ fn stable_and_passive_from_states_far_beyond_the_wall() {
     // on: 200 states with journals out to about 3·cl at about 1 m/s.
     let mut rng = ChaCha8Rng::seed_from_u64(8);
     let (mut widest, mut fastest, mut substepped, mut contacts) = (0.0_f64, 0.0_f64, 0, 0);
+    let mut most_substeps = 0;
     for (speed, bearing) in [(0.0, true), (600.0, false)] {
         let mut c = unforced_sfd();
         c.enable_dampers(&["lp-front".into(), "lp-rear".into(), "hp-front".into()])
@@ -142,14 +146,15 @@ fn stable_and_passive_from_states_far_beyond_the_wall() {
             // A plant built at a state seats each wall at its journal; the
             // journals then fly outward into them at up to 1 m/s.
             let mut sim = Simulation::from_state(rig.clone(), s0, Drive::constant(speed, 1.3));
-            let (e0, e1) = run_energy(&mut sim, 1500);
+            let (e0, e1, most) = run_energy(&mut sim, 1500);
+            most_substeps = most_substeps.max(most);
             assert!(e1 < e0, "damped: energy must fall ({e0:e} → {e1:e})");
             substepped += sim.substepped_steps();
             contacts += sim.wall_contacts();
         }
     }
     println!(
-        "journals out to ε = {widest:.2} at up to {fastest:.2} m/s: {substepped} sub-stepped steps, {contacts} wall contacts"
+        "journals out to ε = {widest:.2} at up to {fastest:.2} m/s: {substepped} sub-stepped steps (at most {most_substeps} sub-steps), {contacts} wall contacts"
     );
     assert!(widest > 2.5 && fastest > 0.8, "{widest} {fastest}");
     assert!(

@@ -97,3 +97,31 @@ fn dampers_switched_on_at_each_run_up_peak_settle_onto_the_damped_curve() {
         }
     }
 }
+
+#[test]
+fn the_switch_transient_converges_with_the_step() {
+    // All three dampers switched on at 385 rad/s with the journals beyond
+    // their clearance: the transient (film at the wall, sub-steps) at the
+    // default step against a step 8 times smaller, the LP orbit over the
+    // window 0.2–0.4 s and 0.8–1.0 s after the switch.
+    let run = |divide: f64| {
+        let mut c = sfd([false; 3]);
+        c.drive.initial_lp_speed = 385.0;
+        c.solver.time_step /= divide;
+        let mut steps = StepLoop::new(Simulation::new(&c), None);
+        steps.advance(steps.sim().steps_for(1.0)).unwrap();
+        steps.submit(Command::dampers([true; 3])).unwrap();
+        steps.advance(steps.sim().steps_for(0.2)).unwrap();
+        let early = lp_amplitude(&mut steps, 0.2);
+        steps.advance(steps.sim().steps_for(0.4)).unwrap();
+        let late = lp_amplitude(&mut steps, 0.2);
+        (early, late, steps.sim().substepped_steps())
+    };
+    let (coarse, fine) = (run(1.0), run(8.0));
+    let error = |a: f64, b: f64| (a - b).abs() / b;
+    println!(
+        "transient at dt and dt/8: early {:.4e} vs {:.4e} ({:.1e}), late {:.4e} vs {:.4e} ({:.1e}); {} sub-stepped steps at dt",
+        coarse.0, fine.0, error(coarse.0, fine.0), coarse.1, fine.1, error(coarse.1, fine.1), coarse.2
+    );
+    assert!(error(coarse.0, fine.0) < 1e-3 && error(coarse.1, fine.1) < 1e-4);
+}
