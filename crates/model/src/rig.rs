@@ -519,10 +519,8 @@ impl Rig {
     }
 
     /// [`Self::derivatives_at`] with the roller hint of [`Self::evaluate`];
-    /// returns the next hint. Always inlined: the stepper's stage closure
-    /// then holds the whole right-hand side (measured: called, the step
-    /// ran at 0.6 times the speed for the same instructions).
-    #[inline(always)]
+    /// returns the next hint.
+    #[inline]
     pub(crate) fn derivatives_near(
         &self,
         s: &State,
