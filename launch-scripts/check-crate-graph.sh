@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 forbidden='^(rustdds|ros2-client|tokio|plotters|clap|indicatif|mio|futures) '
-rig='^(rotor-model|rotor-measurement|rotor-analysis|rotor-scenario|rotor-session|rotor-rig|rotor-rig-node) '
+rig='^(rotor-model|rotor-measurement|rotor-analysis|rotor-scenario|rotor-session|rotor-rig|rotor_rig) '
 status=0
 for crate in rotor-model rotor-measurement rotor-analysis rotor-scenario rotor-session; do
   bad=$(cargo tree -e normal -p "$crate" --prefix none 2>/dev/null | grep -E "$forbidden" | sort -u || true)

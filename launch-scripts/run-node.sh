@@ -28,7 +28,7 @@ done
 NODE="$REPO/target/release/rotor_rig_node"
 # ROTOR_RIG_SKIP_BUILD=1: use the existing binary (tests, CI after its build).
 if [[ "${ROTOR_RIG_SKIP_BUILD:-0}" != 1 || ! -x "$NODE" ]]; then
-  (cd "$REPO" && cargo build --release -p rotor-rig-node >&2)
+  (cd "$REPO" && cargo build --release -p rotor_rig >&2)
 fi
 # ros2-client warns without ROS_DISTRO; the venv (if any) is not needed by the node.
 export ROS_DISTRO="${ROS_DISTRO:-jazzy}"

@@ -15,7 +15,7 @@ REPO="$(cd "$HERE/../.." && pwd)"
 VENV="${ROTOR_RIG_VENV:-$REPO/.venv}"
 [[ -x "$VENV/bin/python" ]] || ROTOR_RIG_VENV="$VENV" "$REPO/launch-scripts/setup-ros-venv.sh"
 if [[ "${ROTOR_RIG_SKIP_BUILD:-0}" != 1 ]]; then
-  (cd "$REPO" && cargo build --release -p rotor-rig-node)
+  (cd "$REPO" && cargo build --release -p rotor_rig)
 fi
 exec unshare -n -- bash -c '
   set -e

@@ -148,7 +148,7 @@ class RosSession:
     def start_rig(self, *ros_args: str, node_args: tuple[str, ...] = (), env: dict[str, str] | None = None,
                   wait_ready: bool = True) -> RigProcess:
         if not NODE_BINARY.exists():
-            pytest.fail(f"{NODE_BINARY} is missing: build it with `cargo build --release -p rotor-rig-node` "
+            pytest.fail(f"{NODE_BINARY} is missing: build it with `cargo build --release -p rotor_rig` "
                         "(tests/ros/run.sh does)")
         args = [str(NODE_BINARY), *node_args, "--ros-args", *ros_args]
         rig = RigProcess(args, self.env(env))

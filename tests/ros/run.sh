@@ -26,7 +26,7 @@ fi
 
 NODE="${ROTOR_RIG_NODE:-$REPO/target/release/rotor_rig_node}"
 if [[ "${ROTOR_RIG_SKIP_BUILD:-0}" != 1 || ! -x "$NODE" ]]; then
-  (cd "$REPO" && cargo build --release -p rotor-rig-node)
+  (cd "$REPO" && cargo build --release -p rotor_rig)
 fi
 export ROTOR_RIG_NODE="$NODE"
 

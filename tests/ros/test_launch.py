@@ -28,7 +28,7 @@ def _load_launch_file():
         subs.LaunchConfiguration = _Thing
         launch.actions, launch.substitutions = actions, subs
         sys.modules.update({"launch": launch, "launch.actions": actions, "launch.substitutions": subs})
-    spec = importlib.util.spec_from_file_location("rotor_rig_launch", REPO / "launch-scripts" / "rotor_rig.launch.py")
+    spec = importlib.util.spec_from_file_location("rotor_rig_launch", REPO / "crates" / "node" / "launch" / "rotor_rig.launch.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod

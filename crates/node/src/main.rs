@@ -146,6 +146,13 @@ fn main() -> ExitCode {
         format!("{ns}/{name}")
     };
     let log = Logger::console(&name, ros.severity_for(&name), ros.stdout_logs);
+    if cfg!(debug_assertions) {
+        // `colcon build` without `--cargo-args --release` builds cargo's dev profile.
+        log.warn(
+            "built without optimisation (cargo dev profile): real time will not hold; \
+             rebuild with `cargo build --release` or `colcon build --cargo-args --release`",
+        );
+    }
     let mut warnings = Vec::new();
     let startup = match params_file::collect(&ros.params, &name, &fq, &mut warnings)
         .map_err(params::ParamError::from)

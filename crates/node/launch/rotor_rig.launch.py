@@ -1,20 +1,25 @@
-"""ROS 2 launch file for the rotor_rig node, for machines with a full Jazzy
-install (`ros2 launch` from the launch and launch_ros packages).
+"""ROS 2 launch file for the rotor_rig node (`ros2 launch` needs the launch
+and launch_ros packages of a full Jazzy install).
+
+Installed by colcon (package `rotor_rig`, see README "As a colcon package"):
+
+    ros2 launch rotor_rig rotor_rig.launch.py
+    ros2 launch rotor_rig rotor_rig.launch.py preset:=sfd real_time_factor:=0.0
+
+From a cargo checkout (the node in <repo>/target/release):
 
     cargo build --release --bin rotor_rig_node
-    ros2 launch launch-scripts/rotor_rig.launch.py
-    ros2 launch launch-scripts/rotor_rig.launch.py preset:=sfd real_time_factor:=0.0
-    ros2 launch launch-scripts/rotor_rig.launch.py params_file:=/path/rig.yaml namespace:=/bench2
-    ros2 launch launch-scripts/rotor_rig.launch.py extra_params:="drive.initial_lp_speed:=600.0 defect.present:=false"
+    ros2 launch crates/node/launch/rotor_rig.launch.py params_file:=/path/rig.yaml namespace:=/bench2
+    ros2 launch crates/node/launch/rotor_rig.launch.py extra_params:="drive.initial_lp_speed:=600.0 defect.present:=false"
 
-The node is a plain executable built by cargo (not an ament package), so it
-is started with ExecuteProcess and the same `--ros-args` that rclcpp nodes
-take. Peers that use the rig's messages need rotor_rig_msgs: build msg/ in
-your workspace (`colcon build --paths msg`) or with
-launch-scripts/build-msgs.sh.
+The node is started with ExecuteProcess and the same `--ros-args` that
+rclcpp nodes take. Peers that use the rig's messages need rotor_rig_msgs
+(built by the same colcon build, or by launch-scripts/build-msgs.sh).
 
 Arguments (all optional):
-  binary         path to rotor_rig_node (default: <repo>/target/release/rotor_rig_node)
+  binary         path to rotor_rig_node (default: the installed one when this
+                 file is in install/rotor_rig/share/rotor_rig/launch, else
+                 <repo>/target/release/rotor_rig_node)
   namespace      node namespace (default /rig)
   node_name      node name (default rotor_rig)
   params_file    ROS 2 params file (rotor_rig: ros__parameters: {...})
@@ -30,8 +35,21 @@ from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, ExecuteProcess, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 
-REPO = Path(__file__).resolve().parents[1]
-DEFAULT_BINARY = str(REPO / "target" / "release" / "rotor_rig_node")
+PACKAGE = "rotor_rig"
+EXECUTABLE = "rotor_rig_node"
+
+
+def default_binary(launch_file: Path = Path(__file__)) -> str:
+    """The node next to this launch file: <prefix>/lib/rotor_rig/rotor_rig_node
+    when installed (<prefix>/share/rotor_rig/launch/this file), else the cargo
+    build of the checkout (<repo>/crates/node/launch/this file)."""
+    here = launch_file.resolve().parent
+    if here.parent.name == PACKAGE and here.parent.parent.name == "share":
+        return str(here.parents[2] / "lib" / PACKAGE / EXECUTABLE)
+    return str(here.parents[2] / "target" / "release" / EXECUTABLE)
+
+
+DEFAULT_BINARY = default_binary()
 
 ARGUMENTS = {
     "binary": (DEFAULT_BINARY, "path to the rotor_rig_node executable"),
@@ -63,7 +81,8 @@ def node_command(values: dict) -> list:
 def _launch_node(context, *args, **kwargs):
     values = {k: LaunchConfiguration(k).perform(context) for k in ARGUMENTS}
     if not Path(values["binary"]).exists():
-        raise RuntimeError(f"{values['binary']} not found: run `cargo build --release --bin rotor_rig_node` "
+        raise RuntimeError(f"{values['binary']} not found: build it (`colcon build --cargo-args --release`, "
+                           "or `cargo build --release --bin rotor_rig_node` in the checkout) "
                            "or pass binary:=/path/to/rotor_rig_node")
     return [ExecuteProcess(cmd=node_command(values), name=values["node_name"], output="screen",
                            sigterm_timeout="10")]
