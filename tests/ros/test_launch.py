@@ -12,7 +12,7 @@ from rig_helpers import NS, NODE
 
 
 def _load_launch_file():
-    if importlib.util.find_spec("launch") is None:
+    if "launch" not in sys.modules and importlib.util.find_spec("launch") is None:
         # pip-only ROS has no launch package: minimal stand-ins, enough to
         # import the file and build its description.
         launch = types.ModuleType("launch")
@@ -56,3 +56,12 @@ def test_run_node_script_starts_the_default_rig(ros):
     assert ros.spin_until(lambda: (NODE, NS) in ros.node.get_node_names_and_namespaces(), 30)
     line = proc.wait_line(lambda l: "preset defect, defect present" in l, timeout=10)
     assert line and "SFDs [false, false, false]" in line and "LP 700 rad/s" in line, line
+
+
+def test_launch_file_finds_the_installed_node_and_the_checkout_build():
+    from pathlib import Path
+    mod = _load_launch_file()
+    installed = Path("/ws/install/rotor_rig/share/rotor_rig/launch/rotor_rig.launch.py")
+    assert mod.default_binary(installed) == "/ws/install/rotor_rig/lib/rotor_rig/rotor_rig_node"
+    checkout = REPO / "crates" / "node" / "launch" / "rotor_rig.launch.py"
+    assert mod.default_binary(checkout) == str(REPO.resolve() / "target" / "release" / "rotor_rig_node")

@@ -130,7 +130,7 @@ pub fn sweep(a: &SweepArgs) -> Result<(), String> {
     }
     let unsettled = points.iter().filter(|p| !p.settled).count();
     let steps: u64 = points.iter().map(|p| p.steps).sum();
-    eprintln!(
+    errln!(
         "rotor-rig: {} points to {} ({unsettled} did not settle to {} within {} s; {steps} integration steps)",
         points.len(),
         a.out.display(),
@@ -204,7 +204,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
         plot::simulation(png, &history, a.sample_rate, &lines, config.defect.present)
             .map_err(|e| format!("{}: {e}", png.display()))?;
     }
-    eprintln!(
+    errln!(
         "rotor-rig: {samples} samples at {} Hz to {}",
         a.sample_rate,
         a.out.display()
@@ -245,34 +245,38 @@ pub fn modes(a: &ModesArgs) -> Result<(), String> {
             "modes": found,
             "critical_speeds": critical,
         });
-        println!("{doc}");
+        outln!("{doc}")?;
     } else {
-        println!(
+        outln!(
             "# modes at LP speed {} rad/s, bearing {:?}",
-            a.speed, treatment
-        );
-        println!(
+            a.speed,
+            treatment
+        )?;
+        outln!(
             "{:>4} {:>12} {:>10} {:>10}",
-            "#", "freq_hz", "whirl", "damping"
-        );
+            "#",
+            "freq_hz",
+            "whirl",
+            "damping"
+        )?;
         for (i, m) in found.iter().enumerate() {
-            println!(
+            outln!(
                 "{:>4} {:>12.3} {:>10} {:>10.5}",
                 i + 1,
                 m.frequency_hz,
                 format!("{:?}", m.whirl).to_lowercase(),
                 m.damping_ratio
-            );
+            )?;
         }
         for c in &critical {
-            println!(
+            outln!(
                 "critical: 1x{} meets mode {} ({:?}) at {:.1} rad/s ({:.2} Hz)",
                 c.excitation.to_uppercase(),
                 c.mode_index + 1,
                 c.whirl,
                 c.lp_speed,
                 c.frequency_hz
-            );
+            )?;
         }
     }
     Ok(())
@@ -317,14 +321,20 @@ pub fn step_study(a: &StepStudyArgs) -> Result<(), String> {
     if a.points < 1 {
         return Err("--points must be at least 1".to_string());
     }
-    println!(
+    outln!(
         "# RK4 step study: dt = {:e} s against dt/8, settle {} s, window {} s",
-        a.dt, a.settle, a.window
-    );
-    println!(
+        a.dt,
+        a.settle,
+        a.window
+    )?;
+    outln!(
         "{:>12} {:>14} {:>14} {:>12} {:>12}",
-        "omega1", "amp_lp_m", "amp_hp_m", "rel_err_lp", "rel_err_hp"
-    );
+        "omega1",
+        "amp_lp_m",
+        "amp_hp_m",
+        "rel_err_lp",
+        "rel_err_hp"
+    )?;
     let mut worst: f64 = 0.0;
     for i in 0..a.points {
         let w = if a.points == 1 {
@@ -337,12 +347,13 @@ pub fn step_study(a: &StepStudyArgs) -> Result<(), String> {
         let e_lp = (coarse.0 - fine.0).abs() / fine.0;
         let e_hp = (coarse.1 - fine.1).abs() / fine.1;
         worst = worst.max(e_lp).max(e_hp);
-        println!(
+        outln!(
             "{w:>12.2} {:>14.6e} {:>14.6e} {e_lp:>12.3e} {e_hp:>12.3e}",
-            fine.0, fine.1
-        );
+            fine.0,
+            fine.1
+        )?;
     }
-    println!("worst relative RMS error: {worst:.3e}");
+    outln!("worst relative RMS error: {worst:.3e}")?;
     Ok(())
 }
 
@@ -440,10 +451,10 @@ pub fn envelope(a: &EnvelopeArgs) -> Result<(), String> {
         plot::envelope(png, &spectrum, &lines, &title)
             .map_err(|e| format!("{}: {e}", png.display()))?;
     }
-    println!(
+    outln!(
         "fi = {:.2} Hz: envelope line {:.4e} m/s^2",
         lines.inner_defect_hz,
         spectrum.amplitude_at(lines.inner_defect_hz)
-    );
+    )?;
     Ok(())
 }

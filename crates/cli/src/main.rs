@@ -7,6 +7,8 @@
 //! (the RK4 step-size measurement behind the default step), `record` (a
 //! scenario into a rosbag2 bag, see docs/ROS.md).
 
+#[macro_use]
+mod out;
 mod commands;
 mod plot;
 mod record;
@@ -253,7 +255,11 @@ pub struct EnvelopeArgs {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // try_parse: clap's own exit panics when it cannot print (--help >/dev/full).
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return clap_exit(&e),
+    };
     let result = match cli.command {
         Command::Sweep(args) => commands::sweep(&args),
         Command::Simulate(args) => commands::simulate(&args),
@@ -265,8 +271,22 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
-            eprintln!("rotor-rig: error: {message}");
+            ros2_glue::console::eprint_line(format_args!("rotor-rig: error: {message}"));
             ExitCode::from(2)
         }
     }
+}
+
+/// Help, version or a usage error, printed without panicking.
+fn clap_exit(e: &clap::Error) -> ExitCode {
+    if let Err(io) = e.print() {
+        let status = ros2_glue::console::StdoutError::from(io);
+        if e.use_stderr() || matches!(status, ros2_glue::console::StdoutError::Closed) {
+            return ExitCode::from(status.exit_status());
+        }
+        ros2_glue::console::eprint_line(format_args!("rotor-rig: error: {status}"));
+        return ExitCode::from(status.exit_status());
+    }
+    // clap's codes: 0 for --help/--version, 2 for a usage error.
+    ExitCode::from(e.exit_code().clamp(0, 255) as u8)
 }

@@ -220,14 +220,14 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
     let summary = sink.bag.finish().map_err(|e| e.to_string())?;
     let sim_s = done as f64 * dt;
     if !args.quiet {
-        println!(
+        outln!(
             "record: {} ({}, {sim_s:.3} s simulated in {wall:.3} s wall: {:.1}x real time)",
             dir.display(),
             scenario.source,
             sim_s / wall.max(1e-9)
-        );
+        )?;
         for t in &summary.topics {
-            println!("record: {}: {} messages", t.name, t.count);
+            outln!("record: {}: {} messages", t.name, t.count)?;
         }
     }
     Ok(())

@@ -173,3 +173,64 @@ fn bad_flags_are_refused_without_panic() {
     ]);
     assert_refused(&out, &["--sample-rate"]);
 }
+
+/// The tool with its stdout on the write end of a pipe whose reader is
+/// already gone (`rotor-rig ... | head` once head has exited).
+fn rotor_rig_into_closed_pipe(args: &[&str]) -> std::process::Output {
+    let (reader, writer) = std::io::pipe().expect("pipe");
+    drop(reader);
+    Command::new(env!("CARGO_BIN_EXE_rotor-rig"))
+        .args(args)
+        .stdout(writer)
+        .output()
+        .expect("runs")
+}
+
+/// The tool with its stdout on /dev/full (every write fails with ENOSPC).
+fn rotor_rig_into_full_device(args: &[&str]) -> std::process::Output {
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .expect("/dev/full");
+    Command::new(env!("CARGO_BIN_EXE_rotor-rig"))
+        .args(args)
+        .stdout(full)
+        .output()
+        .expect("runs")
+}
+
+#[test]
+fn a_closed_stdout_ends_the_tool_quietly_as_sigpipe_would() {
+    for args in [
+        &["modes", "--preset", "sfd", "--bearing", "stiff"][..],
+        &["modes", "--preset", "sfd", "--json"][..],
+        &["--help"][..],
+    ] {
+        let out = rotor_rig_into_closed_pipe(args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(141), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}
+
+#[test]
+fn a_full_stdout_is_an_error_with_a_message_not_a_panic() {
+    for args in [
+        &["modes", "--preset", "sfd", "--bearing", "stiff"][..],
+        &["--help"][..],
+        &["--version"][..],
+    ] {
+        let out = rotor_rig_into_full_device(args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            matches!(out.status.code(), Some(c) if c != 0 && c != 101),
+            "{args:?}: {:?} {stderr}",
+            out.status
+        );
+        assert!(
+            stderr.contains("cannot write to stdout") && stderr.contains("No space left"),
+            "{args:?}: {stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}

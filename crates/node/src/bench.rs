@@ -6,6 +6,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
+use ros2_glue::console::print_or_exit;
 use rotor_measurement::Acquisition;
 use rotor_model::sim::Simulation;
 use rotor_session::{RigSetup, StepLoop};
@@ -17,10 +18,11 @@ pub fn library(setup: &RigSetup, seconds: f64) -> Result<(), String> {
     let t0 = Instant::now();
     sim.advance_steps(steps).map_err(|e| e.to_string())?;
     let bare = t0.elapsed().as_secs_f64();
-    println!(
-        "BENCH bare sim_s={seconds} wall_s={bare:.3} real_time_factor={:.2}",
+    print_or_exit(format_args!(
+        "BENCH bare sim_s={seconds} wall_s={bare:.3} real_time_factor={:.2}\n",
         seconds / bare
-    );
+    ))
+    .map_err(|e| e.to_string())?;
 
     // The node's step loop, with the configured sensor chain
     // (`sensors.kind`), blocks assembled and dropped.
@@ -41,9 +43,10 @@ pub fn library(setup: &RigSetup, seconds: f64) -> Result<(), String> {
         .run(steps, |rig, instant| acq.feed(rig, instant, &mut sink))
         .map_err(|e| e.to_string())?;
     let with_acq = t0.elapsed().as_secs_f64();
-    println!(
-        "BENCH acquisition sim_s={seconds} wall_s={with_acq:.3} real_time_factor={:.2} blocks={blocks}",
+    print_or_exit(format_args!(
+        "BENCH acquisition sim_s={seconds} wall_s={with_acq:.3} real_time_factor={:.2} blocks={blocks}\n",
         seconds / with_acq
-    );
+    ))
+    .map_err(|e| e.to_string())?;
     Ok(())
 }

@@ -22,6 +22,7 @@ mod topics;
 
 use std::process::ExitCode;
 
+use ros2_glue::console;
 use ros2_glue::logging::Logger;
 use ros2_glue::params_file;
 use ros2_glue::ros_args::{self, RosArgs};
@@ -113,8 +114,20 @@ impl Options {
 }
 
 fn fail(msg: &str) -> ExitCode {
-    eprintln!("rotor_rig_node: error: {msg}");
+    console::eprint_line(format_args!("rotor_rig_node: error: {msg}"));
     ExitCode::from(2)
+}
+
+/// Print what was asked (help, version, configuration): a closed stdout
+/// ends quietly (status 141), a full one with a message.
+fn print_and_exit(args: std::fmt::Arguments<'_>) -> ExitCode {
+    match console::print_or_exit(args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            console::eprint_line(format_args!("rotor_rig_node: error: {e}"));
+            ExitCode::from(e.exit_status())
+        }
+    }
 }
 
 fn main() -> ExitCode {
@@ -125,12 +138,13 @@ fn main() -> ExitCode {
         Err(e) => return fail(&e),
     };
     if opts.help {
-        print!("{USAGE}");
-        return ExitCode::SUCCESS;
+        return print_and_exit(format_args!("{USAGE}"));
     }
     if opts.version {
-        println!("rotor_rig_node {}", env!("CARGO_PKG_VERSION"));
-        return ExitCode::SUCCESS;
+        return print_and_exit(format_args!(
+            "rotor_rig_node {}\n",
+            env!("CARGO_PKG_VERSION")
+        ));
     }
     let ros = match RosArgs::parse(&ros) {
         Ok(r) => r,
@@ -163,10 +177,7 @@ fn main() -> ExitCode {
     };
     if opts.print_config {
         return match serde_yaml::to_string(&startup.setup.to_value()) {
-            Ok(text) => {
-                print!("# preset {}\n{text}", startup.preset);
-                ExitCode::SUCCESS
-            }
+            Ok(text) => print_and_exit(format_args!("# preset {}\n{text}", startup.preset)),
             Err(e) => fail(&e.to_string()),
         };
     }
@@ -187,6 +198,14 @@ fn main() -> ExitCode {
     let identity = run::Identity { name, ns, fq };
     match runtime.block_on(run::run(startup, ros, identity, opts, log)) {
         Ok(()) => ExitCode::SUCCESS,
+        // The reader of the status lines went away: stopped cleanly, quietly.
+        Err(run::NodeError::Stdout(e @ console::StdoutError::Closed)) => {
+            ExitCode::from(e.exit_status())
+        }
+        Err(run::NodeError::Stdout(e)) => {
+            console::eprint_line(format_args!("rotor_rig_node: error: {e}"));
+            ExitCode::from(e.exit_status())
+        }
         Err(e) => fail(&e.to_string()),
     }
 }

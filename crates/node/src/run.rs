@@ -10,6 +10,7 @@
 use std::time::{Duration, Instant};
 
 use ros2_client::{Context, Node, NodeName, NodeOptions, ParameterValue};
+use ros2_glue::console::{self, StdoutError};
 use ros2_glue::endpoints::{Endpoint, Role};
 use ros2_glue::logging::Logger;
 use ros2_glue::pacing::{self, Periodic, RateMeter, Throttle, Ticker, TimeBase};
@@ -65,6 +66,10 @@ pub enum NodeError {
     /// A period or limit that is not a usable duration.
     #[error(transparent)]
     Duration(#[from] pacing::DurationError),
+    /// The console (READY, status and FINAL lines) cannot be written: the
+    /// node stopped cleanly.
+    #[error(transparent)]
+    Stdout(#[from] StdoutError),
 }
 
 /// The node's name, namespace and fully qualified name.
@@ -147,7 +152,7 @@ pub async fn run(
     let scenario = startup.scenario.as_ref().map(|(_, s)| s);
     let rig = RigLoop::new(&startup.setup, scenario, time_base, &id.fq)?;
     announce(&log, &startup, &ros, &rig, &disc, &id, &endpoints);
-    println!("READY {}", id.fq);
+    console::print(format_args!("READY {}\n", id.fq))?;
     if let Some(limit) = limits.wait {
         wait_for_subscribers(&node, &pubs, &log, limit).await;
     }
@@ -157,7 +162,10 @@ pub async fn run(
     let started = Instant::now();
     let why = runner.run(stop).await;
     runner.log.info(why);
-    print_final(&runner.rig, started.elapsed().as_secs_f64());
+    let console = match runner.stdout_failure.take() {
+        Some(e) => Err(e),
+        None => print_final(&runner.rig, started.elapsed().as_secs_f64()),
+    };
     // The services' endpoints, then the topics, then the node (stops the
     // spinner), then the context.
     let Runner {
@@ -171,7 +179,7 @@ pub async fn run(
     drop(pubs);
     drop(node);
     drop(context);
-    Ok(())
+    Ok(console?)
 }
 
 /// The ROS node, its parameters declared by `options`.
@@ -199,7 +207,7 @@ fn spawn_spinner(node: &mut Node, id: &Identity) -> Result<(), NodeError> {
     })?;
     tokio::spawn(async move {
         if let Err(e) = spinner.spin().await {
-            eprintln!("rotor_rig_node: spinner ended: {e:?}");
+            console::eprint_line(format_args!("rotor_rig_node: spinner ended: {e:?}"));
         }
     });
     Ok(())
@@ -339,6 +347,8 @@ struct Runner<'n> {
     urgent_pending: bool,
     was_free: bool,
     sim_limit: Option<f64>,
+    /// Why the console could not be written (the loop then stops).
+    stdout_failure: Option<StdoutError>,
 }
 
 impl<'n> Runner<'n> {
@@ -371,6 +381,7 @@ impl<'n> Runner<'n> {
             urgent_pending: false,
             was_free: false,
             sim_limit: limits.sim,
+            stdout_failure: None,
         }
     }
 
@@ -384,7 +395,12 @@ impl<'n> Runner<'n> {
                     self.rig.rtf_measured = self.diag_meter.take(self.rig.sim_nanos());
                     self.diagnostics_due = true;
                 }
-                Event::Status => self.print_status(),
+                Event::Status => {
+                    if let Err(e) = self.print_status() {
+                        self.stdout_failure = Some(e);
+                        return "stdout cannot be written: shutting down";
+                    }
+                }
                 Event::Set(req) => self.answer(req),
                 Event::Tick(overruns) => {
                     self.rig.counters.overruns += overruns;
@@ -544,7 +560,7 @@ impl<'n> Runner<'n> {
     }
 
     /// The console status line.
-    fn print_status(&mut self) {
+    fn print_status(&mut self) -> Result<(), StdoutError> {
         let rtf = self.status_meter.take(self.rig.sim_nanos());
         let rig = &mut self.rig;
         let (lp, hp) = rig.speeds();
@@ -553,9 +569,9 @@ impl<'n> Runner<'n> {
             .map(|a| format!("amp LP {:.3} um HP {:.3} um", a.lp * 1e6, a.hp * 1e6))
             .unwrap_or_else(|| "amp -".to_string());
         let c = &rig.counters;
-        println!(
+        console::print(format_args!(
             "rotor_rig t={:.2} s | LP {:.1} rad/s ({:.2} Hz) HP {:.1} rad/s | RTF {:.2} (asked {}) | {} | \
-             overruns {} refused {} blow-ups {}{}",
+             overruns {} refused {} blow-ups {}{}\n",
             rig.sim_time_s(),
             lp,
             lp / std::f64::consts::TAU,
@@ -567,18 +583,18 @@ impl<'n> Runner<'n> {
             c.refused,
             c.blow_ups,
             if c.holding { " HOLDING" } else { "" }
-        );
+        ))
     }
 }
 
 /// The `FINAL` line (tests and benchmarks read it).
-fn print_final(rig: &RigLoop, wall: f64) {
+fn print_final(rig: &RigLoop, wall: f64) -> Result<(), StdoutError> {
     let sim = rig.sim_time_s();
     let c = &rig.counters;
-    println!(
+    console::print(format_args!(
         "FINAL sim_time_s={sim:.6} wall_s={wall:.3} real_time_factor={:.3} overruns={} \
          refused={} blow_ups={} displacement_blocks={} acceleration_blocks={} publish_failures={} \
-         publish_wall_s={:.3}",
+         publish_wall_s={:.3}\n",
         if wall > 0.0 { sim / wall } else { 0.0 },
         c.overruns,
         c.refused,
@@ -587,5 +603,5 @@ fn print_final(rig: &RigLoop, wall: f64) {
         c.blocks[1],
         c.publish_failures,
         c.publish_wall_s
-    );
+    ))
 }

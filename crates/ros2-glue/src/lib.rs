@@ -20,6 +20,8 @@
 //!   line;
 //! - [`pacing`] — tick timer, overruns, real-time factor, time bases;
 //! - [`layout`] — a serde struct checked against its `.msg` file;
+//! - [`console`] — stdout that a closed pipe or a full device cannot make
+//!   panic;
 //! - [`bag`] — a rosbag2 MCAP writer (CDR messages, ros2msg schemas,
 //!   `metadata.yaml`).
 //!
@@ -27,6 +29,7 @@
 #![warn(missing_docs)]
 
 pub mod bag;
+pub mod console;
 pub mod endpoints;
 pub mod inbox;
 pub mod layout;

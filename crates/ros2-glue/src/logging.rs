@@ -64,7 +64,8 @@ impl Logger {
             Severity::Fatal => ("FATAL", LogLevel::Fatal),
         };
         if self.stdout {
-            eprintln!("[{tag}] [{}]: {msg}", self.name);
+            // A closed stderr must not end the node; /rosout still has it.
+            crate::console::eprint_line(format_args!("[{tag}] [{}]: {msg}", self.name));
         }
         if let Some(h) = &self.handle {
             // Rust has no caller function name at run time; rcl's field
