@@ -59,6 +59,26 @@ def resolve(ns: str, topic: str) -> str:
     return topic if topic.startswith("/") else f"{ns.rstrip('/')}/{topic}"
 
 
+def name_as_rosbag2(bag: Path) -> None:
+    """One naming scheme for every bag of the project: rosbag2's
+    `<folder>/<folder>_0.mcap`, as `ros2 bag record` and `rotor-rig record`
+    name it (rosbags writes `<folder>/<folder>.mcap`)."""
+    import yaml
+
+    old, new = bag / f"{bag.name}.mcap", bag / f"{bag.name}_0.mcap"
+    if not old.exists():
+        return
+    old.rename(new)
+    meta_path = bag / "metadata.yaml"
+    meta = yaml.safe_load(meta_path.read_text())
+    info = meta["rosbag2_bagfile_information"]
+    info["relative_file_paths"] = [new.name if p == old.name else p for p in info["relative_file_paths"]]
+    for f in info.get("files", []):
+        if f.get("path") == old.name:
+            f["path"] = new.name
+    meta_path.write_text(yaml.safe_dump(meta, sort_keys=False))
+
+
 def typestore_with_rig_msgs(msg_dir: Path):
     from rosbags.typesys import Stores, get_typestore, get_types_from_msg
     store = get_typestore(Stores.ROS2_JAZZY)
@@ -155,6 +175,7 @@ def main(argv=None) -> int:
             executor.spin_once(timeout_sec=0.1)
     finally:
         writer.close()
+        name_as_rosbag2(args.out)
         node.destroy_node()
         rclpy.try_shutdown()
     if not args.quiet:

@@ -16,7 +16,8 @@ def test_record_to_mcap(ros, tmp_path):
     rec = subprocess.run([sys.executable, str(REPO / "launch-scripts" / "record.py"), "--out", str(bag),
                           "--duration", "4"], env=ros.env(), capture_output=True, text=True, timeout=120)
     assert rec.returncode == 0, rec.stdout + rec.stderr
-    assert list(bag.glob("*.mcap")), list(bag.iterdir())
+    # one naming scheme with rotor-rig record and ros2 bag record
+    assert [p.name for p in bag.glob("*.mcap")] == ["bag_0.mcap"], list(bag.iterdir())
     store = get_typestore(Stores.ROS2_JAZZY)
     for f in sorted((REPO / "msg" / "msg").glob("*.msg")):
         store.register(get_types_from_msg(f.read_text(), f"rotor_rig_msgs/msg/{f.stem}"))

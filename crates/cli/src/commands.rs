@@ -52,10 +52,35 @@ fn progress(len: u64, what: &str) -> ProgressBar {
     bar
 }
 
+/// Missing parent folders of an output are created, for every command
+/// alike (`record --out` creates its bag folder's parents too), and said.
+fn make_parent(path: &Path) -> Result<(), String> {
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() && !dir.exists() => {
+            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            errln!("rotor-rig: created folder {}", dir.display());
+            Ok(())
+        }
+        _ => Ok(()),
+    }
+}
+
 fn create(path: &Path) -> Result<BufWriter<File>, String> {
+    make_parent(path)?;
     File::create(path)
         .map(BufWriter::new)
         .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Draw a picture into `png` and say where it went.
+fn plot_to<E: std::fmt::Display>(
+    png: &Path,
+    draw: impl FnOnce(&Path) -> Result<(), E>,
+) -> Result<(), String> {
+    make_parent(png)?;
+    draw(png).map_err(|e| format!("{}: {e}", png.display()))?;
+    errln!("rotor-rig: wrote {}", png.display());
+    Ok(())
 }
 
 fn finite_positive(name: &str, v: f64) -> Result<(), String> {
@@ -126,12 +151,12 @@ pub fn sweep(a: &SweepArgs) -> Result<(), String> {
     }
     out.flush().map_err(io)?;
     if let Some(png) = &a.plot {
-        plot::sweep(png, &points, &a.rig.preset).map_err(|e| format!("{}: {e}", png.display()))?;
+        plot_to(png, |p| plot::sweep(p, &points, &a.rig.preset))?;
     }
     let unsettled = points.iter().filter(|p| !p.settled).count();
     let steps: u64 = points.iter().map(|p| p.steps).sum();
     errln!(
-        "rotor-rig: {} points to {} ({unsettled} did not settle to {} within {} s; {steps} integration steps)",
+        "rotor-rig: wrote {} points to {} ({unsettled} did not settle to {} within {} s; {steps} integration steps)",
         points.len(),
         a.out.display(),
         a.tolerance,
@@ -148,10 +173,44 @@ fn decimation(dt: f64, sample_rate: f64) -> Result<u64, String> {
         .map_err(|e| format!("--sample-rate {sample_rate} Hz: {e}"))
 }
 
+/// Most samples `simulate` writes: about 460 MB of CSV (one row is about
+/// 230 bytes) and the plot's history in memory; 78 s at 25.6 kHz.
+pub const MAX_SIMULATE_SAMPLES: f64 = 2.0e6;
+/// Bytes of one `simulate` CSV row, about (for the refusal's message).
+const SIMULATE_ROW_BYTES: f64 = 230.0;
+
+/// `--duration` × `--sample-rate` within [`MAX_SIMULATE_SAMPLES`].
+fn simulate_samples(duration: f64, sample_rate: f64) -> Result<u64, String> {
+    finite_positive("--duration", duration)?;
+    finite_positive("--sample-rate", sample_rate)?;
+    let samples = (duration * sample_rate).round();
+    if samples > MAX_SIMULATE_SAMPLES {
+        return Err(format!(
+            "--duration {duration} s at --sample-rate {sample_rate} Hz is {samples:.3e} samples \
+             (about {:.0} MB of CSV); simulate writes at most {MAX_SIMULATE_SAMPLES:.0} samples \
+             ({:.1} s at this rate): shorten the run or lower --sample-rate",
+            samples * SIMULATE_ROW_BYTES / 1e6,
+            MAX_SIMULATE_SAMPLES / sample_rate
+        ));
+    }
+    Ok(samples as u64)
+}
+
+/// A coordinate's CSV column: its name and unit (translations in m,
+/// rotations in rad).
+fn coordinate_column(name: &str) -> String {
+    let unit = if name.starts_with("theta") || name.starts_with("phi") {
+        "rad"
+    } else {
+        "m"
+    };
+    format!("{name}_{unit}")
+}
+
 /// `rotor-rig simulate`.
 pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
     let config = a.rig.load()?.rig;
-    finite_positive("--duration", a.duration)?;
+    let samples = simulate_samples(a.duration, a.sample_rate)?;
     if !(a.settle.is_finite() && a.settle >= 0.0) {
         return Err(format!("--settle {} must be finite and >= 0", a.settle));
     }
@@ -160,7 +219,6 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
     }
     let mut steps = plant_at(&config, a.speed)?;
     let every = decimation(steps.sim().dt(), a.sample_rate)?;
-    let samples = (a.duration * a.sample_rate).round() as u64;
     let settle_steps = steps.sim().steps_for(a.settle);
     let bar = progress(settle_steps + samples * every, "simulate");
     for chunk in chunks(settle_steps, every.max(1024)) {
@@ -171,7 +229,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
     let mut out = create(&a.out)?;
     let io = |e: std::io::Error| format!("{}: {e}", a.out.display());
     let mut header = vec!["time_s".to_string()];
-    header.extend(coord::NAMES.iter().map(|n| n.to_string()));
+    header.extend(coord::NAMES.iter().map(|n| coordinate_column(n)));
     header.extend(["bearing_fx_n".to_string(), "bearing_fy_n".to_string()]);
     writeln!(out, "{}", header.join(",")).map_err(io)?;
     for _ in 0..samples {
@@ -201,11 +259,12 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
             config.bearing.inner_radius,
             config.bearing.outer_radius,
         );
-        plot::simulation(png, &history, a.sample_rate, &lines, config.defect.present)
-            .map_err(|e| format!("{}: {e}", png.display()))?;
+        plot_to(png, |p| {
+            plot::simulation(p, &history, a.sample_rate, &lines, config.defect.present)
+        })?;
     }
     errln!(
-        "rotor-rig: {samples} samples at {} Hz to {}",
+        "rotor-rig: wrote {samples} samples at {} Hz to {}",
         a.sample_rate,
         a.out.display()
     );
@@ -232,8 +291,7 @@ pub fn modes(a: &ModesArgs) -> Result<(), String> {
         let table = modes::campbell(&rig, treatment, &speeds).map_err(|e| e.to_string())?;
         critical = modes::critical_speeds(&table, config.drive.speed_ratio);
         if let Some(png) = &a.campbell {
-            plot::campbell(png, &table, config.drive.speed_ratio)
-                .map_err(|e| format!("{}: {e}", png.display()))?;
+            plot_to(png, |p| plot::campbell(p, &table, config.drive.speed_ratio))?;
         }
     }
     if a.json {
@@ -433,6 +491,7 @@ pub fn envelope(a: &EnvelopeArgs) -> Result<(), String> {
             writeln!(out, "{f},{v:e}").map_err(io)?;
         }
         out.flush().map_err(io)?;
+        errln!("rotor-rig: wrote {}", path.display());
     }
     if let Some(png) = &a.plot {
         let title = format!(
@@ -448,8 +507,7 @@ pub fn envelope(a: &EnvelopeArgs) -> Result<(), String> {
                 "absent"
             }
         );
-        plot::envelope(png, &spectrum, &lines, &title)
-            .map_err(|e| format!("{}: {e}", png.display()))?;
+        plot_to(png, |p| plot::envelope(p, &spectrum, &lines, &title))?;
     }
     outln!(
         "fi = {:.2} Hz: envelope line {:.4e} m/s^2",

@@ -31,9 +31,14 @@ pub struct RecordArgs {
     /// Scenario: a built-in name (runup, fault_onset, sfd_switching) or a YAML file.
     #[arg(long)]
     pub scenario: String,
-    /// Bag folder to create (must not exist).
+    /// Bag folder to create (its missing parents too); it must not exist,
+    /// unless --force.
     #[arg(long)]
     pub out: PathBuf,
+    /// Replace the bag folder --out if it exists (only a folder that holds
+    /// nothing but a bag: metadata.yaml and .mcap files).
+    #[arg(long)]
+    pub force: bool,
     /// Rig when the scenario names none: a preset or a YAML configuration.
     #[arg(long, default_value = "defect")]
     pub preset: String,
@@ -134,6 +139,31 @@ fn scenario_setup(
         .map_err(|e| e.to_string())
 }
 
+/// `--force`: remove `dir` when it holds a bag and nothing else, so that
+/// a mistyped --out cannot delete anything else.
+fn remove_bag_folder(dir: &std::path::Path) -> Result<(), String> {
+    let refuse = |why: String| {
+        format!(
+            "--out {}: --force replaces a bag folder only: {why}",
+            dir.display()
+        )
+    };
+    if !dir.is_dir() {
+        return Err(refuse("not a folder".into()));
+    }
+    let entries = std::fs::read_dir(dir).map_err(|e| refuse(e.to_string()))?;
+    for entry in entries {
+        let entry = entry.map_err(|e| refuse(e.to_string()))?;
+        let path = entry.path();
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let is_bag_file = path.is_file() && (name == "metadata.yaml" || name.ends_with(".mcap"));
+        if !is_bag_file {
+            return Err(refuse(format!("it holds `{name}`")));
+        }
+    }
+    std::fs::remove_dir_all(dir).map_err(|e| refuse(e.to_string()))
+}
+
 /// Run `record`.
 pub fn record(args: &RecordArgs) -> Result<(), String> {
     let mut pairs = Vec::new();
@@ -148,6 +178,15 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
     let mut session = RigSession::new(&setup, Some(&scenario), 0).map_err(|e| e.to_string())?;
 
     let dir = &args.out;
+    if args.force && dir.exists() {
+        remove_bag_folder(dir)?;
+        if !args.quiet {
+            errln!(
+                "rotor-rig: --force: removed the existing bag {}",
+                dir.display()
+            );
+        }
+    }
     let options = BagOptions::new(concat!("rotor-rig ", env!("CARGO_PKG_VERSION")));
     let mut bag = BagWriter::create(dir, &options).map_err(|e| match e {
         BagError::Exists { .. } | BagError::NoFolderName { .. } | BagError::CreateDir { .. } => {
@@ -220,6 +259,7 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
     let summary = sink.bag.finish().map_err(|e| e.to_string())?;
     let sim_s = done as f64 * dt;
     if !args.quiet {
+        errln!("rotor-rig: wrote bag {}", dir.display());
         outln!(
             "record: {} ({}, {sim_s:.3} s simulated in {wall:.3} s wall: {:.1}x real time)",
             dir.display(),

@@ -234,3 +234,98 @@ fn a_full_stdout_is_an_error_with_a_message_not_a_panic() {
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     }
 }
+
+#[test]
+fn simulate_refuses_a_run_longer_than_its_sample_limit_up_front() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("sim.csv");
+    let started = std::time::Instant::now();
+    let out = rotor_rig(&[
+        "simulate",
+        "--speed",
+        "700",
+        "--duration",
+        "1e9",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert_refused(&out, &["--duration", "at most 2000000 samples", "78.1 s"]);
+    assert!(!csv.exists(), "nothing written");
+    // up front: no integration ran (generous: a debug-free release run takes ms)
+    assert!(started.elapsed().as_secs() < 30);
+}
+
+#[test]
+fn simulate_csv_header_has_units_and_outputs_go_into_new_folders() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("new").join("deeper").join("sim.csv");
+    let out = rotor_rig(&[
+        "simulate",
+        "--preset",
+        "sfd",
+        "--speed",
+        "250",
+        "--settle",
+        "0",
+        "--duration",
+        "0.01",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("created folder") && err.contains(&format!("to {}", csv.display())),
+        "{err}"
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(
+        text.lines().next().unwrap(),
+        "time_s,x1_m,y1_m,theta_x_rad,theta_y_rad,x2_m,y2_m,phi_x_rad,phi_y_rad,bearing_fx_n,bearing_fy_n"
+    );
+}
+
+#[test]
+fn record_force_replaces_a_bag_and_nothing_else() {
+    let dir = tempfile::tempdir().unwrap();
+    let bag = dir.path().join("runs").join("bag_runup");
+    let record = |extra: &[&str]| {
+        let mut args = vec![
+            "record",
+            "--scenario",
+            "runup",
+            "--quiet",
+            "--out",
+            bag.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        rotor_rig(&args)
+    };
+    assert!(
+        record(&[]).status.success(),
+        "parents created like every other --out"
+    );
+    assert_refused(&record(&[]), &["already exists"]);
+    std::fs::write(bag.join("stale.mcap"), b"not from this run").unwrap();
+    let out = record(&["--force"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!bag.join("stale.mcap").exists(), "the old bag is gone");
+    assert!(bag.join("bag_runup_0.mcap").exists() && bag.join("metadata.yaml").exists());
+    // a folder that holds anything but a bag is not removed
+    let parent = dir.path().join("runs");
+    let out = rotor_rig(&[
+        "record",
+        "--scenario",
+        "runup",
+        "--quiet",
+        "--force",
+        "--out",
+        parent.to_str().unwrap(),
+    ]);
+    assert_refused(&out, &["--force replaces a bag folder only", "bag_runup"]);
+    assert!(bag.join("metadata.yaml").exists());
+}

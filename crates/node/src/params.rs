@@ -51,6 +51,11 @@ pub const DEFECT: [&str; 4] = [
     "defect.initial_angle",
 ];
 
+/// Most wall time the node lets pass between two blocks of a stream (at
+/// real time): a peer subscribing to a sensor stream expects data within a
+/// second, and a larger block is only a longer wait and a larger message.
+pub const MAX_BLOCK_PERIOD_S: f64 = 1.0;
+
 /// A parameter source that cannot be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ParamError {
@@ -205,6 +210,7 @@ pub fn startup(
             "use_sim_time is false, but stamps are sim time when real_time_factor != 1".into(),
         );
     }
+    check_block_period(&setup, &source)?;
     if let Some((_, sc)) = &scenario {
         // Refused before anything runs, naming the line and the reason.
         sc.check(&setup.rig)?;
@@ -215,6 +221,26 @@ pub fn startup(
         use_sim_time: meta.use_sim_time,
         scenario,
         warnings,
+    })
+}
+
+/// The node publishes a block at least every [`MAX_BLOCK_PERIOD_S`] of
+/// simulated time: `acquisition.block_size / acquisition.sample_rate_hz`.
+fn check_block_period(setup: &RigSetup, origin: &str) -> Result<(), ParamError> {
+    let acq = &setup.acquisition;
+    let period = acq.block_size as f64 / acq.sample_rate_hz;
+    if period <= MAX_BLOCK_PERIOD_S {
+        return Ok(());
+    }
+    let most = (MAX_BLOCK_PERIOD_S * acq.sample_rate_hz).floor();
+    Err(ParamError::Value {
+        name: "acquisition.block_size".into(),
+        origin: origin.into(),
+        message: format!(
+            "{} samples at {} Hz is one block every {period:.3} s; the node publishes at least \
+             one block every {MAX_BLOCK_PERIOD_S} s, so at most {most} samples at this rate",
+            acq.block_size, acq.sample_rate_hz
+        ),
     })
 }
 
@@ -442,6 +468,31 @@ mod tests {
         let mut w = Vec::new();
         let a = collect(items, "rotor_rig", "/rig/rotor_rig", &mut w)?;
         startup(&a, w)
+    }
+
+    #[test]
+    fn blocks_longer_than_a_second_are_refused_with_the_limit_named() {
+        // 25.6 kHz (preset defect): 25 600 samples are one block a second.
+        assert!(load(&[over("acquisition.block_size", "25600")]).is_ok());
+        for size in ["25601", "1000000"] {
+            let e = load(&[over("acquisition.block_size", size)])
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("acquisition.block_size")
+                    && e.contains("at least one block every 1 s")
+                    && e.contains("at most 25600 samples"),
+                "{e}"
+            );
+        }
+        // beyond the library's own bound: its rule, before any allocation
+        let e = load(&[over("acquisition.block_size", "1000000000")])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("acquisition.block_size") && e.contains("1048576"),
+            "{e}"
+        );
     }
 
     #[test]
