@@ -5,7 +5,7 @@
 # commanded, paced to the wall clock. A status line every 5 s.
 #
 #   launch-scripts/run-node.sh                                   # the default rig
-#   launch-scripts/run-node.sh --ros-args -p preset:=sfd -p real_time_factor:=0
+#   launch-scripts/run-node.sh --ros-args -p preset:=sfd -p real_time_factor:=0.0
 #   launch-scripts/run-node.sh --ros-args --params-file my_rig.yaml -r __ns:=/bench2
 #   launch-scripts/run-node.sh --isolated --duration-s 20        # in a private network namespace
 #

@@ -124,7 +124,7 @@ def test_bad_environment_and_arguments_are_refused(ros):
     rig = ros.start_rig("-p", "real_time_factor:=4.0", env={"ROS_DOMAIN_ID": "999"}, wait_ready=False)
     assert rig.finish() == 2
     assert any("ROS_DOMAIN_ID=999" in line for line in rig.output()), rig.output()
-    rig = ros.start_rig("-p", "gravity:=-1", wait_ready=False)
+    rig = ros.start_rig("-p", "gravity:=-1.0", wait_ready=False)
     assert rig.finish() == 2
     assert any("gravity" in line and ">= 0" in line for line in rig.output()), rig.output()
     rig = ros.start_rig("--frobnicate", wait_ready=False)

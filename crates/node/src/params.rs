@@ -111,6 +111,36 @@ fn value_error(a: &Assignment, message: impl Into<String>) -> ParamError {
     }
 }
 
+/// The value at a dotted path of the set-up tree.
+fn tree_value<'a>(tree: &'a Value, dotted: &str) -> Option<&'a Value> {
+    dotted
+        .split('.')
+        .try_fold(tree, |node, key| node.as_mapping()?.get(key))
+}
+
+/// Why an integer is refused for a double parameter: rclcpp's words (a
+/// parameter's type is fixed unless declared with dynamic typing), which
+/// the parameter services also answer a live set with.
+fn integer_for_double(name: &str, value: i64) -> String {
+    format!(
+        "Wrong parameter type, parameter {name} is of type double, setting it to integer is \
+         not allowed (write {value}.0)"
+    )
+}
+
+/// `-p name:=2` (or `name: 2` in a params file) for a double value of the
+/// set-up is refused, as it is when set live.
+fn refuse_integer_for_double(tree: &Value, name: &str, a: &Assignment) -> Result<(), ParamError> {
+    let declared_double = matches!(tree_value(tree, name), Some(Value::Number(n)) if n.is_f64());
+    match &a.value {
+        Value::Number(n) if declared_double && !n.is_f64() => {
+            let v = n.as_i64().unwrap_or(i64::MAX);
+            Err(value_error(a, integer_for_double(&a.name, v)))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// YAML text of a scalar assignment, for `apply_override`.
 fn scalar_text(a: &Assignment) -> Result<String, ParamError> {
     match &a.value {
@@ -195,6 +225,7 @@ pub fn startup(
             RTF_ALIAS => RTF,
             other => other,
         };
+        refuse_integer_for_double(&tree, name, a)?;
         let text = scalar_text(a)?;
         apply_override(&mut tree, name, &text).map_err(|e| value_error(a, e.to_string()))?;
     }
@@ -471,6 +502,32 @@ mod tests {
     }
 
     #[test]
+    fn an_integer_for_a_double_is_refused_at_start_as_rclcpp_does() {
+        let e = load(&[over(RTF_ALIAS, "2")]).unwrap_err().to_string();
+        assert!(
+            e.contains("parameter real_time_factor is of type double, setting it to integer is not allowed")
+                && e.contains("write 2.0"),
+            "{e}"
+        );
+        let e = load(&[over("supports.lp_front.damping", "900")])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("is of type double"), "{e}");
+        assert_eq!(
+            load(&[over(RTF_ALIAS, "2.0")])
+                .unwrap()
+                .setup
+                .node
+                .real_time_factor,
+            2.0
+        );
+        // integers stay integers
+        assert!(load(&[over("acquisition.block_size", "256")]).is_ok());
+        // live sets: the parameter services refuse the type before the
+        // node sees it (tests/ros/test_param_types.py)
+    }
+
+    #[test]
     fn blocks_longer_than_a_second_are_refused_with_the_limit_named() {
         // 25.6 kHz (preset defect): 25 600 samples are one block a second.
         assert!(load(&[over("acquisition.block_size", "25600")]).is_ok());
@@ -509,14 +566,14 @@ mod tests {
         let mut f = tempfile::NamedTempFile::new().unwrap();
         writeln!(
             f,
-            "/**:\n  ros__parameters:\n    preset: sfd\n    real_time_factor: 0\n\
+            "/**:\n  ros__parameters:\n    preset: sfd\n    real_time_factor: 0.0\n\
              rotor_rig:\n  ros__parameters:\n    supports:\n      lp_front: {{damping: 900.0}}\n    \
-             drive.initial_lp_speed: 400\nother_node:\n  ros__parameters:\n    gravity: 1.0\n"
+             drive.initial_lp_speed: 400.0\nother_node:\n  ros__parameters:\n    gravity: 1.0\n"
         )
         .unwrap();
         let s = load(&[
             ParamItem::File(f.path().into()),
-            over("supports.lp_front.damping", "950"),
+            over("supports.lp_front.damping", "950.0"),
             over("dampers.hp_front.enabled", "true"),
         ])
         .unwrap();
@@ -531,7 +588,7 @@ mod tests {
 
     #[test]
     fn library_messages_name_field_and_rule() {
-        let e = load(&[over("node.real_time_factor", "-2")])
+        let e = load(&[over("node.real_time_factor", "-2.0")])
             .unwrap_err()
             .to_string();
         assert!(e.contains("node.real_time_factor"), "{e}");
@@ -543,7 +600,7 @@ mod tests {
         assert!(e.contains("turbo") && e.contains("defect, sfd"), "{e}");
         let e = load(&[over("gravity", "[1, 2]")]).unwrap_err().to_string();
         assert!(e.contains("list"), "{e}");
-        let e = load(&[over("gravity", "-1")]).unwrap_err().to_string();
+        let e = load(&[over("gravity", "-1.0")]).unwrap_err().to_string();
         assert!(e.contains("gravity") && e.contains(">= 0"), "{e}");
     }
 
