@@ -5,7 +5,7 @@
 # commanded, paced to the wall clock. A status line every 5 s.
 #
 #   launch-scripts/run-node.sh                                   # the default rig
-#   launch-scripts/run-node.sh --ros-args -p preset:=sfd -p real_time_factor:=0
+#   launch-scripts/run-node.sh --ros-args -p preset:=sfd -p real_time_factor:=0.0
 #   launch-scripts/run-node.sh --ros-args --params-file my_rig.yaml -r __ns:=/bench2
 #   launch-scripts/run-node.sh --isolated --duration-s 20        # in a private network namespace
 #
@@ -28,7 +28,7 @@ done
 NODE="$REPO/target/release/rotor_rig_node"
 # ROTOR_RIG_SKIP_BUILD=1: use the existing binary (tests, CI after its build).
 if [[ "${ROTOR_RIG_SKIP_BUILD:-0}" != 1 || ! -x "$NODE" ]]; then
-  (cd "$REPO" && cargo build --release -p rotor-rig-node >&2)
+  (cd "$REPO" && cargo build --release -p rotor_rig >&2)
 fi
 # ros2-client warns without ROS_DISTRO; the venv (if any) is not needed by the node.
 export ROS_DISTRO="${ROS_DISTRO:-jazzy}"

@@ -51,6 +51,11 @@ pub const DEFECT: [&str; 4] = [
     "defect.initial_angle",
 ];
 
+/// Most wall time the node lets pass between two blocks of a stream (at
+/// real time): a peer subscribing to a sensor stream expects data within a
+/// second, and a larger block is only a longer wait and a larger message.
+pub const MAX_BLOCK_PERIOD_S: f64 = 1.0;
+
 /// A parameter source that cannot be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ParamError {
@@ -103,6 +108,36 @@ fn value_error(a: &Assignment, message: impl Into<String>) -> ParamError {
         name: a.name.clone(),
         origin: a.origin.clone(),
         message: message.into(),
+    }
+}
+
+/// The value at a dotted path of the set-up tree.
+fn tree_value<'a>(tree: &'a Value, dotted: &str) -> Option<&'a Value> {
+    dotted
+        .split('.')
+        .try_fold(tree, |node, key| node.as_mapping()?.get(key))
+}
+
+/// Why an integer is refused for a double parameter: rclcpp's words (a
+/// parameter's type is fixed unless declared with dynamic typing), which
+/// the parameter services also answer a live set with.
+fn integer_for_double(name: &str, value: i64) -> String {
+    format!(
+        "Wrong parameter type, parameter {name} is of type double, setting it to integer is \
+         not allowed (write {value}.0)"
+    )
+}
+
+/// `-p name:=2` (or `name: 2` in a params file) for a double value of the
+/// set-up is refused, as it is when set live.
+fn refuse_integer_for_double(tree: &Value, name: &str, a: &Assignment) -> Result<(), ParamError> {
+    let declared_double = matches!(tree_value(tree, name), Some(Value::Number(n)) if n.is_f64());
+    match &a.value {
+        Value::Number(n) if declared_double && !n.is_f64() => {
+            let v = n.as_i64().unwrap_or(i64::MAX);
+            Err(value_error(a, integer_for_double(&a.name, v)))
+        }
+        _ => Ok(()),
     }
 }
 
@@ -190,6 +225,7 @@ pub fn startup(
             RTF_ALIAS => RTF,
             other => other,
         };
+        refuse_integer_for_double(&tree, name, a)?;
         let text = scalar_text(a)?;
         apply_override(&mut tree, name, &text).map_err(|e| value_error(a, e.to_string()))?;
     }
@@ -205,6 +241,7 @@ pub fn startup(
             "use_sim_time is false, but stamps are sim time when real_time_factor != 1".into(),
         );
     }
+    check_block_period(&setup, &source)?;
     if let Some((_, sc)) = &scenario {
         // Refused before anything runs, naming the line and the reason.
         sc.check(&setup.rig)?;
@@ -215,6 +252,26 @@ pub fn startup(
         use_sim_time: meta.use_sim_time,
         scenario,
         warnings,
+    })
+}
+
+/// The node publishes a block at least every [`MAX_BLOCK_PERIOD_S`] of
+/// simulated time: `acquisition.block_size / acquisition.sample_rate_hz`.
+fn check_block_period(setup: &RigSetup, origin: &str) -> Result<(), ParamError> {
+    let acq = &setup.acquisition;
+    let period = acq.block_size as f64 / acq.sample_rate_hz;
+    if period <= MAX_BLOCK_PERIOD_S {
+        return Ok(());
+    }
+    let most = (MAX_BLOCK_PERIOD_S * acq.sample_rate_hz).floor();
+    Err(ParamError::Value {
+        name: "acquisition.block_size".into(),
+        origin: origin.into(),
+        message: format!(
+            "{} samples at {} Hz is one block every {period:.3} s; the node publishes at least \
+             one block every {MAX_BLOCK_PERIOD_S} s, so at most {most} samples at this rate",
+            acq.block_size, acq.sample_rate_hz
+        ),
     })
 }
 
@@ -445,6 +502,57 @@ mod tests {
     }
 
     #[test]
+    fn an_integer_for_a_double_is_refused_at_start_as_rclcpp_does() {
+        let e = load(&[over(RTF_ALIAS, "2")]).unwrap_err().to_string();
+        assert!(
+            e.contains("parameter real_time_factor is of type double, setting it to integer is not allowed")
+                && e.contains("write 2.0"),
+            "{e}"
+        );
+        let e = load(&[over("supports.lp_front.damping", "900")])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("is of type double"), "{e}");
+        assert_eq!(
+            load(&[over(RTF_ALIAS, "2.0")])
+                .unwrap()
+                .setup
+                .node
+                .real_time_factor,
+            2.0
+        );
+        // integers stay integers
+        assert!(load(&[over("acquisition.block_size", "256")]).is_ok());
+        // live sets: the parameter services refuse the type before the
+        // node sees it (tests/ros/test_param_types.py)
+    }
+
+    #[test]
+    fn blocks_longer_than_a_second_are_refused_with_the_limit_named() {
+        // 25.6 kHz (preset defect): 25 600 samples are one block a second.
+        assert!(load(&[over("acquisition.block_size", "25600")]).is_ok());
+        for size in ["25601", "1000000"] {
+            let e = load(&[over("acquisition.block_size", size)])
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("acquisition.block_size")
+                    && e.contains("at least one block every 1 s")
+                    && e.contains("at most 25600 samples"),
+                "{e}"
+            );
+        }
+        // beyond the library's own bound: its rule, before any allocation
+        let e = load(&[over("acquisition.block_size", "1000000000")])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("acquisition.block_size") && e.contains("1048576"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn default_is_preset_defect() {
         let s = load(&[]).unwrap();
         assert_eq!(s.preset, "defect");
@@ -458,14 +566,14 @@ mod tests {
         let mut f = tempfile::NamedTempFile::new().unwrap();
         writeln!(
             f,
-            "/**:\n  ros__parameters:\n    preset: sfd\n    real_time_factor: 0\n\
+            "/**:\n  ros__parameters:\n    preset: sfd\n    real_time_factor: 0.0\n\
              rotor_rig:\n  ros__parameters:\n    supports:\n      lp_front: {{damping: 900.0}}\n    \
-             drive.initial_lp_speed: 400\nother_node:\n  ros__parameters:\n    gravity: 1.0\n"
+             drive.initial_lp_speed: 400.0\nother_node:\n  ros__parameters:\n    gravity: 1.0\n"
         )
         .unwrap();
         let s = load(&[
             ParamItem::File(f.path().into()),
-            over("supports.lp_front.damping", "950"),
+            over("supports.lp_front.damping", "950.0"),
             over("dampers.hp_front.enabled", "true"),
         ])
         .unwrap();
@@ -480,7 +588,7 @@ mod tests {
 
     #[test]
     fn library_messages_name_field_and_rule() {
-        let e = load(&[over("node.real_time_factor", "-2")])
+        let e = load(&[over("node.real_time_factor", "-2.0")])
             .unwrap_err()
             .to_string();
         assert!(e.contains("node.real_time_factor"), "{e}");
@@ -492,7 +600,7 @@ mod tests {
         assert!(e.contains("turbo") && e.contains("defect, sfd"), "{e}");
         let e = load(&[over("gravity", "[1, 2]")]).unwrap_err().to_string();
         assert!(e.contains("list"), "{e}");
-        let e = load(&[over("gravity", "-1")]).unwrap_err().to_string();
+        let e = load(&[over("gravity", "-1.0")]).unwrap_err().to_string();
         assert!(e.contains("gravity") && e.contains(">= 0"), "{e}");
     }
 
