@@ -175,7 +175,7 @@ pub struct Simulation {
     walls: [f64; 3],
     /// Steps that ended with each damper's journal against its wall.
     wall_contacts: [u64; 3],
-    /// Each journal's largest e² since [`Self::take_journal_peaks`], m².
+    /// Each journal's largest e² since [`Self::restart_journal_peaks`], m².
     journal_peak_sq: [f64; 3],
     /// Steps that needed sub-steps (the film or wall was stiff).
     substepped_steps: u64,
@@ -315,8 +315,10 @@ impl Simulation {
         &self.state
     }
 
-    /// Replace the state (e.g. to reset after a blow-up); the step-start
-    /// observation becomes that of the new state.
+    /// Replace the state (e.g. to reset after a blow-up); a damper that is
+    /// on finds its wall at its journal if the journal lies beyond it (as
+    /// at a switch-on), and the step-start observation becomes that of the
+    /// new state.
     pub fn set_state(&mut self, state: State) {
         self.state = state;
         let nominal = self.rig.nominal_walls();
@@ -449,8 +451,9 @@ impl Simulation {
 
     /// The step as `n` equal RK4 sub-steps from first stage `k1`, the
     /// sub-steps' stage times from the closed form but the step's end,
-    /// which is the clock's (`end`). Returns the roller hint.
-    #[inline(never)]
+    /// which is the clock's (`end`). Returns the roller hint. Rare: only
+    /// near a wall, so kept out of the plain step's code.
+    #[cold]
     fn substeps(&mut self, n: u32, k1: State, end: DrivePhases, mut hint: usize) -> usize {
         let (rig, on, walls) = (&self.rig, self.dampers_on, self.walls);
         let h = self.dt / n as f64;
