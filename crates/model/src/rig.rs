@@ -233,9 +233,6 @@ pub struct Rig {
     pub gravity: f64,
     /// The LP and HP rotors' supports summed once from `supports`.
     support_moments: [SupportMoments; 2],
-    /// 1/m_eff at each damper's journal, 1/m + a²/Jd (1/kg): how hard a
-    /// radial force there accelerates it, for the step's stiffness bound.
-    journal_mobility: [f64; 3],
 }
 
 impl Rig {
@@ -291,10 +288,6 @@ impl Rig {
             ],
             gravity: config.gravity,
             support_moments,
-            journal_mobility: supports.map(|sup| {
-                let b = sup.point.rotor.base();
-                1.0 / mass[b] + sup.point.axial * sup.point.axial / mass[b + 2]
-            }),
         }
     }
 
@@ -303,9 +296,13 @@ impl Rig {
         self.dampers.map(|d| d.nominal_wall())
     }
 
-    /// 1/m_eff at each damper's journal (1/kg), in support order.
+    /// 1/m_eff at each damper's journal, 1/m + a²/Jd (1/kg), in support
+    /// order: how hard a radial force there accelerates it.
     pub fn journal_mobility(&self) -> [f64; 3] {
-        self.journal_mobility
+        self.supports.map(|sup| {
+            let b = sup.point.rotor.base();
+            self.inv_mass[b] + sup.point.axial * sup.point.axial * self.inv_mass[b + 2]
+        })
     }
 
     /// Each journal's radial offset e from its damper's centre, m.
