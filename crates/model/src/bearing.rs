@@ -1,30 +1,64 @@
-//! The inter-shaft cylindrical roller bearing with a local defect on its
-//! inner ring (PHYSICS.md §3).
+//! The inter-shaft cylindrical roller bearing and its local defects: on
+//! the inner ring, the outer ring or a roller, one or several at once
+//! (PHYSICS.md §3).
 
-use crate::config::{BearingParams, DefectParams};
+use crate::config::{BearingParams, DefectLocation, DefectParams};
 use crate::fastmath::{pow_10_9, rough_atan2, wrap_to_turn, Phasor, LINE_CONTACT_EXPONENT};
-use std::f64::consts::TAU;
+use std::f64::consts::{PI, TAU};
 
-/// The trapezoidal groove on the inner ring: flat bottom over the middle
-/// 80 % of its span, linear ramps over 10 % at each end.
+impl DefectLocation {
+    /// The radius of the surface that carries the defect: the inner or
+    /// outer raceway's, or the roller's (ro − ri)/2. A defect's angular
+    /// span is its length over this radius.
+    pub fn surface_radius(self, b: &BearingParams) -> f64 {
+        match self {
+            DefectLocation::Inner => b.inner_radius,
+            DefectLocation::Outer => b.outer_radius,
+            DefectLocation::Roller => 0.5 * (b.outer_radius - b.inner_radius),
+        }
+    }
+}
+
+/// A local defect, shaped as a trapezoidal groove: flat bottom over the
+/// middle 80 % of its span, linear ramps over 10 % at each end.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DefectProfile {
     /// Depth δe, m.
     pub depth: f64,
-    /// Angular span Δ = le/ri, rad.
+    /// Angular span Δ = le/r on the surface of radius r that carries it, rad.
     pub span: f64,
     /// Initial angle φe of the leading edge, rad.
     pub initial_angle: f64,
+    /// Which surface carries it.
+    pub location: DefectLocation,
 }
 
 impl DefectProfile {
-    /// The defect of a configuration, if it is present and has depth and length.
-    pub fn from_params(p: &DefectParams, inner_radius: f64) -> Option<Self> {
+    /// The defect of a configuration on bearing `b`, if it is present and
+    /// has depth and length.
+    pub fn from_params(p: &DefectParams, b: &BearingParams) -> Option<Self> {
         (p.present && p.depth > 0.0 && p.length > 0.0).then(|| Self {
             depth: p.depth,
-            span: p.length / inner_radius,
+            span: p.length / p.location.surface_radius(b),
             initial_angle: p.initial_angle,
+            location: p.location,
         })
+    }
+
+    /// Its length along the surface, m (span × that surface's radius).
+    pub fn length(&self, b: &BearingParams) -> f64 {
+        self.span * self.location.surface_radius(b)
+    }
+
+    /// The configuration that gives this profile.
+    pub fn params(&self, b: &BearingParams) -> DefectParams {
+        DefectParams {
+            present: true,
+            depth: self.depth,
+            length: self.length(b),
+            initial_angle: self.initial_angle,
+            location: self.location,
+        }
     }
 
     /// Depth under a roller at angle `psi` ∈ [0, 2π) past the leading edge.
@@ -39,6 +73,27 @@ impl DefectProfile {
             self.depth
         } else {
             self.depth * (self.span - psi) / ramp
+        }
+    }
+
+    /// The depth it takes from roller k's deformation, the roller at
+    /// cage-frame angle `offset` = 2π(k − 1)/Nb.
+    #[inline(always)]
+    fn depth_under(&self, k: usize, offset: f64, phase: &CagePhase) -> f64 {
+        // ψk = (γk − θe) mod 2π with γk = θc + offset and θe the leading
+        // edge: φ1 + φe on the inner ring, φ2 + φe on the outer ring.
+        let past = |ring: f64| self.depth_at(wrap_to_turn(offset + ring - self.initial_angle));
+        match self.location {
+            DefectLocation::Inner => past(phase.past_inner),
+            DefectLocation::Outer => past(phase.past_outer),
+            // The spot on roller 1 meets the outer race where it points
+            // outward (χ = 0) and the inner race half a turn later.
+            DefectLocation::Roller if k == 0 => {
+                let chi = wrap_to_turn(phase.roller_spin + self.initial_angle);
+                let opposite = if chi >= PI { chi - PI } else { chi + PI };
+                self.depth_at(chi) + self.depth_at(opposite)
+            }
+            DefectLocation::Roller => 0.0,
         }
     }
 }
@@ -56,14 +111,20 @@ pub struct BearingForce {
 
 /// The cage's angle at one instant, in the form the force needs: computed
 /// once per instant ([`InterShaftBearing::cage_phase`]) and shared by every
-/// evaluation at it.
+/// evaluation at it. The angles do not depend on the defects (each
+/// defect's own angle φe is taken off where it is used), so a defect
+/// command leaves them valid.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CagePhase {
     /// (cos θc, sin θc).
     pub cage: Phasor,
-    /// Angle of the cage past the defect's leading edge, (θc − θe) mod 2π,
-    /// θe = φ1 + φe (0 without a defect).
-    pub past_defect: f64,
+    /// The cage past the inner ring, (θc − φ1) mod 2π.
+    pub past_inner: f64,
+    /// The cage past the outer ring, (θc − φ2) mod 2π.
+    pub past_outer: f64,
+    /// The rollers' spin angle relative to the cage, from the outward
+    /// radial direction: ri·(θc − φ1)/rr mod 2π, rr = (ro − ri)/2.
+    pub roller_spin: f64,
 }
 
 /// The power law of one roller's contact, Kb·δⁿ: the line contact n = 10/9
@@ -115,15 +176,23 @@ pub struct InterShaftBearing {
     pub inner_radius: f64,
     /// Outer race radius ro.
     pub outer_radius: f64,
-    /// The inner-ring defect, if any.
+    /// The (first) defect, if any: the one a defect command changes.
     pub defect: Option<DefectProfile>,
+    /// Further defects, present at once (the configuration's `defects`).
+    pub more_defects: Vec<DefectProfile>,
     /// 2π(k − 1)/Nb and its cosine and sine, k = 1…Nb.
     offsets: Vec<(f64, f64, f64)>,
 }
 
 impl InterShaftBearing {
-    /// From the configuration.
+    /// From the configuration, with defect `d` (and no further ones).
     pub fn new(b: &BearingParams, d: &DefectParams) -> Self {
+        Self::with_defects(b, d, &[])
+    }
+
+    /// From the configuration, with defect `d` and the further defects
+    /// `more` (those not present are left out).
+    pub fn with_defects(b: &BearingParams, d: &DefectParams, more: &[DefectParams]) -> Self {
         let n = b.rollers as usize;
         let offsets = (0..n)
             .map(|k| {
@@ -137,7 +206,11 @@ impl InterShaftBearing {
             clearance: b.clearance,
             inner_radius: b.inner_radius,
             outer_radius: b.outer_radius,
-            defect: DefectProfile::from_params(d, b.inner_radius),
+            defect: DefectProfile::from_params(d, b),
+            more_defects: more
+                .iter()
+                .filter_map(|p| DefectProfile::from_params(p, b))
+                .collect(),
             offsets,
         }
     }
@@ -172,11 +245,25 @@ impl InterShaftBearing {
     /// advanced by a rotation at constant speed.
     #[inline]
     pub fn cage_phase_with(&self, cage: Phasor, lp_angle: f64, hp_angle: f64) -> CagePhase {
-        // ψk = (γk − θe) mod 2π = (offset_k + (θc − θe)) mod 2π.
-        let past_defect = self.defect.map_or(0.0, |d| {
-            wrap_to_turn(self.cage_angle(lp_angle, hp_angle) - (lp_angle + d.initial_angle))
-        });
-        CagePhase { cage, past_defect }
+        let (ri, ro) = (self.inner_radius, self.outer_radius);
+        // θc − φ1 = ro·(φ2 − φ1)/(ri + ro) and θc − φ2 = ri·(φ1 − φ2)/(ri + ro),
+        // from the difference of the angles rather than of two large ones.
+        let relative = hp_angle - lp_angle;
+        let past_inner = ro * relative / (ri + ro);
+        let past_outer = -ri * relative / (ri + ro);
+        let roller_spin = past_inner * (2.0 * ri / (ro - ri));
+        CagePhase {
+            cage,
+            past_inner: wrap_to_turn(past_inner),
+            past_outer: wrap_to_turn(past_outer),
+            roller_spin: wrap_to_turn(roller_spin),
+        }
+    }
+
+    /// Every defect there is: the first, then the further ones.
+    #[inline]
+    pub fn defects(&self) -> impl Iterator<Item = &DefectProfile> + '_ {
+        self.defect.iter().chain(&self.more_defects)
     }
 
     /// The roller after (`forward`) or before roller k, around the circle.
@@ -336,11 +423,10 @@ impl InterShaftBearing {
         }
         let mut delta = healthy;
         if let Some(d) = &self.defect {
-            let mut psi = offset + phase.past_defect;
-            if psi >= TAU {
-                psi -= TAU;
-            }
-            delta -= d.depth_at(psi);
+            delta -= d.depth_under(k, offset, phase);
+        }
+        for d in &self.more_defects {
+            delta -= d.depth_under(k, offset, phase);
         }
         Some((co, so, healthy, delta))
     }
@@ -433,13 +519,13 @@ impl InterShaftBearing {
 mod tests {
     use super::*;
     use crate::config::RigConfig;
-    use std::f64::consts::PI;
 
     fn profile() -> DefectProfile {
         DefectProfile {
             depth: 20e-6,
             span: 1.0,
             initial_angle: 0.0,
+            location: DefectLocation::Inner,
         }
     }
 
@@ -585,8 +671,9 @@ mod tests {
 
     /// The force summed over every roller, as PHYSICS.md §3 writes it, with
     /// the force error that the sum's own rounding allows: γk = 2πk/Nb + θc
-    /// is rounded to ulp(γk), which moves δk by up to |d|·ulp(γk), times
-    /// the law's slope Kb·n·δk^(n−1).
+    /// is rounded to ulp(γk), which moves δk by up to |d|·ulp(γk) (and the
+    /// defect's depth by its ramp slope times that), times the law's slope
+    /// Kb·n·δk^(n−1).
     fn brute_force(
         b: &InterShaftBearing,
         dx: f64,
@@ -607,7 +694,11 @@ mod tests {
                 fy += b.stiffness * delta.powf(b.exponent) * g.sin();
                 loaded += 1;
                 let slope = b.stiffness * b.exponent * delta.powf(b.exponent - 1.0);
-                rounding += slope * dx.hypot(dy) * 4.0 * f64::EPSILON * g.abs().max(1.0);
+                // ψk is rounded to ulp(γk) too, which moves the depth on
+                // a ramp by its slope δe/(0.1Δ) times that.
+                let ramp_slope = b.defect.map_or(0.0, |d| d.depth / (0.1 * d.span));
+                let angle_error = 4.0 * f64::EPSILON * g.abs().max(a1.abs()).max(1.0);
+                rounding += slope * (dx.hypot(dy) + ramp_slope) * angle_error;
             }
         }
         (fx, fy, loaded, rounding)
@@ -688,5 +779,126 @@ mod tests {
         cfg.defect.present = false;
         let healthy = InterShaftBearing::new(&cfg.bearing, &cfg.defect);
         assert_eq!(healthy.force(d, 0.0, 0.0, 0.0).rollers_loaded, 1);
+    }
+
+    /// One roller at γ = θc, pushed straight at (d, 0), on a bearing with
+    /// the defect `defect`; whether it carries load.
+    fn single_roller_loaded(defect: DefectParams, lp: f64, hp: f64) -> bool {
+        let mut cfg = RigConfig::preset("defect", &[]).unwrap();
+        cfg.bearing.rollers = 1;
+        let b = InterShaftBearing::new(&cfg.bearing, &defect);
+        // Point the load along the roller, whatever the cage angle.
+        let theta_c = b.cage_angle(lp, hp);
+        let d = 15e-6; // less than δ0 + δe: a roller over the defect is free
+        b.force(d * theta_c.cos(), d * theta_c.sin(), lp, hp)
+            .rollers_loaded
+            == 1
+    }
+
+    #[test]
+    fn outer_ring_defect_turns_with_the_hp_rotor() {
+        // The groove's leading edge is at φ2 + φe on the outer ring:
+        // whatever φ1, the roller is free exactly when γ − (φ2 + φe) lies in
+        // [0, Δ], Δ = le/ro.
+        let cfg = RigConfig::preset("defect", &[]).unwrap();
+        let defect = DefectParams {
+            location: DefectLocation::Outer,
+            initial_angle: 0.3,
+            ..cfg.defect
+        };
+        let span = defect.length / cfg.bearing.outer_radius;
+        let mut uniform = uniform_stream(5);
+        let (ri, ro) = (cfg.bearing.inner_radius, cfg.bearing.outer_radius);
+        for _ in 0..500 {
+            let (lp, hp) = (50.0 * uniform(), 50.0 * uniform());
+            let theta_c = (ri * lp + ro * hp) / (ri + ro);
+            let psi = (theta_c - hp - 0.3).rem_euclid(TAU);
+            // Away from the groove's corners, where the ramps decide.
+            let inside = psi > 0.1 * span && psi < 0.9 * span;
+            let outside = psi > span + 1e-9 && psi < TAU - 1e-9;
+            if inside {
+                assert!(!single_roller_loaded(defect, lp, hp), "psi {psi}");
+            } else if outside {
+                assert!(single_roller_loaded(defect, lp, hp), "psi {psi}");
+            }
+        }
+    }
+
+    #[test]
+    fn roller_defect_meets_both_races_on_roller_one_only() {
+        // The spot's angle on roller 1 is χ = φe + ri·(θc − φ1)/rr: it
+        // unloads the roller when χ or χ − π lies in the flat of [0, Δ],
+        // Δ = le/rr, and leaves the other rollers alone.
+        let cfg = RigConfig::preset("defect", &[]).unwrap();
+        let defect = DefectParams {
+            location: DefectLocation::Roller,
+            length: 1.0e-3,
+            initial_angle: -0.2,
+            ..cfg.defect
+        };
+        let (ri, ro) = (cfg.bearing.inner_radius, cfg.bearing.outer_radius);
+        let rr = 0.5 * (ro - ri);
+        let span = defect.length / rr;
+        let mut uniform = uniform_stream(11);
+        let (mut seen_outer, mut seen_inner) = (0, 0);
+        for _ in 0..4000 {
+            let (lp, hp) = (10.0 * uniform(), 10.0 * uniform());
+            let theta_c = (ri * lp + ro * hp) / (ri + ro);
+            let chi = (-0.2 + ri * (theta_c - lp) / rr).rem_euclid(TAU);
+            let flat = |a: f64| a > 0.1 * span && a < 0.9 * span;
+            let clear = |a: f64| a > span + 1e-6 && a < TAU - 1e-6;
+            let opposite = (chi - PI).rem_euclid(TAU);
+            if flat(chi) || flat(opposite) {
+                seen_outer += usize::from(flat(chi));
+                seen_inner += usize::from(flat(opposite));
+                assert!(!single_roller_loaded(defect, lp, hp), "chi {chi}");
+            } else if clear(chi) && clear(opposite) {
+                assert!(single_roller_loaded(defect, lp, hp), "chi {chi}");
+            }
+        }
+        assert!(
+            seen_outer > 0 && seen_inner > 0,
+            "{seen_outer} {seen_inner}"
+        );
+        // Roller 2 of a two-roller bearing never meets the spot.
+        let mut two = cfg.bearing;
+        two.rollers = 2;
+        let b = InterShaftBearing::new(&two, &defect);
+        let healthy = InterShaftBearing::new(
+            &two,
+            &DefectParams {
+                present: false,
+                ..defect
+            },
+        );
+        for _ in 0..500 {
+            let (lp, hp) = (10.0 * uniform(), 10.0 * uniform());
+            let back = b.cage_angle(lp, hp) + PI;
+            let (dx, dy) = (15e-6 * back.cos(), 15e-6 * back.sin());
+            assert_eq!(b.force(dx, dy, lp, hp), healthy.force(dx, dy, lp, hp));
+        }
+    }
+
+    #[test]
+    fn several_defects_add_their_depths() {
+        // An inner and an outer groove under one roller: it is free at a
+        // load that clears one groove's depth but not both.
+        let mut cfg = RigConfig::preset("defect", &[]).unwrap();
+        cfg.bearing.rollers = 1;
+        let inner = DefectParams {
+            depth: 10e-6,
+            initial_angle: -0.05,
+            ..cfg.defect
+        };
+        let outer = DefectParams {
+            location: DefectLocation::Outer,
+            ..inner
+        };
+        let both = InterShaftBearing::with_defects(&cfg.bearing, &inner, &[outer]);
+        let one = InterShaftBearing::new(&cfg.bearing, &inner);
+        let d = 15e-6; // δ0 + 10 µm < d < δ0 + 20 µm
+        assert_eq!(one.force(d, 0.0, 0.0, 0.0).rollers_loaded, 1);
+        assert_eq!(both.force(d, 0.0, 0.0, 0.0).rollers_loaded, 0);
+        assert_eq!(both.defects().count(), 2);
     }
 }

@@ -7,7 +7,7 @@
 //! the rule, and leaves the plant unchanged.
 
 use crate::bearing::DefectProfile;
-use crate::config::{DefectParams, RigConfig, DAMPER_NAMES};
+use crate::config::{DefectLocation, DefectParams, RigConfig, DAMPER_NAMES};
 use crate::rig::DOF;
 use crate::sim::Simulation;
 
@@ -127,7 +127,8 @@ pub enum Command {
     },
     /// Switch the dampers, in support order (`None`: leave as it is).
     Dampers([Option<bool>; 3]),
-    /// Set the inner-ring defect (`present: false` removes it).
+    /// Set the bearing's first defect, at any location (`present: false`
+    /// removes it).
     Defect(DefectParams),
 }
 
@@ -147,8 +148,8 @@ impl Command {
         Command::Dampers(enabled.map(Some))
     }
 
-    /// A defect command as a message gives it: with `present` false the
-    /// other values are kept from `current`.
+    /// An inner-ring defect command as a message gives it: with `present`
+    /// false the other values are kept from `current`.
     pub fn defect(
         present: bool,
         depth: f64,
@@ -156,16 +157,24 @@ impl Command {
         initial_angle: f64,
         current: &DefectParams,
     ) -> Self {
-        Command::Defect(if present {
-            DefectParams {
-                present,
-                depth,
-                length,
-                initial_angle,
-            }
+        let geometry = DefectParams {
+            present,
+            depth,
+            length,
+            initial_angle,
+            location: DefectLocation::Inner,
+        };
+        Self::defect_at(geometry, current)
+    }
+
+    /// A defect command at any location: `wanted` as given when present;
+    /// with `present` false the other values are kept from `current`.
+    pub fn defect_at(wanted: DefectParams, current: &DefectParams) -> Self {
+        Command::Defect(if wanted.present {
+            wanted
         } else {
             DefectParams {
-                present,
+                present: false,
                 ..*current
             }
         })
@@ -237,8 +246,8 @@ impl Command {
                 sim.set_dampers(on);
             }
             Command::Defect(params) => {
-                let ri = sim.rig().config.bearing.inner_radius;
-                sim.set_defect(DefectProfile::from_params(&params, ri));
+                let bearing = sim.rig().config.bearing;
+                sim.set_defect(DefectProfile::from_params(&params, &bearing));
             }
         }
         Ok(())

@@ -1,5 +1,6 @@
 //! Characteristic frequencies of the inter-shaft bearing (PHYSICS.md §3), Hz.
 
+use crate::config::DefectLocation;
 use serde::Serialize;
 
 /// The bearing's characteristic lines at one pair of speeds.
@@ -17,6 +18,11 @@ pub struct CharacteristicFrequencies {
     pub outer_defect_hz: f64,
     /// Varying compliance (roller passing in the fixed frame) fvc = Nb·fc.
     pub varying_compliance_hz: f64,
+    /// A roller's spin relative to the cage,
+    /// fs = ri·ro·|fH − fL|/((ri + ro)·rr), rr = (ro − ri)/2.
+    pub roller_spin_hz: f64,
+    /// Roller defect: the spot meets a race twice per spin, 2·fs.
+    pub roller_defect_hz: f64,
 }
 
 impl CharacteristicFrequencies {
@@ -26,6 +32,8 @@ impl CharacteristicFrequencies {
         let (fl, fh) = (lp_rad_s / tau, hp_rad_s / tau);
         let nb = f64::from(rollers);
         let fc = (ri * fl + ro * fh) / (ri + ro);
+        let roller_radius = 0.5 * (ro - ri);
+        let fs = ri * ro * (fh - fl).abs() / ((ri + ro) * roller_radius);
         Self {
             lp_hz: fl,
             hp_hz: fh,
@@ -33,6 +41,17 @@ impl CharacteristicFrequencies {
             inner_defect_hz: nb * (fl - fc).abs(),
             outer_defect_hz: nb * (fh - fc).abs(),
             varying_compliance_hz: nb * fc,
+            roller_spin_hz: fs,
+            roller_defect_hz: 2.0 * fs,
+        }
+    }
+
+    /// The line a defect at `location` makes: fi, fo or 2·fs.
+    pub fn defect_line_hz(&self, location: DefectLocation) -> f64 {
+        match location {
+            DefectLocation::Inner => self.inner_defect_hz,
+            DefectLocation::Outer => self.outer_defect_hz,
+            DefectLocation::Roller => self.roller_defect_hz,
         }
     }
 }
@@ -54,6 +73,34 @@ mod tests {
         assert!((f.outer_defect_hz - fo).abs() < 1e-12 * fo);
         // fi + fo = Nb·|fH − fL| for co-rotating rings.
         assert!((f.inner_defect_hz + f.outer_defect_hz - 8.0 * (fh - fl)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn roller_lines_follow_the_kinematics() {
+        // The fs = ri·ro·|fH − fL|/((ri+ro)·rr) equals PHYSICS.md
+        // §3's spin relative to the cage, 2·ri·ro·|fH − fL|/(ro² − ri²), and
+        // with the outer ring still reduces to the textbook ball-spin
+        // frequency D/(2d)·fL·(1 − (d/D)²) (d roller diameter, D pitch
+        // diameter).
+        let (ri, ro) = (0.058, 0.066);
+        let f = CharacteristicFrequencies::new(700.0, 896.0, 8, ri, ro);
+        let (fl, fh) = (700.0 / std::f64::consts::TAU, 896.0 / std::f64::consts::TAU);
+        let spin = 2.0 * ri * ro * (fh - fl) / (ro * ro - ri * ri);
+        assert!((f.roller_spin_hz - spin).abs() < 1e-12 * spin);
+        assert!((f.roller_defect_hz - 2.0 * spin).abs() < 1e-12 * spin);
+        assert!(
+            (f.roller_spin_hz - 240.75).abs() < 0.01,
+            "{}",
+            f.roller_spin_hz
+        );
+        let still = CharacteristicFrequencies::new(100.0, 0.0, 10, 0.04, 0.06);
+        let (d, pitch) = (0.02, 0.10);
+        let fl = 100.0 / std::f64::consts::TAU;
+        let textbook = pitch / (2.0 * d) * fl * (1.0 - (d / pitch).powi(2));
+        assert!((still.roller_spin_hz - textbook).abs() < 1e-12 * textbook);
+        assert_eq!(f.defect_line_hz(DefectLocation::Inner), f.inner_defect_hz);
+        assert_eq!(f.defect_line_hz(DefectLocation::Outer), f.outer_defect_hz);
+        assert_eq!(f.defect_line_hz(DefectLocation::Roller), f.roller_defect_hz);
     }
 
     #[test]

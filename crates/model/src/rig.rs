@@ -277,7 +277,11 @@ impl Rig {
             supports,
             bearing_lp: point(Rotor::Lp, -g.l5),
             bearing_hp: point(Rotor::Hp, -g.l4),
-            bearing: InterShaftBearing::new(&config.bearing, &config.defect),
+            bearing: InterShaftBearing::with_defects(
+                &config.bearing,
+                &config.defect,
+                &config.defects,
+            ),
             dampers: config
                 .dampers
                 .by_support()
@@ -291,19 +295,17 @@ impl Rig {
         }
     }
 
-    /// Insert, change or remove the inner-ring defect; it acts from the next
-    /// evaluation on. `config.defect` is kept in sync (its length is
-    /// span·ri). A profile without depth or span counts as no defect, as in
+    /// Insert, change or remove the bearing's first defect; it acts from
+    /// the next evaluation on. `config.defect` is kept in sync (its length
+    /// is span × the radius of the surface that carries it). A profile
+    /// without depth or span counts as no defect, as in
     /// [`DefectProfile::from_params`].
     pub(crate) fn set_defect(&mut self, defect: Option<DefectProfile>) {
         let defect = defect.filter(|d| d.depth > 0.0 && d.span > 0.0);
         self.bearing.defect = defect;
-        let params = &mut self.config.defect;
-        params.present = defect.is_some();
-        if let Some(d) = defect {
-            params.depth = d.depth;
-            params.length = d.span * self.config.bearing.inner_radius;
-            params.initial_angle = d.initial_angle;
+        match defect {
+            Some(d) => self.config.defect = d.params(&self.config.bearing),
+            None => self.config.defect.present = false,
         }
     }
 

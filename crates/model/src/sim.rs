@@ -489,7 +489,7 @@ mod tests {
                 p.hp.sin,
                 p.cage.cage.cos,
                 p.cage.cage.sin,
-                p.cage.past_defect,
+                p.cage.past_inner,
             ]
         };
         let (fa, fb) = (a.disc_forces_for_tests(), b.disc_forces_for_tests());

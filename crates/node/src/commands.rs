@@ -17,6 +17,7 @@ use ros2_glue::logging::{LogLimit, Logger};
 use ros2_glue::parameters::{ParameterOwner, ParameterServer};
 use ros2_glue::ros_args::Severity;
 use rotor_model::command::{Command, CommandError};
+use rotor_model::config::{DefectLocation, DefectParams};
 
 use crate::msgs::{DefectCommand, SfdEnable, SpeedCommand};
 use crate::params::{self, LiveChange};
@@ -51,35 +52,48 @@ impl Default for Commands {
 
 /// A message that asks for a [`Command`].
 trait AsCommand {
-    /// The command, judged against the rig as it is.
-    fn command(&self, rig: &RigLoop) -> Command;
+    /// The command, judged against the rig as it is (or why the message
+    /// names none).
+    fn command(&self, rig: &RigLoop) -> Result<Command, CommandError>;
 }
 
 impl AsCommand for SpeedCommand {
-    fn command(&self, _: &RigLoop) -> Command {
-        Command::speed(
+    fn command(&self, _: &RigLoop) -> Result<Command, CommandError> {
+        Ok(Command::speed(
             self.target_lp_speed_rad_s,
             self.ramp_rate_rad_s2,
             self.speed_ratio,
-        )
+        ))
     }
 }
 
 impl AsCommand for SfdEnable {
-    fn command(&self, _: &RigLoop) -> Command {
-        Command::dampers([self.lp_front, self.lp_rear, self.hp_front])
+    fn command(&self, _: &RigLoop) -> Result<Command, CommandError> {
+        Ok(Command::dampers([
+            self.lp_front,
+            self.lp_rear,
+            self.hp_front,
+        ]))
     }
 }
 
 impl AsCommand for DefectCommand {
-    fn command(&self, rig: &RigLoop) -> Command {
-        Command::defect(
-            self.present,
-            self.depth_m,
-            self.length_m,
-            self.initial_angle_rad,
-            &rig.defect(),
-        )
+    fn command(&self, rig: &RigLoop) -> Result<Command, CommandError> {
+        let location =
+            DefectLocation::from_code(self.location).ok_or_else(|| CommandError::Defect {
+                message: format!(
+                    "location = {}: must be 0 (inner), 1 (outer) or 2 (roller)",
+                    self.location
+                ),
+            })?;
+        let wanted = DefectParams {
+            present: self.present,
+            depth: self.depth_m,
+            length: self.length_m,
+            initial_angle: self.initial_angle_rad,
+            location,
+        };
+        Ok(Command::defect_at(wanted, &rig.defect()))
     }
 }
 
@@ -106,8 +120,12 @@ fn accepted_line(c: &Command) -> String {
             )
         }
         Command::Defect(d) => format!(
-            "defect command: present={} depth={} m length={} m initial_angle={} rad",
-            d.present, d.depth, d.length, d.initial_angle
+            "defect command: present={} location={} depth={} m length={} m initial_angle={} rad",
+            d.present,
+            d.location.name(),
+            d.depth,
+            d.length,
+            d.initial_angle
         ),
     }
 }
@@ -146,9 +164,9 @@ impl Commands {
         for inbound in inbox.poll(MAX_TAKES_PER_TICK) {
             match inbound {
                 Inbound::Message(m) => {
-                    let c = m.command(rig);
-                    match submit(rig, c) {
-                        Ok(()) => {
+                    let submitted = m.command(rig).and_then(|c| submit(rig, c).map(|()| c));
+                    match submitted {
+                        Ok(c) => {
                             rig.counters.accepted += 1;
                             log.throttled(
                                 &mut self.limits[limit],

@@ -22,8 +22,9 @@
 //! optional `ratio` (the HP/LP speed ratio from then on). The speed before
 //! the first segment, and after the last, is whatever the rig holds. A
 //! `defect` event names `present` and any of `depth` (m), `length` (m),
-//! `initial_angle` (φe, rad, the leading edge's angle on the inner ring
-//! relative to the LP rotor's zero): fields left out keep their values. A
+//! `initial_angle` (φe, rad, the leading edge's angle on its ring relative
+//! to that rotor's zero), `location` (`inner`, `outer`, `roller`;
+//! PHYSICS.md §3): fields left out keep their values. A
 //! `defect_growth` makes the depth (`depth_rate`, m/s, up to `until_depth`)
 //! and/or the length (`length_rate`, `until_length`) grow linearly from
 //! then on; a later `defect` event ends it.
@@ -47,7 +48,7 @@ pub use runner::{Planned, ScenarioRunner, TimedCommand};
 pub use truth::GroundTruth;
 
 use rotor_model::command::{Command, Ramp};
-use rotor_model::config::{ConfigError, DefectParams, RigConfig, PRESETS};
+use rotor_model::config::{ConfigError, DefectLocation, DefectParams, RigConfig, PRESETS};
 use serde::Deserialize;
 use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
@@ -186,8 +187,12 @@ pub struct DefectChange {
     pub depth: Option<f64>,
     /// Arc length le, m.
     pub length: Option<f64>,
-    /// Angle φe of the leading edge relative to the LP rotor's zero, rad.
+    /// Angle φe of the leading edge relative to the zero of the rotor
+    /// whose ring carries it (for a roller defect, the spot's angle on
+    /// roller 1), rad.
     pub initial_angle: Option<f64>,
+    /// Where it sits: `inner`, `outer` or `roller`.
+    pub location: Option<DefectLocation>,
 }
 
 /// Linear growth of the defect from the event on.
@@ -599,8 +604,6 @@ impl Scenario {
             }
         }
 
-        let ri = config.bearing.inner_radius;
-        let circumference = TAU * ri;
         let mut track = DefectTrack {
             params: config.defect,
             growth: None,
@@ -615,6 +618,7 @@ impl Scenario {
                     p.depth = d.depth.unwrap_or(p.depth);
                     p.length = d.length.unwrap_or(p.length);
                     p.initial_angle = d.initial_angle.unwrap_or(p.initial_angle);
+                    p.location = d.location.unwrap_or(p.location);
                     Command::Defect(p)
                         .check(config)
                         .map_err(|err| errors.invalid(e.line, format!("event {n}: {err}")))?;
@@ -635,8 +639,18 @@ impl Scenario {
                             ),
                         ));
                     }
+                    let circumference = TAU * now.location.surface_radius(&config.bearing);
                     check_growth(&g, &now, circumference)
                         .map_err(|reason| errors.invalid(e.line, format!("event {n}: {reason}")))?;
+                    // The grown defect obeys the rules of its surface.
+                    let grown = DefectParams {
+                        depth: g.until_depth.unwrap_or(now.depth),
+                        length: g.until_length.unwrap_or(now.length),
+                        ..now
+                    };
+                    Command::Defect(grown)
+                        .check(config)
+                        .map_err(|err| errors.invalid(e.line, format!("event {n}: {err}")))?;
                     track = DefectTrack {
                         params: now,
                         growth: Some((e.at, g)),
@@ -683,7 +697,7 @@ fn check_growth(g: &DefectGrowth, now: &DefectParams, circumference: f64) -> Res
             Some(u) if u.is_finite() && u > now.length && u < circumference => {}
             Some(u) => {
                 return Err(format!(
-                    "`until_length` = {u} m must be longer than the length then ({} m) and shorter than the inner ring's circumference {circumference} m",
+                    "`until_length` = {u} m must be longer than the length then ({} m) and shorter than the circumference of the surface that carries it, {circumference} m",
                     now.length
                 ))
             }

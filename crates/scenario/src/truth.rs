@@ -1,6 +1,8 @@
 //! The ground truth of a run: what the model is doing at an instant, to
 //! label the sensor data with.
 
+use rotor_model::bearing::DefectProfile;
+use rotor_model::config::DefectLocation;
 use rotor_model::frequencies::CharacteristicFrequencies;
 use rotor_model::sim::Simulation;
 use std::f64::consts::TAU;
@@ -15,17 +17,32 @@ use std::f64::consts::TAU;
 pub struct GroundTruth {
     /// Simulated time, s.
     pub time: f64,
-    /// Whether the inner ring carries a defect.
+    /// Whether the bearing carries its (first) defect.
     pub defect_present: bool,
+    /// Where it sits (inner without a defect).
+    pub defect_location: DefectLocation,
     /// Defect depth δe, m (0 without a defect).
     pub defect_depth: f64,
     /// Defect arc length le, m (0 without a defect).
     pub defect_length: f64,
-    /// Defect angular span Δ = le/ri, rad (0 without a defect).
+    /// Defect angular span Δ = le/r on its surface of radius r, rad (0
+    /// without a defect).
     pub defect_span: f64,
-    /// Leading-edge angle θe = φ1 + φe wrapped to [0, 2π), rad (0 without
-    /// a defect).
+    /// Leading-edge angle wrapped to [0, 2π), rad (0 without a defect):
+    /// θe = φ1 + φe on the inner ring, φ2 + φe on the outer ring; for a
+    /// roller defect the spot's angle χ on roller 1 from the outward
+    /// radial direction.
     pub defect_angle: f64,
+    /// The first defect's characteristic line at the present speeds (fi,
+    /// fo or 2·fs), Hz (0 without a defect).
+    pub defect_line_hz: f64,
+    /// Defects present: the first and the rig file's further ones.
+    pub defect_count: u32,
+    /// Cage angle θc wrapped to [0, 2π), with slip, rad.
+    pub cage_angle: f64,
+    /// Slip: the relative deviation of the cage's speed over the inner
+    /// ring from rolling without slip, now.
+    pub cage_slip: f64,
     /// LP rotor speed, rad/s.
     pub lp_speed: f64,
     /// HP rotor speed, rad/s.
@@ -46,26 +63,39 @@ impl GroundTruth {
         let t = sim.time();
         let k = sim.drive.at(t);
         let b = &sim.rig().bearing;
+        let params = &sim.rig().config.bearing;
         let defect = b.defect;
+        let frequencies = CharacteristicFrequencies::new(
+            k.lp.speed,
+            k.hp.speed,
+            b.rollers() as u32,
+            b.inner_radius,
+            b.outer_radius,
+        );
+        let phase = b.cage_phase(k.lp.angle, k.hp.angle);
+        let defect_angle = |d: &DefectProfile| match d.location {
+            DefectLocation::Inner => (k.lp.angle + d.initial_angle).rem_euclid(TAU),
+            DefectLocation::Outer => (k.hp.angle + d.initial_angle).rem_euclid(TAU),
+            DefectLocation::Roller => (phase.roller_spin + d.initial_angle).rem_euclid(TAU),
+        };
         Self {
             time: t,
             defect_present: defect.is_some(),
+            defect_location: defect.map_or(DefectLocation::Inner, |d| d.location),
             defect_depth: defect.map_or(0.0, |d| d.depth),
-            defect_length: defect.map_or(0.0, |d| d.span * b.inner_radius),
+            defect_length: defect.map_or(0.0, |d| d.length(params)),
             defect_span: defect.map_or(0.0, |d| d.span),
-            defect_angle: defect.map_or(0.0, |d| (k.lp.angle + d.initial_angle).rem_euclid(TAU)),
+            defect_angle: defect.as_ref().map_or(0.0, defect_angle),
+            defect_line_hz: defect.map_or(0.0, |d| frequencies.defect_line_hz(d.location)),
+            defect_count: b.defects().count() as u32,
+            cage_angle: b.cage_angle(k.lp.angle, k.hp.angle).rem_euclid(TAU),
+            cage_slip: 0.0,
             lp_speed: k.lp.speed,
             hp_speed: k.hp.speed,
             lp_angle: k.lp.angle.rem_euclid(TAU),
             hp_angle: k.hp.angle.rem_euclid(TAU),
             dampers_on: sim.dampers_on(),
-            frequencies: CharacteristicFrequencies::new(
-                k.lp.speed,
-                k.hp.speed,
-                b.rollers() as u32,
-                b.inner_radius,
-                b.outer_radius,
-            ),
+            frequencies,
         }
     }
 }

@@ -105,6 +105,13 @@ pub struct RigState {
     pub inner_defect_freq_hz: f64,
     pub outer_defect_freq_hz: f64,
     pub roller_pass_freq_hz: f64,
+    pub defect_location: u8,
+    pub defect_count: u32,
+    pub defect_freq_hz: f64,
+    pub roller_spin_freq_hz: f64,
+    pub roller_defect_freq_hz: f64,
+    pub cage_angle_rad: f64,
+    pub cage_slip: f64,
     pub real_time_factor: f64,
     pub overruns: u64,
     pub refused_commands: u64,
@@ -150,6 +157,8 @@ pub struct DefectCommand {
     pub length_m: f64,
     /// rad.
     pub initial_angle_rad: f64,
+    /// `LOCATION_INNER` 0, `LOCATION_OUTER` 1, `LOCATION_ROLLER` 2.
+    pub location: u8,
 }
 
 /// diagnostic_msgs/msg/KeyValue

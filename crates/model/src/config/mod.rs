@@ -178,7 +178,51 @@ pub struct BearingParams {
     pub clearance: f64,
 }
 
-/// The local defect on the inner ring (PHYSICS.md §3).
+/// Where a local defect sits (PHYSICS.md §3): on the inner ring (it turns
+/// with the LP rotor), on the outer ring (it turns with the HP rotor) or on
+/// roller 1's surface (it meets both races).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DefectLocation {
+    /// On the inner raceway (the LP shaft's ring).
+    #[default]
+    Inner,
+    /// On the outer raceway (the HP shaft's ring).
+    Outer,
+    /// On the surface of roller 1.
+    Roller,
+}
+
+impl DefectLocation {
+    /// Every location, in message-code order.
+    pub const ALL: [DefectLocation; 3] = [Self::Inner, Self::Outer, Self::Roller];
+
+    /// The name used in rig files and messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Inner => "inner",
+            Self::Outer => "outer",
+            Self::Roller => "roller",
+        }
+    }
+
+    /// The code of `rotor_rig_msgs` (`LOCATION_INNER` = 0, `LOCATION_OUTER`
+    /// = 1, `LOCATION_ROLLER` = 2).
+    pub fn code(self) -> u8 {
+        match self {
+            Self::Inner => 0,
+            Self::Outer => 1,
+            Self::Roller => 2,
+        }
+    }
+
+    /// The location of a message code, if it is one.
+    pub fn from_code(code: u8) -> Option<Self> {
+        Self::ALL.get(usize::from(code)).copied()
+    }
+}
+
+/// A local defect of the inter-shaft bearing (PHYSICS.md §3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DefectParams {
@@ -188,8 +232,13 @@ pub struct DefectParams {
     pub depth: f64,
     /// Arc length le, m.
     pub length: f64,
-    /// Initial angle φe of the leading edge, rad.
+    /// Initial angle φe of the leading edge, rad (on the ring it sits on;
+    /// for a roller defect, the spot's angle on the roller from the
+    /// outward radial direction).
     pub initial_angle: f64,
+    /// Which surface carries it (inner when left out).
+    #[serde(default)]
+    pub location: DefectLocation,
 }
 
 /// One squeeze film damper (PHYSICS.md §4).
@@ -272,8 +321,12 @@ pub struct RigConfig {
     pub drive: Drive,
     /// Inter-shaft bearing.
     pub bearing: BearingParams,
-    /// Inner-ring defect.
+    /// The bearing's (first) local defect.
     pub defect: DefectParams,
+    /// Further local defects, present at once with `defect` (any
+    /// locations; absent from the presets).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub defects: Vec<DefectParams>,
     /// Squeeze film dampers.
     pub dampers: Dampers,
     /// Gravitational acceleration, m/s² (acts along −y).
@@ -381,7 +434,7 @@ pub const DAMPER_NAMES: [&str; 3] = ["lp-front", "lp-rear", "hp-front"];
 
 impl RigConfig {
     /// The top-level keys this crate owns, in file order.
-    pub const SECTIONS: [&'static str; 10] = [
+    pub const SECTIONS: [&'static str; 11] = [
         "rotors",
         "geometry",
         "supports",
@@ -389,6 +442,7 @@ impl RigConfig {
         "drive",
         "bearing",
         "defect",
+        "defects",
         "dampers",
         "gravity",
         "solver",

@@ -1,7 +1,8 @@
 //! Physical rules a configuration must satisfy; each failure names the field
 //! and the rule, so the user can fix the file without reading code.
 
-use super::{BearingParams, ConfigError, DefectParams, RigConfig};
+use super::{BearingParams, ConfigError, DefectLocation, DefectParams, RigConfig};
+use std::f64::consts::{PI, TAU};
 
 /// Collects the checks for one source text.
 struct Checker<'a> {
@@ -33,50 +34,73 @@ impl Checker<'_> {
             Err(self.err(field, v, "must be finite and >= 0"))
         }
     }
-
-    fn finite(&self, field: &str, v: f64) -> Result<(), ConfigError> {
-        if v.is_finite() {
-            Ok(())
-        } else {
-            Err(self.err(field, v, "must be finite"))
-        }
-    }
 }
 
 impl DefectParams {
-    /// The defect's own rules on bearing `b`: finite, non-negative sizes,
-    /// depth and length when present, a depth below the roller radius and
-    /// a length below the inner ring's circumference. A defect command is
-    /// judged by these alone (it changes nothing else), at every step of a
-    /// growth, so they cost no allocation when they pass.
+    /// The defect's own rules on bearing `b`, named as `defect.…`.
     pub fn check(&self, b: &BearingParams, source: &str) -> Result<(), ConfigError> {
+        self.check_as(b, source, "defect")
+    }
+
+    /// The defect's own rules on bearing `b`, its fields named under
+    /// `prefix` (`defect`, `defects[1]`): finite, non-negative sizes, depth
+    /// and length when present, a depth below the roller radius and a
+    /// length below the surface that carries it (the ring's circumference;
+    /// half the roller's, so that the spot's two contacts, half a turn of
+    /// the roller apart, never overlap). A defect command is judged by
+    /// these alone (it changes nothing else), at every step of a growth,
+    /// so they cost no allocation when they pass.
+    pub fn check_as(
+        &self,
+        b: &BearingParams,
+        source: &str,
+        prefix: &str,
+    ) -> Result<(), ConfigError> {
         let c = Checker { source };
         let f = self;
-        c.non_negative("defect.depth", f.depth)?;
-        c.non_negative("defect.length", f.length)?;
-        c.finite("defect.initial_angle", f.initial_angle)?;
-        if f.present {
-            // A present defect without depth or length would silently be
-            // no defect at all.
-            c.positive("defect.depth", f.depth)?;
-            c.positive("defect.length", f.length)?;
+        let field = |name: &str| format!("{prefix}.{name}");
+        let fail = |name: &str, v: f64, rule: &str| Err(c.err(&field(name), v, rule));
+        if !(f.depth.is_finite() && f.depth >= 0.0) {
+            return fail("depth", f.depth, "must be finite and >= 0");
+        }
+        if !(f.length.is_finite() && f.length >= 0.0) {
+            return fail("length", f.length, "must be finite and >= 0");
+        }
+        if !f.initial_angle.is_finite() {
+            return fail("initial_angle", f.initial_angle, "must be finite");
+        }
+        // A present defect without depth or length would silently be no
+        // defect at all.
+        if f.present && f.depth <= 0.0 {
+            return fail("depth", f.depth, "must be finite and > 0");
+        }
+        if f.present && f.length <= 0.0 {
+            return fail("length", f.length, "must be finite and > 0");
         }
         let roller_radius = 0.5 * (b.outer_radius - b.inner_radius);
         if f.depth >= roller_radius {
-            return Err(c.err(
-            "defect.depth",
-            f.depth,
-            &format!(
-                "must be smaller than the roller radius (bearing.outer_radius - bearing.inner_radius)/2 = {roller_radius} m"
-            ),
-        ));
+            return fail(
+                "depth",
+                f.depth,
+                &format!(
+                    "must be smaller than the roller radius (bearing.outer_radius - bearing.inner_radius)/2 = {roller_radius} m"
+                ),
+            );
         }
-        if f.length >= std::f64::consts::TAU * b.inner_radius {
-            return Err(c.err(
-                "defect.length",
+        let (limit, surface) = match f.location {
+            DefectLocation::Inner => (TAU * b.inner_radius, "the inner ring's circumference"),
+            DefectLocation::Outer => (TAU * b.outer_radius, "the outer ring's circumference"),
+            DefectLocation::Roller => (
+                PI * roller_radius,
+                "half a roller's circumference (pi*(bearing.outer_radius - bearing.inner_radius)/2)",
+            ),
+        };
+        if f.length >= limit {
+            return fail(
+                "length",
                 f.length,
-                "must be shorter than the inner ring's circumference",
-            ));
+                &format!("must be shorter than {surface} = {limit} m"),
+            );
         }
         Ok(())
     }
@@ -163,6 +187,9 @@ impl RigConfig {
         c.non_negative("bearing.clearance", b.clearance)?;
 
         self.defect.check(b, source)?;
+        for (i, d) in self.defects.iter().enumerate() {
+            d.check_as(b, source, &format!("defects[{i}]"))?;
+        }
 
         for (name, sfd) in ["lp_front", "lp_rear", "hp_front"]
             .iter()
