@@ -23,6 +23,9 @@ bearing:
   contact_stiffness: 1.0e8   # N/m^(10/9)
   exponent: 1.1111111111111112   # 10/9, line contact
   clearance: 1.0e-6
+  slip: 0.0                  # relative RMS cage slip (PHYSICS.md §3); 0 = rolling without slip
+  slip_correlation_time: 0.02   # s, Ornstein-Uhlenbeck
+  slip_seed: 0
 defect:
   present: true
   depth: 20.0e-6

@@ -245,12 +245,26 @@ impl InterShaftBearing {
     /// advanced by a rotation at constant speed.
     #[inline]
     pub fn cage_phase_with(&self, cage: Phasor, lp_angle: f64, hp_angle: f64) -> CagePhase {
+        self.slipped_cage_phase_with(cage, lp_angle, hp_angle, 0.0)
+    }
+
+    /// [`Self::cage_phase_with`] for a cage that lags rolling without slip
+    /// by `lag` rad (θc = the no-slip angle + lag; [`crate::slip`]), with
+    /// `cage` the phasor of that slipped angle.
+    #[inline]
+    pub fn slipped_cage_phase_with(
+        &self,
+        cage: Phasor,
+        lp_angle: f64,
+        hp_angle: f64,
+        lag: f64,
+    ) -> CagePhase {
         let (ri, ro) = (self.inner_radius, self.outer_radius);
         // θc − φ1 = ro·(φ2 − φ1)/(ri + ro) and θc − φ2 = ri·(φ1 − φ2)/(ri + ro),
         // from the difference of the angles rather than of two large ones.
         let relative = hp_angle - lp_angle;
-        let past_inner = ro * relative / (ri + ro);
-        let past_outer = -ri * relative / (ri + ro);
+        let past_inner = ro * relative / (ri + ro) + lag;
+        let past_outer = -ri * relative / (ri + ro) + lag;
         let roller_spin = past_inner * (2.0 * ri / (ro - ri));
         CagePhase {
             cage,

@@ -33,6 +33,7 @@ pub mod frequencies;
 pub mod linear;
 pub mod rig;
 pub mod sim;
+pub mod slip;
 pub mod solver;
 
 pub use rig::{coord, DrivePhases, Forces, Rig, Rotor, ShaftPoint, State, Support, DOF, STATE_LEN};

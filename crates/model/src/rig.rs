@@ -335,6 +335,18 @@ impl Rig {
         self.phases_with(drive, lp, hp, cage)
     }
 
+    /// [`Self::phases`] with the cage lagging rolling without slip by
+    /// `lag` rad ([`crate::slip`]).
+    #[inline]
+    pub fn slipped_phases(&self, drive: &DriveState, lag: f64) -> DrivePhases {
+        let cage = self.bearing.cage_angle(drive.lp.angle, drive.hp.angle) + lag;
+        let (lp, hp) = (
+            Phasor::of_angle(drive.lp.angle),
+            Phasor::of_angle(drive.hp.angle),
+        );
+        self.slipped_phases_with(drive, lp, hp, Phasor::of_angle(cage), lag)
+    }
+
     /// The phases at kinematics `drive` when (cos, sin) of the LP, HP and
     /// cage angles are already known.
     #[inline]
@@ -344,6 +356,20 @@ impl Rig {
         lp: Phasor,
         hp: Phasor,
         cage: Phasor,
+    ) -> DrivePhases {
+        self.slipped_phases_with(drive, lp, hp, cage, 0.0)
+    }
+
+    /// [`Self::phases_with`] for a cage lagging rolling without slip by
+    /// `lag` rad, `cage` the phasor of the slipped cage angle.
+    #[inline]
+    pub fn slipped_phases_with(
+        &self,
+        drive: &DriveState,
+        lp: Phasor,
+        hp: Phasor,
+        cage: Phasor,
+        lag: f64,
     ) -> DrivePhases {
         // Unbalance m·e·(ω²·cos φ + φ̈·sin φ, ω²·sin φ − φ̈·cos φ), and the
         // weight, at the disc centres.
@@ -363,7 +389,7 @@ impl Rig {
             hp,
             cage: self
                 .bearing
-                .cage_phase_with(cage, drive.lp.angle, drive.hp.angle),
+                .slipped_cage_phase_with(cage, drive.lp.angle, drive.hp.angle, lag),
             disc_forces: [lp_x, lp_y, hp_x, hp_y],
         }
     }

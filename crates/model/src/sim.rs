@@ -8,6 +8,7 @@ use crate::drive::{Drive, DriveState};
 use crate::fastmath::Phasor;
 use crate::linear::static_equilibrium;
 use crate::rig::{DrivePhases, Forces, Rig, State, DOF, STATE_LEN};
+use crate::slip::CageSlip;
 use crate::solver::{Rk4, Stage};
 
 /// Displacements larger than this (m) are taken as a numerical blow-up: the
@@ -82,14 +83,15 @@ impl StageClock {
     /// A step count no simulation reaches.
     const INVALID: u64 = u64::MAX;
 
-    /// The clock at step `step` of program `drive`, from the closed form.
-    fn synchronised(rig: &Rig, drive: &Drive, step: u64, dt: f64) -> Self {
+    /// The clock at step `step` of program `drive`, from the closed form,
+    /// the cage lagging rolling without slip by `cage_lag`.
+    fn synchronised(rig: &Rig, drive: &Drive, step: u64, dt: f64, cage_lag: f64) -> Self {
         let now_drive = drive.at(step as f64 * dt);
         Self {
             drive: *drive,
             step,
             now_drive,
-            now: rig.phases(&now_drive),
+            now: rig.slipped_phases(&now_drive, cage_lag),
             half_step: None,
             since_sync: 0,
         }
@@ -105,10 +107,23 @@ impl StageClock {
     /// phasors are rotated (and every [`RESYNC_STEPS`] steps the end is
     /// taken from the closed form); during a ramp, the closed form at both
     /// instants.
-    fn advance(&mut self, rig: &Rig, dt: f64) -> DrivePhases {
+    fn advance(&mut self, rig: &Rig, dt: f64, slip: Option<&mut CageSlip>) -> DrivePhases {
         let t = self.step as f64 * dt;
         let mid_drive = self.drive.at(t + 0.5 * dt);
         let end_drive = self.drive.at((self.step + 1) as f64 * dt);
+        if let Some(slip) = slip {
+            // A slipping cage turns at no constant speed: the closed form
+            // at both instants, with the lag the slip process reaches there.
+            let rolling =
+                |d: &DriveState| rig.bearing.cage_speed(d.lp.speed, d.hp.speed) - d.lp.speed;
+            let lag_mid = slip.advance(0.5 * dt, rolling(&self.now_drive), rolling(&mid_drive));
+            let lag_end = slip.advance(0.5 * dt, rolling(&mid_drive), rolling(&end_drive));
+            self.half_step = None;
+            self.step += 1;
+            self.now_drive = end_drive;
+            self.now = rig.slipped_phases(&end_drive, lag_end);
+            return rig.slipped_phases(&mid_drive, lag_mid);
+        }
         let rotation = if !self.drive.holds_from(t) {
             None
         } else if let Some(rotation) = self.half_step {
@@ -165,6 +180,8 @@ pub struct Simulation {
     /// The bearing roller nearest to the load at the last evaluation, where
     /// the next one starts looking for the loaded arc.
     roller_hint: usize,
+    /// The cage's random slip (`None` without: the presets).
+    slip: Option<CageSlip>,
 }
 
 impl Simulation {
@@ -189,7 +206,14 @@ impl Simulation {
     pub fn from_state(rig: Rig, state: State, drive: Drive) -> Self {
         let dt = rig.config.solver.time_step;
         let d0 = drive.at(0.0);
-        let clock = StageClock::synchronised(&rig, &drive, 0, dt);
+        let slip = CageSlip::new(&rig.config.bearing, dt);
+        let clock = StageClock::synchronised(
+            &rig,
+            &drive,
+            0,
+            dt,
+            slip.as_ref().map_or(0.0, CageSlip::lag),
+        );
         let dampers_on = rig.initial_dampers_on();
         let (accel, forces) = rig.accelerations(&state, &d0, dampers_on);
         let step_start = Observation {
@@ -211,7 +235,16 @@ impl Simulation {
             step_start,
             clock,
             roller_hint: usize::MAX,
+            slip,
         }
+    }
+
+    /// The cage's lag behind rolling without slip, rad, and the slip now
+    /// (both 0 without slip; [`crate::slip`]).
+    pub fn cage_slip(&self) -> (f64, f64) {
+        self.slip
+            .as_ref()
+            .map_or((0.0, 0.0), |s| (s.lag(), s.slip()))
     }
 
     /// The model.
@@ -289,10 +322,11 @@ impl Simulation {
     #[inline]
     pub fn step(&mut self) -> Result<(), SimError> {
         if !self.clock.is_at(self.steps, &self.drive) {
-            self.clock = StageClock::synchronised(&self.rig, &self.drive, self.steps, self.dt);
+            let lag = self.cage_slip().0;
+            self.clock = StageClock::synchronised(&self.rig, &self.drive, self.steps, self.dt, lag);
         }
         let (start, start_drive) = (self.clock.now, self.clock.now_drive);
-        let mid = self.clock.advance(&self.rig, self.dt);
+        let mid = self.clock.advance(&self.rig, self.dt, self.slip.as_mut());
         let (rig, on, end) = (&self.rig, self.dampers_on, &self.clock.now);
         let (accel, forces, mut hint) = rig.evaluate(&self.state, &start, on, self.roller_hint);
         self.step_start = Observation {
@@ -335,7 +369,7 @@ impl Simulation {
             (self.clock.now_drive, self.clock.now)
         } else {
             let drive = self.drive.at(self.time());
-            (drive, self.rig.phases(&drive))
+            (drive, self.rig.slipped_phases(&drive, self.cage_slip().0))
         }
     }
 

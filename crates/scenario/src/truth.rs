@@ -72,7 +72,14 @@ impl GroundTruth {
             b.inner_radius,
             b.outer_radius,
         );
-        let phase = b.cage_phase(k.lp.angle, k.hp.angle);
+        let (lag, slip) = sim.cage_slip();
+        let cage_angle = b.cage_angle(k.lp.angle, k.hp.angle) + lag;
+        let phase = b.slipped_cage_phase_with(
+            rotor_model::fastmath::Phasor::of_angle(cage_angle),
+            k.lp.angle,
+            k.hp.angle,
+            lag,
+        );
         let defect_angle = |d: &DefectProfile| match d.location {
             DefectLocation::Inner => (k.lp.angle + d.initial_angle).rem_euclid(TAU),
             DefectLocation::Outer => (k.hp.angle + d.initial_angle).rem_euclid(TAU),
@@ -88,8 +95,8 @@ impl GroundTruth {
             defect_angle: defect.as_ref().map_or(0.0, defect_angle),
             defect_line_hz: defect.map_or(0.0, |d| frequencies.defect_line_hz(d.location)),
             defect_count: b.defects().count() as u32,
-            cage_angle: b.cage_angle(k.lp.angle, k.hp.angle).rem_euclid(TAU),
-            cage_slip: 0.0,
+            cage_angle: cage_angle.rem_euclid(TAU),
+            cage_slip: slip,
             lp_speed: k.lp.speed,
             hp_speed: k.hp.speed,
             lp_angle: k.lp.angle.rem_euclid(TAU),

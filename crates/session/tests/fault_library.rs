@@ -101,3 +101,59 @@ fn each_location_raises_its_own_line_only() {
         }
     }
 }
+
+/// The height of the line at `f` in dB re 1 m/s² (amplitude, not over the
+/// floor).
+fn level_db(s: &Spectrum, f: f64) -> f64 {
+    20.0 * s.amplitude_at(f).log10()
+}
+
+#[test]
+fn slip_smears_the_higher_harmonics_more() {
+    // Random slip makes the impact times wander (a random walk of the
+    // cage's lag): a line at n·fi spreads over a width that grows as n²
+    // (PHYSICS.md §3, "Slip"), so the third harmonic loses more height than
+    // fi, which still stands clear of its floor.
+    let fi = lines()[0].1;
+    let plain = housing_envelope(&[]);
+    let slipping = housing_envelope(&[("bearing.slip", "0.01")]);
+    let loss = |n: f64| level_db(&plain, n * fi) - level_db(&slipping, n * fi);
+    let (loss1, loss3) = (loss(1.0), loss(3.0));
+    let over_floor = height_db(&slipping, fi);
+    eprintln!(
+        "bearing.slip=0.01: fi {over_floor:.1} dB over its floor; fi loses {loss1:.1} dB, 3fi loses {loss3:.1} dB"
+    );
+    assert!(over_floor >= 6.0, "fi only {over_floor:.1} dB over its floor");
+    assert!(loss3 >= 3.0, "3fi loses {loss3:.1} dB");
+    assert!(loss3 > loss1, "3fi loses {loss3:.1} dB, fi {loss1:.1} dB");
+}
+
+#[test]
+fn the_ground_truth_carries_the_slipping_cage() {
+    // Without slip the truth's cage angle is the rolling formula
+    // (ri·φ1 + ro·φ2)/(ri + ro); with it, the slip's RMS over 2 s (100
+    // correlation times) is the configured one within the sampling error.
+    let (ri, ro) = (0.058, 0.066);
+    for slip in [0.0, 0.01] {
+        let over = [("bearing.slip".to_string(), slip.to_string())];
+        let setup = RigSetup::preset("defect", &over).unwrap();
+        let mut sim = Simulation::new(&setup.rig);
+        let (mut sum_sq, mut n) = (0.0, 0);
+        for _ in 0..sim.steps_for(2.0) {
+            sim.step().unwrap();
+            let truth = rotor_scenario::GroundTruth::of(&sim);
+            sum_sq += truth.cage_slip * truth.cage_slip;
+            n += 1;
+            if slip == 0.0 {
+                let k = sim.drive.at(sim.time());
+                let rolling = ((ri * k.lp.angle + ro * k.hp.angle) / (ri + ro)).rem_euclid(TAU);
+                assert!((truth.cage_angle - rolling).abs() < 1e-9);
+            }
+        }
+        let rms = (sum_sq / n as f64).sqrt();
+        assert!((rms - slip).abs() <= 0.35 * slip, "slip {slip}: rms {rms}");
+        // The lag is there: the cage is no longer where rolling puts it.
+        let (lag, _) = sim.cage_slip();
+        assert_eq!(lag == 0.0, slip == 0.0, "lag {lag}");
+    }
+}

@@ -176,6 +176,21 @@ pub struct BearingParams {
     pub exponent: f64,
     /// Radial clearance δ0, m.
     pub clearance: f64,
+    /// Random cage slip: the relative RMS deviation of the cage's speed
+    /// over the inner ring from rolling without slip (0: none, as in the
+    /// papers; PHYSICS.md §3).
+    #[serde(default)]
+    pub slip: f64,
+    /// Correlation time τ of the slip (Ornstein–Uhlenbeck), s.
+    #[serde(default = "default_slip_correlation_time")]
+    pub slip_correlation_time: f64,
+    /// Seed of the slip's random stream.
+    #[serde(default)]
+    pub slip_seed: u64,
+}
+
+fn default_slip_correlation_time() -> f64 {
+    0.02
 }
 
 /// Where a local defect sits (PHYSICS.md §3): on the inner ring (it turns

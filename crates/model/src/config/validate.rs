@@ -185,6 +185,15 @@ impl RigConfig {
             ));
         }
         c.non_negative("bearing.clearance", b.clearance)?;
+        c.non_negative("bearing.slip", b.slip)?;
+        if b.slip >= 0.5 {
+            return Err(c.err(
+                "bearing.slip",
+                b.slip,
+                "must be below 0.5 (a relative RMS deviation; 0.01-0.02 is typical)",
+            ));
+        }
+        c.positive("bearing.slip_correlation_time", b.slip_correlation_time)?;
 
         self.defect.check(b, source)?;
         for (i, d) in self.defects.iter().enumerate() {
