@@ -5,8 +5,10 @@
 //! Subcommands: `sweep` (amplitude–frequency curves), `simulate` (time
 //! histories), `modes` (linearised modes, Campbell diagram), `step-study`
 //! (the RK4 step-size measurement behind the default step), `record` (a
-//! scenario into a rosbag2 bag, see docs/ROS.md).
+//! scenario into a rosbag2 bag, see docs/ROS.md), `campaign` (a matrix of
+//! recorded runs, docs/CAMPAIGNS.md).
 
+mod campaign;
 mod commands;
 mod plot;
 mod record;
@@ -103,6 +105,8 @@ enum Command {
     /// Run a scenario as fast as possible into a rosbag2 (MCAP) bag of the
     /// node's topics, without DDS.
     Record(record::RecordArgs),
+    /// A matrix of runs into labelled MCAP bags and an index (docs/CAMPAIGNS.md).
+    Campaign(campaign::CampaignArgs),
 }
 
 /// Arguments of `sweep`.
@@ -261,6 +265,7 @@ fn main() -> ExitCode {
         Command::StepStudy(args) => commands::step_study(&args),
         Command::Envelope(args) => commands::envelope(&args),
         Command::Record(args) => record::record(&args),
+        Command::Campaign(args) => campaign::campaign(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -12,12 +12,14 @@
 //! /clock at the end of each tick.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use ros2_glue::bag::{self, BagError, BagOptions, BagWriter, OfferedQos, TopicId, TopicSpec};
+use ros2_glue::bag::{
+    self, BagError, BagOptions, BagSummary, BagWriter, OfferedQos, TopicId, TopicSpec,
+};
 use rotor_measurement::Quantity;
 use rotor_scenario::Scenario;
 use rotor_session::interface::{Clock, RigState, SampleBlock, Topic};
@@ -134,20 +136,26 @@ fn scenario_setup(
         .map_err(|e| e.to_string())
 }
 
-/// Run `record`.
-pub fn record(args: &RecordArgs) -> Result<(), String> {
-    let mut pairs = Vec::new();
-    for item in &args.overrides {
-        let (k, v) = item
-            .split_once('=')
-            .ok_or_else(|| format!("--set `{item}`: expected KEY=VALUE"))?;
-        pairs.push((k.trim().to_string(), v.trim().to_string()));
-    }
-    let scenario = Scenario::load(&args.scenario).map_err(|e| e.to_string())?;
-    let setup = scenario_setup(&scenario, &args.preset, &pairs)?;
-    let mut session = RigSession::new(&setup, Some(&scenario), 0).map_err(|e| e.to_string())?;
+/// Steps a scenario runs on rig `setup`.
+pub fn scenario_steps(setup: &RigSetup, scenario: &Scenario) -> Result<u64, String> {
+    let session = RigSession::new(setup, Some(scenario), 0).map_err(|e| e.to_string())?;
+    Ok(session.scenario_remaining_steps().unwrap_or(0))
+}
 
-    let dir = &args.out;
+/// Run `scenario` on rig `setup` through the node's tick and write the
+/// node's topics (in namespace `ns`) into a new bag folder `dir`;
+/// `progress` hears the steps done after each tick. Everything in the bag
+/// is a function of the rig and the scenario (simulated-time stamps, no
+/// wall clock, no host), so the same inputs give the same bytes. Returns
+/// the bag's summary and the steps run.
+pub fn record_bag(
+    setup: &RigSetup,
+    scenario: &Scenario,
+    dir: &Path,
+    ns: &str,
+    mut progress: impl FnMut(u64),
+) -> Result<(BagSummary, u64), String> {
+    let mut session = RigSession::new(setup, Some(scenario), 0).map_err(|e| e.to_string())?;
     let options = BagOptions::new(concat!("rotor-rig ", env!("CARGO_PKG_VERSION")));
     let mut bag = BagWriter::create(dir, &options).map_err(|e| match e {
         BagError::Exists { .. } | BagError::NoFolderName { .. } | BagError::CreateDir { .. } => {
@@ -160,7 +168,7 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
         let schema = schema(topic);
         let id = bag
             .add_topic(&TopicSpec {
-                name: &full_name(&args.ns, topic),
+                name: &full_name(ns, topic),
                 type_name: topic.type_name(),
                 schema: &schema,
                 qos: qos(topic),
@@ -173,21 +181,7 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
         ids,
         error: None,
     };
-
-    let total = session.scenario_remaining_steps().unwrap_or(0);
-    let bar = if !args.quiet && std::io::stderr().is_terminal() {
-        ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr())
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} record [{bar:40}] {percent:>3}% {msg} eta {eta}")
-            .map_err(|e| e.to_string())?
-            .progress_chars("=> "),
-    );
     let tick_s = setup.node.tick_period_s;
-    let dt = setup.rig.solver.time_step;
-    let started = Instant::now();
     let mut done = 0_u64;
     // The node's tick, as fast as possible: a step loop outside
     // rotor_session only in that it picks the tick lengths (the last one
@@ -204,6 +198,38 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
             return Err(e.to_string());
         }
         done += steps;
+        progress(done);
+    }
+    let summary = sink.bag.finish().map_err(|e| e.to_string())?;
+    Ok((summary, done))
+}
+
+/// Run `record`.
+pub fn record(args: &RecordArgs) -> Result<(), String> {
+    let mut pairs = Vec::new();
+    for item in &args.overrides {
+        let (k, v) = item
+            .split_once('=')
+            .ok_or_else(|| format!("--set `{item}`: expected KEY=VALUE"))?;
+        pairs.push((k.trim().to_string(), v.trim().to_string()));
+    }
+    let scenario = Scenario::load(&args.scenario).map_err(|e| e.to_string())?;
+    let setup = scenario_setup(&scenario, &args.preset, &pairs)?;
+    let dir = &args.out;
+    let total = scenario_steps(&setup, &scenario)?;
+    let bar = if !args.quiet && std::io::stderr().is_terminal() {
+        ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr())
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} record [{bar:40}] {percent:>3}% {msg} eta {eta}")
+            .map_err(|e| e.to_string())?
+            .progress_chars("=> "),
+    );
+    let dt = setup.rig.solver.time_step;
+    let started = Instant::now();
+    let (summary, done) = record_bag(&setup, &scenario, dir, &args.ns, |done| {
         bar.set_position(done);
         let wall = started.elapsed().as_secs_f64();
         if wall > 0.0 {
@@ -214,10 +240,9 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
                 done as f64 * dt / wall
             ));
         }
-    }
+    })?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
-    let summary = sink.bag.finish().map_err(|e| e.to_string())?;
     let sim_s = done as f64 * dt;
     if !args.quiet {
         println!(

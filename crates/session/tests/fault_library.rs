@@ -123,7 +123,10 @@ fn slip_smears_the_higher_harmonics_more() {
     eprintln!(
         "bearing.slip=0.01: fi {over_floor:.1} dB over its floor; fi loses {loss1:.1} dB, 3fi loses {loss3:.1} dB"
     );
-    assert!(over_floor >= 6.0, "fi only {over_floor:.1} dB over its floor");
+    assert!(
+        over_floor >= 6.0,
+        "fi only {over_floor:.1} dB over its floor"
+    );
     assert!(loss3 >= 3.0, "3fi loses {loss3:.1} dB");
     assert!(loss3 > loss1, "3fi loses {loss3:.1} dB, fi {loss1:.1} dB");
 }

@@ -1,0 +1,113 @@
+//! `rotor-rig campaign`: the 2 × 2 campaign of issue 9 (speed 600/700 rad/s
+//! × defect present/absent, 1 s each): four bags and an index whose labels
+//! match each bag's own ground truth (its `state` messages, read back with
+//! the mcap crate), and a job run alone by `--index` gives the same bytes.
+
+use std::path::Path;
+use std::process::Command;
+
+use rotor_session::interface::RigState;
+
+const CAMPAIGN: &str = r"preset: defect
+duration: 1.0
+matrix:
+  speed: [600.0, 700.0]
+  defect.present: [true, false]
+";
+
+fn rotor_rig(args: &[&str], file: &Path, out: &Path) -> String {
+    let output = Command::new(env!("CARGO_BIN_EXE_rotor-rig"))
+        .arg("campaign")
+        .arg(file)
+        .arg("--out")
+        .arg(out)
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    String::from_utf8(output.stdout).unwrap()
+}
+
+/// Every `/rig/state` message of a bag.
+fn states(mcap_path: &Path) -> Vec<RigState> {
+    let bytes = std::fs::read(mcap_path).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.channel.topic == "/rig/state")
+        .map(|m| {
+            assert_eq!(&m.data[..4], &[0, 1, 0, 0]);
+            cdr_encoding::from_bytes::<RigState, byteorder::LittleEndian>(&m.data[4..])
+                .unwrap()
+                .0
+        })
+        .collect()
+}
+
+#[test]
+fn a_two_by_two_campaign_is_labelled_and_reproducible_by_index() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("campaign.yaml");
+    std::fs::write(&file, CAMPAIGN).unwrap();
+    let full = dir.path().join("full");
+    let listed = rotor_rig(&["--list"], &file, &full);
+    rotor_rig(&["--jobs", "2"], &file, &full);
+    let index = std::fs::read_to_string(full.join("index.csv")).unwrap();
+    assert_eq!(index, listed, "--list prints the index");
+    let rows: Vec<Vec<&str>> = index.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows[0], ["job", "bag", "speed", "defect.present"]);
+    assert_eq!(rows.len(), 5, "{index}");
+    // The product in the order written, the last key fastest.
+    let expected = [
+        ("600.0", "true"),
+        ("600.0", "false"),
+        ("700.0", "true"),
+        ("700.0", "false"),
+    ];
+    for (job, (row, (speed, present))) in rows[1..].iter().zip(expected).enumerate() {
+        assert_eq!(row[0], job.to_string());
+        assert_eq!((row[2], row[3]), (speed, present), "job {job}");
+        let bag = full.join(row[1]);
+        let states = states(&bag.join(format!("{}_0.mcap", row[1])));
+        // 1 s at 20 Hz, both ends.
+        assert_eq!(states.len(), 21, "job {job}");
+        let speed: f64 = speed.parse().unwrap();
+        let present: bool = present.parse().unwrap();
+        for s in &states {
+            assert!((s.lp_speed_rad_s - speed).abs() < 1e-9, "job {job}: {s:?}");
+            assert_eq!(s.defect_present, present, "job {job}");
+            assert_eq!(s.defect_count, u32::from(present));
+            // fi = Nb·ro·|fH − fL|/(ri + ro) at the held speeds.
+            let fi = 8.0 * 0.066 * (0.28 * speed / std::f64::consts::TAU) / 0.124;
+            assert!((s.inner_defect_freq_hz - fi).abs() < 1e-9 * fi);
+            assert_eq!(
+                s.defect_freq_hz,
+                if present { s.inner_defect_freq_hz } else { 0.0 }
+            );
+        }
+        let labels = std::fs::read_to_string(bag.join("labels.yaml")).unwrap();
+        let labels: serde_yaml::Value = serde_yaml::from_str(&labels).unwrap();
+        assert_eq!(
+            labels["truth"]["faults"].as_sequence().unwrap().len(),
+            usize::from(present)
+        );
+        assert_eq!(labels["truth"]["lp_speed_rad_s"].as_f64(), Some(speed));
+    }
+    // Job 2 alone, in another folder: the same bytes, bag and metadata.
+    let alone = dir.path().join("alone");
+    rotor_rig(&["--index", "2"], &file, &alone);
+    for name in ["job_0002_0.mcap", "metadata.yaml", "labels.yaml"] {
+        let a = std::fs::read(full.join("job_0002").join(name)).unwrap();
+        let b = std::fs::read(alone.join("job_0002").join(name)).unwrap();
+        assert!(a == b, "{name} differs between the full run and --index 2");
+    }
+    assert!(!alone.join("job_0001").exists());
+    assert_eq!(
+        std::fs::read_to_string(alone.join("index.csv")).unwrap(),
+        index
+    );
+}
