@@ -160,3 +160,57 @@ fn the_ground_truth_carries_the_slipping_cage() {
         assert_eq!(lag == 0.0, slip == 0.0, "lag {lag}");
     }
 }
+
+#[test]
+fn locations_come_from_rig_files_scenarios_and_commands_through_one_check() {
+    use rotor_model::command::Command;
+    use rotor_model::config::{DefectLocation, DefectParams};
+    use rotor_scenario::{Scenario, ScenarioRunner};
+    // A roller spot longer than half the roller's circumference, π·rr =
+    // π·4 mm, would meet both races at once: refused, naming the field,
+    // from the rig file's list as from a command.
+    let over = |k: &str, v: &str| [(k.to_string(), v.to_string())];
+    let msg = RigSetup::preset("defect", &over("defect.location", "sideways"))
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("defect.location"), "{msg}");
+    let mut text = rotor_model::config::BUILTIN_DEFECT.to_string();
+    text.push_str(
+        "defects:\n  - { present: true, depth: 5.0e-6, length: 0.02, initial_angle: 0.0, location: roller }\n",
+    );
+    let msg = RigSetup::from_yaml_str(&text, "x.yaml", &[])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("defects[0].length") && msg.contains("half a roller"),
+        "{msg}"
+    );
+    let setup = RigSetup::preset("defect", &[]).unwrap();
+    let too_long = DefectParams {
+        location: DefectLocation::Roller,
+        length: 0.013,
+        ..setup.rig.defect
+    };
+    assert!(Command::Defect(too_long).check(&setup.rig).is_err());
+    let fits = DefectParams {
+        length: 0.012,
+        ..too_long
+    };
+    assert!(Command::Defect(fits).check(&setup.rig).is_ok());
+    // A scenario moves the defect to the outer ring at 0.01 s.
+    let scenario = Scenario::from_yaml_str(
+        "duration: 0.02\nevents:\n  - { at: 0.01, defect: { present: true, location: outer } }\n",
+        "test",
+    )
+    .unwrap();
+    let mut sim = Simulation::new(&setup.rig);
+    let mut runner = ScenarioRunner::new(&scenario, &sim).unwrap();
+    while !runner.finished(&sim) {
+        runner.step(&mut sim).unwrap();
+    }
+    let truth = rotor_scenario::GroundTruth::of(&sim);
+    assert_eq!(truth.defect_location, DefectLocation::Outer);
+    assert_eq!(truth.defect_line_hz, truth.frequencies.outer_defect_hz);
+    // Its span is the length over the outer raceway's radius.
+    assert!((truth.defect_span - 10e-3 / 0.066).abs() < 1e-12);
+}
