@@ -70,3 +70,6 @@ sensors:
     min_gap: 0.25e-3         # m, linear range; readings clip to it
     max_gap: 2.25e-3
     noise: { enabled: true, density: 1.0e-9 }        # m/√Hz one-sided
+# Signal environment added to the housing accelerometers (README "Realism levels"):
+# paper (the papers' rig as it stands, nothing added) | lab | engine.
+realism: paper

@@ -51,12 +51,12 @@ fn main() {
         return;
     }
     let full = SensorsConfig::default();
-    let mut quiet = full;
+    let mut quiet = full.clone();
     quiet.accelerometers.noise.enabled = false;
     quiet.probes.noise.enabled = false;
-    let mut no_aa = full;
+    let mut no_aa = full.clone();
     no_aa.anti_alias.enabled = false;
-    let mut ideal = full;
+    let mut ideal = full.clone();
     ideal.kind = rotor_measurement::config::SensorKind::Ideal;
     for (name, s) in [
         ("realistic", full),

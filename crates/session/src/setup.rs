@@ -4,7 +4,7 @@
 //! checked in one place. Each layer takes its own sections; a top-level key
 //! that no layer owns is an error.
 
-use rotor_measurement::config::{AcquisitionConfig, SensorsConfig};
+use rotor_measurement::config::{AcquisitionConfig, Realism, SensorsConfig};
 use rotor_model::config::{deserialize_section, parse_document, ConfigError, RigConfig, RigSource};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -93,10 +93,14 @@ pub struct RigSetup {
     pub node: NodeConfig,
     /// The sensor chains.
     pub sensors: SensorsConfig,
+    /// How much of a real machine's signal environment is added (README
+    /// "Realism levels"); its defaults are already in `sensors.environment`
+    /// and `rig.bearing.slip`.
+    pub realism: Realism,
 }
 
 /// The sections this layer owns, beside the model's.
-const SECTIONS: [&str; 3] = ["acquisition", "sensors", "node"];
+const SECTIONS: [&str; 4] = ["acquisition", "sensors", "node", "realism"];
 
 impl RigSetup {
     /// Parse YAML text, apply `KEY=VALUE` overrides, then read and check
@@ -127,6 +131,19 @@ impl RigSetup {
             Some(v) => deserialize_section(v, source, "node")?,
             None => NodeConfig::default(),
         };
+        let realism: Realism = match section("realism") {
+            Some(v) => deserialize_section(v, source, "realism")?,
+            None => Realism::Paper,
+        };
+        let (mut rig, mut sensors) = (rig, sensors);
+        // The level's defaults fill what the file leaves out: an
+        // environment not given, a slip left at 0.
+        if sensors.environment.is_none() {
+            sensors.environment = realism.environment();
+        }
+        if rig.bearing.slip == 0.0 {
+            rig.bearing.slip = realism.slip();
+        }
         if let Some((key, _)) = doc.iter().next() {
             let key = key.as_str().unwrap_or("(not a string)").to_string();
             let known: Vec<&str> = RigConfig::SECTIONS
@@ -156,6 +173,7 @@ impl RigSetup {
             acquisition,
             node,
             sensors,
+            realism,
         })
     }
 

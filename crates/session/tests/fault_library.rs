@@ -214,3 +214,42 @@ fn locations_come_from_rig_files_scenarios_and_commands_through_one_check() {
     // Its span is the length over the outer raceway's radius.
     assert!((truth.defect_span - 10e-3 / 0.066).abs() < 1e-12);
 }
+
+#[test]
+fn realism_levels_from_the_papers_rig_to_an_engine() {
+    // `paper` is the rig as it was: the same spectrum to the last bit.
+    // `engine` (transfer path, in-band blade-passing tone, hum, flow noise,
+    // slip) keeps the default defect detectable by the standard envelope
+    // analysis, 8–30 dB over its floor instead of 45, and above the
+    // healthy engine rig's line.
+    let fi = lines()[0].1;
+    let plain = housing_envelope(&[]);
+    let paper = housing_envelope(&[("realism", "paper")]);
+    assert!(
+        plain.amplitude == paper.amplitude,
+        "realism=paper changed the output"
+    );
+    let mut report = vec![format!("paper {:.1} dB", height_db(&paper, fi))];
+    for level in ["lab", "engine"] {
+        let faulty = housing_envelope(&[("realism", level)]);
+        let healthy = housing_envelope(&[("realism", level), ("defect.present", "false")]);
+        let (over_floor, over_healthy) = (
+            height_db(&faulty, fi),
+            level_db(&faulty, fi) - level_db(&healthy, fi),
+        );
+        report.push(format!(
+            "{level} {over_floor:.1} dB ({over_healthy:.1} dB over healthy)"
+        ));
+        assert!(
+            over_healthy >= 6.0,
+            "{level}: {over_healthy:.1} dB over healthy"
+        );
+        if level == "engine" {
+            assert!(
+                (8.0..=30.0).contains(&over_floor),
+                "engine: {over_floor:.1} dB"
+            );
+        }
+    }
+    eprintln!("envelope fi over its floor: {}", report.join(", "));
+}

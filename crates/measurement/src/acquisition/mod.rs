@@ -237,6 +237,7 @@ fn feed_set(
     if set.needs_at(sampling) {
         let mut values = [0.0; MAX_CHANNELS];
         quantity.physical_values(rig, &obs.state, &obs.accel, &mut values);
+        set.apply_environment(obs, &mut values);
         if let Some(b) = set.feed_in_place(sampling, &mut values)? {
             sink(b);
         }

@@ -23,6 +23,12 @@ pub struct ChannelSet {
 }
 
 impl ChannelSet {
+    /// Apply the chain's signal environment to one step's physical values.
+    #[inline]
+    pub fn apply_environment(&mut self, obs: &rotor_model::sim::Observation, values: &mut [f64]) {
+        self.chain.apply_environment(obs, values);
+    }
+
     /// The set of `chain` on `grid`, in blocks of `block_size` samples per
     /// channel.
     pub fn new(

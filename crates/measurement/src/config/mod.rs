@@ -4,7 +4,10 @@
 use crate::grid::{GridError, SampleGrid};
 use serde::{Deserialize, Serialize};
 
+mod environment;
 mod sensors;
+
+pub use environment::{EnvironmentConfig, HumConfig, PathConfig, Realism, RotorName, ToneConfig};
 
 pub use sensors::{
     AccelerometerConfig, AdcConfig, AntiAliasConfig, HighPassConfig, NoiseConfig, ProbeConfig,

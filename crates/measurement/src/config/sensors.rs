@@ -196,7 +196,7 @@ impl Default for ProbeConfig {
 
 /// Accelerometers on the three support housings and displacement probes at
 /// the three supports, x and y each.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorsConfig {
     /// Realistic chains (default) or ideal sampling.
@@ -210,6 +210,10 @@ pub struct SensorsConfig {
     pub accelerometers: AccelerometerConfig,
     /// Displacement probes.
     pub probes: ProbeConfig,
+    /// What the signal environment adds to the housing accelerometers
+    /// (set by `realism:` unless given; none for `realism: paper`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub environment: Option<super::EnvironmentConfig>,
 }
 
 impl Default for SensorsConfig {
@@ -220,6 +224,7 @@ impl Default for SensorsConfig {
             anti_alias: AntiAliasConfig::default(),
             accelerometers: AccelerometerConfig::default(),
             probes: ProbeConfig::default(),
+            environment: None,
         }
     }
 }

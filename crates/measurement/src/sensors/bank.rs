@@ -127,6 +127,7 @@ impl SensorBank {
             if sampling || chain.uses_every_step() {
                 let q = chain.quantity();
                 q.physical_values(rig, &observation.state, &observation.accel, values);
+                chain.apply_environment(observation, values);
                 chain.feed(values, sampling);
             }
         }

@@ -2,10 +2,12 @@
 //! first, then the sample-rate ones, run on all the set's channels at once.
 
 use super::adc::{converter, offset, range_clip};
+use super::environment::Environment;
 use super::filter::{anti_alias, housing_resonance, iepe_high_pass};
 use super::noise::white_noise;
 use super::stage::{Rate, Stage};
 use crate::channels::{Quantity, MAX_CHANNELS};
+use rotor_model::sim::Observation;
 
 /// Channels of the acceleration set.
 const ACCELEROMETERS: usize = Quantity::Acceleration.channel_count();
@@ -44,6 +46,9 @@ pub struct SensorChain {
     sample_stages: Vec<Box<dyn Stage>>,
     step_primed: bool,
     sample_primed: bool,
+    /// The signal environment before the chain (housing accelerometers of
+    /// `realism: lab | engine` only).
+    environment: Option<Environment>,
 }
 
 /// Append `stage` to `stages` if there is one (a disabled stage is `None`).
@@ -87,6 +92,7 @@ impl SensorChain {
             sample_stages: Vec::new(),
             step_primed: false,
             sample_primed: false,
+            environment: None,
         };
         for (position, stage) in stages.into_iter().enumerate() {
             match stage.rate() {
@@ -111,6 +117,7 @@ impl SensorChain {
             sample_stages: Vec::new(),
             step_primed: false,
             sample_primed: false,
+            environment: None,
         }
     }
 
@@ -152,7 +159,21 @@ impl SensorChain {
             iepe_high_pass::<ACCELEROMETERS>(&a.high_pass, grid),
         );
         push_stage(&mut stages, converter(&a.adc, a.sensitivity, n));
-        Self::ordered(quantity, stages)
+        let mut chain = Self::ordered(quantity, stages);
+        chain.environment = sensors
+            .environment
+            .as_ref()
+            .map(|e| Environment::new(e, grid, sensors.seed));
+        chain
+    }
+
+    /// Apply the signal environment (if the chain has one) to the physical
+    /// values of the step at `obs`, before [`Self::feed`].
+    #[inline]
+    pub fn apply_environment(&mut self, obs: &Observation, values: &mut [f64]) {
+        if let Some(e) = &mut self.environment {
+            e.apply(obs, values);
+        }
     }
 
     /// The displacement probes (output m, the gap): at the step rate
@@ -184,6 +205,7 @@ impl SensorChain {
             sample_stages,
             step_primed: false,
             sample_primed: false,
+            environment: None,
         }
     }
 
@@ -262,6 +284,9 @@ impl SensorChain {
     pub fn reset(&mut self) {
         for stage in self.step_stages.iter_mut().chain(&mut self.sample_stages) {
             stage.reset();
+        }
+        if let Some(e) = &mut self.environment {
+            e.reset();
         }
         self.step_primed = false;
         self.sample_primed = false;

@@ -65,6 +65,7 @@
 pub mod adc;
 mod bank;
 mod chain;
+pub mod environment;
 pub mod filter;
 pub mod noise;
 mod stage;
