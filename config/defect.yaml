@@ -23,11 +23,15 @@ bearing:
   contact_stiffness: 1.0e8   # N/m^(10/9)
   exponent: 1.1111111111111112   # 10/9, line contact
   clearance: 1.0e-6
+  slip: 0.0                  # relative RMS cage slip (PHYSICS.md §3); 0 = rolling without slip
+  slip_correlation_time: 0.02   # s, Ornstein-Uhlenbeck
+  slip_seed: 0
 defect:
   present: true
   depth: 20.0e-6
   length: 10.0e-3
   initial_angle: 0.0
+  location: inner            # inner | outer | roller (PHYSICS.md §3)
 # The SFD paper's three dampers, available and off.
 dampers:
   lp_front: { enabled: false, journal_radius: 0.065, land_length: 18.0e-3, clearance: 0.2e-3, viscosity: 6.762e-3 }
@@ -66,3 +70,6 @@ sensors:
     min_gap: 0.25e-3         # m, linear range; readings clip to it
     max_gap: 2.25e-3
     noise: { enabled: true, density: 1.0e-9 }        # m/√Hz one-sided
+# Signal environment added to the housing accelerometers (README "Realism levels"):
+# paper (the papers' rig as it stands, nothing added) | lab | engine.
+realism: paper

@@ -12,12 +12,14 @@
 //! /clock at the end of each tick.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use ros2_glue::bag::{self, BagError, BagOptions, BagWriter, OfferedQos, TopicId, TopicSpec};
+use ros2_glue::bag::{
+    self, BagError, BagOptions, BagSummary, BagWriter, OfferedQos, TopicId, TopicSpec,
+};
 use rotor_measurement::Quantity;
 use rotor_scenario::Scenario;
 use rotor_session::interface::{Clock, RigState, SampleBlock, Topic};
@@ -139,6 +141,74 @@ fn scenario_setup(
         .map_err(|e| e.to_string())
 }
 
+/// Steps a scenario runs on rig `setup`.
+pub fn scenario_steps(setup: &RigSetup, scenario: &Scenario) -> Result<u64, String> {
+    let session = RigSession::new(setup, Some(scenario), 0).map_err(|e| e.to_string())?;
+    Ok(session.scenario_remaining_steps().unwrap_or(0))
+}
+
+/// Run `scenario` on rig `setup` through the node's tick and write the
+/// node's topics (in namespace `ns`) into a new bag folder `dir`;
+/// `progress` hears the steps done after each tick. Everything in the bag
+/// is a function of the rig and the scenario (simulated-time stamps, no
+/// wall clock, no host), so the same inputs give the same bytes. Returns
+/// the bag's summary and the steps run.
+pub fn record_bag(
+    setup: &RigSetup,
+    scenario: &Scenario,
+    dir: &Path,
+    ns: &str,
+    mut progress: impl FnMut(u64),
+) -> Result<(BagSummary, u64), String> {
+    let mut session = RigSession::new(setup, Some(scenario), 0).map_err(|e| e.to_string())?;
+    let options = BagOptions::new(concat!("rotor-rig ", env!("CARGO_PKG_VERSION")));
+    let mut bag = BagWriter::create(dir, &options).map_err(|e| match e {
+        BagError::Exists { .. } | BagError::NoFolderName { .. } | BagError::CreateDir { .. } => {
+            format!("--out {e}")
+        }
+        e => e.to_string(),
+    })?;
+    let mut ids = Vec::new();
+    for topic in Topic::ALL {
+        let schema = schema(topic);
+        let id = bag
+            .add_topic(&TopicSpec {
+                name: &full_name(ns, topic),
+                type_name: topic.type_name(),
+                schema: &schema,
+                qos: qos(topic),
+            })
+            .map_err(|e| e.to_string())?;
+        ids.push((topic, id));
+    }
+    let mut sink = BagSink {
+        bag,
+        ids,
+        error: None,
+    };
+    let tick_s = setup.node.tick_period_s;
+    let mut done = 0_u64;
+    // The node's tick, as fast as possible: a step loop outside
+    // rotor_session only in that it picks the tick lengths (the last one
+    // cut to the scenario's end) and reports progress.
+    while let Some(left) = session.scenario_remaining_steps().filter(|&n| n > 0) {
+        let steps = session.steps_for(tick_s).min(left).max(1);
+        session.tick(steps, &mut sink).map_err(|e| {
+            format!(
+                "{e} (the node would reset; a recording stops here, at run time {:.6} s)",
+                session.sim().time()
+            )
+        })?;
+        if let Some(e) = sink.error.take() {
+            return Err(e.to_string());
+        }
+        done += steps;
+        progress(done);
+    }
+    let summary = sink.bag.finish().map_err(|e| e.to_string())?;
+    Ok((summary, done))
+}
+
 /// `--force`: remove `dir` when it holds a bag and nothing else, so that
 /// a mistyped --out cannot delete anything else.
 fn remove_bag_folder(dir: &std::path::Path) -> Result<(), String> {
@@ -175,8 +245,6 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
     }
     let scenario = Scenario::load(&args.scenario).map_err(|e| e.to_string())?;
     let setup = scenario_setup(&scenario, &args.preset, &pairs)?;
-    let mut session = RigSession::new(&setup, Some(&scenario), 0).map_err(|e| e.to_string())?;
-
     let dir = &args.out;
     if args.force && dir.exists() {
         remove_bag_folder(dir)?;
@@ -187,33 +255,7 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
             );
         }
     }
-    let options = BagOptions::new(concat!("rotor-rig ", env!("CARGO_PKG_VERSION")));
-    let mut bag = BagWriter::create(dir, &options).map_err(|e| match e {
-        BagError::Exists { .. } | BagError::NoFolderName { .. } | BagError::CreateDir { .. } => {
-            format!("--out {e}")
-        }
-        e => e.to_string(),
-    })?;
-    let mut ids = Vec::new();
-    for topic in Topic::ALL {
-        let schema = schema(topic);
-        let id = bag
-            .add_topic(&TopicSpec {
-                name: &full_name(&args.ns, topic),
-                type_name: topic.type_name(),
-                schema: &schema,
-                qos: qos(topic),
-            })
-            .map_err(|e| e.to_string())?;
-        ids.push((topic, id));
-    }
-    let mut sink = BagSink {
-        bag,
-        ids,
-        error: None,
-    };
-
-    let total = session.scenario_remaining_steps().unwrap_or(0);
+    let total = scenario_steps(&setup, &scenario)?;
     let bar = if !args.quiet && std::io::stderr().is_terminal() {
         ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr())
     } else {
@@ -224,25 +266,9 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
             .map_err(|e| e.to_string())?
             .progress_chars("=> "),
     );
-    let tick_s = setup.node.tick_period_s;
     let dt = setup.rig.solver.time_step;
     let started = Instant::now();
-    let mut done = 0_u64;
-    // The node's tick, as fast as possible: a step loop outside
-    // rotor_session only in that it picks the tick lengths (the last one
-    // cut to the scenario's end) and reports progress.
-    while let Some(left) = session.scenario_remaining_steps().filter(|&n| n > 0) {
-        let steps = session.steps_for(tick_s).min(left).max(1);
-        session.tick(steps, &mut sink).map_err(|e| {
-            format!(
-                "{e} (the node would reset; a recording stops here, at run time {:.6} s)",
-                session.sim().time()
-            )
-        })?;
-        if let Some(e) = sink.error.take() {
-            return Err(e.to_string());
-        }
-        done += steps;
+    let (summary, done) = record_bag(&setup, &scenario, dir, &args.ns, |done| {
         bar.set_position(done);
         let wall = started.elapsed().as_secs_f64();
         if wall > 0.0 {
@@ -253,10 +279,9 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
                 done as f64 * dt / wall
             ));
         }
-    }
+    })?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
-    let summary = sink.bag.finish().map_err(|e| e.to_string())?;
     let sim_s = done as f64 * dt;
     if !args.quiet {
         errln!("rotor-rig: wrote bag {}", dir.display());

@@ -277,7 +277,11 @@ impl Rig {
             supports,
             bearing_lp: point(Rotor::Lp, -g.l5),
             bearing_hp: point(Rotor::Hp, -g.l4),
-            bearing: InterShaftBearing::new(&config.bearing, &config.defect),
+            bearing: InterShaftBearing::with_defects(
+                &config.bearing,
+                &config.defect,
+                &config.defects,
+            ),
             dampers: config
                 .dampers
                 .by_support()
@@ -314,19 +318,17 @@ impl Rig {
         })
     }
 
-    /// Insert, change or remove the inner-ring defect; it acts from the next
-    /// evaluation on. `config.defect` is kept in sync (its length is
-    /// span·ri). A profile without depth or span counts as no defect, as in
+    /// Insert, change or remove the bearing's first defect; it acts from
+    /// the next evaluation on. `config.defect` is kept in sync (its length
+    /// is span × the radius of the surface that carries it). A profile
+    /// without depth or span counts as no defect, as in
     /// [`DefectProfile::from_params`].
     pub(crate) fn set_defect(&mut self, defect: Option<DefectProfile>) {
         let defect = defect.filter(|d| d.depth > 0.0 && d.span > 0.0);
         self.bearing.defect = defect;
-        let params = &mut self.config.defect;
-        params.present = defect.is_some();
-        if let Some(d) = defect {
-            params.depth = d.depth;
-            params.length = d.span * self.config.bearing.inner_radius;
-            params.initial_angle = d.initial_angle;
+        match defect {
+            Some(d) => self.config.defect = d.params(&self.config.bearing),
+            None => self.config.defect.present = false,
         }
     }
 
@@ -356,6 +358,18 @@ impl Rig {
         self.phases_with(drive, lp, hp, cage)
     }
 
+    /// [`Self::phases`] with the cage lagging rolling without slip by
+    /// `lag` rad ([`crate::slip`]).
+    #[inline]
+    pub fn slipped_phases(&self, drive: &DriveState, lag: f64) -> DrivePhases {
+        let cage = self.bearing.cage_angle(drive.lp.angle, drive.hp.angle) + lag;
+        let (lp, hp) = (
+            Phasor::of_angle(drive.lp.angle),
+            Phasor::of_angle(drive.hp.angle),
+        );
+        self.slipped_phases_with(drive, lp, hp, Phasor::of_angle(cage), lag)
+    }
+
     /// The phases at kinematics `drive` when (cos, sin) of the LP, HP and
     /// cage angles are already known.
     #[inline]
@@ -365,6 +379,20 @@ impl Rig {
         lp: Phasor,
         hp: Phasor,
         cage: Phasor,
+    ) -> DrivePhases {
+        self.slipped_phases_with(drive, lp, hp, cage, 0.0)
+    }
+
+    /// [`Self::phases_with`] for a cage lagging rolling without slip by
+    /// `lag` rad, `cage` the phasor of the slipped cage angle.
+    #[inline]
+    pub fn slipped_phases_with(
+        &self,
+        drive: &DriveState,
+        lp: Phasor,
+        hp: Phasor,
+        cage: Phasor,
+        lag: f64,
     ) -> DrivePhases {
         // Unbalance m·e·(ω²·cos φ + φ̈·sin φ, ω²·sin φ − φ̈·cos φ), and the
         // weight, at the disc centres.
@@ -384,7 +412,7 @@ impl Rig {
             hp,
             cage: self
                 .bearing
-                .cage_phase_with(cage, drive.lp.angle, drive.hp.angle),
+                .slipped_cage_phase_with(cage, drive.lp.angle, drive.hp.angle, lag),
             disc_forces: [lp_x, lp_y, hp_x, hp_y],
         }
     }

@@ -1,0 +1,255 @@
+//! The fault library seen as a diagnosis engineer sees it: the envelope
+//! spectrum of a housing accelerometer (the `rotor-rig envelope` pipeline:
+//! preset `defect` at 700 rad/s, 1 s settling, 4 s recorded, LP-rear
+//! housing y, band 4–6 kHz around the housing resonance). Each defect
+//! location's line, at the frequency of its formula (PHYSICS.md §3, written
+//! out here again), stands far higher over its local floor than in the
+//! healthy rig, and the other locations' lines do not.
+
+use rotor_analysis::envelope::envelope_spectrum;
+use rotor_analysis::spectrum::Spectrum;
+use rotor_measurement::sensors::SensorBank;
+use rotor_model::sim::Simulation;
+use rotor_session::RigSetup;
+use std::f64::consts::TAU;
+
+/// The envelope spectrum of preset `defect` with `overrides` (dotted keys,
+/// as `--set` gives them), as `rotor-rig envelope --duration 4` computes it.
+pub fn housing_envelope(overrides: &[(&str, &str)]) -> Spectrum {
+    let over: Vec<(String, String)> = overrides
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    let setup = RigSetup::preset("defect", &over).unwrap();
+    let mut sim = Simulation::new(&setup.rig);
+    let mut bank = SensorBank::new(
+        setup.rig.solver.time_step,
+        &setup.acquisition,
+        &setup.sensors,
+    )
+    .unwrap();
+    let fs = bank.sample_rate_hz();
+    let settle = sim.steps_for(1.0);
+    let samples = (4.0 * fs).round() as usize;
+    let mut signal = Vec::with_capacity(samples);
+    let mut step = 0;
+    while signal.len() < samples {
+        sim.step().unwrap();
+        step += 1;
+        if let Some(frame) = bank.push(sim.last_step_start(), sim.rig()) {
+            if step > settle {
+                signal.push(frame.accel[1][1]);
+            }
+        }
+    }
+    envelope_spectrum(&signal, fs, (4_000.0, 6_000.0)).unwrap()
+}
+
+/// A line's height over its local floor, dB: its amplitude over the median
+/// of the bins between 1 and 10 Hz away from it.
+pub fn height_db(s: &Spectrum, f: f64) -> f64 {
+    20.0 * s.line_over_background(f, 1.0, 10.0).unwrap().log10()
+}
+
+/// fi, fo and 2·fs of preset `defect` at ω1 = 700 rad/s from the issue's
+/// formulas: fi = Nb·ro·|fH − fL|/(ri + ro), fo = Nb·ri·|fH − fL|/(ri + ro),
+/// fs = ri·ro·|fH − fL|/((ri + ro)·rr), rr = (ro − ri)/2.
+fn lines() -> [(&'static str, f64); 3] {
+    let (nb, ri, ro) = (8.0, 0.058, 0.066);
+    let (fl, fh) = (700.0 / TAU, 1.28 * 700.0 / TAU);
+    let rr = (ro - ri) / 2.0;
+    let d = (fh - fl).abs();
+    [
+        ("inner", nb * ro * d / (ri + ro)),
+        ("outer", nb * ri * d / (ri + ro)),
+        ("roller", 2.0 * ri * ro * d / ((ri + ro) * rr)),
+    ]
+}
+
+#[test]
+fn each_location_raises_its_own_line_only() {
+    let lines = lines();
+    // The published ground truth carries the same numbers.
+    let setup = RigSetup::preset("defect", &[]).unwrap();
+    let truth = rotor_scenario::GroundTruth::of(&Simulation::new(&setup.rig)).frequencies;
+    for ((_, f), published) in lines.iter().zip([
+        truth.inner_defect_hz,
+        truth.outer_defect_hz,
+        truth.roller_defect_hz,
+    ]) {
+        assert!((f - published).abs() < 1e-9 * f, "{f} vs {published}");
+    }
+    let healthy = housing_envelope(&[("defect.present", "false")]);
+    let base: Vec<f64> = lines.iter().map(|(_, f)| height_db(&healthy, *f)).collect();
+    for (location, _) in lines {
+        let faulty = housing_envelope(&[("defect.location", location)]);
+        let rise: Vec<f64> = lines
+            .iter()
+            .zip(&base)
+            .map(|((_, f), b)| height_db(&faulty, *f) - b)
+            .collect();
+        eprintln!(
+            "defect.location={location}: rise over healthy fi {:+.1} dB, fo {:+.1} dB, 2fs {:+.1} dB",
+            rise[0], rise[1], rise[2]
+        );
+        for ((name, _), r) in lines.iter().zip(&rise) {
+            if *name == location {
+                assert!(*r >= 10.0, "{location}: own line rises {r:.1} dB");
+            } else {
+                assert!(*r < 6.0, "{location}: the {name} line rises {r:.1} dB");
+            }
+        }
+    }
+}
+
+/// The height of the line at `f` in dB re 1 m/s² (amplitude, not over the
+/// floor).
+fn level_db(s: &Spectrum, f: f64) -> f64 {
+    20.0 * s.amplitude_at(f).log10()
+}
+
+#[test]
+fn slip_smears_the_higher_harmonics_more() {
+    // Random slip makes the impact times wander (a random walk of the
+    // cage's lag): a line at n·fi spreads over a width that grows as n²
+    // (PHYSICS.md §3, "Slip"), so the third harmonic loses more height than
+    // fi, which still stands clear of its floor.
+    let fi = lines()[0].1;
+    let plain = housing_envelope(&[]);
+    let slipping = housing_envelope(&[("bearing.slip", "0.01")]);
+    let loss = |n: f64| level_db(&plain, n * fi) - level_db(&slipping, n * fi);
+    let (loss1, loss3) = (loss(1.0), loss(3.0));
+    let over_floor = height_db(&slipping, fi);
+    eprintln!(
+        "bearing.slip=0.01: fi {over_floor:.1} dB over its floor; fi loses {loss1:.1} dB, 3fi loses {loss3:.1} dB"
+    );
+    assert!(
+        over_floor >= 6.0,
+        "fi only {over_floor:.1} dB over its floor"
+    );
+    assert!(loss3 >= 3.0, "3fi loses {loss3:.1} dB");
+    assert!(loss3 > loss1, "3fi loses {loss3:.1} dB, fi {loss1:.1} dB");
+}
+
+#[test]
+fn the_ground_truth_carries_the_slipping_cage() {
+    // Without slip the truth's cage angle is the rolling formula
+    // (ri·φ1 + ro·φ2)/(ri + ro); with it, the slip's RMS over 2 s (100
+    // correlation times) is the configured one within the sampling error.
+    let (ri, ro) = (0.058, 0.066);
+    for slip in [0.0, 0.01] {
+        let over = [("bearing.slip".to_string(), slip.to_string())];
+        let setup = RigSetup::preset("defect", &over).unwrap();
+        let mut sim = Simulation::new(&setup.rig);
+        let (mut sum_sq, mut n) = (0.0, 0);
+        for _ in 0..sim.steps_for(2.0) {
+            sim.step().unwrap();
+            let truth = rotor_scenario::GroundTruth::of(&sim);
+            sum_sq += truth.cage_slip * truth.cage_slip;
+            n += 1;
+            if slip == 0.0 {
+                let k = sim.drive.at(sim.time());
+                let rolling = ((ri * k.lp.angle + ro * k.hp.angle) / (ri + ro)).rem_euclid(TAU);
+                assert!((truth.cage_angle - rolling).abs() < 1e-9);
+            }
+        }
+        let rms = (sum_sq / n as f64).sqrt();
+        assert!((rms - slip).abs() <= 0.35 * slip, "slip {slip}: rms {rms}");
+        // The lag is there: the cage is no longer where rolling puts it.
+        let (lag, _) = sim.cage_slip();
+        assert_eq!(lag == 0.0, slip == 0.0, "lag {lag}");
+    }
+}
+
+#[test]
+fn locations_come_from_rig_files_scenarios_and_commands_through_one_check() {
+    use rotor_model::command::Command;
+    use rotor_model::config::{DefectLocation, DefectParams};
+    use rotor_scenario::{Scenario, ScenarioRunner};
+    // A roller spot longer than half the roller's circumference, π·rr =
+    // π·4 mm, would meet both races at once: refused, naming the field,
+    // from the rig file's list as from a command.
+    let over = |k: &str, v: &str| [(k.to_string(), v.to_string())];
+    let msg = RigSetup::preset("defect", &over("defect.location", "sideways"))
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("defect.location"), "{msg}");
+    let mut text = rotor_model::config::BUILTIN_DEFECT.to_string();
+    text.push_str(
+        "defects:\n  - { present: true, depth: 5.0e-6, length: 0.02, initial_angle: 0.0, location: roller }\n",
+    );
+    let msg = RigSetup::from_yaml_str(&text, "x.yaml", &[])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("defects[0].length") && msg.contains("half a roller"),
+        "{msg}"
+    );
+    let setup = RigSetup::preset("defect", &[]).unwrap();
+    let too_long = DefectParams {
+        location: DefectLocation::Roller,
+        length: 0.013,
+        ..setup.rig.defect
+    };
+    assert!(Command::Defect(too_long).check(&setup.rig).is_err());
+    let fits = DefectParams {
+        length: 0.012,
+        ..too_long
+    };
+    assert!(Command::Defect(fits).check(&setup.rig).is_ok());
+    // A scenario moves the defect to the outer ring at 0.01 s.
+    let scenario = Scenario::from_yaml_str(
+        "duration: 0.02\nevents:\n  - { at: 0.01, defect: { present: true, location: outer } }\n",
+        "test",
+    )
+    .unwrap();
+    let mut sim = Simulation::new(&setup.rig);
+    let mut runner = ScenarioRunner::new(&scenario, &sim).unwrap();
+    while !runner.finished(&sim) {
+        runner.step(&mut sim).unwrap();
+    }
+    let truth = rotor_scenario::GroundTruth::of(&sim);
+    assert_eq!(truth.defect_location, DefectLocation::Outer);
+    assert_eq!(truth.defect_line_hz, truth.frequencies.outer_defect_hz);
+    // Its span is the length over the outer raceway's radius.
+    assert!((truth.defect_span - 10e-3 / 0.066).abs() < 1e-12);
+}
+
+#[test]
+fn realism_levels_from_the_papers_rig_to_an_engine() {
+    // `paper` is the rig as it was: the same spectrum to the last bit.
+    // `engine` (transfer path, in-band blade-passing tone, hum, flow noise,
+    // slip) keeps the default defect detectable by the standard envelope
+    // analysis, 8–30 dB over its floor instead of 45, and above the
+    // healthy engine rig's line.
+    let fi = lines()[0].1;
+    let plain = housing_envelope(&[]);
+    let paper = housing_envelope(&[("realism", "paper")]);
+    assert!(
+        plain.amplitude == paper.amplitude,
+        "realism=paper changed the output"
+    );
+    let mut report = vec![format!("paper {:.1} dB", height_db(&paper, fi))];
+    for level in ["lab", "engine"] {
+        let faulty = housing_envelope(&[("realism", level)]);
+        let healthy = housing_envelope(&[("realism", level), ("defect.present", "false")]);
+        let (over_floor, over_healthy) = (
+            height_db(&faulty, fi),
+            level_db(&faulty, fi) - level_db(&healthy, fi),
+        );
+        report.push(format!(
+            "{level} {over_floor:.1} dB ({over_healthy:.1} dB over healthy)"
+        ));
+        assert!(
+            over_healthy >= 6.0,
+            "{level}: {over_healthy:.1} dB over healthy"
+        );
+        if level == "engine" {
+            assert!(
+                (8.0..=30.0).contains(&over_floor),
+                "engine: {over_floor:.1} dB"
+            );
+        }
+    }
+    eprintln!("envelope fi over its floor: {}", report.join(", "));
+}
