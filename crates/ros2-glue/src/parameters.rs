@@ -728,6 +728,8 @@ impl Servers {
         mut stop: oneshot::Receiver<()>,
     ) {
         let mut pending = FuturesUnordered::new();
+        let mut judged = std::collections::VecDeque::new();
+        let mut pacer = ReplyPacer::new();
         loop {
             self.serve_reads(&store);
             for (id, req) in take(&self.set) {
@@ -736,9 +738,17 @@ impl Servers {
             for (id, req) in take(&self.set_atomically) {
                 pending.push(forward(&store, &sets, id, req, true));
             }
+            // Replies are paced, not sent in one burst (see REPLY_SPACING);
+            // what was set stands meanwhile.
+            pacer.refill();
+            while !judged.is_empty() && pacer.take() {
+                if let Some((atomic, id, results)) = judged.pop_front() {
+                    self.answer_set(atomic, id, results);
+                }
+            }
             tokio::select! {
                 _ = &mut stop => break,
-                Some((atomic, id, results)) = pending.next() => self.answer_set(atomic, id, results),
+                Some(done) = pending.next() => judged.push_back(done),
                 _ = tokio::time::sleep(POLL) => {}
             }
         }
@@ -820,6 +830,48 @@ impl Servers {
 
 /// How often the services look for requests.
 const POLL: std::time::Duration = std::time::Duration::from_millis(5);
+
+/// Set replies sent at once before pacing starts.
+const REPLY_BURST: f64 = 8.0;
+/// Then one set reply per this much time. Every reply reaches every client
+/// of the service (one reply topic), and a client holds only its reply
+/// QoS depth (10 by default) of them until it takes them: a burst of judged
+/// replies overflows it. Measured with 30 rclpy clients × 10 calls at once
+/// (tests/ros/test_param_load.py): all replies at once, 14 of 300 answered;
+/// this pacer, 300 of 300; an rclpy node (one call at a time) 78–185.
+const REPLY_SPACING: std::time::Duration = std::time::Duration::from_millis(15);
+
+/// A token bucket for set replies: [`REPLY_BURST`] at once, then one per
+/// [`REPLY_SPACING`].
+struct ReplyPacer {
+    tokens: f64,
+    last: std::time::Instant,
+}
+
+impl ReplyPacer {
+    fn new() -> Self {
+        Self {
+            tokens: REPLY_BURST,
+            last: std::time::Instant::now(),
+        }
+    }
+
+    fn refill(&mut self) {
+        let now = std::time::Instant::now();
+        let earned = (now - self.last).as_secs_f64() / REPLY_SPACING.as_secs_f64();
+        self.tokens = (self.tokens + earned).min(REPLY_BURST);
+        self.last = now;
+    }
+
+    fn take(&mut self) -> bool {
+        if self.tokens >= 1.0 {
+            self.tokens -= 1.0;
+            true
+        } else {
+            false
+        }
+    }
+}
 
 /// Most requests taken from one service per poll.
 const TAKE_PER_POLL: usize = 256;
