@@ -33,14 +33,6 @@ pub fn reliable(depth: usize) -> QosProfile {
 /// [`SERVICE_DEPTH`]. ros2-client's own parameter services keep only the
 /// last request, which loses requests that arrive together (several
 /// clients at once); rclcpp's services keep 10, the rig keeps more.
-///
-/// The depth is also the reply writer's reliable send window (RustDDS):
-/// a reply finding it full of unacknowledged replies is dropped (the
-/// server must not block). Every reply goes to every client of the service
-/// (one reply topic), and acknowledgements come at the readers' pace, so a
-/// burst of N calls needs a window of about N: measured with 30 clients ×
-/// 10 calls at once, a window of 100 answered 14 of 300
-/// (tests/ros/test_param_load.py).
 pub fn services() -> QosProfile {
     QosProfile::default()
         .reliability(Reliability::Reliable {
@@ -52,5 +44,5 @@ pub fn services() -> QosProfile {
         })
 }
 
-/// History depth of [`services`]: the calls that may be in flight at once.
-pub const SERVICE_DEPTH: usize = 1024;
+/// History depth of [`services`].
+pub const SERVICE_DEPTH: usize = 100;
