@@ -14,14 +14,14 @@ use ros2_glue::console::{self, StdoutError};
 use ros2_glue::endpoints::{Endpoint, Role};
 use ros2_glue::logging::Logger;
 use ros2_glue::pacing::{self, Periodic, RateMeter, Throttle, Ticker, TimeBase};
-use ros2_glue::parameters::{ParameterServer, SetRequest};
+use ros2_glue::parameters::{ParameterOwner, ParameterServer, SetRequest};
 use ros2_glue::ros_args::RosArgs;
 use ros2_glue::ros_env::{DiscoveryConfig, EnvError};
 use tokio::sync::oneshot;
 
 use crate::commands::Commands;
 use crate::msgs::Ros;
-use crate::params::{self, Startup};
+use crate::params::{self, Startup, RTF_ALIAS};
 use crate::rig_loop::{PlantChanges, RigLoop};
 use crate::topics::{self, Inboxes, Publishers};
 use crate::Options;
@@ -317,6 +317,48 @@ fn spawn_stop_watch(wall_limit: Option<Duration>) -> oneshot::Receiver<&'static 
     rx
 }
 
+/// On the wall-clock time base (the node started at real time) stamps are
+/// the wall clock's; a rig running faster than it would stamp the future
+/// (measured before this rule: 40 s ahead after a while at 1000). So there
+/// a live `real_time_factor` may slow the rig (0 < f <= 1: stamps fall
+/// behind, never ahead) but not speed it up; to run faster, start with
+/// `-p real_time_factor:=N.0` (sim time, with /clock).
+fn wall_clock_rule(value: &ParameterValue) -> Result<(), String> {
+    match value {
+        ParameterValue::Double(f) if *f > 1.0 || *f == 0.0 => Err(format!(
+            "{f} would run ahead of the wall clock, which stamps this run (the node started at \
+             real_time_factor 1): live values lie in (0, 1] here; restart with \
+             -p real_time_factor:={f:?} for a faster run on sim time"
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// The node's live sets with [`wall_clock_rule`] checked first.
+struct WallClockGuard<'o, O> {
+    inner: &'o mut O,
+    wall: bool,
+    refusal: &'o mut Option<String>,
+}
+
+impl<O: ParameterOwner> ParameterOwner for WallClockGuard<'_, O> {
+    type Change = O::Change;
+
+    fn check(&mut self, name: &str, value: &ParameterValue) -> Result<O::Change, String> {
+        if self.wall && params::canonical(name) == params::RTF {
+            if let Err(reason) = wall_clock_rule(value) {
+                *self.refusal = Some(reason.clone());
+                return Err(reason);
+            }
+        }
+        self.inner.check(name, value)
+    }
+
+    fn apply(&mut self, name: &str, change: O::Change) -> Result<(), String> {
+        self.inner.apply(name, change)
+    }
+}
+
 /// What woke the loop.
 enum Event {
     Stop(&'static str),
@@ -518,11 +560,24 @@ impl<'n> Runner<'n> {
 
     /// Judge and apply a parameter set, and answer it.
     fn answer(&mut self, req: SetRequest) {
+        let wall = self.rig.time_base() != TimeBase::Sim;
+        let mut refusal = None;
         let mut owner = self
             .commands
             .live_sets(&mut self.rig, &self.params, self.node, &self.log);
-        req.answer(self.node, &mut owner);
+        let mut guarded = WallClockGuard {
+            inner: &mut owner,
+            wall,
+            refusal: &mut refusal,
+        };
+        req.answer(self.node, &mut guarded);
         self.urgent_pending |= owner.refused;
+        if let Some(reason) = refusal {
+            self.log
+                .warn(&format!("refused: parameter {RTF_ALIAS}: {reason}"));
+            self.rig.count_refusal(&reason);
+            self.urgent_pending = true;
+        }
     }
 
     /// A changed `node.status_period_s` restarts the status timer.
