@@ -10,8 +10,9 @@
 #   launch-scripts/run-node.sh --isolated --duration-s 20        # in a private network namespace
 #
 # Every argument goes to rotor_rig_node (see `rotor_rig_node --help` and
-# docs/ROS.md), except --isolated, which runs the node inside `unshare -n`
-# (loopback only, needs root): nothing is discovered outside, which is what
+# docs/ROS.md), except --isolated, which runs the node in a private network
+# namespace (loopback only; `unshare -n` as root, else `unshare -rn`, see
+# isolate.sh): nothing is discovered outside, which is what
 # you want on a shared machine or in CI; start your rclpy peers in the same
 # namespace then. The ROS environment (ROS_DOMAIN_ID,
 # ROS_AUTOMATIC_DISCOVERY_RANGE, ROS_LOCALHOST_ONLY) is honoured.
@@ -34,6 +35,9 @@ fi
 export ROS_DISTRO="${ROS_DISTRO:-jazzy}"
 
 if [[ "$isolated" == 1 ]]; then
-  exec unshare -n -- sh -c 'ip link set lo up && exec "$@"' sh "$NODE" ${args[@]+"${args[@]}"}
+  # shellcheck source=isolate.sh
+  source "$HERE/isolate.sh"
+  isolate "$NODE" ${args[@]+"${args[@]}"}
+  exit $?
 fi
 exec "$NODE" ${args[@]+"${args[@]}"}

@@ -6,11 +6,12 @@
 #
 # 1. sets up the pip ROS 2 venv if needed (launch-scripts/setup-ros-venv.sh),
 # 2. builds the node in release mode (debug is far too slow for real time),
-# 3. enters a private network namespace (unshare -n: only loopback, so no
+# 3. enters a private network namespace (unshare -n or -rn: only loopback, so no
 #    discovery traffic ever leaves the machine), brings lo up,
 # 4. sources launch-scripts/env.sh and runs pytest on tests/ros.
 #
-# Needs root (for unshare -n). ROTOR_RIG_SKIP_BUILD=1 skips step 2 when the
+# Needs root (unshare -n) or unprivileged user namespaces (unshare -rn);
+# launch-scripts/isolate.sh says what to do when neither works. ROTOR_RIG_SKIP_BUILD=1 skips step 2 when the
 # binary exists; ROTOR_RIG_NODE=/path/to/rotor_rig_node tests another build.
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -30,7 +31,10 @@ if [[ "${ROTOR_RIG_SKIP_BUILD:-0}" != 1 || ! -x "$NODE" ]]; then
 fi
 export ROTOR_RIG_NODE="$NODE"
 
-exec unshare -n -- bash -c '
+# shellcheck source=../../launch-scripts/isolate.sh
+source "$REPO/launch-scripts/isolate.sh"
+HOW="$(isolate_method)" || { isolate true; exit 1; }
+exec unshare "$HOW" -- bash -c '
   set -e
   ip link set lo up
   export ROTOR_RIG_VENV="$1"; shift
