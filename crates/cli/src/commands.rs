@@ -207,6 +207,49 @@ fn coordinate_column(name: &str) -> String {
     format!("{name}_{unit}")
 }
 
+/// The integration step at which `--dampers-on-at T` switches (T within
+/// the run, settle included).
+fn dampers_switch(at: Option<f64>, dt: f64, total_steps: u64) -> Result<Option<u64>, String> {
+    let Some(t) = at else { return Ok(None) };
+    let end = total_steps as f64 * dt;
+    if !(t.is_finite() && (0.0..=end).contains(&t)) {
+        return Err(format!(
+            "--dampers-on-at {t}: must lie within the run, 0 to {end} s (settle + duration)"
+        ));
+    }
+    Ok(Some((t / dt).round() as u64))
+}
+
+/// Advances a step loop, submitting the all-dampers-on command when the
+/// run reaches its step (applied at the top of that step).
+struct DamperSwitch {
+    at_step: Option<u64>,
+    done: u64,
+}
+
+impl DamperSwitch {
+    fn advance(&mut self, steps: &mut StepLoop, n: u64) -> Result<(), String> {
+        if let Some(k) = self
+            .at_step
+            .filter(|k| (self.done..self.done + n).contains(k))
+        {
+            let before = k - self.done;
+            steps.advance(before).map_err(|e| e.to_string())?;
+            let t = steps.sim().time();
+            steps
+                .submit(Command::Dampers([Some(true); 3]))
+                .map_err(|e| format!("--dampers-on-at {t} s: {e}"))?;
+            errln!("rotor-rig: dampers on at t = {t} s");
+            steps.advance(n - before).map_err(|e| e.to_string())?;
+            self.at_step = None;
+        } else {
+            steps.advance(n).map_err(|e| e.to_string())?;
+        }
+        self.done += n;
+        Ok(())
+    }
+}
+
 /// `rotor-rig simulate`.
 pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
     let config = a.rig.load()?.rig;
@@ -220,9 +263,15 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
     let mut steps = plant_at(&config, a.speed)?;
     let every = decimation(steps.sim().dt(), a.sample_rate)?;
     let settle_steps = steps.sim().steps_for(a.settle);
-    let bar = progress(settle_steps + samples * every, "simulate");
+    let total_steps = settle_steps + samples * every;
+    let switch = dampers_switch(a.dampers_on_at, steps.sim().dt(), total_steps)?;
+    let mut switcher = DamperSwitch {
+        at_step: switch,
+        done: 0,
+    };
+    let bar = progress(total_steps, "simulate");
     for chunk in chunks(settle_steps, every.max(1024)) {
-        steps.advance(chunk).map_err(|e| e.to_string())?;
+        switcher.advance(&mut steps, chunk)?;
         bar.inc(chunk);
     }
     let mut history = plot::History::default();
@@ -233,7 +282,7 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
     header.extend(["bearing_fx_n".to_string(), "bearing_fy_n".to_string()]);
     writeln!(out, "{}", header.join(",")).map_err(io)?;
     for _ in 0..samples {
-        steps.advance(every).map_err(|e| e.to_string())?;
+        switcher.advance(&mut steps, every)?;
         bar.inc(every);
         let o = steps.sim().observe();
         let mut row = format!("{:.9}", o.time);
@@ -259,8 +308,16 @@ pub fn simulate(a: &SimulateArgs) -> Result<(), String> {
             config.bearing.inner_radius,
             config.bearing.outer_radius,
         );
+        let switched_at = switch.map(|k| k as f64 * sim.dt());
         plot_to(png, |p| {
-            plot::simulation(p, &history, a.sample_rate, &lines, config.defect.present)
+            plot::simulation(
+                p,
+                &history,
+                a.sample_rate,
+                &lines,
+                config.defect.present,
+                switched_at,
+            )
         })?;
     }
     errln!(

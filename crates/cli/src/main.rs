@@ -171,6 +171,10 @@ pub struct SimulateArgs {
     /// PNG plot: time histories, orbit, spectrum with characteristic lines.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Switch all three dampers on at this simulated time, s (the run's
+    /// clock: 0 at the start of --settle, as the CSV's time_s).
+    #[arg(long, value_name = "T")]
+    pub dampers_on_at: Option<f64>,
 }
 
 /// Arguments of `modes`.

@@ -158,29 +158,42 @@ fn spectrum_panel(
     Ok(())
 }
 
-/// Time histories, orbits and spectra with the characteristic lines marked.
+/// LP revolutions drawn in the orbit panel (the last ones of the record):
+/// enough to see the orbit's shape, few enough to tell one from another.
+const ORBIT_REVOLUTIONS: f64 = 5.0;
+
+/// Time histories, orbits and spectra with the characteristic lines marked;
+/// `switched_at`: when the dampers were switched on (s), marked.
 pub fn simulation(
     path: &Path,
     h: &History,
     sample_rate: f64,
     f: &CharacteristicFrequencies,
     defect: bool,
+    switched_at: Option<f64>,
 ) -> PlotResult {
     let root = BitMapBackend::new(path, (1400, 1000)).into_drawing_area();
     root.fill(&WHITE)?;
     let panels = root.split_evenly((2, 2));
+    if h.t.len() < 2 {
+        return Err("fewer than two samples to plot".into());
+    }
 
-    // Time histories (at most the first 0.1 s, so the waveform is visible).
-    let shown =
+    // Time histories in the run's own time (as the CSV): the whole record
+    // around a damper switch, else its first 0.1 s (the waveform visible).
+    let t0 = h.t[0];
+    let shown = if switched_at.is_some() {
+        h.t.len()
+    } else {
         h.t.iter()
-            .take_while(|t| **t - h.t[0] <= 0.1)
+            .take_while(|t| **t - t0 <= 0.1)
             .count()
-            .max(2)
-            .min(h.t.len());
-    let t0 = h.t.first().copied().unwrap_or(0.0);
+            .clamp(2, h.t.len())
+    };
+    let t1 = h.t[shown - 1];
     let (y_lo, y_hi) = range(h.x1[..shown].iter().chain(&h.x2[..shown]).map(|v| v * 1e6));
-    let mut chart = chart_on(&panels[0], "disc centres, x", 20)
-        .build_cartesian_2d(0.0..(h.t[shown - 1] - t0), y_lo..y_hi)?;
+    let mut chart =
+        chart_on(&panels[0], "disc centres, x", 20).build_cartesian_2d(t0..t1, y_lo..y_hi)?;
     chart
         .configure_mesh()
         .x_desc("time (s)")
@@ -192,19 +205,46 @@ pub fn simulation(
                 h.t[..shown]
                     .iter()
                     .zip(&series[..shown])
-                    .map(|(t, v)| (t - t0, v * 1e6)),
+                    .map(|(t, v)| (*t, v * 1e6)),
                 color,
             ))?
             .label(name)
             .legend(swatch(color));
     }
+    if let Some(ts) = switched_at.filter(|ts| (t0..=t1).contains(ts)) {
+        let green = RGBColor(0, 140, 0);
+        chart
+            .draw_series(LineSeries::new(
+                [(ts, y_lo), (ts, y_hi)],
+                green.stroke_width(2),
+            ))?
+            .label(format!("dampers on at {ts:.3} s"))
+            .legend(swatch(green));
+    }
     draw_legend(&mut chart)?;
 
-    // Orbits.
-    let (x_lo, x_hi) = range(h.x1.iter().chain(&h.x2).map(|v| v * 1e6));
-    let (y_lo, y_hi) = range(h.y1.iter().chain(&h.y2).map(|v| v * 1e6));
-    let mut chart =
-        chart_on(&panels[1], "orbits", 20).build_cartesian_2d(x_lo..x_hi, y_lo..y_hi)?;
+    // Orbits: the last few LP revolutions, on equal axes (a circle looks
+    // round).
+    let per_rev = if f.lp_hz > 0.0 {
+        (ORBIT_REVOLUTIONS * sample_rate / f.lp_hz).ceil() as usize
+    } else {
+        h.t.len()
+    };
+    let from = h.t.len().saturating_sub(per_rev.max(2));
+    let (x_lo, x_hi) = range(h.x1[from..].iter().chain(&h.x2[from..]).map(|v| v * 1e6));
+    let (y_lo, y_hi) = range(h.y1[from..].iter().chain(&h.y2[from..]).map(|v| v * 1e6));
+    let half = 0.5 * (x_hi - x_lo).max(y_hi - y_lo);
+    let (cx, cy) = (0.5 * (x_lo + x_hi), 0.5 * (y_lo + y_hi));
+    // the panel is wider than tall: widen x so that one µm is as long on
+    // both (plotting area: the panel less the label areas, margins, caption)
+    let (pw, ph) = panels[1].dim_in_pixel();
+    let aspect = f64::from(pw.saturating_sub(75 + 24).max(1))
+        / f64::from(ph.saturating_sub(45 + 24 + 30).max(1));
+    let title = format!("orbits, last {ORBIT_REVOLUTIONS} LP revolutions");
+    let mut chart = chart_on(&panels[1], &title, 20).build_cartesian_2d(
+        (cx - half * aspect)..(cx + half * aspect),
+        (cy - half)..(cy + half),
+    )?;
     chart
         .configure_mesh()
         .x_desc("x (µm)")
@@ -213,7 +253,10 @@ pub fn simulation(
     for (name, xs, ys, color) in [("LP", &h.x1, &h.y1, BLUE), ("HP", &h.x2, &h.y2, RED)] {
         chart
             .draw_series(LineSeries::new(
-                xs.iter().zip(ys.iter()).map(|(x, y)| (x * 1e6, y * 1e6)),
+                xs[from..]
+                    .iter()
+                    .zip(&ys[from..])
+                    .map(|(x, y)| (x * 1e6, y * 1e6)),
                 color,
             ))?
             .label(name)

@@ -329,3 +329,77 @@ fn record_force_replaces_a_bag_and_nothing_else() {
     assert_refused(&out, &["--force replaces a bag folder only", "bag_runup"]);
     assert!(bag.join("metadata.yaml").exists());
 }
+
+#[test]
+fn simulate_switches_the_dampers_at_the_given_time_and_not_before() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        let csv = dir.path().join(name);
+        let mut args = vec![
+            "simulate",
+            "--preset",
+            "sfd",
+            "--speed",
+            "250",
+            "--settle",
+            "0.1",
+            "--duration",
+            "0.1",
+            "--out",
+            csv.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let out = rotor_rig(&args);
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success(), "{err}");
+        (std::fs::read_to_string(csv).unwrap(), err)
+    };
+    let (plain, _) = run("plain.csv", &[]);
+    let png = dir.path().join("switch.png");
+    let (switched, err) = run(
+        "switch.csv",
+        &["--dampers-on-at", "0.15", "--plot", png.to_str().unwrap()],
+    );
+    assert!(err.contains("dampers on at t = 0.15"), "{err}");
+    assert!(png.exists());
+    let rows = |text: &str| -> Vec<(f64, String)> {
+        text.lines()
+            .skip(1)
+            .map(|l| (l.split(',').next().unwrap().parse().unwrap(), l.to_string()))
+            .collect()
+    };
+    let (a, b) = (rows(&plain), rows(&switched));
+    assert_eq!(a.len(), b.len());
+    // the same run up to the switch (deterministic), another one after it
+    for ((t, ra), (_, rb)) in a.iter().zip(&b) {
+        if *t <= 0.15 {
+            assert_eq!(ra, rb, "before the switch at t = {t}");
+        }
+    }
+    let differ = a
+        .iter()
+        .zip(&b)
+        .filter(|((t, ra), (_, rb))| *t > 0.16 && ra != rb)
+        .count();
+    assert!(
+        differ > 100,
+        "the dampers changed the motion after the switch ({differ} rows)"
+    );
+    // outside the run: refused with the range
+    let out = rotor_rig(&[
+        "simulate",
+        "--preset",
+        "sfd",
+        "--speed",
+        "250",
+        "--settle",
+        "0.1",
+        "--duration",
+        "0.1",
+        "--dampers-on-at",
+        "5",
+        "--out",
+        dir.path().join("x.csv").to_str().unwrap(),
+    ]);
+    assert_refused(&out, &["--dampers-on-at 5", "within the run"]);
+}
