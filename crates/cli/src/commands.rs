@@ -348,7 +348,9 @@ pub fn modes(a: &ModesArgs) -> Result<(), String> {
         let table = modes::campbell(&rig, treatment, &speeds).map_err(|e| e.to_string())?;
         critical = modes::critical_speeds(&table, config.drive.speed_ratio);
         if let Some(png) = &a.campbell {
-            plot_to(png, |p| plot::campbell(p, &table, config.drive.speed_ratio))?;
+            plot_to(png, |p| {
+                plot::campbell(p, &table, config.drive.speed_ratio, &critical)
+            })?;
         }
     }
     if a.json {

@@ -1,7 +1,7 @@
 //! PNG plots with plotters: labelled axes, SI units.
 
 use plotters::prelude::*;
-use rotor_analysis::modes::{CampbellPoint, Whirl};
+use rotor_analysis::modes::{CampbellPoint, CriticalSpeed, Whirl};
 use rotor_analysis::spectrum::{amplitude_spectrum, Spectrum, Window};
 use rotor_model::coord;
 use rotor_model::frequencies::CharacteristicFrequencies;
@@ -71,8 +71,17 @@ fn swatch<C: Color + Copy>(color: C) -> impl Fn((i32, i32)) -> PathElement<(i32,
 fn draw_legend<'a, 'b: 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, BitMapBackend<'b>, CT>,
 ) -> PlotResult {
+    draw_legend_at(chart, SeriesLabelPosition::MiddleRight)
+}
+
+/// The legend box where the chart's data leaves room for it.
+fn draw_legend_at<'a, 'b: 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, BitMapBackend<'b>, CT>,
+    position: SeriesLabelPosition,
+) -> PlotResult {
     chart
         .configure_series_labels()
+        .position(position)
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()?;
@@ -283,17 +292,25 @@ pub fn simulation(
 }
 
 /// Campbell diagram with the 1×LP and 1×HP excitation lines.
-pub fn campbell(path: &Path, table: &[CampbellPoint], ratio: f64) -> PlotResult {
+/// and the critical speeds (the crossings) marked; the frequency axis
+/// spans the excitation lines and the crossings, not the stiff modes far
+/// above them.
+pub fn campbell(
+    path: &Path,
+    table: &[CampbellPoint],
+    ratio: f64,
+    critical: &[CriticalSpeed],
+) -> PlotResult {
     let root = BitMapBackend::new(path, (1200, 800)).into_drawing_area();
     root.fill(&WHITE)?;
     let w_lo = table.first().map_or(0.0, |p| p.lp_speed);
     let w_hi = table.last().map_or(1.0, |p| p.lp_speed).max(w_lo + 1e-9);
-    let f_top = table
+    let lines_top = ratio.max(1.0) * w_hi / std::f64::consts::TAU;
+    let f_top = critical
         .iter()
-        .flat_map(|p| p.modes.iter().map(|m| m.frequency_hz))
-        .fold(0.0, f64::max)
-        .max(ratio * w_hi / std::f64::consts::TAU)
-        * 1.05;
+        .map(|c| c.frequency_hz)
+        .fold(lines_top, f64::max)
+        * 1.3;
     let mut chart =
         chart_on(&root, "Campbell diagram", 24).build_cartesian_2d(w_lo..w_hi, 0.0..f_top)?;
     chart
@@ -328,7 +345,24 @@ pub fn campbell(path: &Path, table: &[CampbellPoint], ratio: f64) -> PlotResult 
             .label(label)
             .legend(swatch(color));
     }
-    draw_legend(&mut chart)?;
+    let mark = RGBColor(200, 120, 0);
+    chart
+        .draw_series(critical.iter().enumerate().map(|(i, c)| {
+            // labels of neighbouring crossings (the whirl pairs) above and
+            // below in turn, so that they do not overwrite each other
+            let dy = if i % 2 == 0 { -30 } else { 12 };
+            EmptyElement::at((c.lp_speed, c.frequency_hz))
+                + Circle::new((0, 0), 7, mark.stroke_width(3))
+                + Text::new(
+                    format!("{:.0} rad/s", c.lp_speed),
+                    (-80, dy),
+                    ("sans-serif", 18).into_font().color(&mark),
+                )
+        }))?
+        .label("critical speed (crossing)")
+        .legend(move |(x, y)| Circle::new((x + 10, y), 5, mark.stroke_width(2)));
+    // below the modes, above the excitation lines at low speed: no data there
+    draw_legend_at(&mut chart, SeriesLabelPosition::Coordinate(40, 420))?;
     root.present()?;
     Ok(())
 }
