@@ -151,7 +151,8 @@ pub fn sweep(a: &SweepArgs) -> Result<(), String> {
     }
     out.flush().map_err(io)?;
     if let Some(png) = &a.plot {
-        plot_to(png, |p| plot::sweep(p, &points, &a.rig.preset))?;
+        let critical = sweep_critical_speeds(&config, a.from.min(a.to), a.from.max(a.to))?;
+        plot_to(png, |p| plot::sweep(p, &points, &a.rig.preset, &critical))?;
     }
     let unsettled = points.iter().filter(|p| !p.settled).count();
     let steps: u64 = points.iter().map(|p| p.steps).sum();
@@ -248,6 +249,22 @@ impl DamperSwitch {
         self.done += n;
         Ok(())
     }
+}
+
+/// The linearised critical speeds (bearing at its static stiffness, as
+/// `modes --bearing static`) inside a sweep's range, to mark on its plot.
+fn sweep_critical_speeds(
+    config: &RigConfig,
+    from: f64,
+    to: f64,
+) -> Result<Vec<modes::CriticalSpeed>, String> {
+    let rig = rotor_model::Rig::new(config);
+    let speeds: Vec<f64> = (0..=200)
+        .map(|i| from + (to - from) * i as f64 / 200.0)
+        .collect();
+    let table =
+        modes::campbell(&rig, BearingTreatment::Static, &speeds).map_err(|e| e.to_string())?;
+    Ok(modes::critical_speeds(&table, config.drive.speed_ratio))
 }
 
 /// `rotor-rig simulate`.

@@ -89,7 +89,15 @@ fn draw_legend_at<'a, 'b: 'a, CT: CoordTranslate>(
 }
 
 /// Amplitude–frequency curves: LP and HP panels, up and down sweeps.
-pub fn sweep(path: &Path, points: &[SweepPoint], title: &str) -> PlotResult {
+/// Amplitude–frequency curves, with the linearised critical speeds
+/// (`critical`) as vertical lines and the points that did not settle within
+/// the sweep's limit as hollow circles.
+pub fn sweep(
+    path: &Path,
+    points: &[SweepPoint],
+    title: &str,
+    critical: &[CriticalSpeed],
+) -> PlotResult {
     let root = BitMapBackend::new(path, (1200, 900)).into_drawing_area();
     root.fill(&WHITE)?;
     let panels = root.split_evenly((2, 1));
@@ -123,7 +131,39 @@ pub fn sweep(path: &Path, points: &[SweepPoint], title: &str) -> PlotResult {
                 .label(format!("{} sweep", direction.name()))
                 .legend(swatch(color));
         }
-        draw_legend(&mut chart)?;
+        let unsettled: Vec<(f64, f64)> = points
+            .iter()
+            .filter(|p| !p.settled)
+            .map(|p| (p.omega1, pick(p) * 1e6))
+            .collect();
+        if !unsettled.is_empty() {
+            chart
+                .draw_series(
+                    unsettled
+                        .into_iter()
+                        .map(|p| Circle::new(p, 5, BLACK.stroke_width(2))),
+                )?
+                .label("did not settle")
+                .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.stroke_width(2)));
+        }
+        let mark = RGBColor(200, 120, 0);
+        for (i, c) in critical.iter().enumerate() {
+            let line = chart.draw_series(LineSeries::new(
+                [(c.lp_speed, 0.0), (c.lp_speed, a_hi)],
+                mark.stroke_width(1),
+            ))?;
+            if i == 0 {
+                line.label("critical speed (linearised, static bearing)")
+                    .legend(swatch(mark));
+            }
+            chart.draw_series([Text::new(
+                format!("1×{} {:.0}", c.excitation.to_uppercase(), c.lp_speed),
+                (c.lp_speed, a_hi * (0.97 - 0.06 * (i % 2) as f64)),
+                ("sans-serif", 16).into_font().color(&mark),
+            )])?;
+        }
+        // a sweep is low between its resonances: the legend goes there
+        draw_legend_at(&mut chart, SeriesLabelPosition::UpperMiddle)?;
     }
     root.present()?;
     Ok(())
