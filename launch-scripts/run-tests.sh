@@ -1,13 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: the physics library and tool (cargo), then the rclpy
-# tests of the ROS node (in a private network namespace; see # The colcon route (a workspace holding this repository; shares target/, so
-# the node is built once), then the rclpy suite on the same binary.
-if [[ "${ROTOR_RIG_SKIP_COLCON:-0}" == 1 ]]; then
-  echo "run-tests: colcon build check skipped (ROTOR_RIG_SKIP_COLCON=1)"
-else
-  launch-scripts/colcon-build-check.sh
-fi
-tests/ros/run.sh).
+# tests of the ROS node (in a private network namespace; see tests/ros/run.sh),
+# with the colcon build of the repository in between.
 #
 #   ./launch-scripts/run-tests.sh            # everything
 #   ROTOR_RIG_SKIP_ROS=1 ./launch-scripts/run-tests.sh   # cargo tests only
