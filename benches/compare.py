@@ -12,7 +12,7 @@ What it does, in order:
 
 1. builds what it times, one cargo command at a time, release only:
    `cargo build --release -p rotor-rig` (the CLI), `cargo build --release
-   -p rotor-rig-node` (the ROS 2 node) and `cargo bench -p rotor-session
+   -p rotor_rig` (the ROS 2 node) and `cargo bench -p rotor-session
    --bench rig --no-run` (the criterion benchmarks, crates/session/benches/
    rig.rs). A program that does not build gets a "not built" row and the
    rest still runs; a binary left over from an earlier build is never used.
@@ -93,7 +93,7 @@ def build(skip):
     """Build the CLI, the node and the bench; the paths of those that built."""
     built = {}
     bins = {"rotor-rig": ("rotor-rig", "rotor-rig"),
-            "rotor_rig_node": ("rotor-rig-node", "rotor_rig_node")}
+            "rotor_rig_node": ("rotor_rig", "rotor_rig_node")}
     for key, (package, binary) in bins.items():
         path = os.path.join(RELEASE, binary)
         if skip:
