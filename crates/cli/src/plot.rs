@@ -1,7 +1,7 @@
 //! PNG plots with plotters: labelled axes, SI units.
 
 use plotters::prelude::*;
-use rotor_analysis::modes::{CampbellPoint, Whirl};
+use rotor_analysis::modes::{CampbellPoint, CriticalSpeed, Whirl};
 use rotor_analysis::spectrum::{amplitude_spectrum, Spectrum, Window};
 use rotor_model::coord;
 use rotor_model::frequencies::CharacteristicFrequencies;
@@ -71,8 +71,17 @@ fn swatch<C: Color + Copy>(color: C) -> impl Fn((i32, i32)) -> PathElement<(i32,
 fn draw_legend<'a, 'b: 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, BitMapBackend<'b>, CT>,
 ) -> PlotResult {
+    draw_legend_at(chart, SeriesLabelPosition::MiddleRight)
+}
+
+/// The legend box where the chart's data leaves room for it.
+fn draw_legend_at<'a, 'b: 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, BitMapBackend<'b>, CT>,
+    position: SeriesLabelPosition,
+) -> PlotResult {
     chart
         .configure_series_labels()
+        .position(position)
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()?;
@@ -80,7 +89,15 @@ fn draw_legend<'a, 'b: 'a, CT: CoordTranslate>(
 }
 
 /// Amplitude–frequency curves: LP and HP panels, up and down sweeps.
-pub fn sweep(path: &Path, points: &[SweepPoint], title: &str) -> PlotResult {
+/// Amplitude–frequency curves, with the linearised critical speeds
+/// (`critical`) as vertical lines and the points that did not settle within
+/// the sweep's limit as hollow circles.
+pub fn sweep(
+    path: &Path,
+    points: &[SweepPoint],
+    title: &str,
+    critical: &[CriticalSpeed],
+) -> PlotResult {
     let root = BitMapBackend::new(path, (1200, 900)).into_drawing_area();
     root.fill(&WHITE)?;
     let panels = root.split_evenly((2, 1));
@@ -114,7 +131,39 @@ pub fn sweep(path: &Path, points: &[SweepPoint], title: &str) -> PlotResult {
                 .label(format!("{} sweep", direction.name()))
                 .legend(swatch(color));
         }
-        draw_legend(&mut chart)?;
+        let unsettled: Vec<(f64, f64)> = points
+            .iter()
+            .filter(|p| !p.settled)
+            .map(|p| (p.omega1, pick(p) * 1e6))
+            .collect();
+        if !unsettled.is_empty() {
+            chart
+                .draw_series(
+                    unsettled
+                        .into_iter()
+                        .map(|p| Circle::new(p, 5, BLACK.stroke_width(2))),
+                )?
+                .label("did not settle")
+                .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.stroke_width(2)));
+        }
+        let mark = RGBColor(200, 120, 0);
+        for (i, c) in critical.iter().enumerate() {
+            let line = chart.draw_series(LineSeries::new(
+                [(c.lp_speed, 0.0), (c.lp_speed, a_hi)],
+                mark.stroke_width(1),
+            ))?;
+            if i == 0 {
+                line.label("critical speed (linearised, static bearing)")
+                    .legend(swatch(mark));
+            }
+            chart.draw_series([Text::new(
+                format!("1×{} {:.0}", c.excitation.to_uppercase(), c.lp_speed),
+                (c.lp_speed, a_hi * (0.97 - 0.06 * (i % 2) as f64)),
+                ("sans-serif", 16).into_font().color(&mark),
+            )])?;
+        }
+        // a sweep is low between its resonances: the legend goes there
+        draw_legend_at(&mut chart, SeriesLabelPosition::UpperMiddle)?;
     }
     root.present()?;
     Ok(())
@@ -158,29 +207,42 @@ fn spectrum_panel(
     Ok(())
 }
 
-/// Time histories, orbits and spectra with the characteristic lines marked.
+/// LP revolutions drawn in the orbit panel (the last ones of the record):
+/// enough to see the orbit's shape, few enough to tell one from another.
+const ORBIT_REVOLUTIONS: f64 = 5.0;
+
+/// Time histories, orbits and spectra with the characteristic lines marked;
+/// `switched_at`: when the dampers were switched on (s), marked.
 pub fn simulation(
     path: &Path,
     h: &History,
     sample_rate: f64,
     f: &CharacteristicFrequencies,
     defect: bool,
+    switched_at: Option<f64>,
 ) -> PlotResult {
     let root = BitMapBackend::new(path, (1400, 1000)).into_drawing_area();
     root.fill(&WHITE)?;
     let panels = root.split_evenly((2, 2));
+    if h.t.len() < 2 {
+        return Err("fewer than two samples to plot".into());
+    }
 
-    // Time histories (at most the first 0.1 s, so the waveform is visible).
-    let shown =
+    // Time histories in the run's own time (as the CSV): the whole record
+    // around a damper switch, else its first 0.1 s (the waveform visible).
+    let t0 = h.t[0];
+    let shown = if switched_at.is_some() {
+        h.t.len()
+    } else {
         h.t.iter()
-            .take_while(|t| **t - h.t[0] <= 0.1)
+            .take_while(|t| **t - t0 <= 0.1)
             .count()
-            .max(2)
-            .min(h.t.len());
-    let t0 = h.t.first().copied().unwrap_or(0.0);
+            .clamp(2, h.t.len())
+    };
+    let t1 = h.t[shown - 1];
     let (y_lo, y_hi) = range(h.x1[..shown].iter().chain(&h.x2[..shown]).map(|v| v * 1e6));
-    let mut chart = chart_on(&panels[0], "disc centres, x", 20)
-        .build_cartesian_2d(0.0..(h.t[shown - 1] - t0), y_lo..y_hi)?;
+    let mut chart =
+        chart_on(&panels[0], "disc centres, x", 20).build_cartesian_2d(t0..t1, y_lo..y_hi)?;
     chart
         .configure_mesh()
         .x_desc("time (s)")
@@ -192,19 +254,46 @@ pub fn simulation(
                 h.t[..shown]
                     .iter()
                     .zip(&series[..shown])
-                    .map(|(t, v)| (t - t0, v * 1e6)),
+                    .map(|(t, v)| (*t, v * 1e6)),
                 color,
             ))?
             .label(name)
             .legend(swatch(color));
     }
+    if let Some(ts) = switched_at.filter(|ts| (t0..=t1).contains(ts)) {
+        let green = RGBColor(0, 140, 0);
+        chart
+            .draw_series(LineSeries::new(
+                [(ts, y_lo), (ts, y_hi)],
+                green.stroke_width(2),
+            ))?
+            .label(format!("dampers on at {ts:.3} s"))
+            .legend(swatch(green));
+    }
     draw_legend(&mut chart)?;
 
-    // Orbits.
-    let (x_lo, x_hi) = range(h.x1.iter().chain(&h.x2).map(|v| v * 1e6));
-    let (y_lo, y_hi) = range(h.y1.iter().chain(&h.y2).map(|v| v * 1e6));
-    let mut chart =
-        chart_on(&panels[1], "orbits", 20).build_cartesian_2d(x_lo..x_hi, y_lo..y_hi)?;
+    // Orbits: the last few LP revolutions, on equal axes (a circle looks
+    // round).
+    let per_rev = if f.lp_hz > 0.0 {
+        (ORBIT_REVOLUTIONS * sample_rate / f.lp_hz).ceil() as usize
+    } else {
+        h.t.len()
+    };
+    let from = h.t.len().saturating_sub(per_rev.max(2));
+    let (x_lo, x_hi) = range(h.x1[from..].iter().chain(&h.x2[from..]).map(|v| v * 1e6));
+    let (y_lo, y_hi) = range(h.y1[from..].iter().chain(&h.y2[from..]).map(|v| v * 1e6));
+    let half = 0.5 * (x_hi - x_lo).max(y_hi - y_lo);
+    let (cx, cy) = (0.5 * (x_lo + x_hi), 0.5 * (y_lo + y_hi));
+    // the panel is wider than tall: widen x so that one µm is as long on
+    // both (plotting area: the panel less the label areas, margins, caption)
+    let (pw, ph) = panels[1].dim_in_pixel();
+    let aspect = f64::from(pw.saturating_sub(75 + 24).max(1))
+        / f64::from(ph.saturating_sub(45 + 24 + 30).max(1));
+    let title = format!("orbits, last {ORBIT_REVOLUTIONS} LP revolutions");
+    let mut chart = chart_on(&panels[1], &title, 20).build_cartesian_2d(
+        (cx - half * aspect)..(cx + half * aspect),
+        (cy - half)..(cy + half),
+    )?;
     chart
         .configure_mesh()
         .x_desc("x (µm)")
@@ -213,7 +302,10 @@ pub fn simulation(
     for (name, xs, ys, color) in [("LP", &h.x1, &h.y1, BLUE), ("HP", &h.x2, &h.y2, RED)] {
         chart
             .draw_series(LineSeries::new(
-                xs.iter().zip(ys.iter()).map(|(x, y)| (x * 1e6, y * 1e6)),
+                xs[from..]
+                    .iter()
+                    .zip(&ys[from..])
+                    .map(|(x, y)| (x * 1e6, y * 1e6)),
                 color,
             ))?
             .label(name)
@@ -240,17 +332,25 @@ pub fn simulation(
 }
 
 /// Campbell diagram with the 1×LP and 1×HP excitation lines.
-pub fn campbell(path: &Path, table: &[CampbellPoint], ratio: f64) -> PlotResult {
+/// and the critical speeds (the crossings) marked; the frequency axis
+/// spans the excitation lines and the crossings, not the stiff modes far
+/// above them.
+pub fn campbell(
+    path: &Path,
+    table: &[CampbellPoint],
+    ratio: f64,
+    critical: &[CriticalSpeed],
+) -> PlotResult {
     let root = BitMapBackend::new(path, (1200, 800)).into_drawing_area();
     root.fill(&WHITE)?;
     let w_lo = table.first().map_or(0.0, |p| p.lp_speed);
     let w_hi = table.last().map_or(1.0, |p| p.lp_speed).max(w_lo + 1e-9);
-    let f_top = table
+    let lines_top = ratio.max(1.0) * w_hi / std::f64::consts::TAU;
+    let f_top = critical
         .iter()
-        .flat_map(|p| p.modes.iter().map(|m| m.frequency_hz))
-        .fold(0.0, f64::max)
-        .max(ratio * w_hi / std::f64::consts::TAU)
-        * 1.05;
+        .map(|c| c.frequency_hz)
+        .fold(lines_top, f64::max)
+        * 1.3;
     let mut chart =
         chart_on(&root, "Campbell diagram", 24).build_cartesian_2d(w_lo..w_hi, 0.0..f_top)?;
     chart
@@ -285,7 +385,24 @@ pub fn campbell(path: &Path, table: &[CampbellPoint], ratio: f64) -> PlotResult 
             .label(label)
             .legend(swatch(color));
     }
-    draw_legend(&mut chart)?;
+    let mark = RGBColor(200, 120, 0);
+    chart
+        .draw_series(critical.iter().enumerate().map(|(i, c)| {
+            // labels of neighbouring crossings (the whirl pairs) above and
+            // below in turn, so that they do not overwrite each other
+            let dy = if i % 2 == 0 { -30 } else { 12 };
+            EmptyElement::at((c.lp_speed, c.frequency_hz))
+                + Circle::new((0, 0), 7, mark.stroke_width(3))
+                + Text::new(
+                    format!("{:.0} rad/s", c.lp_speed),
+                    (-80, dy),
+                    ("sans-serif", 18).into_font().color(&mark),
+                )
+        }))?
+        .label("critical speed (crossing)")
+        .legend(move |(x, y)| Circle::new((x + 10, y), 5, mark.stroke_width(2)));
+    // below the modes, above the excitation lines at low speed: no data there
+    draw_legend_at(&mut chart, SeriesLabelPosition::Coordinate(40, 420))?;
     root.present()?;
     Ok(())
 }
