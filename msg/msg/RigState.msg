@@ -61,6 +61,9 @@ float64 roller_pass_freq_hz
 uint8 defect_location
 # Number of defects present: the first and the rig file's further ones.
 uint32 defect_count
+# Simulation time at which the (first) defect appeared [s] (0 without a defect; a change of
+# size or place keeps it).
+float64 defect_onset_s
 # The first defect's characteristic line (fi, fo or 2*fs) at the current speeds [Hz], 0 without.
 float64 defect_freq_hz
 # A roller's spin relative to the cage, fs [Hz].

@@ -182,6 +182,8 @@ pub struct Simulation {
     roller_hint: usize,
     /// The cage's random slip (`None` without: the presets).
     slip: Option<CageSlip>,
+    /// When the present (first) defect appeared, s (`None` without one).
+    defect_onset: Option<f64>,
 }
 
 impl Simulation {
@@ -215,6 +217,7 @@ impl Simulation {
             slip.as_ref().map_or(0.0, CageSlip::lag),
         );
         let dampers_on = rig.initial_dampers_on();
+        let defect_onset = rig.bearing.defect.map(|_| 0.0);
         let (accel, forces) = rig.accelerations(&state, &d0, dampers_on);
         let step_start = Observation {
             time: 0.0,
@@ -235,8 +238,15 @@ impl Simulation {
             step_start,
             clock,
             roller_hint: usize::MAX,
+            defect_onset,
             slip,
         }
+    }
+
+    /// When the present (first) defect appeared, s of simulated time (0 for
+    /// one in the configuration; `None` without a defect).
+    pub fn defect_onset(&self) -> Option<f64> {
+        self.defect_onset
     }
 
     /// The cage's lag behind rolling without slip, rad, and the slip now
@@ -273,6 +283,12 @@ impl Simulation {
         let old = self.rig.bearing.defect;
         if old != defect {
             self.rig.set_defect(defect);
+            // Onset: when it appears; a change of size or place keeps it.
+            self.defect_onset = match (old, self.rig.bearing.defect) {
+                (_, None) => None,
+                (None, Some(_)) => Some(self.time()),
+                (Some(_), Some(_)) => self.defect_onset,
+            };
             // The clock's phases hold the cage's angle past the defect's
             // leading edge: they go stale when the defect appears, goes or
             // moves, not when it only grows (a scenario's growth changes

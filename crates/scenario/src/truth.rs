@@ -38,6 +38,8 @@ pub struct GroundTruth {
     pub defect_line_hz: f64,
     /// Defects present: the first and the rig file's further ones.
     pub defect_count: u32,
+    /// When the first defect appeared, s (0 without a defect).
+    pub defect_onset: f64,
     /// Cage angle θc wrapped to [0, 2π), with slip, rad.
     pub cage_angle: f64,
     /// Slip: the relative deviation of the cage's speed over the inner
@@ -95,6 +97,7 @@ impl GroundTruth {
             defect_angle: defect.as_ref().map_or(0.0, defect_angle),
             defect_line_hz: defect.map_or(0.0, |d| frequencies.defect_line_hz(d.location)),
             defect_count: b.defects().count() as u32,
+            defect_onset: sim.defect_onset().unwrap_or(0.0),
             cage_angle: cage_angle.rem_euclid(TAU),
             cage_slip: slip,
             lp_speed: k.lp.speed,

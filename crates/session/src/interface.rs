@@ -107,6 +107,7 @@ pub struct RigState {
     pub roller_pass_freq_hz: f64,
     pub defect_location: u8,
     pub defect_count: u32,
+    pub defect_onset_s: f64,
     pub defect_freq_hz: f64,
     pub roller_spin_freq_hz: f64,
     pub roller_defect_freq_hz: f64,

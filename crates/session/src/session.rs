@@ -316,6 +316,7 @@ impl RigSession {
             roller_pass_freq_hz: f.varying_compliance_hz,
             defect_location: g.defect_location.code(),
             defect_count: g.defect_count,
+            defect_onset_s: g.defect_onset,
             defect_freq_hz: g.defect_line_hz,
             roller_spin_freq_hz: f.roller_spin_hz,
             roller_defect_freq_hz: f.roller_defect_hz,

@@ -210,6 +210,8 @@ fn locations_come_from_rig_files_scenarios_and_commands_through_one_check() {
     }
     let truth = rotor_scenario::GroundTruth::of(&sim);
     assert_eq!(truth.defect_location, DefectLocation::Outer);
+    // Present from the start, moved at 0.01 s: the onset stays 0.
+    assert_eq!(truth.defect_onset, 0.0);
     assert_eq!(truth.defect_line_hz, truth.frequencies.outer_defect_hz);
     // Its span is the length over the outer raceway's radius.
     assert!((truth.defect_span - 10e-3 / 0.066).abs() < 1e-12);
@@ -252,4 +254,34 @@ fn realism_levels_from_the_papers_rig_to_an_engine() {
         }
     }
     eprintln!("envelope fi over its floor: {}", report.join(", "));
+}
+
+#[test]
+fn the_ground_truth_dates_a_fault_from_its_onset() {
+    use rotor_scenario::{GroundTruth, Scenario, ScenarioRunner};
+    // Healthy until the event at 0.01 s, then growing: the onset is the
+    // event's time (on the step grid) and stays through the growth.
+    let over = [("defect.present".to_string(), "false".to_string())];
+    let setup = RigSetup::preset("defect", &over).unwrap();
+    let scenario = Scenario::from_yaml_str(
+        "duration: 0.03\nevents:\n  - { at: 0.01, defect: { present: true, location: roller, length: 2.0e-3 } }\n  - { at: 0.02, defect_growth: { depth_rate: 1.0e-4, until_depth: 25.0e-6 } }\n",
+        "test",
+    )
+    .unwrap();
+    let mut sim = Simulation::new(&setup.rig);
+    assert_eq!(GroundTruth::of(&sim).defect_onset, 0.0);
+    assert!(!GroundTruth::of(&sim).defect_present);
+    let mut runner = ScenarioRunner::new(&scenario, &sim).unwrap();
+    while !runner.finished(&sim) {
+        runner.step(&mut sim).unwrap();
+    }
+    let truth = GroundTruth::of(&sim);
+    assert!(truth.defect_depth > 20e-6, "grown: {}", truth.defect_depth);
+    let onset = (0.01 / sim.dt()).round() * sim.dt();
+    assert!(
+        (truth.defect_onset - onset).abs() < 1e-12,
+        "{}",
+        truth.defect_onset
+    );
+    assert_eq!(truth.defect_line_hz, truth.frequencies.roller_defect_hz);
 }
