@@ -151,6 +151,26 @@ def test_defect_command(ros):
     assert s2.defect_present and s2.defect_length_m == 5e-3
 
 
+def test_defect_command_moves_the_defect_to_another_location(ros):
+    ros.start_rig("-p", "preset:=defect", *FAST)
+    st = states(ros)
+    pub = ros.node.create_publisher(DefectCommand, "/rig/defect_command", RELIABLE10)
+    s0 = latest_state(ros, st, lambda s: s.sim_time_s > 0.1 and s.defect_present)
+    assert s0.defect_location == DefectCommand.LOCATION_INNER
+    assert s0.defect_freq_hz == s0.inner_defect_freq_hz
+    publish_when_matched(ros, pub, DefectCommand(present=True, depth_m=10e-6, length_m=2e-3,
+                                                 initial_angle_rad=0.0, location=DefectCommand.LOCATION_ROLLER))
+    s1 = latest_state(ros, st, lambda s: s.defect_location == DefectCommand.LOCATION_ROLLER)
+    # Span on the roller's radius rr = (ro - ri)/2 = 4 mm; the line is 2*fs.
+    assert abs(s1.defect_span_rad - 2e-3 / 0.004) < 1e-12
+    assert s1.defect_freq_hz == s1.roller_defect_freq_hz
+    assert abs(s1.roller_defect_freq_hz - 2 * s1.roller_spin_freq_hz) < 1e-9
+    # No such location: refused, the defect stays on the roller.
+    pub.publish(DefectCommand(present=True, depth_m=10e-6, length_m=2e-3, initial_angle_rad=0.0, location=7))
+    s2 = latest_state(ros, st, lambda s: s.refused_commands > s1.refused_commands)
+    assert s2.defect_location == DefectCommand.LOCATION_ROLLER
+
+
 def test_a_blow_up_never_reaches_a_topic(ros):
     # A bearing a hundred thousand times too stiff for the step: RK4 diverges
     # within a millisecond of simulated time, every time.
