@@ -15,6 +15,8 @@ drive:
   max_lp_speed: 1000.0       # rad/s, commands above are refused
   max_ramp_rate: 2000.0      # rad/s², commands above are refused
   max_speed_ratio: 2.0       # λ above is refused (bounds the HP speed)
+  speed_fluctuation: 0.0      # relative RMS of a random speed fluctuation (README "Realism levels")
+  speed_fluctuation_seed: 0
 bearing:
   rollers: 34
   inner_radius: 0.058

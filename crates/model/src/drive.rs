@@ -101,6 +101,69 @@ impl SpeedRamp {
     }
 }
 
+/// Components of a [`SpeedFluctuation`].
+const FLUCTUATION_COMPONENTS: usize = 4;
+
+/// A small random fluctuation of one rotor's speed around its program (the
+/// drive's controller and torque ripple; `drive.speed_fluctuation`, README
+/// "Realism levels"): a sum of a few cosines of random phase at
+/// frequencies spread over 0.3–8 Hz, relative to the programmed speed ω:
+/// the angle is φ + Σ εk·ω/Ωk·sin(Ωk·t + βk), and the speed and the
+/// acceleration are its exact derivatives within a ramp (where ω̈ = 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedFluctuation {
+    amplitude: [f64; FLUCTUATION_COMPONENTS],
+    rate: [f64; FLUCTUATION_COMPONENTS],
+    phase: [f64; FLUCTUATION_COMPONENTS],
+}
+
+impl SpeedFluctuation {
+    /// Relative RMS `rms` of the speed, components drawn from stream
+    /// `stream` of `seed` (SplitMix64); `None` for `rms` = 0.
+    pub fn new(rms: f64, seed: u64, stream: u64) -> Option<Self> {
+        (rms > 0.0).then(|| {
+            let mut state = seed ^ stream.wrapping_mul(0xa076_1d64_78bd_642f);
+            let mut uniform = || {
+                state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+                let mut z = state;
+                z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+                z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+                ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+            };
+            // K equal cosines of amplitude a have an RMS of a·√(K/2).
+            let a = rms * (2.0 / FLUCTUATION_COMPONENTS as f64).sqrt();
+            let (lo, hi) = (0.3_f64.ln(), 8.0_f64.ln());
+            let mut f = Self {
+                amplitude: [a; FLUCTUATION_COMPONENTS],
+                rate: [0.0; FLUCTUATION_COMPONENTS],
+                phase: [0.0; FLUCTUATION_COMPONENTS],
+            };
+            for k in 0..FLUCTUATION_COMPONENTS {
+                // One component per log-spaced sub-band, placed at random in it.
+                let x = (k as f64 + uniform()) / FLUCTUATION_COMPONENTS as f64;
+                f.rate[k] = std::f64::consts::TAU * (lo + x * (hi - lo)).exp();
+                f.phase[k] = std::f64::consts::TAU * uniform();
+            }
+            f
+        })
+    }
+
+    /// The programmed kinematics `k` at `t` with the fluctuation.
+    #[inline]
+    pub fn apply(&self, t: f64, k: Kinematics) -> Kinematics {
+        let (w, alpha) = (k.speed, k.accel);
+        let mut out = k;
+        for i in 0..FLUCTUATION_COMPONENTS {
+            let (e, r) = (self.amplitude[i], self.rate[i]);
+            let (s, c) = (r * t + self.phase[i]).sin_cos();
+            out.angle += e * w / r * s;
+            out.speed += e * (alpha / r * s + w * c);
+            out.accel += e * (2.0 * alpha * c - w * r * s);
+        }
+        out
+    }
+}
+
 /// Both rotors' speed programs. The HP rotor follows the LP one at the speed
 /// ratio λ: commands give the LP target, the HP target is λ times it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -110,6 +173,8 @@ pub struct Drive {
     /// HP rotor.
     pub hp: SpeedRamp,
     ratio: f64,
+    /// Random fluctuations of the LP and HP speeds (none in the presets).
+    fluctuation: [Option<SpeedFluctuation>; 2],
 }
 
 /// Both rotors' kinematics at one instant.
@@ -128,21 +193,33 @@ impl Drive {
             lp: SpeedRamp::hold(0.0, 0.0, lp_speed),
             hp: SpeedRamp::hold(0.0, 0.0, ratio * lp_speed),
             ratio,
+            fluctuation: [None; 2],
         }
+    }
+
+    /// The same program with both speeds fluctuating at relative RMS `rms`,
+    /// independently (streams 0 and 1 of `seed`).
+    pub fn with_fluctuation(mut self, rms: f64, seed: u64) -> Self {
+        self.fluctuation = [0, 1].map(|stream| SpeedFluctuation::new(rms, seed, stream));
+        self
     }
 
     /// Kinematics of both rotors at `t`.
     pub fn at(&self, t: f64) -> DriveState {
+        let fluctuate = |f: &Option<SpeedFluctuation>, k: Kinematics| match f {
+            Some(f) => f.apply(t, k),
+            None => k,
+        };
         DriveState {
-            lp: self.lp.at(t),
-            hp: self.hp.at(t),
+            lp: fluctuate(&self.fluctuation[0], self.lp.at(t)),
+            hp: fluctuate(&self.fluctuation[1], self.hp.at(t)),
         }
     }
 
     /// Whether both rotors hold their speeds from time `t` on (see
-    /// [`SpeedRamp::holds_from`]).
+    /// [`SpeedRamp::holds_from`]); never with a fluctuation.
     pub fn holds_from(&self, t: f64) -> bool {
-        self.lp.holds_from(t) && self.hp.holds_from(t)
+        self.lp.holds_from(t) && self.hp.holds_from(t) && self.fluctuation == [None; 2]
     }
 
     /// The speed ratio λ in force.
@@ -204,6 +281,44 @@ mod tests {
         assert!((b.lp.angle - a.lp.angle - 600.0 * 0.5).abs() < 1e-9);
         d.jump_to(4.0, 700.0);
         assert!(d.holds_from(4.0));
+    }
+
+    #[test]
+    fn a_fluctuation_has_its_rms_and_exact_derivatives() {
+        // Relative RMS of the speed over 200 s (many periods of the slowest
+        // component), and speed and acceleration as the angle's derivatives
+        // by central differences, on a hold and on a ramp.
+        let mut d = Drive::constant(700.0, 1.28).with_fluctuation(0.002, 9);
+        assert!(!d.holds_from(0.0));
+        let n = 200_000;
+        let rms = ((0..n)
+            .map(|i| (d.at(i as f64 * 1e-3).lp.speed / 700.0 - 1.0).powi(2))
+            .sum::<f64>()
+            / n as f64)
+            .sqrt();
+        assert!((rms / 0.002 - 1.0).abs() < 0.05, "{rms}");
+        d.command(1.0, 900.0, 100.0, None);
+        for t in [1.7, 3.5] {
+            let h = 1e-4;
+            let (a, b, c) = (d.at(t - h), d.at(t), d.at(t + h));
+            let speed = (c.lp.angle - a.lp.angle) / (2.0 * h);
+            let accel = (c.lp.speed - a.lp.speed) / (2.0 * h);
+            assert!(
+                (speed - b.lp.speed).abs() < 1e-5 * b.lp.speed,
+                "{speed} {}",
+                b.lp.speed
+            );
+            assert!(
+                (accel - b.lp.accel).abs() < 1e-3 * b.lp.speed,
+                "{accel} {}",
+                b.lp.accel
+            );
+        }
+        // The two rotors fluctuate independently; no fluctuation is none.
+        assert_ne!(d.at(2.0).lp.speed / d.at(2.0).hp.speed, 1.0 / 1.28);
+        assert!(Drive::constant(700.0, 1.28)
+            .with_fluctuation(0.0, 9)
+            .holds_from(0.0));
     }
 
     #[test]

@@ -200,7 +200,11 @@ impl Simulation {
         Self::from_state(
             rig,
             state,
-            Drive::constant(config.drive.initial_lp_speed, config.drive.speed_ratio),
+            Drive::constant(config.drive.initial_lp_speed, config.drive.speed_ratio)
+                .with_fluctuation(
+                    config.drive.speed_fluctuation,
+                    config.drive.speed_fluctuation_seed,
+                ),
         )
     }
 

@@ -137,12 +137,15 @@ impl RigSetup {
         };
         let (mut rig, mut sensors) = (rig, sensors);
         // The level's defaults fill what the file leaves out: an
-        // environment not given, a slip left at 0.
+        // environment not given, a slip and a speed fluctuation left at 0.
         if sensors.environment.is_none() {
             sensors.environment = realism.environment();
         }
         if rig.bearing.slip == 0.0 {
             rig.bearing.slip = realism.slip();
+        }
+        if rig.drive.speed_fluctuation == 0.0 {
+            rig.drive.speed_fluctuation = realism.speed_fluctuation();
         }
         if let Some((key, _)) = doc.iter().next() {
             let key = key.as_str().unwrap_or("(not a string)").to_string();

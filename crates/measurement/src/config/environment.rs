@@ -2,7 +2,7 @@
 //! (README "Realism levels"): what lies between the bearing and a housing
 //! accelerometer besides the rig's own dynamics — a transfer path, tonal
 //! sources at orders of the rotor speeds, electrical hum and broadband flow
-//! noise — and the cage slip of the level.
+//! noise — and the cage slip and drive-speed fluctuation of the level.
 
 use super::sensors::ResonanceConfig;
 use serde::{Deserialize, Serialize};
@@ -144,6 +144,16 @@ impl Realism {
                 },
                 flow_noise_density: 1.0e-2,
             }),
+        }
+    }
+
+    /// The drive's speed fluctuation of the level, relative RMS
+    /// (`drive.speed_fluctuation` where the rig file leaves it at 0).
+    pub fn speed_fluctuation(self) -> f64 {
+        match self {
+            Realism::Paper => 0.0,
+            Realism::Lab => 0.0005,
+            Realism::Engine => 0.001,
         }
     }
 

@@ -154,6 +154,13 @@ pub struct Drive {
     /// Largest speed ratio λ a command may ask for (bounds the HP speed).
     #[serde(default = "default_max_speed_ratio")]
     pub max_speed_ratio: f64,
+    /// Relative RMS of a small random fluctuation of both rotors' speeds
+    /// (0: none, as in the papers; README "Realism levels").
+    #[serde(default)]
+    pub speed_fluctuation: f64,
+    /// Seed of that fluctuation.
+    #[serde(default)]
+    pub speed_fluctuation_seed: u64,
 }
 
 fn default_max_speed_ratio() -> f64 {

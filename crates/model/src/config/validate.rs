@@ -152,6 +152,14 @@ impl RigConfig {
                 "must not exceed drive.max_speed_ratio",
             ));
         }
+        c.non_negative("drive.speed_fluctuation", d.speed_fluctuation)?;
+        if d.speed_fluctuation >= 0.05 {
+            return Err(c.err(
+                "drive.speed_fluctuation",
+                d.speed_fluctuation,
+                "must be below 0.05 (a small relative RMS; 0.001 is typical)",
+            ));
+        }
         c.non_negative("drive.initial_lp_speed", d.initial_lp_speed)?;
         if d.initial_lp_speed > d.max_lp_speed {
             return Err(c.err(
