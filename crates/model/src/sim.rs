@@ -280,7 +280,7 @@ impl Simulation {
         }
     }
 
-    /// Insert, change or remove the inner-ring defect (between steps): the
+    /// Insert, change or remove the bearing's first defect (between steps): the
     /// model rebuilds what depends on it. A profile without depth or span
     /// counts as no defect.
     pub fn set_defect(&mut self, defect: Option<DefectProfile>) {
@@ -293,10 +293,10 @@ impl Simulation {
                 (None, Some(_)) => Some(self.time()),
                 (Some(_), Some(_)) => self.defect_onset,
             };
-            // The clock's phases hold the cage's angle past the defect's
-            // leading edge: they go stale when the defect appears, goes or
-            // moves, not when it only grows (a scenario's growth changes
-            // depth and span at every step).
+            // The clock's phases do not depend on the defect (CagePhase),
+            // but a defect that appears, goes or moves restarts them from
+            // the closed form, so the instant after it is the closed form's
+            // bit for bit; growth (a scenario's, at every step) keeps them.
             let edge = |d: Option<DefectProfile>| d.map(|d| d.initial_angle);
             if edge(old) != edge(defect) {
                 self.clock.step = StageClock::INVALID;
