@@ -12,7 +12,7 @@
 //!
 //! The jobs are the product of the lists in the order written (the last key
 //! varies fastest), numbered from 0. Job I writes the bag folder
-//! `DIR/job_I` (I with 4 digits) holding the bag, its `metadata.yaml` and
+//! `DIR/job_I` (I with 4 digits; a rerun replaces it) holding the bag, its `metadata.yaml` and
 //! `labels.yaml` (the job's matrix values and the ground truth of its
 //! fault); every run writes `DIR/index.csv` (`job`, `bag`, one column per
 //! matrix key named as the key). A bag is a function of the campaign file
@@ -312,6 +312,20 @@ fn run_job(campaign: &Campaign, job: &Job, out: &Path, ns: &str) -> Result<(), S
     let setup = campaign.setup(job)?;
     let scenario = campaign.scenario(job)?;
     let dir = out.join(job.bag());
+    if dir.exists() {
+        // A rerun (a requeued array task, a failed job) replaces the job's
+        // own bag folder, and nothing that is not one.
+        let is_bag = dir.join("metadata.yaml").exists()
+            || std::fs::read_dir(&dir).is_ok_and(|mut d| d.next().is_none());
+        if !is_bag {
+            return Err(format!(
+                "job {}: {} exists and is not a bag folder of this campaign",
+                job.index,
+                dir.display()
+            ));
+        }
+        std::fs::remove_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
     record_bag(&setup, &scenario, &dir, ns, |_| {})
         .map_err(|e| format!("job {}: {e}", job.index))?;
     let labels = dir.join("labels.yaml");

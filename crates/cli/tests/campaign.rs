@@ -106,6 +106,12 @@ fn a_two_by_two_campaign_is_labelled_and_reproducible_by_index() {
         assert!(a == b, "{name} differs between the full run and --index 2");
     }
     assert!(!alone.join("job_0001").exists());
+    // Rerun into the full run's folder (a requeued array task): job 2's
+    // bag is replaced by the same bytes, the others are left alone.
+    let before = std::fs::read(full.join("job_0002/job_0002_0.mcap")).unwrap();
+    rotor_rig(&["--index", "2"], &file, &full);
+    assert!(std::fs::read(full.join("job_0002/job_0002_0.mcap")).unwrap() == before);
+    assert!(full.join("job_0003/job_0003_0.mcap").exists());
     assert_eq!(
         std::fs::read_to_string(alone.join("index.csv")).unwrap(),
         index
