@@ -33,6 +33,7 @@ defect:
   length: 10.0e-3
   initial_angle: 0.0
   location: inner            # inner | outer | roller (PHYSICS.md §3)
+  waviness: 0                # N > 0: N waves of peak-to-peak depth around the surface instead of a groove
 dampers:
   lp_front: { enabled: false, journal_radius: 0.065, land_length: 18.0e-3, clearance: 0.2e-3, viscosity: 6.762e-3 }
   lp_rear: { enabled: false, journal_radius: 0.0725, land_length: 18.0e-3, clearance: 0.2e-3, viscosity: 6.762e-3 }

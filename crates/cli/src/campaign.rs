@@ -288,7 +288,10 @@ fn labels_yaml(job: &Job, setup: &RigSetup, duration: f64) -> String {
             d.depth,
             d.length,
             d.initial_angle,
-            f.defect_line_hz(d.location)
+            match d.waviness {
+                0 => f.defect_line_hz(d.location),
+                n => f.waviness_line_hz(d.location, n),
+            }
         );
     }
     let _ = writeln!(

@@ -31,17 +31,22 @@ pub struct DefectProfile {
     pub initial_angle: f64,
     /// Which surface carries it.
     pub location: DefectLocation,
+    /// 0: the trapezoidal groove; N > 0: waviness of N waves around the
+    /// surface, depth·(1 − cos N·ψ)/2 (`span` unused).
+    pub waves: u32,
 }
 
 impl DefectProfile {
     /// The defect of a configuration on bearing `b`, if it is present and
     /// has depth and length.
     pub fn from_params(p: &DefectParams, b: &BearingParams) -> Option<Self> {
-        (p.present && p.depth > 0.0 && p.length > 0.0).then(|| Self {
+        let sized = p.length > 0.0 || p.waviness > 0;
+        (p.present && p.depth > 0.0 && sized).then(|| Self {
             depth: p.depth,
             span: p.length / p.location.surface_radius(b),
             initial_angle: p.initial_angle,
             location: p.location,
+            waves: p.waviness,
         })
     }
 
@@ -58,12 +63,21 @@ impl DefectProfile {
             length: self.length(b),
             initial_angle: self.initial_angle,
             location: self.location,
+            waviness: self.waves,
         }
+    }
+
+    /// Whether it has a size at all (a groove needs a span too).
+    pub fn is_sized(&self) -> bool {
+        self.depth > 0.0 && (self.span > 0.0 || self.waves > 0)
     }
 
     /// Depth under a roller at angle `psi` ∈ [0, 2π) past the leading edge.
     #[inline]
     pub fn depth_at(&self, psi: f64) -> f64 {
+        if self.waves > 0 {
+            return 0.5 * self.depth * (1.0 - (f64::from(self.waves) * psi).cos());
+        }
         let ramp = 0.1 * self.span;
         if psi > self.span || psi < 0.0 {
             0.0
@@ -540,6 +554,7 @@ mod tests {
             span: 1.0,
             initial_angle: 0.0,
             location: DefectLocation::Inner,
+            waves: 0,
         }
     }
 
@@ -914,5 +929,42 @@ mod tests {
         assert_eq!(one.force(d, 0.0, 0.0, 0.0).rollers_loaded, 1);
         assert_eq!(both.force(d, 0.0, 0.0, 0.0).rollers_loaded, 0);
         assert_eq!(both.defects().count(), 2);
+    }
+
+    #[test]
+    fn waviness_is_a_cosine_of_its_wave_count_that_only_deepens() {
+        // depth·(1 − cos Nψ)/2: 0 at the crests ψ = 2πk/N, the full depth
+        // half a wave later, never negative (the loaded arc stays one arc).
+        let wavy = DefectProfile {
+            waves: 9,
+            ..profile()
+        };
+        for k in 0..9 {
+            let crest = TAU * k as f64 / 9.0;
+            assert!(wavy.depth_at(crest).abs() < 1e-18);
+            assert!((wavy.depth_at(crest + TAU / 18.0) - 20e-6).abs() < 1e-18);
+        }
+        for i in 0..1000 {
+            assert!(wavy.depth_at(TAU * i as f64 / 1000.0) >= 0.0);
+        }
+        // From a rig file: no length needed; a single roller pushed straight
+        // out feels the waves as the inner ring turns under it.
+        let mut cfg = RigConfig::preset("defect", &[]).unwrap();
+        cfg.bearing.rollers = 1;
+        cfg.defect.waviness = 9;
+        cfg.defect.length = 0.0;
+        cfg.validate("test").unwrap();
+        let b = InterShaftBearing::new(&cfg.bearing, &cfg.defect);
+        let (ri, ro) = (cfg.bearing.inner_radius, cfg.bearing.outer_radius);
+        let d = 30e-6;
+        for i in 0..200 {
+            let lp = 0.01 * i as f64;
+            let theta_c = ri * lp / (ri + ro); // HP still
+            let psi = (theta_c - lp).rem_euclid(TAU);
+            let f = b.force(d * theta_c.cos(), d * theta_c.sin(), lp, 0.0);
+            let delta = d - 1e-6 - 10e-6 * (1.0 - (9.0 * psi).cos());
+            let expected = 1e8 * delta.powf(10.0 / 9.0);
+            assert!((f.fx.hypot(f.fy) - expected).abs() < 1e-6 * expected, "{i}");
+        }
     }
 }

@@ -163,6 +163,7 @@ impl Command {
             length,
             initial_angle,
             location: DefectLocation::Inner,
+            waviness: 0,
         };
         Self::defect_at(geometry, current)
     }

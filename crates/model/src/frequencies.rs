@@ -46,6 +46,20 @@ impl CharacteristicFrequencies {
         }
     }
 
+    /// The lowest line of waviness of `waves` waves at `location`: each
+    /// roller meets a wave crest at waves·|fL − fc| (inner ring), waves·|fH −
+    /// fc| (outer ring) or, a wavy roller, each race meets a crest at
+    /// waves·fs. (The rollers together excite its harmonics that the roller
+    /// count lets through: PHYSICS.md §3.)
+    pub fn waviness_line_hz(&self, location: DefectLocation, waves: u32) -> f64 {
+        let n = f64::from(waves);
+        match location {
+            DefectLocation::Inner => n * (self.lp_hz - self.cage_hz).abs(),
+            DefectLocation::Outer => n * (self.hp_hz - self.cage_hz).abs(),
+            DefectLocation::Roller => n * self.roller_spin_hz,
+        }
+    }
+
     /// The line a defect at `location` makes: fi, fo or 2·fs.
     pub fn defect_line_hz(&self, location: DefectLocation) -> f64 {
         match location {
@@ -101,6 +115,21 @@ mod tests {
         assert_eq!(f.defect_line_hz(DefectLocation::Inner), f.inner_defect_hz);
         assert_eq!(f.defect_line_hz(DefectLocation::Outer), f.outer_defect_hz);
         assert_eq!(f.defect_line_hz(DefectLocation::Roller), f.roller_defect_hz);
+    }
+
+    #[test]
+    fn waviness_lines_are_wave_counts_of_the_per_roller_rates() {
+        // N waves on the inner ring meet a roller N·|fL − fc| times a
+        // second: with N = Nb that is fi, on the outer ring fo; a wavy
+        // roller meets each race N·fs times.
+        let (ri, ro) = (0.058, 0.066);
+        let f = CharacteristicFrequencies::new(700.0, 896.0, 8, ri, ro);
+        let inner = f.waviness_line_hz(DefectLocation::Inner, 8);
+        let outer = f.waviness_line_hz(DefectLocation::Outer, 8);
+        assert!((inner - f.inner_defect_hz).abs() < 1e-9 * inner);
+        assert!((outer - f.outer_defect_hz).abs() < 1e-9 * outer);
+        let roller = f.waviness_line_hz(DefectLocation::Roller, 5);
+        assert!((roller - 5.0 * f.roller_spin_hz).abs() < 1e-12 * roller);
     }
 
     #[test]

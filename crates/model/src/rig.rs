@@ -301,7 +301,7 @@ impl Rig {
     /// without depth or span counts as no defect, as in
     /// [`DefectProfile::from_params`].
     pub(crate) fn set_defect(&mut self, defect: Option<DefectProfile>) {
-        let defect = defect.filter(|d| d.depth > 0.0 && d.span > 0.0);
+        let defect = defect.filter(DefectProfile::is_sized);
         self.bearing.defect = defect;
         match defect {
             Some(d) => self.config.defect = d.params(&self.config.bearing),

@@ -92,6 +92,8 @@ impl AsCommand for DefectCommand {
             length: self.length_m,
             initial_angle: self.initial_angle_rad,
             location,
+            // The message names a local defect (a groove or a spot).
+            waviness: 0,
         };
         Ok(Command::defect_at(wanted, &rig.defect()))
     }

@@ -34,7 +34,7 @@ pub struct GroundTruth {
     /// radial direction.
     pub defect_angle: f64,
     /// The first defect's characteristic line at the present speeds (fi,
-    /// fo or 2·fs), Hz (0 without a defect).
+    /// fo or 2·fs; for waviness its lowest line), Hz (0 without a defect).
     pub defect_line_hz: f64,
     /// Defects present: the first and the rig file's further ones.
     pub defect_count: u32,
@@ -95,7 +95,10 @@ impl GroundTruth {
             defect_length: defect.map_or(0.0, |d| d.length(params)),
             defect_span: defect.map_or(0.0, |d| d.span),
             defect_angle: defect.as_ref().map_or(0.0, defect_angle),
-            defect_line_hz: defect.map_or(0.0, |d| frequencies.defect_line_hz(d.location)),
+            defect_line_hz: defect.map_or(0.0, |d| match d.waves {
+                0 => frequencies.defect_line_hz(d.location),
+                n => frequencies.waviness_line_hz(d.location, n),
+            }),
             defect_count: b.defects().count() as u32,
             defect_onset: sim.defect_onset().unwrap_or(0.0),
             cage_angle: cage_angle.rem_euclid(TAU),

@@ -261,6 +261,11 @@ pub struct DefectParams {
     /// Which surface carries it (inner when left out).
     #[serde(default)]
     pub location: DefectLocation,
+    /// 0 (when left out): a local groove or spot. N > 0: a distributed
+    /// defect instead, waviness of N waves around the surface, peak-to-peak
+    /// `depth` (`length` is then not used).
+    #[serde(default)]
+    pub waviness: u32,
 }
 
 /// One squeeze film damper (PHYSICS.md §4).

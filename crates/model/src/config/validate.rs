@@ -74,7 +74,7 @@ impl DefectParams {
         if f.present && f.depth <= 0.0 {
             return fail("depth", f.depth, "must be finite and > 0");
         }
-        if f.present && f.length <= 0.0 {
+        if f.present && f.waviness == 0 && f.length <= 0.0 {
             return fail("length", f.length, "must be finite and > 0");
         }
         let roller_radius = 0.5 * (b.outer_radius - b.inner_radius);
@@ -95,7 +95,7 @@ impl DefectParams {
                 "half a roller's circumference (pi*(bearing.outer_radius - bearing.inner_radius)/2)",
             ),
         };
-        if f.length >= limit {
+        if f.waviness == 0 && f.length >= limit {
             return fail(
                 "length",
                 f.length,
