@@ -55,7 +55,7 @@ def test_describe_shows_read_only_ranges_and_descriptions(ros):
     assert "reset or hold" in d["node.on_blow_up"].additional_constraints
     assert not d["dampers.hp_front.enabled"].read_only
     assert d["dampers.hp_front.enabled"].type == ParameterType.PARAMETER_BOOL
-    assert "eccentricity" in d["dampers.hp_front.enabled"].additional_constraints
+    assert "any orbit" in d["dampers.hp_front.enabled"].additional_constraints
     # Everything else: read-only, described, no range unless it has one.
     for name in ["gravity", "supports.lp_front.damping", "bearing.rollers", "preset", "scenario", "use_sim_time",
                  "node.tick_period_s"]:

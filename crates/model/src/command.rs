@@ -147,6 +147,7 @@ impl Command {
             length,
             initial_angle,
             location: DefectLocation::Inner,
+            waviness: 0,
         };
         Self::defect_at(geometry, current)
     }

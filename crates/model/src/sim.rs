@@ -203,6 +203,8 @@ pub struct Simulation {
     roller_hint: usize,
     /// The cage's random slip (`None` without: the presets).
     slip: Option<CageSlip>,
+    /// When the present (first) defect appeared, s (`None` without one).
+    defect_onset: Option<f64>,
 }
 
 impl Simulation {
@@ -219,7 +221,11 @@ impl Simulation {
         Self::from_state(
             rig,
             state,
-            Drive::constant(config.drive.initial_lp_speed, config.drive.speed_ratio),
+            Drive::constant(config.drive.initial_lp_speed, config.drive.speed_ratio)
+                .with_fluctuation(
+                    config.drive.speed_fluctuation,
+                    config.drive.speed_fluctuation_seed,
+                ),
         )
     }
 
@@ -236,6 +242,7 @@ impl Simulation {
             slip.as_ref().map_or(0.0, CageSlip::lag),
         );
         let dampers_on = rig.initial_dampers_on();
+        let defect_onset = rig.bearing.defect.map(|_| 0.0);
         let walls = seated_walls(&rig, &state, dampers_on, rig.nominal_walls());
         let (accel, forces) = rig.accelerations_with_walls(&state, &d0, dampers_on, &walls);
         let step_start = Observation {
@@ -260,8 +267,15 @@ impl Simulation {
             step_start,
             clock,
             roller_hint: usize::MAX,
+            defect_onset,
             slip,
         }
+    }
+
+    /// When the present (first) defect appeared, s of simulated time (0 for
+    /// one in the configuration; `None` without a defect).
+    pub fn defect_onset(&self) -> Option<f64> {
+        self.defect_onset
     }
 
     /// The cage's lag behind rolling without slip, rad, and the slip now
@@ -310,17 +324,23 @@ impl Simulation {
         self.walls
     }
 
-    /// Insert, change or remove the inner-ring defect (between steps): the
+    /// Insert, change or remove the bearing's first defect (between steps): the
     /// model rebuilds what depends on it. A profile without depth or span
     /// counts as no defect.
     pub fn set_defect(&mut self, defect: Option<DefectProfile>) {
         let old = self.rig.bearing.defect;
         if old != defect {
             self.rig.set_defect(defect);
-            // The clock's phases hold the cage's angle past the defect's
-            // leading edge: they go stale when the defect appears, goes or
-            // moves, not when it only grows (a scenario's growth changes
-            // depth and span at every step).
+            // Onset: when it appears; a change of size or place keeps it.
+            self.defect_onset = match (old, self.rig.bearing.defect) {
+                (_, None) => None,
+                (None, Some(_)) => Some(self.time()),
+                (Some(_), Some(_)) => self.defect_onset,
+            };
+            // The clock's phases do not depend on the defect (CagePhase),
+            // but a defect that appears, goes or moves restarts them from
+            // the closed form, so the instant after it is the closed form's
+            // bit for bit; growth (a scenario's, at every step) keeps them.
             let edge = |d: Option<DefectProfile>| d.map(|d| d.initial_angle);
             if edge(old) != edge(defect) {
                 self.clock.step = StageClock::INVALID;
