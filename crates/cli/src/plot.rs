@@ -48,6 +48,10 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 
 type Area<'b> = DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>;
 
+/// Tick labels and axis descriptions, readable on a 1400-pixel figure.
+const TICK_FONT: (&str, u32) = ("sans-serif", 15);
+const AXIS_FONT: (&str, u32) = ("sans-serif", 17);
+
 /// A chart with the common caption, margin and label areas.
 fn chart_on<'a, 'b>(
     area: &'a Area<'b>,
@@ -82,6 +86,7 @@ fn draw_legend_at<'a, 'b: 'a, CT: CoordTranslate>(
     chart
         .configure_series_labels()
         .position(position)
+        .label_font(TICK_FONT)
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()?;
@@ -114,6 +119,8 @@ pub fn sweep(
             .build_cartesian_2d(w_lo..w_hi, 0.0..a_hi)?;
         chart
             .configure_mesh()
+            .label_style(TICK_FONT)
+            .axis_desc_style(AXIS_FONT)
             .x_desc("LP speed ω1 (rad/s)")
             .y_desc("amplitude (µm)")
             .draw()?;
@@ -184,11 +191,16 @@ fn spectrum_panel(
         .filter(|(f, _)| **f <= f_max && **f > 0.0)
         .map(|(f, a)| (*f, (a * 1e6).max(1e-6)))
         .collect();
-    let a_max = visible.iter().map(|v| v.1).fold(1e-6, f64::max) * 3.0;
+    // Headroom above the highest line (1.5 decades): the markers stand
+    // there as ticks, and the legend, so that neither hides a peak.
+    let peak = visible.iter().map(|v| v.1).fold(1e-6, f64::max);
+    let a_max = peak * 30.0;
     let mut chart = chart_on(area, &format!("{name} x spectrum"), 20)
-        .build_cartesian_2d(0.0..f_max, (a_max * 1e-5..a_max).log_scale())?;
+        .build_cartesian_2d(0.0..f_max, (peak * 1e-4..a_max).log_scale())?;
     chart
         .configure_mesh()
+        .label_style(TICK_FONT)
+        .axis_desc_style(AXIS_FONT)
         .x_desc("frequency (Hz)")
         .y_desc("amplitude (µm)")
         .draw()?;
@@ -197,13 +209,13 @@ fn spectrum_panel(
         let color = Palette99::pick(i).to_rgba();
         chart
             .draw_series(LineSeries::new(
-                vec![(*f, a_max * 1e-5), (*f, a_max)],
-                color.stroke_width(1),
+                vec![(*f, peak * 1.5), (*f, peak * 6.0)],
+                color.stroke_width(2),
             ))?
             .label(label.clone())
             .legend(swatch(color));
     }
-    draw_legend(&mut chart)?;
+    draw_legend_at(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }
 
@@ -241,10 +253,14 @@ pub fn simulation(
     };
     let t1 = h.t[shown - 1];
     let (y_lo, y_hi) = range(h.x1[..shown].iter().chain(&h.x2[..shown]).map(|v| v * 1e6));
+    // Headroom above the traces for the legend.
+    let y_hi = y_hi + 0.45 * (y_hi - y_lo);
     let mut chart =
         chart_on(&panels[0], "disc centres, x", 20).build_cartesian_2d(t0..t1, y_lo..y_hi)?;
     chart
         .configure_mesh()
+        .label_style(TICK_FONT)
+        .axis_desc_style(AXIS_FONT)
         .x_desc("time (s)")
         .y_desc("x (µm)")
         .draw()?;
@@ -270,7 +286,7 @@ pub fn simulation(
             .label(format!("dampers on at {ts:.3} s"))
             .legend(swatch(green));
     }
-    draw_legend(&mut chart)?;
+    draw_legend_at(&mut chart, SeriesLabelPosition::UpperRight)?;
 
     // Orbits: the last few LP revolutions, on equal axes (a circle looks
     // round).
@@ -296,6 +312,8 @@ pub fn simulation(
     )?;
     chart
         .configure_mesh()
+        .label_style(TICK_FONT)
+        .axis_desc_style(AXIS_FONT)
         .x_desc("x (µm)")
         .y_desc("y (µm)")
         .draw()?;
@@ -355,6 +373,8 @@ pub fn campbell(
         chart_on(&root, "Campbell diagram", 24).build_cartesian_2d(w_lo..w_hi, 0.0..f_top)?;
     chart
         .configure_mesh()
+        .label_style(TICK_FONT)
+        .axis_desc_style(AXIS_FONT)
         .x_desc("LP speed ω1 (rad/s)")
         .y_desc("whirl frequency (Hz)")
         .draw()?;
@@ -424,10 +444,15 @@ pub fn envelope(
         .filter(|(fr, _)| **fr <= f_max)
         .map(|(fr, a)| (*fr, *a))
         .collect();
-    let a_max = visible.iter().map(|v| v.1).fold(1e-12, f64::max) * 1.15;
+    // Headroom above the highest line: the markers stand there as ticks,
+    // and the legend, so that neither hides a peak.
+    let peak = visible.iter().map(|v| v.1).fold(1e-12, f64::max);
+    let a_max = peak * 1.6;
     let mut chart = chart_on(&root, title, 22).build_cartesian_2d(0.0..f_max, 0.0..a_max)?;
     chart
         .configure_mesh()
+        .label_style(TICK_FONT)
+        .axis_desc_style(AXIS_FONT)
         .x_desc("frequency (Hz)")
         .y_desc("envelope amplitude (m/s²)")
         .draw()?;
@@ -441,13 +466,13 @@ pub fn envelope(
     for (label, fr, color) in marks {
         chart
             .draw_series(LineSeries::new(
-                vec![(fr, 0.0), (fr, a_max)],
-                color.stroke_width(1),
+                vec![(fr, peak * 1.05), (fr, peak * 1.2)],
+                color.stroke_width(3),
             ))?
             .label(format!("{label} = {fr:.1} Hz"))
             .legend(swatch(color));
     }
-    draw_legend(&mut chart)?;
+    draw_legend_at(&mut chart, SeriesLabelPosition::UpperRight)?;
     root.present()?;
     Ok(())
 }
