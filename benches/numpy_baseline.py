@@ -76,7 +76,7 @@ def bearing_force(dx, dy, phi1, phi2, p):
 
 # ---------------------------------------------------------------- §4 SFD
 EPS_MAX = 0.95      # past this the journal touches the damper wall
-K_WALL = 1.0e10     # N/m, stiff radial contact spring past ε = 0.95
+K_WALL = 1.0e9      # N/m, stiff radial contact spring past ε = 0.95 (PHYSICS.md §4)
 _warned = [False]
 
 
