@@ -30,6 +30,23 @@ fn cdr<T: serde::de::DeserializeOwned>(data: &[u8]) -> T {
         .0
 }
 
+/// `rotor-rig record --scenario SCENARIO --out BAG`, which must succeed.
+fn record(scenario: &std::ffi::OsStr, bag: &Path) {
+    let out = Command::new(env!("CARGO_BIN_EXE_rotor-rig"))
+        .arg("record")
+        .arg("--scenario")
+        .arg(scenario)
+        .arg("--out")
+        .arg(bag)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 #[derive(Default)]
 struct Collect {
     blocks: Vec<(Topic, SampleBlock)>,
@@ -55,18 +72,7 @@ fn a_recorded_bag_holds_the_node_topics_with_exact_counts_and_stamps() {
     let scenario_path = dir.path().join("short.yaml");
     std::fs::write(&scenario_path, SCENARIO).unwrap();
     let bag = dir.path().join("bag");
-    let out = Command::new(env!("CARGO_BIN_EXE_rotor-rig"))
-        .args(["record", "--scenario"])
-        .arg(&scenario_path)
-        .arg("--out")
-        .arg(&bag)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    record(scenario_path.as_os_str(), &bag);
     let mcap_path = bag.join("bag_0.mcap");
     let bytes = std::fs::read(&mcap_path).unwrap();
 
@@ -219,16 +225,7 @@ fn dampers_switched_on_at_the_resonance_record_through_and_take_the_orbit_down()
     );
     let dir = tempfile::tempdir().unwrap();
     let bag = dir.path().join("bag");
-    let out = Command::new(env!("CARGO_BIN_EXE_rotor-rig"))
-        .args(["record", "--scenario", scenario, "--out"])
-        .arg(&bag)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    record(scenario.as_ref(), &bag);
     let mcap_file = std::fs::read_dir(&bag)
         .unwrap()
         .map(|e| e.unwrap().path())
