@@ -333,8 +333,8 @@ fn record_force_replaces_a_bag_and_nothing_else() {
 #[test]
 fn simulate_switches_the_dampers_at_the_given_time_and_not_before() {
     let dir = tempfile::tempdir().unwrap();
-    let run = |name: &str, extra: &[&str]| {
-        let csv = dir.path().join(name);
+    // 0.1 s of preset sfd at 250 rad/s after 0.1 s settling, into `csv`.
+    let simulate = |csv: &std::path::Path, extra: &[&str]| {
         let mut args = vec![
             "simulate",
             "--preset",
@@ -349,7 +349,11 @@ fn simulate_switches_the_dampers_at_the_given_time_and_not_before() {
             csv.to_str().unwrap(),
         ];
         args.extend_from_slice(extra);
-        let out = rotor_rig(&args);
+        rotor_rig(&args)
+    };
+    let run = |name: &str, extra: &[&str]| {
+        let csv = dir.path().join(name);
+        let out = simulate(&csv, extra);
         let err = String::from_utf8_lossy(&out.stderr).into_owned();
         assert!(out.status.success(), "{err}");
         (std::fs::read_to_string(csv).unwrap(), err)
@@ -386,20 +390,6 @@ fn simulate_switches_the_dampers_at_the_given_time_and_not_before() {
         "the dampers changed the motion after the switch ({differ} rows)"
     );
     // outside the run: refused with the range
-    let out = rotor_rig(&[
-        "simulate",
-        "--preset",
-        "sfd",
-        "--speed",
-        "250",
-        "--settle",
-        "0.1",
-        "--duration",
-        "0.1",
-        "--dampers-on-at",
-        "5",
-        "--out",
-        dir.path().join("x.csv").to_str().unwrap(),
-    ]);
+    let out = simulate(&dir.path().join("x.csv"), &["--dampers-on-at", "5"]);
     assert_refused(&out, &["--dampers-on-at 5", "within the run"]);
 }
