@@ -6,6 +6,8 @@
 #   ./launch-scripts/run-tests.sh            # everything
 #   ROTOR_RIG_SKIP_ROS=1 ./launch-scripts/run-tests.sh   # cargo tests only
 #   ROTOR_RIG_SKIP_COLCON=1 ./launch-scripts/run-tests.sh   # without the colcon build check
+#   ROTOR_RIG_SKIP_SLURM=1 ./launch-scripts/run-tests.sh    # without the Slurm sample (needs root,
+#                                                            # slurm-wlm and munge)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -13,6 +15,13 @@ cd "$(dirname "$0")/.."
 # The crate graph first: it is the architecture (see ARCHITECTURE.md).
 launch-scripts/check-crate-graph.sh
 cargo test --release
+
+# The Slurm sample of docs/CAMPAIGNS.md, as printed, on a single-node Slurm.
+if [[ "${ROTOR_RIG_SKIP_SLURM:-0}" == 1 ]]; then
+  echo "run-tests: Slurm sample skipped (ROTOR_RIG_SKIP_SLURM=1)"
+else
+  tests/slurm/run.sh
+fi
 
 if [[ "${ROTOR_RIG_SKIP_ROS:-0}" == 1 ]]; then
   echo "run-tests: ROS tests skipped (ROTOR_RIG_SKIP_ROS=1)"
