@@ -32,7 +32,11 @@ if ! cargo ament-build --help >/dev/null 2>&1; then
   cargo install --locked --quiet cargo-ament-build --version "$CARGO_AMENT_BUILD_VERSION"
 fi
 
-# --- a fresh workspace holding the repository
+# --- the README's pip-route block, as printed, in a fresh workspace
+# The block is extracted from README.md so that the two cannot drift. Three
+# substitutions make it run here: `~/rig_ws` is the temporary workspace, the
+# clone of <this repository> is a link to this checkout, and the node line
+# gets `--duration-s 3` and runs in a private network namespace (isolate.sh).
 if [[ -n "${ROTOR_RIG_COLCON_WS:-}" ]]; then
   WS="$ROTOR_RIG_COLCON_WS"
   rm -rf "$WS/build" "$WS/install" "$WS/log" "$WS/src/rotor-rig"
@@ -40,21 +44,36 @@ else
   WS="$(mktemp -d "${TMPDIR:-/tmp}/rotor-rig-colcon.XXXXXX")"
   trap 'rm -rf "$WS"' EXIT
 fi
-mkdir -p "$WS/src" "$WS/build"
-ln -s "$REPO" "$WS/src/rotor-rig"
+# build/rotor_rig is the node's cargo target directory: the checkout's.
+mkdir -p "$WS/build"
 ln -s "$REPO/target" "$WS/build/rotor_rig"
+
+block="$(awk '
+  $0 == "```bash" { inside = 1; text = ""; next }
+  inside && $0 == "```" { if (text ~ /^# the pip route\n/) { printf "%s", text; exit } inside = 0; next }
+  inside { text = text $0 "\n" }
+' "$REPO/README.md")"
+[[ -n "$block" ]] || die "README.md has no bash block starting '# the pip route'"
+node_line='install/rotor_rig/lib/rotor_rig/rotor_rig_node'
+grep -q "^$node_line " <<<"$block" || die "the README's pip block does not start the installed node"
+script="$(sed -e "s|~/rig_ws|$WS|g" \
+  -e "s|git clone <this repository> rotor-rig|ln -s $REPO rotor-rig|" \
+  -e "s|^$node_line \([^#]*\).*$|isolate $node_line --duration-s 3 \1 >$WS/node.out 2>\&1|" <<<"$block")"
+
+log "the README's pip route in $WS"
+# A fresh shell: nothing of this script's environment but HOME and a PATH
+# with cargo on it.
+cargo_bin="$(dirname "$(command -v cargo)")"
+env -i HOME="$HOME" PATH="$cargo_bin:/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin" \
+  bash -c 'set -e; cd "$HOME"; source "$1"; eval "$2"' bash "$HERE/isolate.sh" "$script" \
+  >"$WS/block.log" 2>&1 || { tail -n 30 "$WS/block.log" >&2; die "the README's pip route (log above)"; }
+grep -q '^FINAL ' "$WS/node.out" || { cat "$WS/node.out" >&2; die "the installed node printed no FINAL line"; }
+grep -q 'up: preset sfd' "$WS/node.out" || die "the installed node did not start on preset sfd"
+log "the README's pip route: built, and the installed node ran ($(grep '^FINAL ' "$WS/node.out" | cut -d' ' -f2-4))"
 
 cd "$WS"
 packages="$(colcon list --names-only | sort | tr '\n' ' ')"
 [[ "$packages" == "rotor_rig rotor_rig_msgs " ]] || die "colcon sees packages '$packages', expected 'rotor_rig rotor_rig_msgs'"
-
-log "colcon build in $WS"
-# The pip wheels are not a sourced /opt/ros underlay: tell CMake which Python
-# (the venv's 3.11) the message package's extension is for.
-colcon build --event-handlers console_direct- \
-  --cargo-args --release \
-  --cmake-args -DPython3_EXECUTABLE="$VENV/bin/python" -DPython3_FIND_VIRTUALENV=ONLY -DBUILD_TESTING=OFF \
-  || die "colcon build (logs in $WS/log/latest_build)"
 
 # --- where ROS looks
 P="$WS/install/rotor_rig"

@@ -24,7 +24,7 @@ fi
 [[ -x "$VENV/bin/python" ]] && "$VENV/bin/python" -c 'import rclpy, rotor_rig_msgs.msg' 2>/dev/null \
   || ROTOR_RIG_VENV="$VENV" "$HERE/setup-ros-venv.sh"
 NODE="$REPO/target/release/rotor_rig_node"
-[[ "${ROTOR_RIG_SKIP_BUILD:-0}" == 1 && -x "$NODE" ]] || (cd "$REPO" && cargo build --release --bin rotor_rig_node)
+[[ "${ROTOR_RIG_SKIP_BUILD:-0}" == 1 && -x "$NODE" ]] || (cd "$REPO" && cargo build --release -p rotor_rig)
 
 # shellcheck source=isolate.sh
 source "$HERE/isolate.sh"
