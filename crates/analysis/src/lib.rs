@@ -8,6 +8,7 @@
 #![warn(missing_docs)]
 
 pub mod envelope;
+pub mod fault_lines;
 pub mod modes;
 pub mod peaks;
 pub mod rms;

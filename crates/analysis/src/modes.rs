@@ -32,8 +32,14 @@ pub enum Whirl {
     Forward,
     /// Against the spin.
     Backward,
-    /// Not rotating: x and y modes coincide (the orbit is a line).
+    /// Not rotating, x and y modes coinciding (a degenerate pair, listed
+    /// once: any line through the centre is an orbit).
     Planar,
+    /// Not rotating, an x mode alone at its frequency (the orbit is a
+    /// horizontal line): at rest with an anisotropic bearing.
+    Horizontal,
+    /// Not rotating, a y mode alone at its frequency (a vertical line).
+    Vertical,
 }
 
 /// One mode.
@@ -130,8 +136,9 @@ fn reduce(rig: &Rig, treatment: BearingTreatment) -> Result<Reduced, ModesError>
 }
 
 /// Modes at LP speed `lp_speed` (rad/s), HP at λ times it, sorted by
-/// frequency. At rest the x and y modes are degenerate and listed once, as
-/// planar.
+/// frequency. At rest a degenerate x/y pair is listed once, as planar; an x
+/// or y mode alone at its frequency (the gravity-loaded bearing is stiffer
+/// vertically) as horizontal or vertical.
 pub fn modes(
     rig: &Rig,
     treatment: BearingTreatment,
@@ -155,20 +162,28 @@ fn modes_of(r: &Reduced, lp_speed: f64, ratio: f64) -> Result<Vec<Mode>, ModesEr
     a.view_mut((n, n), (n, n)).copy_from(&(-&m_inv * cg));
     let eigenvalues = a.complex_eigenvalues();
 
+    let oscillating: Vec<Complex64> = eigenvalues.iter().copied().filter(|l| l.im > 0.0).collect();
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-7 * a.abs();
     let mut found: Vec<Mode> = Vec::new();
-    for lambda in eigenvalues.iter().filter(|l| l.im > 0.0) {
+    for (i, lambda) in oscillating.iter().enumerate() {
         let frequency_hz = lambda.im / std::f64::consts::TAU;
         let damping_ratio = -lambda.re / lambda.norm();
         let whirl = if lp_speed == 0.0 {
-            Whirl::Planar
-        } else {
-            whirl_of(&a, *lambda, &r.t)
-        };
-        // At rest each x/y pair is one planar mode: list it once.
-        let duplicate = whirl == Whirl::Planar
-            && found
+            let degenerate = oscillating
                 .iter()
-                .any(|m| (m.frequency_hz - frequency_hz).abs() <= 1e-7 * frequency_hz);
+                .enumerate()
+                .any(|(j, other)| j != i && same(lambda.im, other.im));
+            if degenerate {
+                Whirl::Planar
+            } else {
+                plane_of(&disc_motion(&a, *lambda, &r.t))
+            }
+        } else {
+            whirl_of(&disc_motion(&a, *lambda, &r.t))
+        };
+        // A degenerate pair is one planar mode: list it once.
+        let duplicate =
+            whirl == Whirl::Planar && found.iter().any(|m| same(m.frequency_hz, frequency_hz));
         if !duplicate {
             found.push(Mode {
                 frequency_hz,
@@ -181,11 +196,10 @@ fn modes_of(r: &Reduced, lp_speed: f64, ratio: f64) -> Result<Vec<Mode>, ModesEr
     Ok(found)
 }
 
-/// Whirl direction of the mode of eigenvalue λ (Im λ > 0): the eigenvector,
-/// by inverse iteration, gives each disc centre's x = Re(X·e^{λt}),
-/// y = Re(Y·e^{λt}); the orbit turns with the spin (+z) when
-/// Im(X·conj(Y)) summed over the two discs is > 0.
-fn whirl_of(a: &DMatrix<f64>, lambda: Complex64, t: &DMatrix<f64>) -> Whirl {
+/// The disc centres' motion in the mode of eigenvalue λ (Im λ > 0): the
+/// eigenvector, by inverse iteration, back in the full coordinates, so that
+/// each disc centre moves as x = Re(X·e^{λt}), y = Re(Y·e^{λt}).
+fn disc_motion(a: &DMatrix<f64>, lambda: Complex64, t: &DMatrix<f64>) -> DVector<Complex64> {
     let n = a.nrows();
     let ac = a.map(|v| Complex64::new(v, 0.0));
     // Shift slightly off the eigenvalue so the solve is well posed.
@@ -202,11 +216,18 @@ fn whirl_of(a: &DMatrix<f64>, lambda: Complex64, t: &DMatrix<f64>) -> Whirl {
             None => break,
         }
     }
-    // Back to the full coordinates: q = T·r (the first half of the state).
+    // q = T·r (the first half of the state).
     let r = v.rows(0, n / 2).into_owned();
-    let tc = t.map(|v| Complex64::new(v, 0.0));
-    let q = tc * r;
-    let sense: f64 = [(0usize, 1usize), (4, 5)]
+    t.map(|v| Complex64::new(v, 0.0)) * r
+}
+
+/// The disc centres' (x, y) coordinate pairs in `q`.
+const DISC_XY: [(usize, usize); 2] = [(0, 1), (4, 5)];
+
+/// Whirl direction: the orbit turns with the spin (+z) when Im(X·conj(Y))
+/// summed over the two discs is > 0.
+fn whirl_of(q: &DVector<Complex64>) -> Whirl {
+    let sense: f64 = DISC_XY
         .iter()
         .map(|&(ix, iy)| (q[ix] * q[iy].conj()).im)
         .sum();
@@ -214,6 +235,19 @@ fn whirl_of(a: &DMatrix<f64>, lambda: Complex64, t: &DMatrix<f64>) -> Whirl {
         Whirl::Forward
     } else {
         Whirl::Backward
+    }
+}
+
+/// The plane of a mode that does not rotate: where the disc centres move
+/// more, along x or along y.
+fn plane_of(q: &DVector<Complex64>) -> Whirl {
+    let (x, y) = DISC_XY.iter().fold((0.0, 0.0), |(x, y), &(ix, iy)| {
+        (x + q[ix].norm_sqr(), y + q[iy].norm_sqr())
+    });
+    if x >= y {
+        Whirl::Horizontal
+    } else {
+        Whirl::Vertical
     }
 }
 
@@ -314,5 +348,38 @@ mod tests {
         let top_fw = m.iter().rfind(|x| x.whirl == Whirl::Forward).unwrap();
         let top_bw = m.iter().rfind(|x| x.whirl == Whirl::Backward).unwrap();
         assert!(top_fw.frequency_hz > top_bw.frequency_hz);
+    }
+
+    #[test]
+    fn at_rest_a_degenerate_pair_is_planar_and_a_lone_mode_names_its_plane() {
+        // The stiff joint is isotropic: every mode at rest is an x/y pair,
+        // listed once (the stiff rig has 8 in-plane degrees of freedom less
+        // the joint's 2, so 3 distinct frequencies).
+        let rig = Rig::new(&RigConfig::preset("sfd", &[]).unwrap());
+        let stiff = modes(&rig, BearingTreatment::Stiff, 0.0).unwrap();
+        assert!(stiff.iter().all(|m| m.whirl == Whirl::Planar), "{stiff:?}");
+        // The gravity-loaded bearing is stiffer vertically: no pair is
+        // degenerate, and each mode moves the discs along one axis; the
+        // bearing-dominated mode is higher in y than in x.
+        let rig = Rig::new(&RigConfig::preset("defect", &[]).unwrap());
+        let loaded = modes(&rig, BearingTreatment::Static, 0.0).unwrap();
+        assert!(
+            loaded
+                .iter()
+                .all(|m| matches!(m.whirl, Whirl::Horizontal | Whirl::Vertical)),
+            "{loaded:?}"
+        );
+        let x = loaded
+            .iter()
+            .filter(|m| m.whirl == Whirl::Horizontal)
+            .count();
+        let y = loaded.iter().filter(|m| m.whirl == Whirl::Vertical).count();
+        assert_eq!(x, y, "one x and one y mode per planar pair: {loaded:?}");
+        let top_x = loaded
+            .iter()
+            .rfind(|m| m.whirl == Whirl::Horizontal)
+            .unwrap();
+        let top_y = loaded.iter().rfind(|m| m.whirl == Whirl::Vertical).unwrap();
+        assert!(top_y.frequency_hz > top_x.frequency_hz, "{loaded:?}");
     }
 }

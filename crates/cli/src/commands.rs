@@ -494,6 +494,7 @@ pub fn step_study(a: &StepStudyArgs) -> Result<(), String> {
 /// `rotor-rig envelope`.
 pub fn envelope(a: &EnvelopeArgs) -> Result<(), String> {
     use rotor_analysis::envelope::envelope_spectrum;
+    use rotor_analysis::fault_lines::{fault_lines, read_line, search_half_width_hz};
     use rotor_measurement::sensors::SensorBank;
     use rotor_model::frequencies::CharacteristicFrequencies;
 
@@ -569,26 +570,78 @@ pub fn envelope(a: &EnvelopeArgs) -> Result<(), String> {
         out.flush().map_err(io)?;
         errln!("rotor-rig: wrote {}", path.display());
     }
+    let faults = fault_lines(config, &lines);
+    let slip = config.bearing.slip;
     if let Some(png) = &a.plot {
         let title = format!(
-            "{} housing {} — envelope {:.0}–{:.0} Hz, ω1 = {} rad/s, defect {}",
+            "{} housing {} — envelope {:.0}–{:.0} Hz, ω1 = {} rad/s, {}, realism {}, slip {:.1} %",
             a.support,
             a.axis,
             band.0,
             band.1,
             a.speed,
-            if config.defect.present {
-                "present"
-            } else {
-                "absent"
-            }
+            fault_summary(config),
+            realism_name(setup.realism),
+            100.0 * slip,
         );
-        plot_to(png, |p| plot::envelope(p, &spectrum, &lines, &title))?;
+        plot_to(png, |p| {
+            plot::envelope(p, &spectrum, &lines, &faults, &title)
+        })?;
     }
-    outln!(
-        "fi = {:.2} Hz: envelope line {:.4e} m/s^2",
-        lines.inner_defect_hz,
-        spectrum.amplitude_at(lines.inner_defect_hz)
-    )?;
+    // One line per mark: where rolling without slip puts it, and the peak
+    // sought where slip puts it (fault_lines::search_half_width_hz).
+    for line in &faults {
+        let half = search_half_width_hz(line.kinematic_hz, slip, spectrum.bin_hz);
+        match read_line(&spectrum, line.kinematic_hz, half) {
+            Some(r) => outln!(
+                "{} ({}) = {:.2} Hz: envelope peak {:.4e} m/s^2 at {:.2} Hz (sought within ±{:.2} Hz), {} over its floor",
+                line.label,
+                line.location.name(),
+                line.kinematic_hz,
+                r.amplitude,
+                r.found_hz,
+                half,
+                r.over_floor_db
+                    .map_or_else(|| "no floor".to_string(), |db| format!("{db:.1} dB")),
+            )?,
+            None => outln!(
+                "{} ({}) = {:.2} Hz: outside the spectrum",
+                line.label,
+                line.location.name(),
+                line.kinematic_hz
+            )?,
+        }
+    }
     Ok(())
+}
+
+/// "defect absent", or the present local defects' locations ("defect
+/// inner + roller"), or a waviness.
+fn fault_summary(config: &RigConfig) -> String {
+    let local = rotor_analysis::fault_lines::faulty_locations(config);
+    let wavy = std::iter::once(&config.defect)
+        .chain(config.defects.iter())
+        .any(|d| d.present && d.waviness > 0);
+    match (local.is_empty(), wavy) {
+        (true, false) => "defect absent".to_string(),
+        (true, true) => "waviness".to_string(),
+        (false, w) => {
+            let names: Vec<&str> = local.iter().map(|l| l.name()).collect();
+            format!(
+                "defect {}{}",
+                names.join(" + "),
+                if w { " + waviness" } else { "" }
+            )
+        }
+    }
+}
+
+/// The realism level as the rig file spells it.
+fn realism_name(realism: rotor_measurement::config::Realism) -> &'static str {
+    use rotor_measurement::config::Realism;
+    match realism {
+        Realism::Paper => "paper",
+        Realism::Lab => "lab",
+        Realism::Engine => "engine",
+    }
 }

@@ -1,8 +1,10 @@
 //! PNG plots with plotters: labelled axes, SI units.
 
 use plotters::prelude::*;
+use rotor_analysis::fault_lines::FaultLine;
 use rotor_analysis::modes::{CampbellPoint, CriticalSpeed, Whirl};
 use rotor_analysis::spectrum::{amplitude_spectrum, Spectrum, Window};
+use rotor_model::config::DefectLocation;
 use rotor_model::coord;
 use rotor_model::frequencies::CharacteristicFrequencies;
 use rotor_model::sim::Observation;
@@ -390,6 +392,9 @@ pub fn campbell(
                     .filter(move |m| m.whirl == whirl || m.whirl == Whirl::Planar)
                     .map(move |m| (p.lp_speed, m.frequency_hz))
             })
+            // Only what the axes hold: plotters would pin the stiff modes
+            // above the range to the top border, where no mode is.
+            .filter(|(_, fr)| (0.0..=f_top).contains(fr))
             .collect();
         chart
             .draw_series(pts.into_iter().map(|p| Circle::new(p, 2, color.filled())))?
@@ -407,15 +412,34 @@ pub fn campbell(
     }
     let mark = RGBColor(200, 120, 0);
     chart
-        .draw_series(critical.iter().enumerate().map(|(i, c)| {
-            // labels of neighbouring crossings (the whirl pairs) above and
-            // below in turn, so that they do not overwrite each other
-            let dy = if i % 2 == 0 { -30 } else { 12 };
+        .draw_series(critical.iter().map(|c| {
+            // Crossings come in whirl pairs close together: the upper
+            // circle of a pair is labelled above it, the lower below, so
+            // that each label stands beside its own circle.
+            let nearest = critical
+                .iter()
+                .filter(|o| !std::ptr::eq(*o, c))
+                .min_by(|a, b| {
+                    (a.lp_speed - c.lp_speed)
+                        .abs()
+                        .total_cmp(&(b.lp_speed - c.lp_speed).abs())
+                });
+            let below = nearest.is_some_and(|o| {
+                (o.lp_speed - c.lp_speed).abs() < 0.1 * (w_hi - w_lo)
+                    && o.frequency_hz > c.frequency_hz
+            });
+            let dy = if below { 12 } else { -30 };
+            // Near the right border the label goes left of the circle.
+            let dx = if c.lp_speed > w_hi - 0.08 * (w_hi - w_lo) {
+                -95
+            } else {
+                -40
+            };
             EmptyElement::at((c.lp_speed, c.frequency_hz))
                 + Circle::new((0, 0), 7, mark.stroke_width(3))
                 + Text::new(
                     format!("{:.0} rad/s", c.lp_speed),
-                    (-80, dy),
+                    (dx, dy),
                     ("sans-serif", 18).into_font().color(&mark),
                 )
         }))?
@@ -427,16 +451,19 @@ pub fn campbell(
     Ok(())
 }
 
-/// Envelope spectrum with the defect lines marked.
+/// Envelope spectrum with the shaft lines and the configured faults' lines
+/// (each present defect's line and harmonics, by location) marked.
 pub fn envelope(
     path: &Path,
     s: &Spectrum,
     f: &CharacteristicFrequencies,
+    faults: &[FaultLine],
     title: &str,
 ) -> PlotResult {
     let root = BitMapBackend::new(path, (1200, 700)).into_drawing_area();
     root.fill(&WHITE)?;
-    let f_max = (4.0 * f.inner_defect_hz).max(f.hp_hz * 2.0).max(50.0) * 1.1;
+    let highest = faults.iter().map(|l| l.kinematic_hz).fold(0.0, f64::max);
+    let f_max = highest.max(f.hp_hz * 2.0).max(50.0) * 1.1;
     let visible: Vec<(f64, f64)> = s
         .freqs_hz
         .iter()
@@ -448,7 +475,7 @@ pub fn envelope(
     // and the legend, so that neither hides a peak.
     let peak = visible.iter().map(|v| v.1).fold(1e-12, f64::max);
     let a_max = peak * 1.6;
-    let mut chart = chart_on(&root, title, 22).build_cartesian_2d(0.0..f_max, 0.0..a_max)?;
+    let mut chart = chart_on(&root, title, 20).build_cartesian_2d(0.0..f_max, 0.0..a_max)?;
     chart
         .configure_mesh()
         .label_style(TICK_FONT)
@@ -457,12 +484,21 @@ pub fn envelope(
         .y_desc("envelope amplitude (m/s²)")
         .draw()?;
     chart.draw_series(LineSeries::new(visible, BLUE))?;
-    let marks = [
-        ("fL", f.lp_hz, BLACK.to_rgba()),
-        ("fi", f.inner_defect_hz, RED.to_rgba()),
-        ("2fi", 2.0 * f.inner_defect_hz, RED.mix(0.6)),
-        ("3fi", 3.0 * f.inner_defect_hz, RED.mix(0.35)),
+    // The shaft lines, then each fault's line and harmonics in its
+    // location's colour, fading with the harmonic.
+    let mut marks = vec![
+        ("fL".to_string(), f.lp_hz, BLACK.to_rgba()),
+        ("fH".to_string(), f.hp_hz, BLACK.mix(0.5)),
     ];
+    for line in faults {
+        let base = match line.location {
+            DefectLocation::Inner => RED,
+            DefectLocation::Outer => RGBColor(0, 150, 0),
+            DefectLocation::Roller => MAGENTA,
+        };
+        let alpha = [1.0, 0.6, 0.35][(line.harmonic as usize - 1).min(2)];
+        marks.push((line.label.clone(), line.kinematic_hz, base.mix(alpha)));
+    }
     for (label, fr, color) in marks {
         chart
             .draw_series(LineSeries::new(
