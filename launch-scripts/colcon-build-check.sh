@@ -82,7 +82,11 @@ for f in lib/rotor_rig/rotor_rig_node share/rotor_rig/package.xml share/rotor_ri
          share/rotor_rig/config/scenarios/runup.yaml share/ament_index/resource_index/packages/rotor_rig; do
   [[ -e "$P/$f" ]] || die "install/rotor_rig/$f missing"
 done
-"$P/lib/rotor_rig/rotor_rig_node" --print-config | grep -q '^# preset defect' \
+# Read the whole output first: `| grep -q` would close the pipe at the first
+# match, and under pipefail the node's SIGPIPE would fail the check.
+config="$("$P/lib/rotor_rig/rotor_rig_node" --print-config)" \
+  || die "installed rotor_rig_node --print-config failed"
+grep -q '^# preset defect' <<<"$config" \
   || die "installed rotor_rig_node --print-config did not print the default preset"
 log "installed: node, launch file, configurations and scenarios"
 
