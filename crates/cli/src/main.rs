@@ -12,6 +12,8 @@
 mod out;
 mod campaign;
 mod commands;
+mod interrupt;
+mod output_folder;
 mod plot;
 mod record;
 

@@ -20,12 +20,15 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use ros2_glue::bag::{
     self, BagError, BagOptions, BagSummary, BagWriter, OfferedQos, TopicId, TopicSpec,
 };
+use ros2_glue::ros_args::checked_namespace;
 use rotor_measurement::Quantity;
 use rotor_scenario::Scenario;
 use rotor_session::interface::{Clock, RigState, SampleBlock, Topic};
 use rotor_session::session::{Outputs, RigSession};
 use rotor_session::RigSetup;
 use serde::Serialize;
+
+use crate::output_folder::{self, Partial};
 
 /// Arguments of `record`.
 #[derive(Args)]
@@ -34,11 +37,13 @@ pub struct RecordArgs {
     #[arg(long)]
     pub scenario: String,
     /// Bag folder to create (its missing parents too); it must not exist,
-    /// unless --force.
+    /// unless --force. Written as `.NAME.partial-HOST-PID` beside it and
+    /// renamed when closed.
     #[arg(long)]
     pub out: PathBuf,
-    /// Replace the bag folder --out if it exists (only a folder that holds
-    /// nothing but a bag: metadata.yaml and .mcap files).
+    /// Replace the bag folder --out if it exists (only a bag that record
+    /// wrote, checked against its manifest, or a folder that holds nothing
+    /// but a bag: metadata.yaml and .mcap files).
     #[arg(long)]
     pub force: bool,
     /// Rig when the scenario names none: a preset or a YAML configuration.
@@ -147,38 +152,72 @@ pub fn scenario_steps(setup: &RigSetup, scenario: &Scenario) -> Result<u64, Stri
     Ok(session.scenario_remaining_steps().unwrap_or(0))
 }
 
+/// A recording that ran to the end or was stopped by a signal; its bag is
+/// closed either way.
+#[derive(Debug)]
+pub struct Recorded {
+    /// What the bag holds.
+    pub summary: BagSummary,
+    /// Steps run.
+    pub steps: u64,
+    /// Simulated time (s) at which SIGINT or SIGTERM stopped it, if one did.
+    pub interrupted_at_s: Option<f64>,
+}
+
+/// A recording that failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// The disk is full: every later bag would fail the same way.
+    #[error("{0}")]
+    NoSpace(String),
+    /// Anything else.
+    #[error("{0}")]
+    Failed(String),
+}
+
+impl From<BagError> for RecordError {
+    fn from(e: BagError) -> Self {
+        match e {
+            BagError::NoSpace { .. } => RecordError::NoSpace(e.to_string()),
+            e => RecordError::Failed(e.to_string()),
+        }
+    }
+}
+
+/// The `custom_data` key of `metadata.yaml` that marks a recording a
+/// signal stopped (its value: the simulated seconds recorded).
+pub const INTERRUPTED_KEY: &str = "rotor_rig.interrupted_at_s";
+
 /// Run `scenario` on rig `setup` through the node's tick and write the
-/// node's topics (in namespace `ns`) into a new bag folder `dir`;
-/// `progress` hears the steps done after each tick. Everything in the bag
-/// is a function of the rig and the scenario (simulated-time stamps, no
-/// wall clock, no host), so the same inputs give the same bytes. Returns
-/// the bag's summary and the steps run.
+/// node's topics (in namespace `ns`) as bag `name` into the existing
+/// folder `dir` (its temporary one, renamed by the caller when complete);
+/// `progress` hears the steps done after each tick. SIGINT or SIGTERM (see
+/// [`crate::interrupt`]) stops it at the end of a tick with the bag closed
+/// properly. Everything in the bag is a function of the rig and the
+/// scenario (simulated-time stamps, no wall clock, no host), so the same
+/// inputs give the same bytes.
 pub fn record_bag(
     setup: &RigSetup,
     scenario: &Scenario,
     dir: &Path,
+    name: &str,
     ns: &str,
     mut progress: impl FnMut(u64),
-) -> Result<(BagSummary, u64), String> {
-    let mut session = RigSession::new(setup, Some(scenario), 0).map_err(|e| e.to_string())?;
+) -> Result<Recorded, RecordError> {
+    let failed = |e: String| RecordError::Failed(e);
+    let mut session =
+        RigSession::new(setup, Some(scenario), 0).map_err(|e| failed(e.to_string()))?;
     let options = BagOptions::new(concat!("rotor-rig ", env!("CARGO_PKG_VERSION")));
-    let mut bag = BagWriter::create(dir, &options).map_err(|e| match e {
-        BagError::Exists { .. } | BagError::NoFolderName { .. } | BagError::CreateDir { .. } => {
-            format!("--out {e}")
-        }
-        e => e.to_string(),
-    })?;
+    let mut bag = BagWriter::create_in(dir, name, &options)?;
     let mut ids = Vec::new();
     for topic in Topic::ALL {
         let schema = schema(topic);
-        let id = bag
-            .add_topic(&TopicSpec {
-                name: &full_name(ns, topic),
-                type_name: topic.type_name(),
-                schema: &schema,
-                qos: qos(topic),
-            })
-            .map_err(|e| e.to_string())?;
+        let id = bag.add_topic(&TopicSpec {
+            name: &full_name(ns, topic),
+            type_name: topic.type_name(),
+            schema: &schema,
+            qos: qos(topic),
+        })?;
         ids.push((topic, id));
     }
     let mut sink = BagSink {
@@ -188,26 +227,42 @@ pub fn record_bag(
     };
     let tick_s = setup.node.tick_period_s;
     let mut done = 0_u64;
+    let mut interrupted_at_s = None;
     // The node's tick, as fast as possible: a step loop outside
     // rotor_session only in that it picks the tick lengths (the last one
     // cut to the scenario's end) and reports progress.
     while let Some(left) = session.scenario_remaining_steps().filter(|&n| n > 0) {
+        if crate::interrupt::stop_requested() {
+            interrupted_at_s = Some(session.sim().time());
+            break;
+        }
         let steps = session.steps_for(tick_s).min(left).max(1);
         session.tick(steps, &mut sink).map_err(|e| {
-            format!(
+            failed(format!(
                 "{e} (the node would reset; a recording stops here, at run time {:.6} s)",
                 session.sim().time()
-            )
+            ))
         })?;
         if let Some(e) = sink.error.take() {
-            return Err(e.to_string());
+            return Err(e.into());
         }
         done += steps;
         progress(done);
     }
-    let summary = sink.bag.finish().map_err(|e| e.to_string())?;
-    Ok((summary, done))
+    if let Some(t) = interrupted_at_s {
+        sink.bag.set_custom_data(INTERRUPTED_KEY, &format!("{t:?}"));
+    }
+    let summary = sink.bag.finish()?;
+    Ok(Recorded {
+        summary,
+        steps: done,
+        interrupted_at_s,
+    })
 }
+
+/// What `record` writes: the purpose in its folders' manifests and
+/// markers (any `record` may replace, with `--force`, a bag `record` wrote).
+const RECORD_PURPOSE: &str = "rotor-rig record";
 
 /// `--force`: remove `dir` when it holds a bag and nothing else, so that
 /// a mistyped --out cannot delete anything else.
@@ -243,11 +298,32 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
             .ok_or_else(|| format!("--set `{item}`: expected KEY=VALUE"))?;
         pairs.push((k.trim().to_string(), v.trim().to_string()));
     }
+    let ns = checked_namespace(&args.ns).map_err(|e| format!("--ns: {e}"))?;
     let scenario = Scenario::load(&args.scenario).map_err(|e| e.to_string())?;
     let setup = scenario_setup(&scenario, &args.preset, &pairs)?;
+    let total = scenario_steps(&setup, &scenario)?;
     let dir = &args.out;
-    if args.force && dir.exists() {
-        remove_bag_folder(dir)?;
+    let name = dir
+        .file_name()
+        .and_then(|n| n.to_str())
+        .filter(|n| !n.is_empty() && *n != "..")
+        .ok_or_else(|| format!("--out {}: needs a folder name", dir.display()))?
+        .to_string();
+    for note in output_folder::clean_stale(dir, RECORD_PURPOSE)? {
+        errln!("rotor-rig: {note}");
+    }
+    if dir.exists() {
+        if !args.force {
+            return Err(format!(
+                "--out {}: already exists (--force replaces a bag that record wrote)",
+                dir.display()
+            ));
+        }
+        if dir.join(output_folder::MANIFEST).exists() {
+            output_folder::remove_complete(dir, RECORD_PURPOSE)?;
+        } else {
+            remove_bag_folder(dir)?;
+        }
         if !args.quiet {
             errln!(
                 "rotor-rig: --force: removed the existing bag {}",
@@ -255,7 +331,6 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
             );
         }
     }
-    let total = scenario_steps(&setup, &scenario)?;
     let bar = if !args.quiet && std::io::stderr().is_terminal() {
         ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr())
     } else {
@@ -268,7 +343,9 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
     );
     let dt = setup.rig.solver.time_step;
     let started = Instant::now();
-    let (summary, done) = record_bag(&setup, &scenario, dir, &args.ns, |done| {
+    crate::interrupt::stop_flag();
+    let partial = Partial::begin(dir, RECORD_PURPOSE)?;
+    let recorded = record_bag(&setup, &scenario, &partial.dir, &name, &ns, |done| {
         bar.set_position(done);
         let wall = started.elapsed().as_secs_f64();
         if wall > 0.0 {
@@ -279,10 +356,25 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
                 done as f64 * dt / wall
             ));
         }
-    })?;
+    });
     bar.finish_and_clear();
+    let recorded = match recorded {
+        Ok(r) => r,
+        Err(e) => {
+            let _ = partial.discard();
+            return Err(e.to_string());
+        }
+    };
+    partial.commit()?;
     let wall = started.elapsed().as_secs_f64();
-    let sim_s = done as f64 * dt;
+    let sim_s = recorded.steps as f64 * dt;
+    if let Some(t) = recorded.interrupted_at_s {
+        return Err(format!(
+            "record: interrupted by a signal at {t:.3} s of {:.3} s simulated: the bag {} holds the run up to there, closed (summary and metadata.yaml, custom_data {INTERRUPTED_KEY})",
+            total as f64 * dt,
+            dir.display()
+        ));
+    }
     if !args.quiet {
         errln!("rotor-rig: wrote bag {}", dir.display());
         outln!(
@@ -291,7 +383,7 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
             scenario.source,
             sim_s / wall.max(1e-9)
         )?;
-        for t in &summary.topics {
+        for t in &recorded.summary.topics {
             outln!("record: {}: {} messages", t.name, t.count)?;
         }
     }

@@ -106,8 +106,8 @@ fn a_two_by_two_campaign_is_labelled_and_reproducible_by_index() {
         assert!(a == b, "{name} differs between the full run and --index 2");
     }
     assert!(!alone.join("job_0001").exists());
-    // Rerun into the full run's folder (a requeued array task): job 2's
-    // bag is replaced by the same bytes, the others are left alone.
+    // Rerun into the full run's folder (a requeued array task): job 2 is
+    // complete already and kept, the others are left alone.
     let before = std::fs::read(full.join("job_0002/job_0002_0.mcap")).unwrap();
     rotor_rig(&["--index", "2"], &file, &full);
     assert!(std::fs::read(full.join("job_0002/job_0002_0.mcap")).unwrap() == before);

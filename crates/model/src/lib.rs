@@ -17,7 +17,9 @@
 //! - [`sim`] — the plant state (state, clock, speed program, damper
 //!   switches) and one step of it;
 //! - [`command`] — the one command type every front end sends, with its one
-//!   validation.
+//!   validation;
+//! - [`input_file`] — the bounded reader of every user file (rig, scenario,
+//!   campaign): regular files up to a stated size.
 //!
 //! This crate owns the physics and may import nothing of the rig's other
 //! crates, and no I/O, DDS, async, plotting or CLI crate.
@@ -30,6 +32,7 @@ pub mod damper;
 pub mod drive;
 pub mod fastmath;
 pub mod frequencies;
+pub mod input_file;
 pub mod linear;
 pub mod rig;
 pub mod sim;

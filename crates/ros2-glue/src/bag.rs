@@ -102,7 +102,7 @@ pub enum BagError {
         source: std::io::Error,
     },
     /// The MCAP file could not be started, declared into or finished.
-    #[error("{}: {source}", .path.display())]
+    #[error("{}: {}", .path.display(), describe(.source))]
     Mcap {
         /// The MCAP file.
         path: PathBuf,
@@ -110,14 +110,61 @@ pub enum BagError {
         source: mcap::McapError,
     },
     /// A message could not be written into the MCAP file.
-    #[error("writing the MCAP file: {0}")]
+    #[error("writing the MCAP file: {}", describe(.0))]
     Write(#[source] mcap::McapError),
+    /// The file system is full (ENOSPC): the bag stops at its last
+    /// complete chunk.
+    #[error("{}: no space left on the device (ENOSPC): the bag is cut short", .path.display())]
+    NoSpace {
+        /// The file being written.
+        path: PathBuf,
+    },
     /// A message could not be serialized as CDR.
     #[error("CDR serialization: {0}")]
     Cdr(#[from] cdr_encoding::Error),
     /// A [`TopicId`] that this writer did not hand out.
     #[error("topic #{0} was not added to this bag")]
     UnknownTopic(usize),
+}
+
+/// An MCAP error with the I/O error under it (the crate's own text says
+/// only "I/O error from writing, or reading a compression stream").
+fn describe(e: &mcap::McapError) -> String {
+    match e {
+        mcap::McapError::Io(io) => format!("{e}: {io}"),
+        e => e.to_string(),
+    }
+}
+
+fn is_no_space(e: &std::io::Error) -> bool {
+    e.kind() == std::io::ErrorKind::StorageFull
+}
+
+/// A file error, or [`BagError::NoSpace`] when the disk is full.
+fn file_error(path: &Path, source: std::io::Error) -> BagError {
+    if is_no_space(&source) {
+        BagError::NoSpace {
+            path: path.to_path_buf(),
+        }
+    } else {
+        BagError::File {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
+
+/// An MCAP error of `path`, or [`BagError::NoSpace`] when the disk is full.
+fn mcap_error(path: &Path, source: mcap::McapError) -> BagError {
+    match &source {
+        mcap::McapError::Io(io) if is_no_space(io) => BagError::NoSpace {
+            path: path.to_path_buf(),
+        },
+        _ => BagError::Mcap {
+            path: path.to_path_buf(),
+            source,
+        },
+    }
 }
 
 /// Reliability of an offered QoS.
@@ -317,6 +364,7 @@ pub struct BagWriter {
     file_name: String,
     path: PathBuf,
     ros_distro: String,
+    custom_data: BTreeMap<String, String>,
     topics: Vec<TopicRecord>,
     first: Option<u64>,
     last: u64,
@@ -339,31 +387,44 @@ impl BagWriter {
             .ok_or_else(|| BagError::NoFolderName {
                 dir: dir.to_path_buf(),
             })?;
-        let file_name = format!("{stem}_0.mcap");
         std::fs::create_dir_all(dir).map_err(|source| BagError::CreateDir {
             dir: dir.to_path_buf(),
             source,
         })?;
+        Self::create_in(dir, stem, options)
+    }
+
+    /// Start the bag `name` (its file `name_0.mcap`, which must not exist)
+    /// in the existing folder `dir`, whatever that folder is called: a
+    /// caller that writes a bag under a temporary folder name and renames
+    /// the folder to `name` when complete, so that the bag's final path
+    /// never holds a half-written bag.
+    pub fn create_in(dir: &Path, name: &str, options: &BagOptions) -> Result<Self, BagError> {
+        if name.is_empty() || name.contains(['/', '\\']) {
+            return Err(BagError::NoFolderName {
+                dir: dir.join(name),
+            });
+        }
+        let file_name = format!("{name}_0.mcap");
         let path = dir.join(&file_name);
-        let file = File::create(&path).map_err(|source| BagError::File {
-            path: path.clone(),
-            source,
-        })?;
+        let file = File::options()
+            .write(true)
+            .create_new(true)
+            .open(&path)
+            .map_err(|source| file_error(&path, source))?;
         let writer = mcap::WriteOptions::new()
             .compression(None)
             .profile("ros2")
             .library(options.library.as_str())
             .create(BufWriter::with_capacity(BUFFER_BYTES, file))
-            .map_err(|source| BagError::Mcap {
-                path: path.clone(),
-                source,
-            })?;
+            .map_err(|source| mcap_error(&path, source))?;
         Ok(Self {
             writer,
             dir: dir.to_path_buf(),
             file_name,
             path,
             ros_distro: options.ros_distro.clone(),
+            custom_data: BTreeMap::new(),
             topics: Vec::new(),
             first: None,
             last: 0,
@@ -375,14 +436,23 @@ impl BagWriter {
         &self.dir
     }
 
+    /// The bag's file name (`NAME_0.mcap`).
+    pub fn file_name(&self) -> &str {
+        &self.file_name
+    }
+
+    /// Set an entry of `metadata.yaml`'s `custom_data` (rosbag2's free
+    /// map of strings), e.g. why a recording stopped early.
+    pub fn set_custom_data(&mut self, key: &str, value: &str) {
+        self.custom_data.insert(key.to_string(), value.to_string());
+    }
+
     /// Declare a topic: its schema (shared by topics of the same type) and
     /// its channel, message encoding `cdr`, with the offered QoS as channel
     /// metadata `offered_qos_profiles`.
     pub fn add_topic(&mut self, spec: &TopicSpec<'_>) -> Result<TopicId, BagError> {
-        let mcap_err = |source| BagError::Mcap {
-            path: self.path.clone(),
-            source,
-        };
+        let path = self.path.clone();
+        let mcap_err = |source| mcap_error(&path, source);
         let schema_id = self
             .writer
             .add_schema(spec.type_name, "ros2msg", spec.schema.as_bytes())
@@ -433,7 +503,10 @@ impl BagWriter {
         record.count += 1;
         self.writer
             .write_to_known_channel(&header, data)
-            .map_err(BagError::Write)?;
+            .map_err(|e| match mcap_error(&self.path, e) {
+                BagError::Mcap { source, .. } => BagError::Write(source),
+                e => e,
+            })?;
         self.first = Some(self.first.map_or(time_ns, |f| f.min(time_ns)));
         self.last = self.last.max(time_ns);
         Ok(())
@@ -449,14 +522,13 @@ impl BagWriter {
 
     /// Finish the MCAP file (summary, footer), then write `metadata.yaml`.
     pub fn finish(mut self) -> Result<BagSummary, BagError> {
-        self.writer.finish().map_err(|source| BagError::Mcap {
-            path: self.path.clone(),
-            source,
-        })?;
+        self.writer
+            .finish()
+            .map_err(|source| mcap_error(&self.path, source))?;
         let metadata = self.metadata_yaml();
         let file_err = |path: &Path| {
             let path = path.to_path_buf();
-            move |source| BagError::File { path, source }
+            move |source| file_error(&path, source)
         };
         let Self {
             writer,
@@ -467,10 +539,17 @@ impl BagWriter {
             last,
             ..
         } = self;
-        writer.into_inner().flush().map_err(file_err(&path))?;
+        // On disk before the metadata names it (and before a caller
+        // renames the folder into place).
+        let file = writer
+            .into_inner()
+            .into_inner()
+            .map_err(|e| file_err(&path)(e.into_error()))?;
+        file.sync_all().map_err(file_err(&path))?;
         let metadata_path = dir.join("metadata.yaml");
         let mut f = File::create(&metadata_path).map_err(file_err(&metadata_path))?;
         f.write_all(metadata.as_bytes())
+            .and_then(|()| f.sync_all())
             .map_err(file_err(&metadata_path))?;
         let starting_time_ns = first.unwrap_or(0);
         Ok(BagSummary {
@@ -497,7 +576,15 @@ impl BagWriter {
         let total: u64 = self.topics.iter().map(|t| t.count).sum();
         // Writing into a String cannot fail.
         let mut y = String::from("rosbag2_bagfile_information:\n");
-        y += "  compression_format: ''\n  compression_mode: ''\n  custom_data: {}\n";
+        y += "  compression_format: ''\n  compression_mode: ''\n";
+        if self.custom_data.is_empty() {
+            y += "  custom_data: {}\n";
+        } else {
+            y += "  custom_data:\n";
+            for (k, v) in &self.custom_data {
+                let _ = writeln!(y, "    {}: {}", yaml_quoted(k), yaml_quoted(v));
+            }
+        }
         let _ = write!(y, "  duration:\n    nanoseconds: {duration}\n");
         let _ = write!(
             y,
@@ -530,6 +617,11 @@ impl BagWriter {
         y += "  version: 9\n";
         y
     }
+}
+
+/// A string as a single-quoted YAML scalar (quotes doubled).
+fn yaml_quoted(s: &str) -> String {
+    format!("'{}'", s.replace('\'', "''").replace('\n', " "))
 }
 
 #[cfg(test)]

@@ -253,12 +253,7 @@ impl RosArgs {
         if let Some(r) = self.rules_for(name).find(|r| r.from == "__ns") {
             new_ns = r.to.clone();
         }
-        if !new_ns.starts_with('/') {
-            new_ns.insert(0, '/');
-        }
-        while new_ns.len() > 1 && new_ns.ends_with('/') {
-            new_ns.pop();
-        }
+        let new_ns = absolute_namespace(new_ns);
         ros2_client::NodeName::new(&new_ns, &new_name).map_err(|e| RosArgsError::BadName {
             what: "node name or namespace",
             value: format!("{new_ns} {new_name}"),
@@ -292,6 +287,30 @@ impl RosArgs {
             .map(|(_, s)| *s)
             .unwrap_or(Severity::Info)
     }
+}
+
+/// `ns` as a node takes it: a leading `/`, no trailing one.
+fn absolute_namespace(mut ns: String) -> String {
+    if !ns.starts_with('/') {
+        ns.insert(0, '/');
+    }
+    while ns.len() > 1 && ns.ends_with('/') {
+        ns.pop();
+    }
+    ns
+}
+
+/// A namespace checked by the rules a node applies to its own (`-r
+/// __ns:=NS`), for tools that write topic names without a node (a bag
+/// recorder): the absolute form, or the reason it is not a ROS 2 name.
+pub fn checked_namespace(ns: &str) -> Result<String, RosArgsError> {
+    let ns = absolute_namespace(ns.to_string());
+    ros2_client::NodeName::new(&ns, "node").map_err(|e| RosArgsError::BadName {
+        what: "namespace",
+        value: ns.clone(),
+        reason: e.to_string(),
+    })?;
+    Ok(ns)
 }
 
 /// Expand a topic name to its fully qualified form: absolute names stay,
@@ -361,6 +380,16 @@ mod tests {
                 value: "a:=b".into()
             }]
         );
+    }
+
+    #[test]
+    fn namespaces_are_checked_as_a_node_checks_its_own() {
+        assert_eq!(checked_namespace("rig/").unwrap(), "/rig");
+        assert_eq!(checked_namespace("/a/b").unwrap(), "/a/b");
+        for bad in ["bad name", "/rig-x", "/rig.x"] {
+            let e = checked_namespace(bad).unwrap_err().to_string();
+            assert!(e.contains("namespace"), "{bad}: {e}");
+        }
     }
 
     #[test]

@@ -397,9 +397,11 @@ impl<'a> RigSource<'a> {
             ),
             RigSource::File(path) => {
                 let file = path.display().to_string();
-                let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-                    file: file.clone(),
-                    source,
+                let text = crate::input_file::read_input_file(path).map_err(|source| {
+                    ConfigError::Read {
+                        file: file.clone(),
+                        source,
+                    }
                 })?;
                 parse(&text, &file, overrides)
             }

@@ -2,6 +2,7 @@
 //! and the rule, so the user can fix the file without reading code.
 
 use super::{BearingParams, ConfigError, DefectLocation, DefectParams, RigConfig};
+use crate::frequencies::CharacteristicFrequencies;
 use std::f64::consts::{PI, TAU};
 
 /// Collects the checks for one source text.
@@ -34,6 +35,54 @@ impl Checker<'_> {
             Err(self.err(field, v, "must be finite and >= 0"))
         }
     }
+}
+
+/// The most further defects a rig carries (`defects:`): 16. Each is met
+/// by every roller at every step; 10 000 of them ran the node at 0.015×
+/// real time (issue 18), a handful costs little.
+pub const MAX_EXTRA_DEFECTS: usize = 16;
+
+/// A waviness of N waves is a profile the integrator must see: its line
+/// N·f at the fastest the drive allows (`drive.max_lp_speed`, HP/LP ratio
+/// up to `drive.max_speed_ratio`) must lie below half the solver's rate,
+/// 1/(2·`solver.time_step`), or the steps alias it into a false line.
+fn check_waviness_resolved(
+    c: &Checker<'_>,
+    field: &str,
+    d: &DefectParams,
+    rig: &RigConfig,
+) -> Result<(), ConfigError> {
+    if d.waviness == 0 {
+        return Ok(());
+    }
+    let (drive, b) = (&rig.drive, &rig.bearing);
+    let lp = drive.max_lp_speed;
+    let nyquist_hz = 0.5 / rig.solver.time_step;
+    // The rates are linear in the HP speed: the extremes are at the ends.
+    let fastest_hz = [0.0, drive.speed_ratio, drive.max_speed_ratio]
+        .iter()
+        .map(|ratio| {
+            CharacteristicFrequencies::new(
+                lp,
+                ratio * lp,
+                b.rollers,
+                b.inner_radius,
+                b.outer_radius,
+            )
+            .waviness_line_hz(d.location, d.waviness)
+        })
+        .fold(0.0, f64::max);
+    if fastest_hz < nyquist_hz {
+        return Ok(());
+    }
+    Err(c.err(
+        field,
+        d.waviness,
+        &format!(
+            "makes a line at {fastest_hz:.4e} Hz at drive.max_lp_speed = {lp} rad/s: it must lie \
+             below half the solver's rate, 1/(2*solver.time_step) = {nyquist_hz} Hz"
+        ),
+    ))
 }
 
 impl DefectParams {
@@ -204,6 +253,16 @@ impl RigConfig {
         c.positive("bearing.slip_correlation_time", b.slip_correlation_time)?;
 
         self.defect.check(b, source)?;
+        if self.defects.len() > MAX_EXTRA_DEFECTS {
+            return Err(c.err(
+                "defects",
+                format!("a list of {}", self.defects.len()),
+                &format!(
+                    "holds at most {MAX_EXTRA_DEFECTS} defects (MAX_EXTRA_DEFECTS: each one is \
+                     met by every roller at every step, and the node must keep real time)"
+                ),
+            ));
+        }
         for (i, d) in self.defects.iter().enumerate() {
             d.check_as(b, source, &format!("defects[{i}]"))?;
         }
@@ -237,6 +296,17 @@ impl RigConfig {
                 self.solver.time_step,
                 "must be at most 1e-3 s (RK4 is unstable on these contacts far below that)",
             ));
+        }
+        for (i, d) in std::iter::once(&self.defect)
+            .chain(&self.defects)
+            .enumerate()
+        {
+            let field = if i == 0 {
+                "defect.waviness".to_string()
+            } else {
+                format!("defects[{}].waviness", i - 1)
+            };
+            check_waviness_resolved(&c, &field, d, self)?;
         }
         Ok(())
     }
@@ -277,6 +347,36 @@ mod tests {
         refused("drive.initial_lp_speed", "5000", "drive.initial_lp_speed");
         refused("solver.time_step", "0.01", "solver.time_step");
         refused("drive.speed_ratio", "2.5", "drive.speed_ratio");
+    }
+
+    #[test]
+    fn waviness_above_the_solvers_nyquist_rate_is_refused() {
+        // Preset defect: ri = 0.058 m, ro = 0.066 m, 1500 rad/s at most,
+        // ratio up to 2, dt = 1/51200 s. Inner ring: with the HP at rest
+        // (or at twice the LP), |fL − fc| = fL·ro/(ri + ro) = 238.73 Hz ·
+        // 0.066/0.124 = 127.07 Hz a wave. Nyquist 25 600 Hz: 201 waves
+        // (25 541 Hz) pass, 202 (25 668 Hz) do not.
+        let ok = [("defect.waviness".to_string(), "201".to_string())];
+        RigConfig::preset("defect", &ok).unwrap();
+        refused("defect.waviness", "202", "25600 Hz");
+        refused("defect.waviness", "1000000000", "defect.waviness");
+    }
+
+    #[test]
+    fn more_than_sixteen_further_defects_are_refused() {
+        let one =
+            "{ present: true, depth: 1.0e-5, length: 1.0e-3, initial_angle: 0.0, location: outer }";
+        let rig = |n: usize| {
+            let text = RigConfig::preset_text("defect").unwrap();
+            let list = vec![one; n].join(", ");
+            RigConfig::from_yaml_str(&format!("{text}\ndefects: [{list}]\n"), "rig.yaml", &[])
+        };
+        assert_eq!(rig(16).unwrap().defects.len(), 16);
+        let msg = rig(17).unwrap_err().to_string();
+        assert!(
+            msg.contains("rig.yaml") && msg.contains("`defects`") && msg.contains("at most 16"),
+            "{msg}"
+        );
     }
 
     #[test]

@@ -1,0 +1,172 @@
+//! The scenario file's format: what a parsed scenario holds (its speed
+//! segments, its events and what they do) and the shipped examples.
+
+use rotor_model::config::DefectLocation;
+use serde::Deserialize;
+use std::path::PathBuf;
+
+/// The scenarios shipped in `config/scenarios/`, by name.
+pub const BUILTIN_SCENARIOS: [(&str, &str); 4] = [
+    (
+        "runup",
+        include_str!("../../../config/scenarios/runup.yaml"),
+    ),
+    (
+        "fault_onset",
+        include_str!("../../../config/scenarios/fault_onset.yaml"),
+    ),
+    (
+        "sfd_switching",
+        include_str!("../../../config/scenarios/sfd_switching.yaml"),
+    ),
+    (
+        "sfd_on_at_resonance",
+        include_str!("../../../config/scenarios/sfd_on_at_resonance.yaml"),
+    ),
+];
+
+/// The longest scenario (and campaign job): one hour of simulated time.
+/// A recorded second is 3.3 MB of bag (the sample blocks at 25.6 kHz),
+/// so an hour is a 12 GB bag: beyond that a typo (`duration: 1e9`) is far
+/// likelier than an intent, and a longer run is a campaign of shorter jobs.
+pub const MAX_DURATION_S: f64 = 3600.0;
+
+/// The most speed segments, and the most events, a scenario holds: 10 000
+/// each (one a second for the longest scenario would be 3 600). Every
+/// item is checked against the rig before the run starts.
+pub const MAX_SCRIPT_ITEMS: usize = 10_000;
+
+/// One speed segment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SpeedSegment {
+    /// Go to `speed` at once (angles continuous) and stay `duration` s.
+    Hold {
+        /// LP speed, rad/s.
+        speed: f64,
+        /// How long, s.
+        duration: f64,
+        /// New HP/LP speed ratio, if any.
+        ratio: Option<f64>,
+    },
+    /// Ramp at `rate` to `target`; lasts |target − speed before|/rate.
+    Ramp {
+        /// LP target, rad/s.
+        target: f64,
+        /// LP rate, rad/s².
+        rate: f64,
+        /// New HP/LP speed ratio, if any.
+        ratio: Option<f64>,
+    },
+    /// Keep the present speed for `duration` s.
+    Dwell {
+        /// How long, s.
+        duration: f64,
+    },
+}
+
+/// A segment and its line in the file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    /// What it does.
+    pub kind: SpeedSegment,
+    /// 1-based line.
+    pub line: usize,
+}
+
+/// Switch the named dampers on or off; unnamed ones stay as they are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct SfdSwitch {
+    /// Damper at support 1.
+    pub lp_front: Option<bool>,
+    /// Damper at support 2.
+    pub lp_rear: Option<bool>,
+    /// Damper at support 3.
+    pub hp_front: Option<bool>,
+}
+
+impl SfdSwitch {
+    /// In support order.
+    pub fn by_support(&self) -> [Option<bool>; 3] {
+        [self.lp_front, self.lp_rear, self.hp_front]
+    }
+}
+
+/// Insert, change or remove the defect; fields left out keep their values.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DefectChange {
+    /// Whether a defect is there from then on.
+    pub present: bool,
+    /// Depth δe, m.
+    pub depth: Option<f64>,
+    /// Arc length le, m.
+    pub length: Option<f64>,
+    /// Angle φe of the leading edge relative to the zero of the rotor
+    /// whose ring carries it (for a roller defect, the spot's angle on
+    /// roller 1), rad.
+    pub initial_angle: Option<f64>,
+    /// Where it sits: `inner`, `outer` or `roller`.
+    pub location: Option<DefectLocation>,
+}
+
+/// Linear growth of the defect from the event on.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DefectGrowth {
+    /// Depth rate, m/s (≥ 0).
+    #[serde(default)]
+    pub depth_rate: f64,
+    /// Depth at which the growth stops, m (needed with a depth rate).
+    pub until_depth: Option<f64>,
+    /// Length rate, m/s (≥ 0).
+    #[serde(default)]
+    pub length_rate: f64,
+    /// Length at which the growth stops, m (needed with a length rate).
+    pub until_length: Option<f64>,
+}
+
+/// What an event does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Action {
+    /// Switch dampers.
+    Sfd(SfdSwitch),
+    /// Change the defect.
+    Defect(DefectChange),
+    /// Grow the defect.
+    DefectGrowth(DefectGrowth),
+}
+
+/// An action at a simulated time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Event {
+    /// Scenario time, s (from the start of the scenario).
+    pub at: f64,
+    /// What happens.
+    pub action: Action,
+    /// 1-based line.
+    pub line: usize,
+}
+
+/// A parsed, self-consistent scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Where it came from (a path or `scenario NAME`), for messages.
+    pub source: String,
+    /// Free text.
+    pub description: Option<String>,
+    /// The rig to run on, if the file names one (a preset or a path).
+    pub rig: Option<String>,
+    /// Overrides of the rig, in file order, as (dotted key, YAML value).
+    pub set: Vec<(String, String)>,
+    /// Simulated seconds the scenario runs.
+    pub duration: f64,
+    /// The speed program.
+    pub speed: Vec<Segment>,
+    /// The events, in time order.
+    pub events: Vec<Event>,
+    pub(crate) base_dir: Option<PathBuf>,
+    pub(crate) rig_line: usize,
+    pub(crate) set_lines: Vec<usize>,
+    pub(crate) duration_line: usize,
+}

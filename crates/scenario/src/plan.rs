@@ -1,0 +1,220 @@
+//! Planning: a scenario checked against the rig it will run on, as the
+//! commands it gives in time order.
+
+use crate::parse::{finite_non_negative, Errors};
+use crate::{Action, DefectGrowth, Planned, Scenario, ScenarioError, SpeedSegment, TimedCommand};
+use rotor_model::command::{Command, Ramp};
+use rotor_model::config::{DefectParams, RigConfig};
+use std::f64::consts::TAU;
+
+impl Scenario {
+    /// Check the scenario against the rig it will run on, with the LP rotor
+    /// at `config.drive.initial_lp_speed` when it starts: the commands it
+    /// will give, in time order (times from the scenario's start).
+    pub fn check(&self, config: &RigConfig) -> Result<Vec<TimedCommand>, ScenarioError> {
+        self.plan(config, config.drive.initial_lp_speed)
+    }
+
+    /// [`Self::check`] for a start at LP speed `start_speed` (rad/s).
+    pub fn plan(
+        &self,
+        config: &RigConfig,
+        start_speed: f64,
+    ) -> Result<Vec<TimedCommand>, ScenarioError> {
+        let errors = Errors { file: &self.source };
+        let mut commands = Vec::new();
+
+        let (mut t, mut speed) = (0.0, start_speed);
+        for (i, seg) in self.speed.iter().enumerate() {
+            let n = i + 1;
+            match seg.kind {
+                SpeedSegment::Hold {
+                    speed: s,
+                    duration,
+                    ratio,
+                } => {
+                    let command = Command::Speed {
+                        target_lp_speed: s,
+                        ramp: Ramp::Step,
+                        speed_ratio: ratio,
+                    };
+                    command.check(config).map_err(|e| {
+                        errors.invalid(seg.line, format!("speed segment {n} (`hold`): {e}"))
+                    })?;
+                    commands.push(TimedCommand {
+                        time: t,
+                        command: Planned::Command(command),
+                        line: seg.line,
+                    });
+                    t += duration;
+                    speed = s;
+                }
+                SpeedSegment::Ramp {
+                    target,
+                    rate,
+                    ratio,
+                } => {
+                    let command = Command::Speed {
+                        target_lp_speed: target,
+                        ramp: Ramp::Rate(rate),
+                        speed_ratio: ratio,
+                    };
+                    command.check(config).map_err(|e| {
+                        errors.invalid(seg.line, format!("speed segment {n} (`ramp`): {e}"))
+                    })?;
+                    commands.push(TimedCommand {
+                        time: t,
+                        command: Planned::Command(command),
+                        line: seg.line,
+                    });
+                    t += (target - speed).abs() / rate;
+                    speed = target;
+                }
+                SpeedSegment::Dwell { duration } => t += duration,
+            }
+            if t > self.duration * (1.0 + 1e-12) {
+                return Err(errors.invalid(
+                    seg.line,
+                    format!(
+                        "speed segment {n} ends at {t} s, after the end of the scenario (`duration` = {} s, line {})",
+                        self.duration, self.duration_line
+                    ),
+                ));
+            }
+        }
+
+        let mut track = DefectTrack {
+            params: config.defect,
+            growth: None,
+        };
+        for (i, e) in self.events.iter().enumerate() {
+            let n = i + 1;
+            let command = match e.action {
+                Action::Sfd(s) => Planned::Command(Command::Dampers(s.by_support())),
+                Action::Defect(d) => {
+                    let mut p = track.at(e.at);
+                    p.present = d.present;
+                    p.depth = d.depth.unwrap_or(p.depth);
+                    p.length = d.length.unwrap_or(p.length);
+                    p.initial_angle = d.initial_angle.unwrap_or(p.initial_angle);
+                    p.location = d.location.unwrap_or(p.location);
+                    Command::Defect(p)
+                        .check(config)
+                        .map_err(|err| errors.invalid(e.line, format!("event {n}: {err}")))?;
+                    track = DefectTrack {
+                        params: p,
+                        growth: None,
+                    };
+                    Planned::Command(Command::Defect(p))
+                }
+                Action::DefectGrowth(g) => {
+                    let now = track.at(e.at);
+                    if !now.present {
+                        return Err(errors.invalid(
+                            e.line,
+                            format!(
+                                "event {n}: `defect_growth` at {} s, but no defect is present then",
+                                e.at
+                            ),
+                        ));
+                    }
+                    let circumference = TAU * now.location.surface_radius(&config.bearing);
+                    check_growth(&g, &now, circumference)
+                        .map_err(|reason| errors.invalid(e.line, format!("event {n}: {reason}")))?;
+                    // The grown defect obeys the rules of its surface.
+                    let grown = DefectParams {
+                        depth: g.until_depth.unwrap_or(now.depth),
+                        length: g.until_length.unwrap_or(now.length),
+                        ..now
+                    };
+                    Command::Defect(grown)
+                        .check(config)
+                        .map_err(|err| errors.invalid(e.line, format!("event {n}: {err}")))?;
+                    track = DefectTrack {
+                        params: now,
+                        growth: Some((e.at, g)),
+                    };
+                    Planned::DefectGrowth(g)
+                }
+            };
+            commands.push(TimedCommand {
+                time: e.at,
+                command,
+                line: e.line,
+            });
+        }
+        // Stable: speed commands first among equal times, then events in
+        // file order.
+        commands.sort_by(|a, b| a.time.total_cmp(&b.time));
+        Ok(commands)
+    }
+}
+
+fn check_growth(g: &DefectGrowth, now: &DefectParams, circumference: f64) -> Result<(), String> {
+    for (name, rate) in [("depth_rate", g.depth_rate), ("length_rate", g.length_rate)] {
+        if !finite_non_negative(rate) {
+            return Err(format!("`{name}` = {rate} m/s must be finite and >= 0"));
+        }
+    }
+    if g.depth_rate == 0.0 && g.length_rate == 0.0 {
+        return Err("`defect_growth` needs a positive `depth_rate` or `length_rate`".into());
+    }
+    if g.depth_rate > 0.0 {
+        match g.until_depth {
+            Some(u) if u.is_finite() && u > now.depth => {}
+            Some(u) => {
+                return Err(format!(
+                    "`until_depth` = {u} m must be finite and deeper than the depth then ({} m)",
+                    now.depth
+                ))
+            }
+            None => return Err("`depth_rate` needs an `until_depth`".into()),
+        }
+    }
+    if g.length_rate > 0.0 {
+        match g.until_length {
+            Some(u) if u.is_finite() && u > now.length && u < circumference => {}
+            Some(u) => {
+                return Err(format!(
+                    "`until_length` = {u} m must be longer than the length then ({} m) and shorter than the circumference of the surface that carries it, {circumference} m",
+                    now.length
+                ))
+            }
+            None => return Err("`length_rate` needs an `until_length`".into()),
+        }
+    }
+    Ok(())
+}
+
+/// The defect as the script leaves it, for checking later events.
+struct DefectTrack {
+    params: DefectParams,
+    growth: Option<(f64, DefectGrowth)>,
+}
+
+impl DefectTrack {
+    fn at(&self, t: f64) -> DefectParams {
+        let mut p = self.params;
+        if let Some((t0, g)) = self.growth {
+            let (depth, length) = grown(&g, p.depth, p.length, t - t0);
+            p.depth = depth;
+            p.length = length;
+        }
+        p
+    }
+}
+
+/// Depth and length `elapsed` seconds into growth `g` from `depth`, `length`.
+pub(crate) fn grown(g: &DefectGrowth, depth: f64, length: f64, elapsed: f64) -> (f64, f64) {
+    let grow = |v: f64, rate: f64, until: Option<f64>| {
+        if rate > 0.0 {
+            (v + rate * elapsed.max(0.0)).min(until.unwrap_or(v))
+        } else {
+            v
+        }
+    };
+    (
+        grow(depth, g.depth_rate, g.until_depth),
+        grow(length, g.length_rate, g.until_length),
+    )
+}
