@@ -306,14 +306,21 @@ fn record_force_replaces_a_bag_and_nothing_else() {
         "parents created like every other --out"
     );
     assert_refused(&record(&[]), &["already exists"]);
+    // A file its manifest does not list is not the tool's: refused, kept.
     std::fs::write(bag.join("stale.mcap"), b"not from this run").unwrap();
+    assert_refused(&record(&["--force"]), &["stale.mcap", "did not write"]);
+    assert!(bag.join("stale.mcap").exists());
+    std::fs::remove_file(bag.join("stale.mcap")).unwrap();
+    let before = std::fs::read(bag.join("metadata.yaml")).unwrap();
+    std::fs::write(bag.join("metadata.yaml"), b"changed by hand").unwrap();
+    assert_refused(&record(&["--force"]), &["metadata.yaml", "changed since"]);
+    std::fs::write(bag.join("metadata.yaml"), &before).unwrap();
     let out = record(&["--force"]);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(!bag.join("stale.mcap").exists(), "the old bag is gone");
     assert!(bag.join("bag_runup_0.mcap").exists() && bag.join("metadata.yaml").exists());
     // a folder that holds anything but a bag is not removed
     let parent = dir.path().join("runs");

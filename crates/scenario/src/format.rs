@@ -31,10 +31,11 @@ pub const BUILTIN_SCENARIOS: [(&str, &str); 4] = [
 /// likelier than an intent, and a longer run is a campaign of shorter jobs.
 pub const MAX_DURATION_S: f64 = 3600.0;
 
-/// The most speed segments, and the most events, a scenario holds: 10 000
-/// each (one a second for the longest scenario would be 3 600). Every
-/// item is checked against the rig before the run starts.
-pub const MAX_SCRIPT_ITEMS: usize = 10_000;
+/// The most speed segments, and the most events, a scenario holds: 256
+/// each. Every item's line is found by reading the document again
+/// (`locate.rs`), so parsing grows as the square of the count: 10 000
+/// events took about 10 minutes, 256 well under a second.
+pub const MAX_SCRIPT_ITEMS: usize = 256;
 
 /// One speed segment.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,19 +1,16 @@
-//! Scenarios: the shipped examples load and check, every refusal names its
-//! line, events act at step boundaries, speed segments and defect growth
-//! follow their closed forms, and a fault onset shows fi only after the
-//! onset, with the ground truth switching at the same sample as the model.
+//! Scenarios run: events act at step boundaries, speed segments and defect
+//! growth follow their closed forms, and a fault onset shows fi only after
+//! the onset, with the ground truth switching at the same sample as the
+//! model. (The file format's tests, which need no simulation, are beside
+//! the crate: crates/scenario/tests/file_format.rs.)
 
 use rotor_analysis::envelope::envelope_spectrum;
 use rotor_analysis::spectrum::Spectrum;
 use rotor_measurement::sensors::SensorBank;
-use rotor_model::command::Command;
 use rotor_model::config::RigConfig;
 use rotor_model::sim::Simulation;
-use rotor_scenario::{
-    GroundTruth, Planned, Scenario, ScenarioError, ScenarioRunner, BUILTIN_SCENARIOS,
-};
+use rotor_scenario::{GroundTruth, Scenario, ScenarioRunner};
 use rotor_session::RigSetup;
-use std::path::Path;
 
 fn scenario(text: &str) -> Scenario {
     Scenario::from_yaml_str(text, "test.yaml").unwrap_or_else(|e| panic!("{e}"))
@@ -21,149 +18,6 @@ fn scenario(text: &str) -> Scenario {
 
 fn defect_rig() -> RigConfig {
     RigConfig::preset("defect", &[]).unwrap()
-}
-
-#[test]
-fn shipped_scenarios_load_and_check() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/scenarios");
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
-        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    let mut builtin: Vec<&str> = BUILTIN_SCENARIOS.iter().map(|(n, _)| *n).collect();
-    builtin.sort();
-    assert_eq!(names, builtin, "every shipped file is built in");
-    for (name, text) in BUILTIN_SCENARIOS {
-        let path = dir.join(format!("{name}.yaml"));
-        assert_eq!(std::fs::read_to_string(&path).unwrap(), text);
-        let s = Scenario::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
-        let config = s
-            .rig_config("defect", &[])
-            .unwrap_or_else(|e| panic!("{e}"));
-        let plan = s.check(&config).unwrap_or_else(|e| panic!("{e}"));
-        assert!(!plan.is_empty(), "{name}");
-        assert!(Scenario::load(name).is_ok());
-    }
-    assert!(matches!(
-        Scenario::load("nonesuch"),
-        Err(ScenarioError::Unknown { .. })
-    ));
-    assert!(matches!(
-        Scenario::load("missing/scenario.yaml"),
-        Err(ScenarioError::Read { .. })
-    ));
-    // The run-up crosses both main resonances of preset defect (550 … 900 rad/s).
-    let runup = Scenario::load("runup").unwrap();
-    let config = runup.rig_config("sfd", &[]).unwrap();
-    assert!(!config.defect.present);
-    let top = runup
-        .check(&config)
-        .unwrap()
-        .iter()
-        .filter_map(|c| match c.command {
-            Planned::Command(Command::Speed {
-                target_lp_speed, ..
-            }) => Some(target_lp_speed),
-            _ => None,
-        })
-        .fold(0.0, f64::max);
-    assert!(top > 900.0);
-}
-
-/// The error of a scenario, parsed and checked against preset `defect`.
-fn refusal(text: &str) -> ScenarioError {
-    match Scenario::from_yaml_str(text, "bad.yaml") {
-        Err(e) => e,
-        Ok(s) => match s.rig_config("defect", &[]).and_then(|c| s.check(&c)) {
-            Err(e) => e,
-            Ok(_) => panic!("accepted:\n{text}"),
-        },
-    }
-}
-
-fn line(e: &ScenarioError) -> usize {
-    match e {
-        ScenarioError::Syntax { line, .. }
-        | ScenarioError::Invalid { line, .. }
-        | ScenarioError::Rig { line, .. } => *line,
-        other => panic!("no line: {other}"),
-    }
-}
-
-#[test]
-fn every_refusal_names_the_line_and_the_reason() {
-    let head = "duration: 10.0\nspeed:\n  - { hold: 600.0, for: 1.0 }\n";
-    let cases: &[(&str, usize, &str)] = &[
-        // YAML and schema errors, from the parser.
-        ("duration: 10.0\nevents: [ { at: 1.0 }\n", 3, ""),
-        (
-            &format!("{head}events:\n  - at: 1.0\n    sfd: {{ hp_frnt: true }}\n"),
-            6,
-            "hp_frnt",
-        ),
-        (&format!("{head}  - {{ hold: 600.0, fro: 1.0 }}\n"), 4, "fro"),
-        (&format!("{head}events:\n  - {{ at: soon, sfd: {{}} }}\n"), 5, "at"),
-        ("speed: []\n", 1, "duration"),
-        // Rules of the file itself.
-        ("duration: -1.0\n", 1, "duration"),
-        (
-            &format!("{head}events:\n  - {{ at: 2.0, sfd: {{ lp_rear: true }} }}\n  - {{ at: 1.0, sfd: {{ lp_rear: false }} }}\n"),
-            6,
-            "time order",
-        ),
-        (
-            &format!("{head}events:\n  - {{ at: -0.5, sfd: {{ lp_rear: true }} }}\n"),
-            5,
-            ">= 0",
-        ),
-        (
-            &format!("{head}events:\n\n  - at: 10.0\n    sfd: {{ lp_rear: true }}\n"),
-            6,
-            "before the end",
-        ),
-        (
-            &format!("{head}events:\n  - {{ at: 1.0, sfd: {{ lp_rear: true }}, defect: {{ present: false }} }}\n"),
-            5,
-            "exactly one",
-        ),
-        (&format!("{head}  - {{ ramp: 700.0 }}\n"), 4, "needs `rate`"),
-        (&format!("{head}  - {{ ramp: 700.0, rate: 0.0 }}\n"), 4, "> 0"),
-        (&format!("{head}  - {{ ramp: 700.0, hold: 1.0, rate: 1.0 }}\n"), 4, "exactly one"),
-        (&format!("{head}  - {{ dwell: -2.0 }}\n"), 4, "dwell"),
-        (&format!("{head}  - {{ hold: 600.0 }}\n"), 4, "needs `for`"),
-        // Rules against the rig (preset defect: 1500 rad/s, 2000 rad/s²).
-        (&format!("{head}  - {{ ramp: 1600.0, rate: 10.0 }}\n"), 4, "max_lp_speed"),
-        (&format!("{head}  - {{ ramp: 700.0, rate: 5000.0 }}\n"), 4, "max_ramp_rate"),
-        (&format!("{head}  - {{ ramp: 1000.0, rate: 10.0 }}\n"), 4, "after the end"),
-        (
-            &format!("set: {{ defect.present: false }}\n{head}events:\n  - {{ at: 1.0, defect_growth: {{ depth_rate: 1.0e-6, until_depth: 3.0e-5 }} }}\n"),
-            6,
-            "no defect",
-        ),
-        (
-            &format!("{head}events:\n  - {{ at: 1.0, defect_growth: {{ depth_rate: 1.0e-6 }} }}\n"),
-            5,
-            "until_depth",
-        ),
-        (
-            &format!("{head}events:\n  - {{ at: 1.0, defect: {{ present: true, length: 1.0 }} }}\n"),
-            5,
-            "circumference",
-        ),
-        ("set:\n  defect.presnt: false\nduration: 1.0\n", 2, "presnt"),
-        ("rig: no-such-rig.yaml\nduration: 1.0\n", 1, "no-such-rig"),
-    ];
-    for (text, want_line, want) in cases {
-        let e = refusal(text);
-        let msg = e.to_string();
-        eprintln!("{msg}");
-        assert_eq!(line(&e), *want_line, "{msg}\n---\n{text}");
-        assert!(msg.starts_with(&format!("bad.yaml:{want_line}:")), "{msg}");
-        assert!(msg.contains(want), "`{want}` not in: {msg}");
-    }
 }
 
 #[test]
