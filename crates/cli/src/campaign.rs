@@ -51,8 +51,9 @@ use crate::output_folder::{self, Final, Partial};
 use crate::record::{record_bag, RecordError};
 
 /// The most jobs a campaign makes: 100 000. Every job is checked against
-/// the rig before the first bag (about 0.3 ms each), and `index.csv` holds
-/// a row per job; a larger matrix is far likelier a typo than a plan.
+/// the rig before the first bag (0.27 ms of CPU each: 30 s for 100 000),
+/// and `index.csv` holds a row per job; a larger matrix is far likelier a
+/// typo than a plan.
 pub const MAX_JOBS: u64 = 100_000;
 /// The most matrix keys: 64 (the columns of `index.csv`).
 pub const MAX_MATRIX_KEYS: usize = 64;
