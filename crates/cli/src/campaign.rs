@@ -519,6 +519,14 @@ enum Outcome {
     Interrupted(String),
 }
 
+/// How the jobs of one invocation run.
+struct RunOptions<'a> {
+    /// `--redo`.
+    redo: bool,
+    /// The jobs with partial folders when the run started.
+    with_partials: &'a std::collections::BTreeSet<String>,
+}
+
 /// Run one job into `out`.
 fn run_job(
     campaign: &Campaign,
@@ -526,14 +534,17 @@ fn run_job(
     job: &Job,
     out: &Path,
     ns: &str,
-    redo: bool,
+    run: &RunOptions<'_>,
 ) -> Result<Outcome, RecordError> {
     let failed = |e: String| RecordError::Failed(format!("job {}: {e}", job.index));
     let target = out.join(job.bag());
     let purpose = format!("rotor-rig campaign {id} job {}", job.index);
-    for note in output_folder::clean_stale(&target, &purpose).map_err(failed)? {
-        errln!("rotor-rig: job {}: {note}", job.index);
+    if run.with_partials.contains(&job.bag()) {
+        for note in output_folder::clean_stale(&target, &purpose).map_err(failed)? {
+            errln!("rotor-rig: job {}: {note}", job.index);
+        }
     }
+    let redo = run.redo;
     match output_folder::final_state(&target, &purpose).map_err(failed)? {
         Final::Complete(_) if !redo => return Ok(Outcome::Skipped),
         Final::Complete(_) => output_folder::remove_complete(&target, &purpose).map_err(failed)?,
@@ -638,6 +649,11 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
             .map_err(|e| e.to_string())?
             .progress_chars("=> "),
     );
+    let with_partials = output_folder::names_with_partials(&args.out)?;
+    let options = RunOptions {
+        redo: args.redo,
+        with_partials: &with_partials,
+    };
     crate::interrupt::stop_flag();
     let started = Instant::now();
     let next = AtomicUsize::new(0);
@@ -655,7 +671,7 @@ pub fn campaign(args: &CampaignArgs) -> Result<(), String> {
                 let Some(job) = selected.get(i).and_then(|&i| campaign.job(i)) else {
                     break;
                 };
-                match run_job(&campaign, &id, &job, &args.out, &ns, args.redo) {
+                match run_job(&campaign, &id, &job, &args.out, &ns, &options) {
                     Ok(Outcome::Written) => drop(written.fetch_add(1, Ordering::Relaxed)),
                     Ok(Outcome::Skipped) => drop(skipped.fetch_add(1, Ordering::Relaxed)),
                     Ok(Outcome::Interrupted(note)) => push(note),

@@ -351,6 +351,27 @@ fn remove_partial(dir: &Path, name: &str) -> Result<(), String> {
     std::fs::remove_dir(dir).map_err(io_err(dir))
 }
 
+/// The names of the bags in `parent` that have partial folders (one scan
+/// of the folder, so that a campaign of many jobs does not read its folder
+/// once per job).
+pub fn names_with_partials(parent: &Path) -> Result<std::collections::BTreeSet<String>, String> {
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return Ok(Default::default());
+    };
+    let mut names = std::collections::BTreeSet::new();
+    for entry in entries {
+        let entry = entry.map_err(io_err(parent))?;
+        let file_name = entry.file_name().to_string_lossy().into_owned();
+        if let Some((name, _)) = file_name
+            .strip_prefix('.')
+            .and_then(|rest| rest.split_once(".partial-"))
+        {
+            names.insert(name.to_string());
+        }
+    }
+    Ok(names)
+}
+
 /// Remove the partial folders of `target` that a killed process of this
 /// host left for the same purpose; one line each saying what it held
 /// (an MCAP cut short: no summary, but mcap's stream reader recovers its
