@@ -22,7 +22,7 @@ use ros2_glue::bag::{
 };
 use rotor_measurement::Quantity;
 use rotor_scenario::Scenario;
-use rotor_session::interface::{Clock, RigState, SampleBlock, Topic};
+use rotor_session::interface::{Clock, RigState, SampleBlock, Topic, TopicQos};
 use rotor_session::session::{Outputs, RigSession};
 use rotor_session::RigSetup;
 use serde::Serialize;
@@ -56,29 +56,36 @@ pub struct RecordArgs {
     pub quiet: bool,
 }
 
-const SAMPLE_BLOCK_MSG: &str = include_str!("../../../msg/msg/SampleBlock.msg");
-const RIG_STATE_MSG: &str = include_str!("../../../msg/msg/RigState.msg");
-
 /// The `ros2msg` schema of a topic's type: its definition, then each
 /// dependency under `MSG: pkg/Type`, separated as rosbag2 does.
-pub fn schema(topic: Topic) -> String {
-    let time = ("builtin_interfaces/Time", bag::BUILTIN_INTERFACES_TIME);
-    let header = ("std_msgs/Header", bag::STD_MSGS_HEADER);
-    match topic {
-        Topic::Displacement | Topic::Acceleration => {
-            bag::ros2msg_schema(SAMPLE_BLOCK_MSG, &[header, time])
-        }
-        Topic::State => bag::ros2msg_schema(RIG_STATE_MSG, &[header, time]),
-        Topic::Clock => bag::ros2msg_schema(bag::ROSGRAPH_MSGS_CLOCK, &[time]),
-    }
+pub fn schema(topic: &Topic) -> Result<String, String> {
+    let definition = |name: &str| match name {
+        "builtin_interfaces/Time" => Ok(bag::BUILTIN_INTERFACES_TIME),
+        "std_msgs/Header" => Ok(bag::STD_MSGS_HEADER),
+        "rosgraph_msgs/Clock" => Ok(bag::ROSGRAPH_MSGS_CLOCK),
+        other => Err(format!(
+            "topic {}: no definition of `{other}` for the bag's schema",
+            topic.name
+        )),
+    };
+    let message = topic.message;
+    let own = match message.definition {
+        Some(text) => text,
+        None => definition(&format!("{}/{}", message.package(), message.short_name()))?,
+    };
+    let dependencies = message
+        .dependencies
+        .iter()
+        .map(|&name| definition(name).map(|text| (name, text)))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(bag::ros2msg_schema(own, &dependencies))
 }
 
 /// The QoS the node offers on `topic`.
-pub fn qos(topic: Topic) -> OfferedQos {
-    if topic.reliable() {
-        OfferedQos::reliable(topic.depth())
-    } else {
-        OfferedQos::best_effort(topic.depth())
+pub fn qos(topic: &Topic) -> OfferedQos {
+    match topic.qos {
+        TopicQos::Reliable(depth) => OfferedQos::reliable(depth),
+        TopicQos::SensorData => OfferedQos::best_effort(TopicQos::SensorData.depth()),
     }
 }
 
@@ -86,46 +93,36 @@ pub fn qos(topic: Topic) -> OfferedQos {
 /// in `error` (a sink cannot return it) and stops further writes.
 struct BagSink {
     bag: BagWriter,
-    /// The bag's topic of each of [`Topic::ALL`].
-    ids: Vec<(Topic, TopicId)>,
-    error: Option<BagError>,
+    /// The bag's topic of each of [`Topic::published_by_session`].
+    ids: Vec<(&'static Topic, TopicId)>,
+    error: Option<String>,
 }
 
 impl BagSink {
-    fn write<T: Serialize>(&mut self, topic: Topic, stamp_ns: i64, msg: &T) {
+    fn write<T: Serialize>(&mut self, topic: &Topic, stamp_ns: i64, msg: &T) {
         if self.error.is_some() {
             return;
         }
         let t = u64::try_from(stamp_ns).unwrap_or(0);
-        let (_, id) = *self
-            .ids
-            .iter()
-            .find(|(k, _)| *k == topic)
-            .expect("every topic has a channel");
+        let Some(&(_, id)) = self.ids.iter().find(|(k, _)| *k == topic) else {
+            self.error = Some(format!("topic {} is not in the bag", topic.name));
+            return;
+        };
         if let Err(e) = self.bag.write(id, t, msg) {
-            self.error = Some(e);
+            self.error = Some(e.to_string());
         }
     }
 }
 
 impl Outputs for BagSink {
-    fn block(&mut self, topic: Topic, _quantity: Quantity, msg: SampleBlock) {
+    fn block(&mut self, topic: &'static Topic, _quantity: Quantity, msg: SampleBlock) {
         self.write(topic, msg.header.stamp.to_nanos(), &msg);
     }
     fn state(&mut self, msg: RigState) {
-        self.write(Topic::State, msg.header.stamp.to_nanos(), &msg);
+        self.write(&Topic::STATE, msg.header.stamp.to_nanos(), &msg);
     }
     fn clock(&mut self, msg: Clock) {
-        self.write(Topic::Clock, msg.clock.to_nanos(), &msg);
-    }
-}
-
-fn full_name(ns: &str, topic: Topic) -> String {
-    let name = topic.name();
-    if name.starts_with('/') {
-        name.to_string()
-    } else {
-        format!("{}/{name}", ns.trim_end_matches('/'))
+        self.write(&Topic::CLOCK, msg.clock.to_nanos(), &msg);
     }
 }
 
@@ -169,11 +166,11 @@ pub fn record_bag(
         e => e.to_string(),
     })?;
     let mut ids = Vec::new();
-    for topic in Topic::ALL {
-        let schema = schema(topic);
+    for topic in Topic::published_by_session() {
+        let schema = schema(topic)?;
         let id = bag
             .add_topic(&TopicSpec {
-                name: &full_name(ns, topic),
+                name: &topic.full_name(ns),
                 type_name: topic.type_name(),
                 schema: &schema,
                 qos: qos(topic),
@@ -200,7 +197,7 @@ pub fn record_bag(
             )
         })?;
         if let Some(e) = sink.error.take() {
-            return Err(e.to_string());
+            return Err(e);
         }
         done += steps;
         progress(done);

@@ -49,13 +49,13 @@ fn record(scenario: &std::ffi::OsStr, bag: &Path) {
 
 #[derive(Default)]
 struct Collect {
-    blocks: Vec<(Topic, SampleBlock)>,
+    blocks: Vec<(&'static Topic, SampleBlock)>,
     states: Vec<RigState>,
     clocks: Vec<Clock>,
 }
 
 impl Outputs for Collect {
-    fn block(&mut self, topic: Topic, _quantity: Quantity, msg: SampleBlock) {
+    fn block(&mut self, topic: &'static Topic, _quantity: Quantity, msg: SampleBlock) {
         self.blocks.push((topic, msg));
     }
     fn state(&mut self, msg: RigState) {
@@ -185,7 +185,7 @@ fn a_recorded_bag_holds_the_node_topics_with_exact_counts_and_stamps() {
     let direct_disp: Vec<&SampleBlock> = direct
         .blocks
         .iter()
-        .filter(|(t, _)| *t == Topic::Displacement)
+        .filter(|(t, _)| **t == Topic::DISPLACEMENT)
         .map(|(_, m)| m)
         .collect();
     assert_eq!(disp.len(), direct_disp.len());

@@ -38,7 +38,10 @@ mod layout_tests {
 
     fn msg_dir() -> MsgDir {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../msg/msg");
-        MsgDir::new(crate::topics::PACKAGE, dir)
+        MsgDir::new(
+            rotor_session::interface::MessageType::SAMPLE_BLOCK.package(),
+            dir,
+        )
     }
 
     #[test]

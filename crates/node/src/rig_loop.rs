@@ -398,11 +398,14 @@ struct Sink<'a> {
 }
 
 impl Outputs for Sink<'_> {
-    fn block(&mut self, topic: Topic, quantity: Quantity, msg: interface::SampleBlock) {
-        let (idx, publisher) = match topic {
-            Topic::Acceleration => (1, &self.pubs.acceleration),
-            _ => (0, &self.pubs.displacement),
+    fn block(&mut self, topic: &'static Topic, quantity: Quantity, msg: interface::SampleBlock) {
+        let Some(idx) = self.pubs.blocks.iter().position(|(q, _, _)| *q == quantity) else {
+            self.counters.publish_failures += 1;
+            self.counters.last_publish_failure =
+                Some(format!("{}: no publisher for {quantity:?}", topic.name));
+            return;
         };
+        let publisher = &self.pubs.blocks[idx].2;
         if quantity == Quantity::Displacement {
             let n = msg.samples_per_channel as usize;
             self.amp_status.add_samples(quantity, n, &msg.data);
@@ -415,11 +418,15 @@ impl Outputs for Sink<'_> {
         }
         let started = Instant::now();
         match publisher.publish(Ros(msg)) {
-            Ok(()) => self.counters.blocks[idx] += 1,
+            Ok(()) => {
+                if let Some(n) = self.counters.blocks.get_mut(idx) {
+                    *n += 1;
+                }
+            }
             Err(e) => {
                 self.counters.publish_failures += 1;
                 self.counters.last_publish_failure =
-                    Some(diagnostics::write_failure(topic.name(), &e));
+                    Some(diagnostics::write_failure(topic.name, &e));
             }
         }
         self.counters.publish_wall_s += started.elapsed().as_secs_f64();

@@ -1,15 +1,6 @@
-//! The node's topics, their types and QoS.
-//!
-//! | topic (default) | type | QoS |
-//! |---|---|---|
-//! | `<ns>/displacement` | rotor_rig_msgs/SampleBlock | best effort, keep last 10, volatile |
-//! | `<ns>/acceleration` | rotor_rig_msgs/SampleBlock | best effort, keep last 10, volatile |
-//! | `<ns>/state` | rotor_rig_msgs/RigState | reliable, keep last 10, volatile |
-//! | `/clock` (sim time only) | rosgraph_msgs/Clock | reliable, keep last 1, volatile |
-//! | `/diagnostics` | diagnostic_msgs/DiagnosticArray | reliable, keep last 10, volatile |
-//! | `<ns>/speed_command` (sub) | rotor_rig_msgs/SpeedCommand | reliable, keep last 10 |
-//! | `<ns>/sfd_enable` (sub) | rotor_rig_msgs/SfdEnable | reliable, keep last 10 |
-//! | `<ns>/defect_command` (sub) | rotor_rig_msgs/DefectCommand | reliable, keep last 10 |
+//! The node's endpoints, created from the one topic table
+//! ([`rotor_session::interface::Topic::ALL`]: names, types, QoS, who
+//! writes each); `docs/ROS.md` prints it.
 //!
 //! Reliable publishers never stall the simulation loop: when a reader's
 //! window is full the message is dropped and counted (diagnostics). Each
@@ -17,25 +8,24 @@
 //! and the best-effort reader beside it), so that an unreadable message
 //! cannot hold the next ones back.
 
-use ros2_client::{Node, Publisher};
+use ros2_client::{Node, Publisher, QosProfile};
 use ros2_glue::endpoints::{Endpoint, Endpoints, TopicError};
 use ros2_glue::inbox::Inbox;
 use ros2_glue::qos;
 use ros2_glue::ros_args::RosArgs;
+use rotor_measurement::Quantity;
+use rotor_session::interface::{Topic, TopicQos, TopicRole};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
 
 use crate::msgs::{
     Clock, DefectCommand, DiagnosticArray, RigState, Ros, SampleBlock, SfdEnable, SpeedCommand,
 };
 
-/// Interface package of the rig's own messages.
-pub const PACKAGE: &str = "rotor_rig_msgs";
-
 /// Everything the node publishes.
 pub struct Publishers {
-    /// Displacement probe blocks.
-    pub displacement: Publisher<Ros<SampleBlock>>,
-    /// Housing accelerometer blocks.
-    pub acceleration: Publisher<Ros<SampleBlock>>,
+    /// Each sensor set's blocks, with the set and its topic, in table order.
+    pub blocks: Vec<(Quantity, &'static Topic, Publisher<Ros<SampleBlock>>)>,
     /// Rig state.
     pub state: Publisher<Ros<RigState>>,
     /// Simulation clock (only off the wall clock).
@@ -45,17 +35,21 @@ pub struct Publishers {
 }
 
 impl Publishers {
-    /// Subscribers of each data topic (displacement, acceleration, state,
-    /// /clock; 1 for /clock when it is not published).
-    pub fn data_subscribers(&self, node: &Node) -> [usize; 4] {
-        [
-            self.displacement.get_subscription_count(node),
-            self.acceleration.get_subscription_count(node),
-            self.state.get_subscription_count(node),
+    /// Subscribers of each data topic (the session's topics: every block
+    /// topic, state, /clock; 1 for /clock when it is not published).
+    pub fn data_subscribers(&self, node: &Node) -> Vec<usize> {
+        let mut counts: Vec<usize> = self
+            .blocks
+            .iter()
+            .map(|(_, _, p)| p.get_subscription_count(node))
+            .collect();
+        counts.push(self.state.get_subscription_count(node));
+        counts.push(
             self.clock
                 .as_ref()
                 .map_or(1, |c| c.get_subscription_count(node)),
-        ]
+        );
+        counts
     }
 }
 
@@ -69,6 +63,32 @@ pub struct Inboxes {
     pub defect: Inbox<DefectCommand>,
 }
 
+/// The QoS profile of a table row.
+fn profile(q: TopicQos) -> QosProfile {
+    match q {
+        TopicQos::SensorData => qos::sensor_data(),
+        TopicQos::Reliable(depth) => qos::reliable(depth as usize),
+    }
+}
+
+/// A publisher of table row `t`.
+fn publisher<M: Serialize>(
+    e: &mut Endpoints<'_>,
+    t: &Topic,
+) -> Result<Publisher<Ros<M>>, TopicError> {
+    let m = t.message;
+    e.publisher(t.name, m.package(), m.short_name(), profile(t.qos))
+}
+
+/// The inbox of command row `t`.
+fn inbox<M: DeserializeOwned + 'static>(
+    e: &mut Endpoints<'_>,
+    t: &Topic,
+) -> Result<Inbox<M>, TopicError> {
+    let m = t.message;
+    e.inbox(t.name, m.package(), m.short_name(), t.qos.depth() as usize)
+}
+
 /// Create the topics of node `name` in namespace `ns`, with `args`' remaps;
 /// `/clock` only when `sim_time`.
 pub fn create(
@@ -79,27 +99,26 @@ pub fn create(
     sim_time: bool,
 ) -> Result<(Publishers, Inboxes, Vec<Endpoint>), TopicError> {
     let mut e = Endpoints::new(node, args, name, ns);
-    let block = "SampleBlock";
+    let mut blocks = Vec::new();
+    for t in Topic::ALL.iter().filter(|t| t.role == TopicRole::Session) {
+        if let Some(set) = t.set {
+            blocks.push((set, t, publisher(&mut e, t)?));
+        }
+    }
     let pubs = Publishers {
-        displacement: e.publisher("displacement", PACKAGE, block, qos::sensor_data())?,
-        acceleration: e.publisher("acceleration", PACKAGE, block, qos::sensor_data())?,
-        state: e.publisher("state", PACKAGE, "RigState", qos::reliable(10))?,
+        blocks,
+        state: publisher(&mut e, &Topic::STATE)?,
         clock: if sim_time {
-            Some(e.publisher("/clock", "rosgraph_msgs", "Clock", qos::reliable(1))?)
+            Some(publisher(&mut e, &Topic::CLOCK)?)
         } else {
             None
         },
-        diagnostics: e.publisher(
-            "/diagnostics",
-            "diagnostic_msgs",
-            "DiagnosticArray",
-            qos::reliable(10),
-        )?,
+        diagnostics: publisher(&mut e, &Topic::DIAGNOSTICS)?,
     };
     let inboxes = Inboxes {
-        speed: e.inbox("speed_command", PACKAGE, "SpeedCommand", 10)?,
-        sfd: e.inbox("sfd_enable", PACKAGE, "SfdEnable", 10)?,
-        defect: e.inbox("defect_command", PACKAGE, "DefectCommand", 10)?,
+        speed: inbox(&mut e, &Topic::SPEED_COMMAND)?,
+        sfd: inbox(&mut e, &Topic::SFD_ENABLE)?,
+        defect: inbox(&mut e, &Topic::DEFECT_COMMAND)?,
     };
     Ok((pubs, inboxes, e.finish()))
 }

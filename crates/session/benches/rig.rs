@@ -89,7 +89,7 @@ struct Discard {
 }
 
 impl Outputs for Discard {
-    fn block(&mut self, _topic: Topic, _quantity: Quantity, msg: SampleBlock) {
+    fn block(&mut self, _topic: &'static Topic, _quantity: Quantity, msg: SampleBlock) {
         self.blocks += black_box(msg).data.len() as u64;
     }
     fn state(&mut self, msg: RigState) {

@@ -14,6 +14,7 @@
 //!
 //! The node's `msgs::layout_tests` check every struct against its .msg.
 
+use rotor_measurement::Quantity;
 use serde::{Deserialize, Serialize};
 
 /// builtin_interfaces/msg/Time: seconds and nanoseconds (< 10⁹).
@@ -212,58 +213,299 @@ pub struct DiagnosticArray {
     pub status: Vec<DiagnosticStatus>,
 }
 
-/// The published topics of the rig's data (relative names resolve in the
-/// node's namespace), with their types and QoS.
+/// A message type the rig speaks: its ROS 2 name and, for the rig's own
+/// types, its `.msg` definition (a bag's schema is built from it and from
+/// the standard types it uses).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Topic {
-    /// `displacement`, SampleBlock, best effort.
-    Displacement,
-    /// `acceleration`, SampleBlock, best effort.
-    Acceleration,
-    /// `state`, RigState, reliable.
-    State,
-    /// `/clock`, Clock, reliable keep last 1.
-    Clock,
+pub struct MessageType {
+    /// `package/msg/Type`.
+    pub name: &'static str,
+    /// The `.msg` text of a `rotor_rig_msgs` type; `None` for a standard
+    /// type (its text is ROS 2's).
+    pub definition: Option<&'static str>,
+    /// The standard types its definition uses, as `package/Type`, each
+    /// before the types it uses (rosbag2's schema order).
+    pub dependencies: &'static [&'static str],
+}
+
+impl MessageType {
+    /// `rotor_rig_msgs/msg/SampleBlock`.
+    pub const SAMPLE_BLOCK: MessageType = MessageType::own(
+        "rotor_rig_msgs/msg/SampleBlock",
+        include_str!("../../../msg/msg/SampleBlock.msg"),
+    );
+    /// `rotor_rig_msgs/msg/RigState`.
+    pub const RIG_STATE: MessageType = MessageType::own(
+        "rotor_rig_msgs/msg/RigState",
+        include_str!("../../../msg/msg/RigState.msg"),
+    );
+    /// `rotor_rig_msgs/msg/SpeedCommand`.
+    pub const SPEED_COMMAND: MessageType = MessageType::own(
+        "rotor_rig_msgs/msg/SpeedCommand",
+        include_str!("../../../msg/msg/SpeedCommand.msg"),
+    );
+    /// `rotor_rig_msgs/msg/SfdEnable`.
+    pub const SFD_ENABLE: MessageType = MessageType::own(
+        "rotor_rig_msgs/msg/SfdEnable",
+        include_str!("../../../msg/msg/SfdEnable.msg"),
+    );
+    /// `rotor_rig_msgs/msg/DefectCommand`.
+    pub const DEFECT_COMMAND: MessageType = MessageType::own(
+        "rotor_rig_msgs/msg/DefectCommand",
+        include_str!("../../../msg/msg/DefectCommand.msg"),
+    );
+    /// `rosgraph_msgs/msg/Clock`.
+    pub const CLOCK: MessageType = MessageType {
+        name: "rosgraph_msgs/msg/Clock",
+        definition: None,
+        dependencies: &["builtin_interfaces/Time"],
+    };
+    /// `diagnostic_msgs/msg/DiagnosticArray`.
+    pub const DIAGNOSTIC_ARRAY: MessageType = MessageType {
+        name: "diagnostic_msgs/msg/DiagnosticArray",
+        definition: None,
+        dependencies: &[
+            "std_msgs/Header",
+            "builtin_interfaces/Time",
+            "diagnostic_msgs/DiagnosticStatus",
+            "diagnostic_msgs/KeyValue",
+        ],
+    };
+
+    /// A `rotor_rig_msgs` type with its definition; every one of them
+    /// carries (at most) a `std_msgs/Header`.
+    const fn own(name: &'static str, definition: &'static str) -> Self {
+        MessageType {
+            name,
+            definition: Some(definition),
+            dependencies: &["std_msgs/Header", "builtin_interfaces/Time"],
+        }
+    }
+
+    /// The package (`rotor_rig_msgs`).
+    pub fn package(&self) -> &'static str {
+        self.name.split('/').next().unwrap_or(self.name)
+    }
+
+    /// The type's own name (`SampleBlock`).
+    pub fn short_name(&self) -> &'static str {
+        self.name.rsplit('/').next().unwrap_or(self.name)
+    }
+}
+
+/// The quality of service of a topic (always volatile).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TopicQos {
+    /// Best effort, keep last 10 (ROS 2's sensor data profile).
+    SensorData,
+    /// Reliable, keep last N.
+    Reliable(u32),
+}
+
+impl TopicQos {
+    /// History depth (keep last N).
+    pub const fn depth(self) -> u32 {
+        match self {
+            TopicQos::SensorData => 10,
+            TopicQos::Reliable(n) => n,
+        }
+    }
+}
+
+/// Who writes a topic.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TopicRole {
+    /// Published by the session ([`crate::session::Outputs`]): the node
+    /// publishes it over DDS, `rotor-rig record` writes it into every bag.
+    Session,
+    /// Published by the node alone (its own health).
+    Node,
+    /// Subscribed by the node: a command.
+    Command,
+}
+
+/// One row of the topic table [`Topic::ALL`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Topic {
+    /// The name (relative names resolve in the node's namespace).
+    pub name: &'static str,
+    /// The message type.
+    pub message: MessageType,
+    /// The QoS.
+    pub qos: TopicQos,
+    /// Who writes it.
+    pub role: TopicRole,
+    /// The sensor set whose sample blocks it carries, if any.
+    pub set: Option<Quantity>,
 }
 
 impl Topic {
-    /// Every topic, in this order.
-    pub const ALL: [Topic; 4] = [
-        Topic::Displacement,
-        Topic::Acceleration,
-        Topic::State,
-        Topic::Clock,
+    /// `displacement`: the displacement probes' blocks.
+    pub const DISPLACEMENT: Topic = Topic::blocks("displacement", Quantity::Displacement);
+    /// `acceleration`: the housing accelerometers' blocks.
+    pub const ACCELERATION: Topic = Topic::blocks("acceleration", Quantity::Acceleration);
+    /// `state`: the rig's state and ground truth.
+    pub const STATE: Topic =
+        Topic::session("state", MessageType::RIG_STATE, TopicQos::Reliable(10));
+    /// `/clock`: simulated time (the node publishes it only off the wall
+    /// clock).
+    pub const CLOCK: Topic = Topic::session("/clock", MessageType::CLOCK, TopicQos::Reliable(1));
+    /// `/diagnostics`: the node's health.
+    pub const DIAGNOSTICS: Topic = Topic {
+        name: "/diagnostics",
+        message: MessageType::DIAGNOSTIC_ARRAY,
+        qos: TopicQos::Reliable(10),
+        role: TopicRole::Node,
+        set: None,
+    };
+    /// `speed_command`: a speed target and ramp.
+    pub const SPEED_COMMAND: Topic = Topic::command("speed_command", MessageType::SPEED_COMMAND);
+    /// `sfd_enable`: the damper switches.
+    pub const SFD_ENABLE: Topic = Topic::command("sfd_enable", MessageType::SFD_ENABLE);
+    /// `defect_command`: the defect.
+    pub const DEFECT_COMMAND: Topic = Topic::command("defect_command", MessageType::DEFECT_COMMAND);
+
+    /// The topic table: every topic the node publishes or subscribes and
+    /// `rotor-rig record` writes (its [`TopicRole::Session`] rows), in this
+    /// order. The node's endpoints, the recorder's bag topics and the docs'
+    /// table derive from it.
+    pub const ALL: [Topic; 8] = [
+        Topic::DISPLACEMENT,
+        Topic::ACCELERATION,
+        Topic::STATE,
+        Topic::CLOCK,
+        Topic::DIAGNOSTICS,
+        Topic::SPEED_COMMAND,
+        Topic::SFD_ENABLE,
+        Topic::DEFECT_COMMAND,
     ];
 
-    /// The name (relative, except `/clock`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Topic::Displacement => "displacement",
-            Topic::Acceleration => "acceleration",
-            Topic::State => "state",
-            Topic::Clock => "/clock",
+    const fn blocks(name: &'static str, set: Quantity) -> Self {
+        Topic {
+            name,
+            message: MessageType::SAMPLE_BLOCK,
+            qos: TopicQos::SensorData,
+            role: TopicRole::Session,
+            set: Some(set),
         }
+    }
+
+    const fn session(name: &'static str, message: MessageType, qos: TopicQos) -> Self {
+        Topic {
+            name,
+            message,
+            qos,
+            role: TopicRole::Session,
+            set: None,
+        }
+    }
+
+    const fn command(name: &'static str, message: MessageType) -> Self {
+        Topic {
+            name,
+            message,
+            qos: TopicQos::Reliable(10),
+            role: TopicRole::Command,
+            set: None,
+        }
+    }
+
+    /// The session's topics (what a bag holds), in table order.
+    pub fn published_by_session() -> impl Iterator<Item = &'static Topic> {
+        Self::ALL.iter().filter(|t| t.role == TopicRole::Session)
+    }
+
+    /// The topic of sensor set `set`'s blocks (the table has one for every
+    /// set: checked at compile time below).
+    pub fn of_set(set: Quantity) -> &'static Topic {
+        Self::ALL
+            .iter()
+            .find(|t| t.set == Some(set))
+            .expect("a topic row for every sensor set (const-checked)")
     }
 
     /// The ROS 2 type name.
-    pub fn type_name(self) -> &'static str {
-        match self {
-            Topic::Displacement | Topic::Acceleration => "rotor_rig_msgs/msg/SampleBlock",
-            Topic::State => "rotor_rig_msgs/msg/RigState",
-            Topic::Clock => "rosgraph_msgs/msg/Clock",
+    pub fn type_name(&self) -> &'static str {
+        self.message.name
+    }
+
+    /// The full name in namespace `ns` (`/clock` stays `/clock`).
+    pub fn full_name(&self, ns: &str) -> String {
+        if self.name.starts_with('/') {
+            self.name.to_string()
+        } else {
+            format!("{}/{}", ns.trim_end_matches('/'), self.name)
+        }
+    }
+}
+
+/// Whether [`Topic::ALL`] has exactly one row for sensor set `set`.
+const fn one_topic_row(set: Quantity) -> bool {
+    let mut rows = 0;
+    let mut i = 0;
+    while i < Topic::ALL.len() {
+        if let Some(s) = Topic::ALL[i].set {
+            if s as u8 == set as u8 {
+                rows += 1;
+            }
+        }
+        i += 1;
+    }
+    rows == 1
+}
+
+const _: () = {
+    let mut i = 0;
+    while i < Quantity::ALL.len() {
+        assert!(
+            one_topic_row(Quantity::ALL[i]),
+            "every sensor set needs one topic row"
+        );
+        i += 1;
+    }
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_sensor_set_has_one_topic_and_names_are_unique() {
+        for q in Quantity::ALL {
+            let rows: Vec<&Topic> = Topic::ALL.iter().filter(|t| t.set == Some(q)).collect();
+            assert_eq!(rows.len(), 1, "{q:?}");
+            assert_eq!(Topic::of_set(q), rows[0]);
+        }
+        for (i, a) in Topic::ALL.iter().enumerate() {
+            for b in &Topic::ALL[i + 1..] {
+                assert_ne!(a.name, b.name);
+            }
         }
     }
 
-    /// Whether the QoS is reliable (else best effort).
-    pub fn reliable(self) -> bool {
-        matches!(self, Topic::State | Topic::Clock)
+    /// docs/ROS.md prints the table: a row per topic, with its type and QoS.
+    #[test]
+    fn the_docs_print_the_table() {
+        let doc = include_str!("../../../docs/ROS.md");
+        for t in Topic::ALL {
+            let name = match t.role {
+                TopicRole::Command => format!("`{}` (sub)", t.name),
+                _ => format!("`{}`", t.name),
+            };
+            let qos = match t.qos {
+                TopicQos::SensorData => "best effort, keep last 10, volatile".to_string(),
+                TopicQos::Reliable(n) => format!("reliable, keep last {n}"),
+            };
+            let row = format!("| {name} | `{}` | {qos} |", t.type_name());
+            assert!(doc.contains(&row), "docs/ROS.md lacks the row {row}");
+        }
     }
 
-    /// History depth (keep last N).
-    pub fn depth(self) -> u32 {
-        match self {
-            Topic::Clock => 1,
-            _ => 10,
-        }
+    #[test]
+    fn type_names_split_into_package_and_type() {
+        assert_eq!(MessageType::SAMPLE_BLOCK.package(), "rotor_rig_msgs");
+        assert_eq!(MessageType::SAMPLE_BLOCK.short_name(), "SampleBlock");
+        assert_eq!(Topic::CLOCK.full_name("/rig/"), "/clock");
+        assert_eq!(Topic::STATE.full_name("/rig"), "/rig/state");
     }
 }

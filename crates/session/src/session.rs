@@ -19,13 +19,12 @@ use rotor_scenario::{GroundTruth, Scenario, ScenarioError, ScenarioRunner, Timed
 
 /// Where the finished messages go (DDS publishers, a bag writer, a test).
 pub trait Outputs {
-    /// A finished sample block (`topic` is [`Topic::Displacement`] or
-    /// [`Topic::Acceleration`], `quantity` what it measures); the block's
-    /// samples are moved into `msg.data`.
-    fn block(&mut self, topic: Topic, quantity: Quantity, msg: SampleBlock);
-    /// The state at one of its instants ([`Topic::State`]).
+    /// A finished sample block of sensor set `quantity` on its `topic`
+    /// ([`Topic::of_set`]); the block's samples are moved into `msg.data`.
+    fn block(&mut self, topic: &'static Topic, quantity: Quantity, msg: SampleBlock);
+    /// The state at one of its instants ([`Topic::STATE`]).
     fn state(&mut self, msg: RigState);
-    /// The clock at the end of a tick ([`Topic::Clock`]).
+    /// The clock at the end of a tick ([`Topic::CLOCK`]).
     fn clock(&mut self, msg: Clock);
 }
 
@@ -232,9 +231,9 @@ impl RigSession {
                 } = self;
                 let offset = *stamp_offset_ns;
                 let mut sink = |b: Block| {
-                    let (idx, topic) = match b.quantity {
-                        Quantity::Displacement => (0, Topic::Displacement),
-                        Quantity::Acceleration => (1, Topic::Acceleration),
+                    let idx = match b.quantity {
+                        Quantity::Displacement => 0,
+                        Quantity::Acceleration => 1,
                     };
                     let t = &templates[idx];
                     let ns = i128::try_from(b.start_nanos()).unwrap_or(i128::MAX);
@@ -252,7 +251,7 @@ impl RigSession {
                         samples_per_channel: b.samples_per_channel as u32,
                         data: b.data,
                     };
-                    out.block(topic, b.quantity, msg);
+                    out.block(Topic::of_set(b.quantity), b.quantity, msg);
                 };
                 steps
                     .run(k, |rig, instant| acq.feed(rig, instant, &mut sink))
