@@ -24,16 +24,18 @@ float64 speed_ratio
 # LP speed the rig is ramping towards [rad/s].
 float64 target_lp_speed_rad_s
 
-# Squeeze film damper states (true = enabled).
-bool sfd_lp_front
-bool sfd_lp_rear
-bool sfd_hp_front
+# The rig's support positions, in support order (the rig file's `supports`;
+# the presets: lp_front, lp_rear, hp_front). At most 6. Each sfd_* array below
+# has exactly one entry per support, in this order.
+string[] support_names
+
+# Squeeze film damper states (true = enabled), one per support.
+bool[] sfd_enabled
 
 # Largest eccentricity ratio e/cl of each damper's journal since the previous
-# state message, whether the damper is on or off (above 1: beyond the clearance).
-float64 sfd_lp_front_max_eccentricity
-float64 sfd_lp_rear_max_eccentricity
-float64 sfd_hp_front_max_eccentricity
+# state message, whether the damper is on or off (above 1: beyond the clearance),
+# one per support.
+float64[] sfd_max_eccentricity
 # Integration steps that ended with a journal against its damper's wall, since
 # the simulation started (all dampers; see docs/PHYSICS.md 8.2).
 uint64 sfd_wall_contacts

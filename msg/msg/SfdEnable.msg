@@ -1,10 +1,5 @@
 # Switch each squeeze film damper (SFD) on (true) or off (false).
 
-# Damper at the LP rotor's front bearing.
-bool lp_front
-
-# Damper at the LP rotor's rear bearing.
-bool lp_rear
-
-# Damper at the HP rotor's front bearing.
-bool hp_front
+# One entry per support of the rig, in support order (RigState.support_names;
+# the presets: lp_front, lp_rear, hp_front). Any other length is refused.
+bool[] enabled

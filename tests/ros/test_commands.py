@@ -127,27 +127,26 @@ def test_sfds_switched_on_at_the_resonance_take_the_orbit_down(ros):
     diag = Collector(ros, DiagnosticArray, "/diagnostics", RELIABLE10)
     pub = ros.node.create_publisher(SfdEnable, "/rig/sfd_enable", RELIABLE10)
     settled = latest_state(ros, st, lambda s: s.sim_time_s > 2.0)
-    assert settled.sfd_lp_rear_max_eccentricity > 1.0, settled.sfd_lp_rear_max_eccentricity
+    assert settled.sfd_max_eccentricity[1] > 1.0, list(settled.sfd_max_eccentricity)
     before = _lp_orbit(wait_contiguous(ros, disp, 10, after_ns=stamp_ns(settled.header.stamp)))
-    publish_when_matched(ros, pub, SfdEnable(lp_front=True, lp_rear=True, hp_front=True))
-    on = latest_state(ros, st, lambda s: s.sfd_lp_front and s.sfd_lp_rear and s.sfd_hp_front)
+    publish_when_matched(ros, pub, SfdEnable(enabled=[True, True, True]))
+    on = latest_state(ros, st, lambda s: list(s.sfd_enabled) == [True, True, True])
     t_on = stamp_ns(on.header.stamp)
     after = _lp_orbit(wait_contiguous(ros, disp, 10, after_ns=t_on + 4_000_000_000))
     ratio = after / before
     print(f"LP orbit at 385 rad/s: {before * 1e6:.1f} um off, {after * 1e6:.1f} um 4 s after the switch (x{ratio:.2f})")
     assert 0.15 <= ratio <= 0.45, ratio
     late = latest_state(ros, st, lambda s: stamp_ns(s.header.stamp) > t_on + 4_000_000_000)
-    assert late.sfd_lp_front and late.sfd_lp_rear and late.sfd_hp_front
+    assert list(late.sfd_enabled) == [True, True, True]
     assert late.refused_commands == 0
-    assert max(late.sfd_lp_front_max_eccentricity, late.sfd_lp_rear_max_eccentricity,
-               late.sfd_hp_front_max_eccentricity) < 0.95
+    assert max(late.sfd_max_eccentricity) < 0.95
     assert late.sim_time_s > on.sim_time_s, "no reset"
     assert ros.spin_until(lambda: any(True for _ in _diag_status(diag.msgs, ": dampers")), 30)
     resets = [kv.value for _, s in _diag_status(diag.msgs, ": numerics") for kv in s.values if kv.key == "resets"]
     assert resets and resets[0] == "0", resets
     # Switching one off again is taken too.
-    pub.publish(SfdEnable(lp_front=True, lp_rear=False, hp_front=True))
-    latest_state(ros, st, lambda s: s.sfd_lp_front and not s.sfd_lp_rear and s.sfd_hp_front)
+    pub.publish(SfdEnable(enabled=[True, False, True]))
+    latest_state(ros, st, lambda s: list(s.sfd_enabled) == [True, False, True])
 
 
 def test_defect_command(ros):

@@ -102,14 +102,14 @@ def test_a_damper_set_at_the_resonance_is_answered_successful_and_takes_effect(r
                   "-p", "real_time_factor:=5.0")
     st = states(ros)
     before = latest_state(ros, st, lambda s: s.sim_time_s > 1.5)
-    assert before.sfd_lp_rear_max_eccentricity > 1.0, before.sfd_lp_rear_max_eccentricity
+    assert before.sfd_max_eccentricity[1] > 1.0, list(before.sfd_max_eccentricity)
     names = ["dampers.lp_front.enabled", "dampers.lp_rear.enabled", "dampers.hp_front.enabled"]
     r = _call(ros, SetParametersAtomically, f"{FQ}/set_parameters_atomically",
               SetParametersAtomically.Request(parameters=[_bool(n, True) for n in names]))
     assert r.result.successful, r.result.reason
     g = _call(ros, GetParameters, f"{FQ}/get_parameters", GetParameters.Request(names=names))
     assert [v.bool_value for v in g.values] == [True, True, True]
-    s = latest_state(ros, st, lambda s: s.sfd_lp_front and s.sfd_lp_rear and s.sfd_hp_front)
+    s = latest_state(ros, st, lambda s: list(s.sfd_enabled) == [True, True, True])
     assert s.refused_commands == 0
 
 

@@ -121,7 +121,7 @@ def test_dampers_as_parameters(ros):
                    value=ParameterValue(type=ParameterType.PARAMETER_BOOL, bool_value=True))
     r = _call(ros, SetParameters, f"{FQ}/set_parameters", SetParameters.Request(parameters=[on]))
     assert r.results[0].successful, r.results[0].reason
-    latest_state(ros, st, lambda s: s.sfd_hp_front and not s.sfd_lp_front)
+    latest_state(ros, st, lambda s: s.sfd_enabled[2] and not s.sfd_enabled[0])
 
 
 def test_params_file_and_overrides(ros, tmp_path):

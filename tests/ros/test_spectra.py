@@ -112,8 +112,8 @@ def test_sfd_lowers_a_resonance(ros):
     st = {ns: states(ros, ns=ns) for ns in ("/dry", "/damped")}
     disp = {ns: blocks(ros, "displacement", ns=ns) for ns in ("/dry", "/damped")}
     sfd = ros.node.create_publisher(SfdEnable, "/damped/sfd_enable", RELIABLE10)
-    publish_when_matched(ros, sfd, SfdEnable(lp_front=True, lp_rear=True, hp_front=True))
-    latest_state(ros, st["/damped"], lambda s: s.sfd_lp_front and s.sfd_lp_rear and s.sfd_hp_front)
+    publish_when_matched(ros, sfd, SfdEnable(enabled=[True, True, True]))
+    latest_state(ros, st["/damped"], lambda s: list(s.sfd_enabled) == [True, True, True])
     amplitude = {}
     for ns in ("/dry", "/damped"):
         cmd = ros.node.create_publisher(SpeedCommand, f"{ns}/speed_command", RELIABLE10)

@@ -238,7 +238,10 @@ impl DamperSwitch {
             steps.advance(before).map_err(|e| e.to_string())?;
             let t = steps.sim().time();
             steps
-                .submit(Command::Dampers([Some(true); 3]))
+                .submit(Command::dampers(&vec![
+                    true;
+                    steps.sim().rig().supports.len()
+                ]))
                 .map_err(|e| format!("--dampers-on-at {t} s: {e}"))?;
             errln!("rotor-rig: dampers on at t = {t} s");
             steps.advance(n - before).map_err(|e| e.to_string())?;
@@ -503,15 +506,26 @@ pub fn envelope(a: &EnvelopeArgs) -> Result<(), String> {
     if !(a.speed.is_finite() && a.speed >= 0.0 && a.settle.is_finite() && a.settle >= 0.0) {
         return Err("--speed and --settle must be finite and >= 0".to_string());
     }
-    let support = rotor_model::config::DAMPER_NAMES
-        .iter()
-        .position(|n| *n == a.support)
-        .ok_or_else(|| {
-            format!(
-                "--support {}: expected lp-front, lp-rear or hp-front",
-                a.support
-            )
-        })?;
+    let known: Vec<String> = config.supports.positions().map(|p| p.cli_name()).collect();
+    let support = known.iter().position(|n| *n == a.support).ok_or_else(|| {
+        format!(
+            "--support {}: expected one of this rig's supports: {}",
+            a.support,
+            known.join(", ")
+        )
+    })?;
+    // The channel table has housing accelerometers at the presets' three
+    // positions only (rotor_measurement::channels).
+    let at = rotor_measurement::Location::Support(support);
+    if rotor_measurement::Quantity::Acceleration
+        .channel_at(at, rotor_measurement::Axis::X)
+        .is_none()
+    {
+        return Err(format!(
+            "--support {}: no housing accelerometer there in the channel table",
+            a.support
+        ));
+    }
     let axis = match a.axis.as_str() {
         "x" => 0,
         "y" => 1,

@@ -40,7 +40,7 @@ pub struct RigArgs {
     /// Remove the inner-ring defect.
     #[arg(long)]
     pub healthy: bool,
-    /// Switch dampers on: any of lp-front,lp-rear,hp-front.
+    /// Switch dampers on: any of the rig's supports (lp-front,lp-rear,hp-front in the presets).
     #[arg(long, value_delimiter = ',')]
     pub sfd: Vec<String>,
     /// Override a configuration value by its dotted YAML path, e.g.
@@ -245,7 +245,7 @@ pub struct EnvelopeArgs {
     /// Settling time, s.
     #[arg(long, default_value_t = 1.0)]
     pub settle: f64,
-    /// Support whose housing accelerometer is read: lp-front, lp-rear, hp-front.
+    /// Support whose housing accelerometer is read: one of the rig's (lp-front, lp-rear, hp-front in the presets).
     #[arg(long, default_value = "lp-rear")]
     pub support: String,
     /// Axis: x or y.

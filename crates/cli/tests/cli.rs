@@ -393,3 +393,57 @@ fn simulate_switches_the_dampers_at_the_given_time_and_not_before() {
     let out = simulate(&dir.path().join("x.csv"), &["--dampers-on-at", "5"]);
     assert_refused(&out, &["--dampers-on-at 5", "within the run"]);
 }
+
+#[test]
+fn a_four_support_rig_runs_with_its_fourth_damper_on() {
+    // config/four_supports.yaml: preset sfd plus support and damper hp_rear.
+    let rig = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../config/four_supports.yaml"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        let csv = dir.path().join(name);
+        let mut args = vec![
+            "simulate",
+            "--preset",
+            rig,
+            "--speed",
+            "250",
+            "--settle",
+            "0",
+            "--duration",
+            "0.05",
+            "--out",
+        ];
+        args.push(csv.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let out = rotor_rig(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        std::fs::read_to_string(csv).unwrap()
+    };
+    let off = run("off.csv", &[]);
+    let on = run("on.csv", &["--sfd", "hp-rear"]);
+    assert_eq!(off.lines().count(), on.lines().count());
+    assert_ne!(off, on, "the damper at hp_rear acts on the motion");
+    // The presets have no fourth support: refused with the rig's names.
+    let csv = dir.path().join("x.csv");
+    let out = rotor_rig(&[
+        "simulate",
+        "--preset",
+        "sfd",
+        "--sfd",
+        "hp-rear",
+        "--speed",
+        "250",
+        "--duration",
+        "0.01",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert_refused(&out, &["hp-rear", "lp-front, lp-rear, hp-front"]);
+}

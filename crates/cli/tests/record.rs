@@ -249,12 +249,7 @@ fn dampers_switched_on_at_the_resonance_record_through_and_take_the_orbit_down()
     );
     for s in &states {
         let on = s.sim_time_s > 2.0 + 1e-9;
-        assert_eq!(
-            [s.sfd_lp_front, s.sfd_lp_rear, s.sfd_hp_front],
-            [on; 3],
-            "{}",
-            s.sim_time_s
-        );
+        assert_eq!(s.sfd_enabled, [on; 3], "{}", s.sim_time_s);
     }
     // The ground truth shows the journals beyond the clearance before the
     // switch and back inside the limit at the end.
@@ -264,11 +259,12 @@ fn dampers_switched_on_at_the_resonance_record_through_and_take_the_orbit_down()
             .find(|s| (s.sim_time_s - t).abs() < 1e-6)
             .unwrap()
     };
-    assert!(at(2.0).sfd_lp_rear_max_eccentricity > 1.0);
+    assert_eq!(at(2.0).support_names[1], "lp_rear");
+    assert!(at(2.0).sfd_max_eccentricity[1] > 1.0);
     let last = states.last().unwrap();
     assert!(
-        last.sfd_lp_rear_max_eccentricity < 0.95,
+        last.sfd_max_eccentricity[1] < 0.95,
         "{}",
-        last.sfd_lp_rear_max_eccentricity
+        last.sfd_max_eccentricity[1]
     );
 }

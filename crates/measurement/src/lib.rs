@@ -24,7 +24,7 @@ pub mod grid;
 pub mod sensors;
 
 pub use acquisition::{Acquisition, AcquisitionError, Block, ChannelSet};
-pub use channels::{ChannelSpec, Quantity, CHANNELS};
+pub use channels::{Axis, ChannelSpec, Location, Quantity, CHANNELS};
 pub use clock::SampleClock;
 pub use grid::{GridError, SampleGrid};
 pub use sensors::{SensorBank, SensorChain, SensorFrame, Stage};

@@ -8,6 +8,7 @@
 
 use crate::bearing::DefectProfile;
 use crate::config::{DefectLocation, DefectParams, RigConfig};
+use crate::positions::PerSupport;
 use crate::sim::Simulation;
 
 /// Why a command was refused.
@@ -76,6 +77,15 @@ pub enum CommandError {
         /// The configuration rule's message (field, value, rule).
         message: String,
     },
+    /// A damper command with another number of entries than the rig has
+    /// supports.
+    #[error("SFD enable: {given} entries for a rig with {supports} supports (one per support, in support order)")]
+    DamperCount {
+        /// Entries given.
+        given: usize,
+        /// The rig's supports.
+        supports: usize,
+    },
     /// A message that could not be read as its type (wrong shape).
     #[error("{topic}: malformed message refused: {message}")]
     Malformed {
@@ -109,8 +119,9 @@ pub enum Command {
         /// New HP/LP speed ratio, or `None` to keep the present one.
         speed_ratio: Option<f64>,
     },
-    /// Switch the dampers, in support order (`None`: leave as it is).
-    Dampers([Option<bool>; 3]),
+    /// Switch the dampers, one entry per support in support order
+    /// (`None`: leave as it is).
+    Dampers(PerSupport<Option<bool>>),
     /// Set the bearing's first defect, at any location (`present: false`
     /// removes it).
     Defect(DefectParams),
@@ -127,9 +138,10 @@ impl Command {
         }
     }
 
-    /// All three dampers' wanted state.
-    pub fn dampers(enabled: [bool; 3]) -> Self {
-        Command::Dampers(enabled.map(Some))
+    /// Every damper's wanted state, in support order.
+    pub fn dampers(enabled: &[bool]) -> Self {
+        let wanted: Vec<Option<bool>> = enabled.iter().map(|&b| Some(b)).collect();
+        Command::Dampers(PerSupport::from_fn(wanted.len(), |i| wanted[i]))
     }
 
     /// An inner-ring defect command as a message gives it: with `present`
@@ -184,7 +196,17 @@ impl Command {
                 ramp,
                 speed_ratio,
             } => check_speed(target_lp_speed, ramp, speed_ratio, config),
-            Command::Dampers(_) => Ok(()),
+            Command::Dampers(wanted) => {
+                let supports = config.supports.len();
+                if wanted.len() == supports {
+                    Ok(())
+                } else {
+                    Err(CommandError::DamperCount {
+                        given: wanted.len(),
+                        supports,
+                    })
+                }
+            }
             Command::Defect(defect) => {
                 defect
                     .check(&config.bearing, "defect command")
@@ -220,7 +242,7 @@ impl Command {
             }
             Command::Dampers(wanted) => {
                 let mut on = sim.dampers_on();
-                for (now, want) in on.iter_mut().zip(wanted) {
+                for (now, want) in on.iter_mut().zip(wanted.iter()) {
                     *now = want.unwrap_or(*now);
                 }
                 sim.set_dampers(on);

@@ -114,7 +114,7 @@ pub struct DamperForce {
 }
 
 /// One squeeze film damper, its geometry reduced to what the force needs.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct SqueezeFilmDamper {
     /// μ·R·L³/cl³, N·s/m.
     pub coeff: f64,

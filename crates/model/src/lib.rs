@@ -31,9 +31,11 @@ pub mod drive;
 pub mod fastmath;
 pub mod frequencies;
 pub mod linear;
+pub mod positions;
 pub mod rig;
 pub mod sim;
 pub mod slip;
 pub mod solver;
 
+pub use positions::{PerSupport, SupportPosition, MAX_SUPPORTS, POSITIONS};
 pub use rig::{coord, DrivePhases, Forces, Rig, Rotor, ShaftPoint, State, Support, DOF, STATE_LEN};

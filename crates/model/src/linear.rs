@@ -1,7 +1,7 @@
 //! The linear part of the model as matrices, M·q̈ + (C + G(ω))·q̇ + K·q = f,
 //! and the gravity-loaded static equilibrium (for linearised modes).
 
-use super::{Rig, ShaftPoint, DOF};
+use super::{Rig, Rotor, ShaftPoint, DOF};
 use nalgebra::{DMatrix, DVector};
 
 /// Why a static equilibrium was not found.
@@ -56,7 +56,7 @@ impl LinearParts {
         let mass = DMatrix::from_diagonal(&DVector::from_row_slice(&rig.mass));
         let mut stiffness = DMatrix::zeros(DOF, DOF);
         let mut damping = DMatrix::zeros(DOF, DOF);
-        for sup in &rig.supports {
+        for sup in rig.supports.iter() {
             let b = point_rows(&sup.point);
             let btb = b.transpose() * &b;
             stiffness += &btb * sup.stiffness;
@@ -95,7 +95,8 @@ fn static_residual(rig: &Rig, q: &[f64; DOF], lp_angle: f64, hp_angle: f64) -> [
     let mut drive = super::drive::DriveState::default();
     drive.lp.angle = lp_angle;
     drive.hp.angle = hp_angle;
-    let (acc, _) = rig.accelerations(&s, &drive, [false; 3]);
+    let off = crate::PerSupport::filled(rig.supports.len(), false);
+    let (acc, _) = rig.accelerations(&s, &drive, off);
     let mut r = [0.0; DOF];
     for i in 0..DOF {
         r[i] = acc[i] * rig.mass[i];
@@ -128,9 +129,11 @@ pub fn static_equilibrium(
         let kb = rig.bearing.stiffness_matrix(dx, dy, lp_angle, hp_angle);
         let mut kt = &parts.stiffness + parts.bearing_stiffness(&kb);
         // Unloaded bearing: the HP rotor pivots freely on its one support;
-        // a small spring on the bearing offset lets Newton reach contact.
+        // a small spring on the bearing offset (a thousandth of the HP
+        // rotor's first support) lets Newton reach contact.
         if kb[0][0] + kb[1][1] == 0.0 {
-            let soft = 1e-3 * rig.supports[2].stiffness;
+            let hp_support = rig.supports.iter().find(|s| s.point.rotor == Rotor::Hp);
+            let soft = 1e-3 * hp_support.map_or(0.0, |s| s.stiffness);
             kt += parts.bearing_stiffness(&[[soft, 0.0], [0.0, soft]]);
         }
         let dq = kt

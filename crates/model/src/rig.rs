@@ -11,6 +11,7 @@ use crate::config::RigConfig;
 use crate::damper::{DamperForce, SqueezeFilmDamper};
 use crate::drive::{DriveState, Kinematics};
 use crate::fastmath::Phasor;
+use crate::positions::PerSupport;
 
 /// Number of generalised coordinates.
 pub const DOF: usize = 8;
@@ -44,9 +45,10 @@ pub mod coord {
 }
 
 /// Which rotor a point belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Rotor {
     /// Low pressure (inner shaft).
+    #[default]
     Lp,
     /// High pressure (outer shaft).
     Hp,
@@ -65,7 +67,7 @@ impl Rotor {
 /// A point on a shaft at signed axial position `a` from its disc centre:
 /// x = x_disc + a·tilt_y, y = y_disc − a·tilt_x (PHYSICS.md §1 table, with
 /// a = l1, −l2, l3, −l5 and −l4).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ShaftPoint {
     /// The rotor.
     pub rotor: Rotor,
@@ -97,7 +99,7 @@ impl ShaftPoint {
 }
 
 /// A linear spring and damper from a shaft point to ground.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Support {
     /// Where it holds the shaft.
     pub point: ShaftPoint,
@@ -167,8 +169,9 @@ impl ShaftPoint {
 pub struct Forces {
     /// Inter-shaft bearing force on the HP rotor.
     pub bearing: BearingForce,
-    /// Film force of each damper on its journal (zero when off).
-    pub dampers: [DamperForce; 3],
+    /// Film force of each damper on its journal (zero when off), in
+    /// support order.
+    pub dampers: PerSupport<DamperForce>,
 }
 
 /// What the equations of motion derive from the rotor kinematics alone at
@@ -215,18 +218,20 @@ pub struct Rig {
     pub inv_mass: [f64; DOF],
     /// Polar inertias Jp1, Jp2.
     pub polar: [f64; 2],
-    /// Supports 1 (LP front), 2 (LP rear), 3 (HP front). The equations use
-    /// their sums per rotor, taken once in [`Rig::new`].
-    pub supports: [Support; 3],
+    /// The supports, in support order (the positions of
+    /// `config.supports`; 1 LP front, 2 LP rear, 3 HP front in the
+    /// presets). The equations use their sums per rotor, taken once in
+    /// [`Rig::new`].
+    pub supports: PerSupport<Support>,
     /// The bearing's point on the LP rotor (inner ring).
     pub bearing_lp: ShaftPoint,
     /// The bearing's point on the HP rotor (outer ring).
     pub bearing_hp: ShaftPoint,
     /// The inter-shaft bearing.
     pub bearing: InterShaftBearing,
-    /// The dampers at supports 1, 2, 3 (each acts only while the plant
-    /// has it switched on).
-    pub dampers: [SqueezeFilmDamper; 3],
+    /// The damper at each support (each acts only while the plant has it
+    /// switched on).
+    pub dampers: PerSupport<SqueezeFilmDamper>,
     /// m_j·e_j of the LP and HP rotors, kg·m.
     pub unbalance: [f64; 2],
     /// g, m/s².
@@ -255,13 +260,21 @@ impl Rig {
             r.hp.diametral_inertia,
             r.hp.diametral_inertia,
         ];
-        let supports = [
-            support(point(Rotor::Lp, g.l1), &s.lp_front),
-            support(point(Rotor::Lp, -g.l2), &s.lp_rear),
-            support(point(Rotor::Hp, g.l3), &s.hp_front),
-        ];
+        let positioned: Vec<Support> = s
+            .iter()
+            .map(|(p, sp)| {
+                let axial = p.axial_from_geometry.map(|f| f(g)).or(sp.axial);
+                support(point(p.rotor, axial.unwrap_or(0.0)), sp)
+            })
+            .collect();
+        let supports = PerSupport::from_fn(positioned.len(), |i| positioned[i]);
+        let sfds: Vec<SqueezeFilmDamper> = config
+            .dampers
+            .by_support()
+            .map(|p| SqueezeFilmDamper::new(p, &config.dampers.wall))
+            .collect();
         let mut support_moments = [SupportMoments::default(); 2];
-        for sup in &supports {
+        for sup in supports.iter() {
             let m = &mut support_moments[sup.point.rotor.base() / 4];
             let a = sup.point.axial;
             for (i, power) in [1.0, a, a * a].into_iter().enumerate() {
@@ -282,10 +295,7 @@ impl Rig {
                 &config.defect,
                 &config.defects,
             ),
-            dampers: config
-                .dampers
-                .by_support()
-                .map(|p| SqueezeFilmDamper::new(p, &config.dampers.wall)),
+            dampers: PerSupport::from_fn(sfds.len(), |i| sfds[i]),
             unbalance: [
                 r.lp.mass * config.unbalance.lp_eccentricity,
                 r.hp.mass * config.unbalance.hp_eccentricity,
@@ -296,13 +306,13 @@ impl Rig {
     }
 
     /// Each damper's wall at its nominal radius ε_lim·cl, m.
-    pub fn nominal_walls(&self) -> [f64; 3] {
+    pub fn nominal_walls(&self) -> PerSupport<f64> {
         self.dampers.map(|d| d.nominal_wall())
     }
 
     /// 1/m_eff at each damper's journal, 1/m + a²/Jd (1/kg), in support
     /// order: how hard a radial force there accelerates it.
-    pub fn journal_mobility(&self) -> [f64; 3] {
+    pub fn journal_mobility(&self) -> PerSupport<f64> {
         self.supports.map(|sup| {
             let b = sup.point.rotor.base();
             self.inv_mass[b] + sup.point.axial * sup.point.axial * self.inv_mass[b + 2]
@@ -311,7 +321,7 @@ impl Rig {
 
     /// Each journal's radial offset e from its damper's centre, m.
     #[inline]
-    pub fn journal_offsets(&self, q: &[f64]) -> [f64; 3] {
+    pub fn journal_offsets(&self, q: &[f64]) -> PerSupport<f64> {
         self.supports.map(|sup| {
             let (x, y) = sup.point.of(q);
             x.hypot(y)
@@ -334,8 +344,14 @@ impl Rig {
 
     /// The dampers switched on in a fresh plant (the configuration's
     /// `enabled` flags), in support order.
-    pub fn initial_dampers_on(&self) -> [bool; 3] {
-        self.config.dampers.by_support().map(|p| p.enabled)
+    pub fn initial_dampers_on(&self) -> PerSupport<bool> {
+        let on: Vec<bool> = self
+            .config
+            .dampers
+            .by_support()
+            .map(|p| p.enabled)
+            .collect();
+        PerSupport::from_fn(on.len(), |i| on[i])
     }
 
     /// Relative displacement (dx, dy) of the rings: LP (inner) minus HP (outer).
@@ -425,7 +441,7 @@ impl Rig {
         &self,
         s: &State,
         drive: &DriveState,
-        dampers_on: [bool; 3],
+        dampers_on: PerSupport<bool>,
     ) -> ([f64; DOF], Forces) {
         self.accelerations_at(s, &self.phases(drive), dampers_on)
     }
@@ -437,8 +453,8 @@ impl Rig {
         &self,
         s: &State,
         drive: &DriveState,
-        dampers_on: [bool; 3],
-        walls: &[f64; 3],
+        dampers_on: PerSupport<bool>,
+        walls: &PerSupport<f64>,
     ) -> ([f64; DOF], Forces) {
         let (acc, forces, _) = self.evaluate(s, &self.phases(drive), dampers_on, walls, usize::MAX);
         (acc, forces)
@@ -451,7 +467,7 @@ impl Rig {
         &self,
         s: &State,
         phases: &DrivePhases,
-        dampers_on: [bool; 3],
+        dampers_on: PerSupport<bool>,
     ) -> ([f64; DOF], Forces) {
         let walls = self.nominal_walls();
         let (acc, forces, _) = self.evaluate(s, phases, dampers_on, &walls, usize::MAX);
@@ -467,8 +483,8 @@ impl Rig {
         &self,
         s: &State,
         phases: &DrivePhases,
-        dampers_on: [bool; 3],
-        walls: &[f64; 3],
+        dampers_on: PerSupport<bool>,
+        walls: &PerSupport<f64>,
         roller_hint: usize,
     ) -> ([f64; DOF], Forces, usize) {
         let q: &[f64; DOF] = s[..DOF].try_into().expect("q is the first half");
@@ -478,7 +494,10 @@ impl Rig {
         let lp = lp_moments.generalised(rotor(q, 0), rotor(v, 0));
         let hp = hp_moments.generalised(rotor(q, 4), rotor(v, 4));
         let mut gen = [lp[0], lp[1], lp[2], lp[3], hp[0], hp[1], hp[2], hp[3]];
-        let mut forces = Forces::default();
+        let mut forces = Forces {
+            bearing: BearingForce::default(),
+            dampers: PerSupport::filled(self.supports.len(), DamperForce::default()),
+        };
 
         for (i, sup) in self.supports.iter().enumerate() {
             if dampers_on[i] {
@@ -524,7 +543,7 @@ impl Rig {
         &self,
         s: &State,
         drive: &DriveState,
-        dampers_on: [bool; 3],
+        dampers_on: PerSupport<bool>,
         ds: &mut State,
     ) {
         self.derivatives_at(s, &self.phases(drive), dampers_on, ds);
@@ -536,7 +555,7 @@ impl Rig {
         &self,
         s: &State,
         phases: &DrivePhases,
-        dampers_on: [bool; 3],
+        dampers_on: PerSupport<bool>,
         ds: &mut State,
     ) {
         let walls = self.nominal_walls();
@@ -550,8 +569,8 @@ impl Rig {
         &self,
         s: &State,
         phases: &DrivePhases,
-        dampers_on: [bool; 3],
-        walls: &[f64; 3],
+        dampers_on: PerSupport<bool>,
+        walls: &PerSupport<f64>,
         roller_hint: usize,
         ds: &mut State,
     ) -> usize {
@@ -587,11 +606,11 @@ impl Rig {
         &self,
         s: &State,
         drive: &DriveState,
-        dampers_on: [bool; 3],
-        walls: &[f64; 3],
+        dampers_on: PerSupport<bool>,
+        walls: &PerSupport<f64>,
     ) -> f64 {
         let offsets = self.journal_offsets(&s[..DOF]);
-        let wall: f64 = (0..3)
+        let wall: f64 = (0..self.dampers.len())
             .filter(|&i| dampers_on[i])
             .map(|i| self.dampers[i].wall_energy(offsets[i], walls[i]))
             .sum();

@@ -7,6 +7,7 @@ use crate::config::RigConfig;
 use crate::drive::{Drive, DriveState};
 use crate::fastmath::Phasor;
 use crate::linear::static_equilibrium;
+use crate::positions::{PerSupport, MAX_SUPPORTS};
 use crate::rig::{DrivePhases, Forces, Rig, State, DOF, STATE_LEN};
 use crate::slip::CageSlip;
 use crate::solver::{Rk4, Stage};
@@ -177,7 +178,7 @@ impl StageClock {
 #[derive(Debug, Clone)]
 pub struct Simulation {
     rig: Rig,
-    dampers_on: [bool; 3],
+    dampers_on: PerSupport<bool>,
     /// The speed program (commands take effect from the current time).
     pub drive: Drive,
     state: State,
@@ -187,11 +188,11 @@ pub struct Simulation {
     /// Each damper's wall radius, m: nominally ε_lim·cl, further out while
     /// a journal switched on beyond it has not yet come back inside
     /// (PHYSICS.md §8.2, "switching on at any orbit").
-    walls: [f64; 3],
+    walls: PerSupport<f64>,
     /// Steps that ended with each damper's journal against its wall.
-    wall_contacts: [u64; 3],
+    wall_contacts: PerSupport<u64>,
     /// Each journal's largest e² since [`Self::restart_journal_peaks`], m².
-    journal_peak_sq: [f64; 3],
+    journal_peak_sq: PerSupport<f64>,
     /// Steps that needed sub-steps (the film or wall was stiff).
     substepped_steps: u64,
     /// The instant at the start of the last step, from RK4's first stage.
@@ -261,8 +262,8 @@ impl Simulation {
             dt,
             rk4: Rk4::default(),
             walls,
-            wall_contacts: [0; 3],
-            journal_peak_sq: [0.0; 3],
+            wall_contacts: PerSupport::filled(dampers_on.len(), 0),
+            journal_peak_sq: PerSupport::filled(dampers_on.len(), 0.0),
             substepped_steps: 0,
             step_start,
             clock,
@@ -292,7 +293,7 @@ impl Simulation {
     }
 
     /// Which dampers are switched on, in support order.
-    pub fn dampers_on(&self) -> [bool; 3] {
+    pub fn dampers_on(&self) -> PerSupport<bool> {
         self.dampers_on
     }
 
@@ -300,16 +301,24 @@ impl Simulation {
     /// on with its journal beyond its wall finds the wall where the journal
     /// is (no spring is compressed by the switch, PHYSICS.md §8.2). The
     /// step-start observation becomes that of the new condition.
-    pub fn set_dampers(&mut self, on: [bool; 3]) {
+    ///
+    /// `on` has one entry per support ([`Command::check`] refuses any
+    /// other length); entries beyond the rig's supports are ignored.
+    ///
+    /// [`Command::check`]: crate::command::Command::check
+    pub fn set_dampers(&mut self, on: PerSupport<bool>) {
+        let on = PerSupport::from_fn(self.dampers_on.len(), |i| {
+            on.get(i).copied().unwrap_or(false)
+        });
         if on != self.dampers_on {
-            let switched_on = [0, 1, 2].map(|i| on[i] && !self.dampers_on[i]);
+            let switched_on = PerSupport::from_fn(on.len(), |i| on[i] && !self.dampers_on[i]);
             let seated = seated_walls(
                 &self.rig,
                 &self.state,
                 switched_on,
                 self.rig.nominal_walls(),
             );
-            for i in 0..3 {
+            for i in 0..on.len() {
                 if switched_on[i] {
                     self.walls[i] = seated[i];
                 }
@@ -320,7 +329,7 @@ impl Simulation {
     }
 
     /// Each damper's wall radius now, m (see the field).
-    pub fn walls(&self) -> [f64; 3] {
+    pub fn walls(&self) -> PerSupport<f64> {
         self.walls
     }
 
@@ -385,7 +394,7 @@ impl Simulation {
     }
 
     /// Steps that ended with each damper's journal against its wall.
-    pub fn wall_contacts_by_damper(&self) -> [u64; 3] {
+    pub fn wall_contacts_by_damper(&self) -> PerSupport<u64> {
         self.wall_contacts
     }
 
@@ -397,9 +406,11 @@ impl Simulation {
     /// Each journal's largest eccentricity ratio e/cl at a step end since
     /// [`Self::restart_journal_peaks`] (or the start), in support order,
     /// whether its damper is on or off (above 1: beyond the clearance).
-    pub fn journal_peaks(&self) -> [f64; 3] {
+    pub fn journal_peaks(&self) -> PerSupport<f64> {
         let clearances = self.rig.dampers.map(|d| d.clearance);
-        [0, 1, 2].map(|i| self.journal_peak_sq[i].sqrt() / clearances[i])
+        PerSupport::from_fn(clearances.len(), |i| {
+            self.journal_peak_sq[i].sqrt() / clearances[i]
+        })
     }
 
     /// Start the record of [`Self::journal_peaks`] again from now.
@@ -481,7 +492,7 @@ impl Simulation {
         let (q, v) = self.state.split_at(DOF);
         let mobility = self.rig.journal_mobility();
         let (mut damping_rate, mut wall_rate) = (0.0_f64, 0.0_f64);
-        for i in 0..3 {
+        for i in 0..self.dampers_on.len() {
             if !self.dampers_on[i] {
                 continue;
             }
@@ -545,7 +556,7 @@ impl Simulation {
     #[allow(clippy::needless_range_loop)] // as in `substeps_needed`
     fn record_journals(&mut self, any_on: bool) {
         let q = &self.state[..DOF];
-        let mut offsets_sq = [0.0; 3];
+        let mut offsets_sq = [0.0; MAX_SUPPORTS];
         for (i, sup) in self.rig.supports.iter().enumerate() {
             let (x, y) = sup.point.of(q);
             offsets_sq[i] = x * x + y * y;
@@ -554,7 +565,7 @@ impl Simulation {
         if !any_on {
             return;
         }
-        for i in 0..3 {
+        for i in 0..self.dampers_on.len() {
             if self.dampers_on[i] {
                 let wall = self.walls[i];
                 if offsets_sq[i] > wall * wall {
@@ -658,9 +669,14 @@ impl Simulation {
 /// The walls `walls` of the dampers `on`, each moved out to its journal
 /// where the journal lies beyond it: the radius at which a damper switched
 /// on (or a state set) finds its wall without compressing it.
-fn seated_walls(rig: &Rig, state: &State, on: [bool; 3], walls: [f64; 3]) -> [f64; 3] {
+fn seated_walls(
+    rig: &Rig,
+    state: &State,
+    on: PerSupport<bool>,
+    walls: PerSupport<f64>,
+) -> PerSupport<f64> {
     let offsets = rig.journal_offsets(&state[..DOF]);
-    [0, 1, 2].map(|i| {
+    PerSupport::from_fn(walls.len(), |i| {
         if on[i] && offsets[i].is_finite() {
             walls[i].max(offsets[i])
         } else {

@@ -83,25 +83,25 @@ fn a_speed_command_ramps_with_continuous_angles() {
 fn dampers_switch_between_steps_at_any_orbit() {
     let cfg = preset("sfd", &[]);
     let mut sim = Simulation::new(&cfg);
-    Command::dampers([true, false, true])
+    Command::dampers(&[true, false, true])
         .apply_to(&mut sim)
         .unwrap();
-    assert_eq!(sim.dampers_on(), [true, false, true]);
+    assert_eq!(*sim.dampers_on(), [true, false, true]);
     sim.advance(0.05).unwrap();
     // Put the LP journals beyond their clearance: switching LP rear on is
     // accepted, and its wall is seated at the journal (PHYSICS.md §8.2).
     let mut state = *sim.state();
     state[coord::Y1] = -0.5e-3;
     sim.set_state(state);
-    Command::dampers([true; 3]).apply_to(&mut sim).unwrap();
-    assert_eq!(sim.dampers_on(), [true; 3]);
+    Command::dampers(&[true; 3]).apply_to(&mut sim).unwrap();
+    assert_eq!(*sim.dampers_on(), [true; 3]);
     let (x, y) = sim.rig().supports[1].point.of(&sim.state()[..8]);
     assert_eq!(sim.walls()[1], x.hypot(y));
-    assert!(sim.walls()[1] > cfg.dampers.lp_rear.clearance);
+    assert!(sim.walls()[1] > cfg.dampers["lp_rear"].clearance);
     sim.advance(0.05).unwrap();
     // Switching off is accepted too.
-    Command::dampers([false; 3]).apply_to(&mut sim).unwrap();
-    assert_eq!(sim.dampers_on(), [false; 3]);
+    Command::dampers(&[false; 3]).apply_to(&mut sim).unwrap();
+    assert_eq!(*sim.dampers_on(), [false; 3]);
 }
 
 #[test]

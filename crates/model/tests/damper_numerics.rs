@@ -43,7 +43,7 @@ fn film_jacobian_is_a_symmetric_damping_matrix_within_the_bound() {
     // moving ends of the squeezed half carry no pressure), and D's largest
     // eigenvalue is at most `damping_bound`.
     let c = RigConfig::preset("sfd", &[]).unwrap();
-    let d = SqueezeFilmDamper::new(&c.dampers.lp_front, &c.dampers.wall);
+    let d = SqueezeFilmDamper::new(&c.dampers["lp_front"], &c.dampers.wall);
     let mut rng = ChaCha8Rng::seed_from_u64(81);
     let mut tightest = 0.0_f64;
     for _ in 0..5000 {
@@ -171,9 +171,9 @@ fn switching_on_beyond_the_wall_stores_no_energy_and_the_orbit_comes_inside() {
     for _ in 0..20 {
         let s0 = violent_state(&mut rng, &rig);
         let mut sim = Simulation::from_state(rig.clone(), s0, Drive::constant(0.0, 1.3));
-        assert_eq!(sim.dampers_on(), [false; 3]);
+        assert_eq!(*sim.dampers_on(), [false; 3]);
         let before = sim.mechanical_energy();
-        sim.set_dampers([true; 3]);
+        sim.set_dampers(rotor_model::PerSupport::filled(3, true));
         assert_eq!(sim.mechanical_energy(), before, "the switch stores nothing");
         let walls = sim.walls();
         let nominal = sim.rig().nominal_walls();

@@ -42,14 +42,14 @@ fn model_md_linear(c: &RigConfig, s: &State, d: &DriveState) -> [f64; DOF] {
         [s[8], s[9], s[10], s[11], s[12], s[13], s[14], s[15]];
     let g = &c.geometry;
     let (k1, k2, k3) = (
-        c.supports.lp_front.stiffness,
-        c.supports.lp_rear.stiffness,
-        c.supports.hp_front.stiffness,
+        c.supports["lp_front"].stiffness,
+        c.supports["lp_rear"].stiffness,
+        c.supports["hp_front"].stiffness,
     );
     let (c1, c2, c3) = (
-        c.supports.lp_front.damping,
-        c.supports.lp_rear.damping,
-        c.supports.hp_front.damping,
+        c.supports["lp_front"].damping,
+        c.supports["lp_rear"].damping,
+        c.supports["hp_front"].damping,
     );
     let (m1, m2) = (c.rotors.lp.mass, c.rotors.hp.mass);
     let (jd1, jp1, jd2, jp2) = (
@@ -130,11 +130,7 @@ fn bearing_moments_are_the_virtual_work_of_the_bearing_force() {
     // With only the bearing acting, the generalised forces must be those of
     // PHYSICS.md §2: ∓Fb on the discs, −l5·Fby, +l5·Fbx on LP, +l4·Fby, −l4·Fbx on HP.
     let mut c = unforced("sfd");
-    for s in [
-        &mut c.supports.lp_front,
-        &mut c.supports.lp_rear,
-        &mut c.supports.hp_front,
-    ] {
+    for s in c.supports.values_mut() {
         s.stiffness = 1e-30; // validation wants > 0; this is nothing
         s.damping = 0.0;
     }
@@ -386,7 +382,7 @@ fn film_integrals_match_adaptive_quadrature() {
 #[test]
 fn film_force_is_passive_in_every_state() {
     let c = RigConfig::preset("sfd", &[]).unwrap();
-    let d = SqueezeFilmDamper::new(&c.dampers.hp_front, &c.dampers.wall);
+    let d = SqueezeFilmDamper::new(&c.dampers["hp_front"], &c.dampers.wall);
     let mut rng = ChaCha8Rng::seed_from_u64(9);
     for _ in 0..20_000 {
         let e = 0.95 * d.clearance * rng.gen::<f64>();

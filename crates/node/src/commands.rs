@@ -18,6 +18,7 @@ use ros2_glue::parameters::{ParameterOwner, ParameterServer};
 use ros2_glue::ros_args::Severity;
 use rotor_model::command::{Command, CommandError};
 use rotor_model::config::{DefectLocation, DefectParams};
+use rotor_model::{PerSupport, MAX_SUPPORTS};
 
 use crate::msgs::{DefectCommand, SfdEnable, SpeedCommand};
 use crate::params::{self, LiveChange};
@@ -68,12 +69,14 @@ impl AsCommand for SpeedCommand {
 }
 
 impl AsCommand for SfdEnable {
-    fn command(&self, _: &RigLoop) -> Result<Command, CommandError> {
-        Ok(Command::dampers([
-            self.lp_front,
-            self.lp_rear,
-            self.hp_front,
-        ]))
+    fn command(&self, rig: &RigLoop) -> Result<Command, CommandError> {
+        if self.enabled.len() > MAX_SUPPORTS {
+            return Err(CommandError::DamperCount {
+                given: self.enabled.len(),
+                supports: rig.sim().rig().supports.len(),
+            });
+        }
+        Ok(Command::dampers(&self.enabled))
     }
 }
 
@@ -114,12 +117,12 @@ fn accepted_line(c: &Command) -> String {
         ),
         Command::Dampers(d) => {
             let s = |v: Option<bool>| v.map_or("unchanged".to_string(), |b| b.to_string());
-            format!(
-                "SFDs: lp_front={} lp_rear={} hp_front={}",
-                s(d[0]),
-                s(d[1]),
-                s(d[2])
-            )
+            let each: Vec<String> = d
+                .iter()
+                .enumerate()
+                .map(|(i, v)| format!("#{}={}", i + 1, s(*v)))
+                .collect();
+            format!("SFDs (support order): {}", each.join(" "))
         }
         Command::Defect(d) => format!(
             "defect command: present={} location={} depth={} m length={} m initial_angle={} rad",
@@ -244,8 +247,12 @@ impl ParameterOwner for LiveSets<'_> {
 
     fn check(&mut self, name: &str, value: &ParameterValue) -> Result<LiveApply, String> {
         match params::live_change(self.rig.live(), name, value)? {
-            LiveChange::Damper(i, on) => {
-                let mut wanted = [None; 3];
+            LiveChange::Damper(position, on) => {
+                let supports = &self.rig.sim().rig().config.supports;
+                let i = supports
+                    .index_of(position.name)
+                    .ok_or_else(|| format!("`{name}`: this rig has no damper there"))?;
+                let mut wanted = PerSupport::filled(supports.len(), None);
                 wanted[i] = Some(on);
                 let c = Command::Dampers(wanted);
                 // The plant's rules now, so that a set

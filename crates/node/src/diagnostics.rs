@@ -3,6 +3,7 @@
 
 use crate::msgs::Time;
 use ros2_client::WriteError;
+use rotor_model::PerSupport;
 
 use crate::msgs::{DiagnosticArray, DiagnosticStatus, Header, KeyValue};
 
@@ -50,7 +51,7 @@ pub struct Marks {
     refused: u64,
     blow_ups: u64,
     publish_failures: u64,
-    wall_contacts: [u64; 3],
+    wall_contacts: PerSupport<u64>,
 }
 
 /// Values the loop knows besides the counters.
@@ -83,18 +84,17 @@ pub struct Snapshot {
 /// The dampers' side of a [`Snapshot`], in support order.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct DamperSnapshot {
+    /// The support positions' names (the keys' prefixes).
+    pub names: PerSupport<&'static str>,
     /// Switched on.
-    pub on: [bool; 3],
+    pub on: PerSupport<bool>,
     /// Each journal's largest eccentricity ratio e/cl over the last period.
-    pub peak_eccentricity: [f64; 3],
+    pub peak_eccentricity: PerSupport<f64>,
     /// Steps that ended with the journal against its wall, this simulation.
-    pub wall_contacts: [u64; 3],
+    pub wall_contacts: PerSupport<u64>,
     /// Steps the film or wall made stiff enough for sub-steps, this simulation.
     pub substepped_steps: u64,
 }
-
-/// The damper positions as the diagnostics name them.
-const DAMPER_KEYS: [&str; 3] = ["lp_front", "lp_rear", "hp_front"];
 
 /// A short description of a publish failure (never the message itself).
 pub fn write_failure<D>(topic: &str, e: &WriteError<D>) -> String {
@@ -137,8 +137,9 @@ pub fn build(c: &Counters, s: &Snapshot, marks: &mut Marks, stamp: Time) -> Diag
     let new_failures = c.publish_failures - marks.publish_failures;
     let d = &s.dampers;
     // A reset starts the simulation's counts again from 0.
-    let new_contacts = [0, 1, 2].map(|i| {
-        let (now, mark) = (d.wall_contacts[i], marks.wall_contacts[i]);
+    let new_contacts = PerSupport::from_fn(d.wall_contacts.len(), |i| {
+        let now = d.wall_contacts[i];
+        let mark = marks.wall_contacts.get(i).copied().unwrap_or(0);
         if now >= mark {
             now - mark
         } else {
@@ -249,9 +250,9 @@ pub fn build(c: &Counters, s: &Snapshot, marks: &mut Marks, stamp: Time) -> Diag
         ],
     );
 
-    let touching: Vec<String> = (0..3)
+    let touching: Vec<String> = (0..new_contacts.len())
         .filter(|&i| new_contacts[i] > 0)
-        .map(|i| format!("{} ({} steps)", DAMPER_KEYS[i], new_contacts[i]))
+        .map(|i| format!("{} ({} steps)", d.names[i], new_contacts[i]))
         .collect();
     let (level, message) = if touching.is_empty() {
         (DiagnosticStatus::OK, "no journal at its wall".to_string())
@@ -265,7 +266,7 @@ pub fn build(c: &Counters, s: &Snapshot, marks: &mut Marks, stamp: Time) -> Diag
         )
     };
     let mut values = Vec::new();
-    for (i, key) in DAMPER_KEYS.iter().enumerate() {
+    for (i, key) in d.names.iter().enumerate() {
         values.push(KeyValue::new(&format!("{key}_enabled"), d.on[i]));
         values.push(KeyValue::new(
             &format!("{key}_max_eccentricity"),

@@ -60,6 +60,12 @@ mod layout_tests {
             ..Default::default()
         };
         let clock = Clock { clock: Time::ZERO };
+        let state = RigState {
+            support_names: vec!["lp_front".into()],
+            sfd_enabled: vec![true],
+            sfd_max_eccentricity: vec![0.5],
+            ..Default::default()
+        };
         let checks = [
             (
                 "SampleBlock",
@@ -75,7 +81,13 @@ mod layout_tests {
             ),
             (
                 "SfdEnable",
-                check(&src, "rotor_rig_msgs/SfdEnable", &SfdEnable::default()),
+                check(
+                    &src,
+                    "rotor_rig_msgs/SfdEnable",
+                    &SfdEnable {
+                        enabled: vec![true],
+                    },
+                ),
             ),
             (
                 "DefectCommand",
@@ -85,10 +97,7 @@ mod layout_tests {
                     &DefectCommand::default(),
                 ),
             ),
-            (
-                "RigState",
-                check(&src, "rotor_rig_msgs/RigState", &RigState::default()),
-            ),
+            ("RigState", check(&src, "rotor_rig_msgs/RigState", &state)),
             (
                 "rosgraph_msgs/Clock",
                 check(&src, "rosgraph_msgs/Clock", &clock),

@@ -18,6 +18,7 @@ use ros2_client::ParameterValue;
 use ros2_glue::parameters::{Descriptor, ParameterSet, Range};
 use ros2_glue::params_file::{flatten, to_parameter, value_text, Assignment, ParamsFileError};
 use rotor_model::config::{apply_override, ConfigError, PRESETS};
+use rotor_model::SupportPosition;
 use rotor_scenario::Scenario;
 use rotor_session::{BlowUpAction, NodeConfig, RigSetup};
 use serde_yaml::Value;
@@ -37,12 +38,17 @@ pub const RTF: &str = "node.real_time_factor";
 pub const STATUS_PERIOD: &str = "node.status_period_s";
 /// The set-up path of the reaction to a blow-up.
 pub const ON_BLOW_UP: &str = "node.on_blow_up";
-/// The damper switches, in support order.
-pub const DAMPERS: [&str; 3] = [
-    "dampers.lp_front.enabled",
-    "dampers.lp_rear.enabled",
-    "dampers.hp_front.enabled",
-];
+/// The support position of a damper switch `dampers.NAME.enabled` (any
+/// row of `rotor_model::positions`; the node declares those of its rig).
+pub fn damper_switch(name: &str) -> Option<&'static SupportPosition> {
+    let place = name.strip_prefix("dampers.")?.strip_suffix(".enabled")?;
+    rotor_model::positions::position(place)
+}
+
+/// The damper switch parameter of a support position.
+pub fn damper_switch_name(p: &SupportPosition) -> String {
+    format!("dampers.{}.enabled", p.name)
+}
 /// The defect parameters, which follow the rig's defect.
 pub const DEFECT: [&str; 4] = [
     "defect.present",
@@ -295,7 +301,7 @@ pub fn canonical(name: &str) -> &str {
 /// Whether a parameter may be set while the node runs.
 pub fn is_live(name: &str) -> bool {
     let n = canonical(name);
-    n == RTF || n == STATUS_PERIOD || n == ON_BLOW_UP || DAMPERS.contains(&n)
+    n == RTF || n == STATUS_PERIOD || n == ON_BLOW_UP || damper_switch(n).is_some()
 }
 
 /// Bounds of the node's own settings, as `NodeConfig::check` has them
@@ -325,9 +331,6 @@ fn description(name: &str) -> String {
             "timer period, s of wall time; each tick advances real_time_factor times it"
         }
         "node.state_rate_hz" => "rate of the state topic, Hz of simulated time",
-        "dampers.lp_front.enabled" => "squeeze film damper at the LP front support switched on",
-        "dampers.lp_rear.enabled" => "squeeze film damper at the LP rear support switched on",
-        "dampers.hp_front.enabled" => "squeeze film damper at the HP front support switched on",
         "defect.present" => {
             "the inner ring carries a local defect (follows defect_command and the scenario)"
         }
@@ -352,6 +355,9 @@ fn description(name: &str) -> String {
     };
     if !exact.is_empty() {
         return exact.to_string();
+    }
+    if let Some(p) = damper_switch(name) {
+        return format!("squeeze film damper at {} switched on", p.description);
     }
     let section = name.split('.').next().unwrap_or(name);
     let what = match section {
@@ -382,7 +388,7 @@ pub fn descriptor(name: &str) -> Descriptor {
             .constraints("read-only while running: restart with -p NAME:=VALUE");
     } else if canonical(name) == ON_BLOW_UP {
         d = d.constraints("reset or hold");
-    } else if DAMPERS.contains(&name) {
+    } else if damper_switch(name).is_some() {
         d = d.constraints(
             "switches at any orbit: a journal beyond the wall finds it where it is (docs/PHYSICS.md 8.2)",
         );
@@ -434,8 +440,8 @@ pub enum LiveChange {
     StatusPeriod(f64),
     /// `node.on_blow_up`.
     OnBlowUp(BlowUpAction),
-    /// `dampers.<support>.enabled`: (support index, on).
-    Damper(usize, bool),
+    /// `dampers.<support>.enabled`: (its position, on).
+    Damper(&'static SupportPosition, bool),
 }
 
 /// Judge a live set of the node's own settings (`node` as they are now):
@@ -462,9 +468,11 @@ pub fn live_change(
                 .map_err(|_| format!("`{ON_BLOW_UP}` = {s:?}: must be reset or hold"))?;
             LiveChange::OnBlowUp(a)
         }
-        (_, ParameterValue::Boolean(on)) if DAMPERS.contains(&key) => {
-            let i = DAMPERS.iter().position(|d| *d == key).unwrap_or(0);
-            LiveChange::Damper(i, *on)
+        (_, ParameterValue::Boolean(on)) if damper_switch(key).is_some() => {
+            match damper_switch(key) {
+                Some(p) => LiveChange::Damper(p, *on),
+                None => return Err(format!("`{name}`: no such damper")),
+            }
         }
         _ if !is_live(name) => {
             let text = value_text(value).unwrap_or_else(|| "VALUE".into());
@@ -558,7 +566,7 @@ mod tests {
         assert_eq!(s.preset, "defect");
         assert_eq!(s.setup, RigSetup::preset("defect", &[]).unwrap());
         assert!(s.setup.rig.defect.present);
-        assert!(s.setup.rig.dampers.by_support().iter().all(|d| !d.enabled));
+        assert!(s.setup.rig.dampers.by_support().all(|d| !d.enabled));
     }
 
     #[test]
@@ -579,10 +587,10 @@ mod tests {
         .unwrap();
         assert_eq!(s.preset, "sfd");
         assert_eq!(s.setup.node.real_time_factor, 0.0);
-        assert_eq!(s.setup.rig.supports.lp_front.damping, 950.0);
+        assert_eq!(s.setup.rig.supports["lp_front"].damping, 950.0);
         assert_eq!(s.setup.rig.drive.initial_lp_speed, 400.0);
         assert_eq!(s.setup.rig.gravity, 9.8);
-        assert!(s.setup.rig.dampers.hp_front.enabled);
+        assert!(s.setup.rig.dampers["hp_front"].enabled);
         assert_eq!(s.setup.rig.bearing.rollers, 34);
     }
 
@@ -706,8 +714,12 @@ mod tests {
             Ok(LiveChange::OnBlowUp(BlowUpAction::Hold))
         );
         assert_eq!(
-            live_change(&node, DAMPERS[1], &ParameterValue::Boolean(true)),
-            Ok(LiveChange::Damper(1, true))
+            live_change(
+                &node,
+                "dampers.lp_rear.enabled",
+                &ParameterValue::Boolean(true)
+            ),
+            Ok(LiveChange::Damper(&rotor_model::POSITIONS[1], true))
         );
     }
 }

@@ -14,6 +14,7 @@ use rotor_measurement::Quantity;
 use rotor_model::command::{Command, CommandError};
 use rotor_model::config::DefectParams;
 use rotor_model::sim::Simulation;
+use rotor_model::PerSupport;
 use rotor_scenario::Scenario;
 use rotor_session::interface::{self, Topic};
 use rotor_session::session::{Outputs, RigSession, SessionError, StateExtras, StepError};
@@ -35,7 +36,7 @@ const BLOW_UP_LOG_PERIOD: std::time::Duration = std::time::Duration::from_secs(1
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PlantChanges {
     /// The dampers now, if they switched.
-    pub dampers: Option<[bool; 3]>,
+    pub dampers: Option<PerSupport<bool>>,
     /// The defect now, if it changed.
     pub defect: Option<DefectParams>,
 }
@@ -165,7 +166,7 @@ impl RigLoop {
     }
 
     /// Dampers on now.
-    pub fn dampers_on(&self) -> [bool; 3] {
+    pub fn dampers_on(&self) -> PerSupport<bool> {
         self.session.sim().dampers_on()
     }
 
@@ -345,7 +346,7 @@ impl RigLoop {
         }
         cfg.drive.speed_ratio = sim.drive.ratio();
         let on = sim.dampers_on();
-        for (d, on) in cfg.dampers.by_support_mut().into_iter().zip(on) {
+        for (d, on) in cfg.dampers.by_support_mut().zip(on.iter().copied()) {
             d.enabled = on;
         }
         let had_scenario = self
@@ -369,6 +370,18 @@ impl RigLoop {
             time_base: self.time_base.name(),
             steps: self.session.sim().steps(),
             dampers: DamperSnapshot {
+                names: {
+                    let names: Vec<&'static str> = self
+                        .session
+                        .sim()
+                        .rig()
+                        .config
+                        .supports
+                        .positions()
+                        .map(|p| p.name)
+                        .collect();
+                    PerSupport::from_fn(names.len(), |i| names[i])
+                },
                 on: self.session.sim().dampers_on(),
                 peak_eccentricity: self.session.take_journal_peaks(),
                 wall_contacts: self.session.sim().wall_contacts_by_damper(),

@@ -534,10 +534,11 @@ impl<'n> Runner<'n> {
     /// The parameters that show the plant follow it (dampers switched by a
     /// command, a parameter or the scenario; the defect).
     fn mirror(&self, changes: &PlantChanges) {
-        let mut updates = Vec::new();
+        let mut updates: Vec<(String, ParameterValue)> = Vec::new();
         if let Some(on) = changes.dampers {
-            for (name, on) in params::DAMPERS.iter().zip(on) {
-                updates.push((*name, ParameterValue::Boolean(on)));
+            let positions = self.rig.sim().rig().config.supports.positions();
+            for (p, on) in positions.zip(on.iter().copied()) {
+                updates.push((params::damper_switch_name(p), ParameterValue::Boolean(on)));
             }
         }
         if let Some(d) = changes.defect {
@@ -548,11 +549,11 @@ impl<'n> Runner<'n> {
                 ParameterValue::Double(d.initial_angle),
             ];
             for (name, v) in params::DEFECT.iter().zip(values) {
-                updates.push((*name, v));
+                updates.push((name.to_string(), v));
             }
         }
         for (name, value) in updates {
-            if let Err(e) = self.params.update(self.node, name, value) {
+            if let Err(e) = self.params.update(self.node, &name, value) {
                 self.log.warn(&format!("parameter {name} not updated: {e}"));
             }
         }

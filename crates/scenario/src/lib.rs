@@ -48,7 +48,10 @@ pub use runner::{Planned, ScenarioRunner, TimedCommand};
 pub use truth::GroundTruth;
 
 use rotor_model::command::{Command, Ramp};
-use rotor_model::config::{ConfigError, DefectLocation, DefectParams, RigConfig, PRESETS};
+use rotor_model::config::{
+    ConfigError, DefectLocation, DefectParams, RigConfig, Supports, PRESETS,
+};
+use rotor_model::positions::{PerSupport, Positioned, POSITIONS};
 use serde::Deserialize;
 use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
@@ -162,22 +165,45 @@ pub struct Segment {
     pub line: usize,
 }
 
-/// Switch the named dampers on or off; unnamed ones stay as they are.
+/// Switch the named dampers on or off (by support position:
+/// `rotor_model::positions`); unnamed ones stay as they are.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
+#[serde(from = "Positioned<bool>")]
 pub struct SfdSwitch {
-    /// Damper at support 1.
-    pub lp_front: Option<bool>,
-    /// Damper at support 2.
-    pub lp_rear: Option<bool>,
-    /// Damper at support 3.
-    pub hp_front: Option<bool>,
+    /// The wanted state of each row of the position table.
+    pub by_position: [Option<bool>; POSITIONS.len()],
+}
+
+impl From<Positioned<bool>> for SfdSwitch {
+    fn from(named: Positioned<bool>) -> Self {
+        let mut by_position = [None; POSITIONS.len()];
+        for (row, p) in by_position.iter_mut().zip(&POSITIONS) {
+            *row = named.get(p.name).copied();
+        }
+        Self { by_position }
+    }
 }
 
 impl SfdSwitch {
-    /// In support order.
-    pub fn by_support(&self) -> [Option<bool>; 3] {
-        [self.lp_front, self.lp_rear, self.hp_front]
+    /// In the support order of a rig with `supports`; `Err(name)` for a
+    /// named damper at a position the rig does not have.
+    pub fn by_support(
+        &self,
+        supports: &Supports,
+    ) -> Result<PerSupport<Option<bool>>, &'static str> {
+        for (wanted, p) in self.by_position.iter().zip(&POSITIONS) {
+            if wanted.is_some() && supports.get(p.name).is_none() {
+                return Err(p.name);
+            }
+        }
+        let rows: Vec<Option<bool>> = supports
+            .positions()
+            .map(|p| {
+                let row = POSITIONS.iter().position(|q| q.name == p.name);
+                row.and_then(|r| self.by_position[r])
+            })
+            .collect();
+        Ok(PerSupport::from_fn(rows.len(), |i| rows[i]))
     }
 }
 
@@ -615,7 +641,12 @@ impl Scenario {
         for (i, e) in self.events.iter().enumerate() {
             let n = i + 1;
             let command = match e.action {
-                Action::Sfd(s) => Planned::Command(Command::Dampers(s.by_support())),
+                Action::Sfd(s) => {
+                    let wanted = s.by_support(&config.supports).map_err(|name| {
+                        errors.invalid(e.line, format!("event {n}: no damper `{name}` on this rig"))
+                    })?;
+                    Planned::Command(Command::Dampers(wanted))
+                }
                 Action::Defect(d) => {
                     let mut p = track.at(e.at);
                     p.present = d.present;

@@ -5,6 +5,7 @@ use rotor_model::bearing::DefectProfile;
 use rotor_model::config::DefectLocation;
 use rotor_model::frequencies::CharacteristicFrequencies;
 use rotor_model::sim::Simulation;
+use rotor_model::PerSupport;
 use std::f64::consts::TAU;
 
 /// The rig's true condition at one instant.
@@ -54,14 +55,14 @@ pub struct GroundTruth {
     /// HP rotor angle φ2 wrapped to [0, 2π), rad.
     pub hp_angle: f64,
     /// Squeeze film dampers on, in support order.
-    pub dampers_on: [bool; 3],
+    pub dampers_on: PerSupport<bool>,
     /// Each damper's journal: its largest eccentricity ratio e/cl since the
     /// plant's record of peaks was last restarted (the previous state
     /// instant, in a session), on or off; above 1 is beyond the clearance.
-    pub journal_peak_eccentricity: [f64; 3],
+    pub journal_peak_eccentricity: PerSupport<f64>,
     /// Steps that ended with each damper's journal against its wall, since
     /// the plant started.
-    pub wall_contacts: [u64; 3],
+    pub wall_contacts: PerSupport<u64>,
     /// Characteristic frequencies at the present speeds, Hz.
     pub frequencies: CharacteristicFrequencies,
 }

@@ -92,12 +92,9 @@ pub struct RigState {
     pub hp_angle_rad: f64,
     pub speed_ratio: f64,
     pub target_lp_speed_rad_s: f64,
-    pub sfd_lp_front: bool,
-    pub sfd_lp_rear: bool,
-    pub sfd_hp_front: bool,
-    pub sfd_lp_front_max_eccentricity: f64,
-    pub sfd_lp_rear_max_eccentricity: f64,
-    pub sfd_hp_front_max_eccentricity: f64,
+    pub support_names: Vec<String>,
+    pub sfd_enabled: Vec<bool>,
+    pub sfd_max_eccentricity: Vec<f64>,
     pub sfd_wall_contacts: u64,
     pub defect_present: bool,
     pub defect_depth_m: f64,
@@ -144,12 +141,8 @@ pub struct SpeedCommand {
 /// rotor_rig_msgs/msg/SfdEnable
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SfdEnable {
-    /// Support 1.
-    pub lp_front: bool,
-    /// Support 2.
-    pub lp_rear: bool,
-    /// Support 3.
-    pub hp_front: bool,
+    /// One per support, in support order (`RigState::support_names`).
+    pub enabled: Vec<bool>,
 }
 
 /// rotor_rig_msgs/msg/DefectCommand

@@ -15,6 +15,7 @@ use rotor_measurement::{Acquisition, AcquisitionError, Block, Quantity};
 use rotor_model::command::{Command, CommandError};
 use rotor_model::sim::SimError;
 use rotor_model::sim::Simulation;
+use rotor_model::PerSupport;
 use rotor_scenario::{GroundTruth, Scenario, ScenarioError, ScenarioRunner, TimedCommand};
 
 /// Where the finished messages go (DDS publishers, a bag writer, a test).
@@ -76,7 +77,7 @@ pub struct RigSession {
     templates: [SampleBlock; 2],
     /// Each journal's largest eccentricity ratio over the state periods
     /// since [`Self::take_journal_peaks`].
-    journal_peaks: [f64; 3],
+    journal_peaks: PerSupport<f64>,
 }
 
 impl RigSession {
@@ -119,7 +120,7 @@ impl RigSession {
                 template(Quantity::Displacement),
                 template(Quantity::Acceleration),
             ],
-            journal_peaks: [0.0; 3],
+            journal_peaks: PerSupport::filled(setup.rig.supports.len(), 0.0),
         })
     }
 
@@ -149,10 +150,10 @@ impl RigSession {
 
     /// Each journal's largest eccentricity ratio e/cl since the last call
     /// (for a diagnostics period), in support order.
-    pub fn take_journal_peaks(&mut self) -> [f64; 3] {
+    pub fn take_journal_peaks(&mut self) -> PerSupport<f64> {
         let now = self.steps.sim().journal_peaks();
-        let peaks = [0, 1, 2].map(|i| self.journal_peaks[i].max(now[i]));
-        self.journal_peaks = [0.0; 3];
+        let peaks = PerSupport::from_fn(now.len(), |i| self.journal_peaks[i].max(now[i]));
+        self.journal_peaks = PerSupport::filled(now.len(), 0.0);
         peaks
     }
 
@@ -265,7 +266,7 @@ impl RigSession {
                 out.state(self.state());
                 // Each state message carries the peaks of its own period.
                 let peaks = self.steps.sim().journal_peaks();
-                for (kept, new) in self.journal_peaks.iter_mut().zip(peaks) {
+                for (kept, new) in self.journal_peaks.iter_mut().zip(peaks.iter().copied()) {
                     *kept = kept.max(new);
                 }
                 self.steps.restart_journal_peaks();
@@ -318,12 +319,17 @@ impl RigSession {
             hp_angle_rad: g.hp_angle.rem_euclid(TAU),
             speed_ratio: self.steps.sim().drive.ratio(),
             target_lp_speed_rad_s: self.steps.sim().drive.lp.target(),
-            sfd_lp_front: g.dampers_on[0],
-            sfd_lp_rear: g.dampers_on[1],
-            sfd_hp_front: g.dampers_on[2],
-            sfd_lp_front_max_eccentricity: g.journal_peak_eccentricity[0],
-            sfd_lp_rear_max_eccentricity: g.journal_peak_eccentricity[1],
-            sfd_hp_front_max_eccentricity: g.journal_peak_eccentricity[2],
+            support_names: self
+                .steps
+                .sim()
+                .rig()
+                .config
+                .supports
+                .positions()
+                .map(|p| p.name.to_string())
+                .collect(),
+            sfd_enabled: g.dampers_on.to_vec(),
+            sfd_max_eccentricity: g.journal_peak_eccentricity.to_vec(),
             sfd_wall_contacts: g.wall_contacts.iter().sum(),
             defect_present: g.defect_present,
             defect_depth_m: g.defect_depth,

@@ -171,6 +171,25 @@ impl RigSetup {
         sensors
             .check(acquisition.sample_rate_hz)
             .map_err(|e| invalid(format!("sensors.{}", e.field), e.value, e.rule))?;
+        // The channel table places its support channels at support n by
+        // the presets' order; the rig must have that position there.
+        let names: Vec<&str> = rig.supports.positions().map(|p| p.name).collect();
+        for c in rotor_measurement::CHANNELS.iter() {
+            if let rotor_measurement::Location::Support(n) = c.location {
+                let place = &c.name[..c.name.len() - 2];
+                if names.get(n) != Some(&place) {
+                    return Err(invalid(
+                        "supports".to_string(),
+                        format!("[{}]", names.join(", ")),
+                        format!(
+                            "the sensors' channel table reads support {} as `{place}` (channel {})",
+                            n + 1,
+                            c.name
+                        ),
+                    ));
+                }
+            }
+        }
         Ok(Self {
             rig,
             acquisition,

@@ -21,14 +21,7 @@ const SETS: [[bool; 3]; 4] = [
 
 fn sfd(dampers: [bool; 3]) -> RigConfig {
     let mut c = RigConfig::preset("sfd", &[]).unwrap();
-    for (p, on) in [
-        &mut c.dampers.lp_front,
-        &mut c.dampers.lp_rear,
-        &mut c.dampers.hp_front,
-    ]
-    .into_iter()
-    .zip(dampers)
-    {
+    for (p, on) in c.dampers.by_support_mut().zip(dampers) {
         p.enabled = on;
     }
     c
@@ -82,7 +75,7 @@ fn dampers_switched_on_at_each_run_up_peak_settle_onto_the_damped_curve() {
             let mut steps = StepLoop::new(Simulation::new(&c), None);
             steps.advance(steps.sim().steps_for(2.0)).unwrap();
             let before = lp_amplitude(&mut steps, 0.2);
-            steps.submit(Command::dampers(set)).unwrap();
+            steps.submit(Command::dampers(&set)).unwrap();
             steps.advance(steps.sim().steps_for(0.8)).unwrap();
             let after = lp_amplitude(&mut steps, 0.2);
             let (a_up, a_down) = (at(&up, omega), at(&down, omega));
@@ -110,7 +103,7 @@ fn the_switch_transient_converges_with_the_step() {
         c.solver.time_step /= divide;
         let mut steps = StepLoop::new(Simulation::new(&c), None);
         steps.advance(steps.sim().steps_for(1.0)).unwrap();
-        steps.submit(Command::dampers([true; 3])).unwrap();
+        steps.submit(Command::dampers(&[true; 3])).unwrap();
         steps.advance(steps.sim().steps_for(0.2)).unwrap();
         let early = lp_amplitude(&mut steps, 0.2);
         steps.advance(steps.sim().steps_for(0.4)).unwrap();

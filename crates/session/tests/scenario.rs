@@ -106,6 +106,12 @@ fn every_refusal_names_the_line_and_the_reason() {
         ),
         (&format!("{head}  - {{ hold: 600.0, fro: 1.0 }}\n"), 4, "fro"),
         (&format!("{head}events:\n  - {{ at: soon, sfd: {{}} }}\n"), 5, "at"),
+        // A damper at a position of the table that this rig does not have.
+        (
+            &format!("{head}events:\n  - {{ at: 1.0, sfd: {{ hp_rear: true }} }}\n"),
+            5,
+            "no damper `hp_rear`",
+        ),
         ("speed: []\n", 1, "duration"),
         // Rules of the file itself.
         ("duration: -1.0\n", 1, "duration"),

@@ -9,6 +9,7 @@ mod validate;
 
 pub use overrides::apply_override;
 
+use crate::positions::{OtherKey, Positioned, PositionedVisitor};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -115,19 +116,16 @@ pub struct SupportParams {
     pub stiffness: f64,
     /// Viscous damping, N·s/m.
     pub damping: f64,
+    /// Signed axial position from its rotor's disc centre, m: only for a
+    /// position whose place the geometry does not give
+    /// ([`crate::positions::SupportPosition::axial_from_geometry`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axial: Option<f64>,
 }
 
-/// The three supports.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Supports {
-    /// Support 1.
-    pub lp_front: SupportParams,
-    /// Support 2.
-    pub lp_rear: SupportParams,
-    /// Support 3.
-    pub hp_front: SupportParams,
-}
+/// The supports, by position (PHYSICS.md §1: `lp_front`, `lp_rear`,
+/// `hp_front` in the presets).
+pub type Supports = Positioned<SupportParams>;
 
 /// Mass eccentricities, m.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -295,29 +293,85 @@ pub struct WallParams {
     pub contact_stiffness: f64,
 }
 
-/// The three dampers and their wall treatment.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// The dampers, one at each support position, and their wall treatment.
+/// In a rig file a mapping of the positions' names and `wall`.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Dampers {
-    /// At support 1.
-    pub lp_front: SfdParams,
-    /// At support 2.
-    pub lp_rear: SfdParams,
-    /// At support 3.
-    pub hp_front: SfdParams,
+    /// The damper of each support, in support order.
+    pub at: Positioned<SfdParams>,
     /// Contact with the damper wall.
     pub wall: WallParams,
 }
 
 impl Dampers {
-    /// The dampers in support order (1, 2, 3).
-    pub fn by_support(&self) -> [&SfdParams; 3] {
-        [&self.lp_front, &self.lp_rear, &self.hp_front]
+    /// The dampers in support order.
+    pub fn by_support(&self) -> impl Iterator<Item = &SfdParams> {
+        self.at.values()
     }
 
     /// Mutable access in support order.
-    pub fn by_support_mut(&mut self) -> [&mut SfdParams; 3] {
-        [&mut self.lp_front, &mut self.lp_rear, &mut self.hp_front]
+    pub fn by_support_mut(&mut self) -> impl Iterator<Item = &mut SfdParams> {
+        self.at.values_mut()
+    }
+}
+
+impl std::ops::Index<&str> for Dampers {
+    type Output = SfdParams;
+    /// The damper at a position the rig must have (see
+    /// [`Positioned`]'s `Index`).
+    fn index(&self, name: &str) -> &SfdParams {
+        &self.at[name]
+    }
+}
+
+impl std::ops::IndexMut<&str> for Dampers {
+    fn index_mut(&mut self, name: &str) -> &mut SfdParams {
+        &mut self.at[name]
+    }
+}
+
+impl Serialize for Dampers {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(self.at.len() + 1))?;
+        for (p, v) in self.at.iter() {
+            m.serialize_entry(p.name, v)?;
+        }
+        m.serialize_entry("wall", &self.wall)?;
+        m.end()
+    }
+}
+
+/// `dampers.wall` beside the positions.
+struct WallKey(Option<WallParams>);
+
+impl<'de> OtherKey<'de> for WallKey {
+    fn take<A: serde::de::MapAccess<'de>>(
+        &mut self,
+        key: &str,
+        map: &mut A,
+    ) -> Result<bool, A::Error> {
+        if key != "wall" {
+            return Ok(false);
+        }
+        self.0 = Some(map.next_value()?);
+        Ok(true)
+    }
+    fn names(&self) -> &'static str {
+        ", and wall"
+    }
+}
+
+impl<'de> Deserialize<'de> for Dampers {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let (at, wall) = d.deserialize_map(PositionedVisitor {
+            other: WallKey(None),
+            marker: std::marker::PhantomData,
+        })?;
+        let wall = wall
+            .0
+            .ok_or_else(|| serde::de::Error::missing_field("wall"))?;
+        Ok(Dampers { at, wall })
     }
 }
 
@@ -456,9 +510,6 @@ pub fn deserialize_section<T: serde::de::DeserializeOwned>(
     })
 }
 
-/// Names of the three damper positions, as used on the command line.
-pub const DAMPER_NAMES: [&str; 3] = ["lp-front", "lp-rear", "hp-front"];
-
 impl RigConfig {
     /// The top-level keys this crate owns, in file order.
     pub const SECTIONS: [&'static str; 11] = [
@@ -538,16 +589,21 @@ impl RigConfig {
     /// Switch dampers on by their command-line names (`lp-front` …).
     pub fn enable_dampers(&mut self, names: &[String]) -> Result<(), ConfigError> {
         for name in names {
-            let index = DAMPER_NAMES.iter().position(|n| n == name).ok_or_else(|| {
-                ConfigError::Override {
-                    key: "--sfd".to_string(),
-                    message: format!(
-                        "unknown damper `{name}` (known: {})",
-                        DAMPER_NAMES.join(", ")
-                    ),
-                }
-            })?;
-            self.dampers.by_support_mut()[index].enabled = true;
+            let known: Vec<String> = self.supports.positions().map(|p| p.cli_name()).collect();
+            let index =
+                known
+                    .iter()
+                    .position(|n| n == name)
+                    .ok_or_else(|| ConfigError::Override {
+                        key: "--sfd".to_string(),
+                        message: format!(
+                            "unknown damper `{name}` (this rig's: {})",
+                            known.join(", ")
+                        ),
+                    })?;
+            if let Some(d) = self.dampers.by_support_mut().nth(index) {
+                d.enabled = true;
+            }
         }
         Ok(())
     }
@@ -566,7 +622,7 @@ mod tests {
     #[test]
     fn presets_carry_model_md_values() {
         let d = RigConfig::preset("defect", &[]).unwrap();
-        assert_eq!(d.supports.lp_front.stiffness, 6.0e7);
+        assert_eq!(d.supports["lp_front"].stiffness, 6.0e7);
         assert_eq!(d.bearing.rollers, 8);
         assert_eq!(d.bearing.contact_stiffness, 1.0e8);
         assert_eq!(d.bearing.clearance, 1.0e-6);
@@ -578,8 +634,8 @@ mod tests {
         assert_eq!(s.bearing.rollers, 34);
         assert_eq!(s.bearing.contact_stiffness, 1.0e9);
         assert_eq!(s.bearing.clearance, 30e-6);
-        assert_eq!(s.supports.hp_front.damping, 690.0);
-        assert_eq!(s.dampers.hp_front.journal_radius, 0.119);
+        assert_eq!(s.supports["hp_front"].damping, 690.0);
+        assert_eq!(s.dampers["hp_front"].journal_radius, 0.119);
         assert!((s.bearing.exponent - 10.0 / 9.0).abs() < 1e-15);
         for cfg in [&d, &s] {
             assert_eq!(cfg.rotors.lp.mass, 97.37);
@@ -612,7 +668,7 @@ mod tests {
     fn override_by_dotted_path() {
         let over = [("supports.lp_front.damping".to_string(), "1000".to_string())];
         let cfg = RigConfig::preset("defect", &over).unwrap();
-        assert_eq!(cfg.supports.lp_front.damping, 1000.0);
+        assert_eq!(cfg.supports["lp_front"].damping, 1000.0);
         let bad = [("supports.lp_frnt.damping".to_string(), "1".to_string())];
         assert!(RigConfig::preset("defect", &bad).is_err());
     }
@@ -621,7 +677,7 @@ mod tests {
     fn enable_dampers_by_name() {
         let mut cfg = RigConfig::preset("sfd", &[]).unwrap();
         cfg.enable_dampers(&["hp-front".to_string()]).unwrap();
-        assert!(cfg.dampers.hp_front.enabled && !cfg.dampers.lp_front.enabled);
+        assert!(cfg.dampers["hp_front"].enabled && !cfg.dampers["lp_front"].enabled);
         assert!(cfg.enable_dampers(&["middle".to_string()]).is_err());
     }
 }

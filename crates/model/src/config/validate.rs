@@ -107,6 +107,57 @@ impl DefectParams {
 }
 
 impl RigConfig {
+    /// The supports: each with a positive stiffness and a place on its
+    /// shaft (its `axial` exactly when the geometry gives none), a damper
+    /// at each and at no other position, and at least one on each rotor.
+    fn check_positions(&self, c: &Checker<'_>) -> Result<(), ConfigError> {
+        for (p, sp) in self.supports.iter() {
+            let name = p.name;
+            c.positive(&format!("supports.{name}.stiffness"), sp.stiffness)?;
+            c.non_negative(&format!("supports.{name}.damping"), sp.damping)?;
+            match (p.axial_from_geometry, sp.axial) {
+                (Some(_), Some(a)) => {
+                    return Err(c.err(
+                        &format!("supports.{name}.axial"),
+                        a,
+                        "must be left out: the geometry places this position",
+                    ))
+                }
+                (None, None) => {
+                    return Err(c.err(
+                        &format!("supports.{name}.axial"),
+                        "(missing)",
+                        "this position needs its signed axial place from its disc, m",
+                    ))
+                }
+                (None, Some(a)) if !a.is_finite() => {
+                    return Err(c.err(&format!("supports.{name}.axial"), a, "must be finite"))
+                }
+                _ => {}
+            }
+        }
+        let names = |it: &mut dyn Iterator<Item = &'static str>| it.collect::<Vec<_>>().join(", ");
+        let supports = names(&mut self.supports.positions().map(|p| p.name));
+        let dampers = names(&mut self.dampers.at.positions().map(|p| p.name));
+        if supports != dampers {
+            return Err(c.err(
+                "dampers",
+                format!("[{dampers}]"),
+                &format!("must name the positions of `supports` ([{supports}]), one damper each"),
+            ));
+        }
+        for rotor in [crate::rig::Rotor::Lp, crate::rig::Rotor::Hp] {
+            if !self.supports.positions().any(|p| p.rotor == rotor) {
+                return Err(c.err(
+                    "supports",
+                    format!("[{supports}]"),
+                    &format!("must hold the {rotor:?} rotor at one position at least"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Check every physical rule; the first broken one is returned.
     pub fn validate(&self, source: &str) -> Result<(), ConfigError> {
         let c = Checker { source };
@@ -128,15 +179,7 @@ impl RigConfig {
         ] {
             c.non_negative(&format!("geometry.{name}"), v)?;
         }
-        let s = &self.supports;
-        for (name, sp) in [
-            ("lp_front", &s.lp_front),
-            ("lp_rear", &s.lp_rear),
-            ("hp_front", &s.hp_front),
-        ] {
-            c.positive(&format!("supports.{name}.stiffness"), sp.stiffness)?;
-            c.non_negative(&format!("supports.{name}.damping"), sp.damping)?;
-        }
+        self.check_positions(&c)?;
         c.non_negative("unbalance.lp_eccentricity", self.unbalance.lp_eccentricity)?;
         c.non_negative("unbalance.hp_eccentricity", self.unbalance.hp_eccentricity)?;
 
@@ -208,10 +251,8 @@ impl RigConfig {
             d.check_as(b, source, &format!("defects[{i}]"))?;
         }
 
-        for (name, sfd) in ["lp_front", "lp_rear", "hp_front"]
-            .iter()
-            .zip(self.dampers.by_support())
-        {
+        for (p, sfd) in self.dampers.at.iter() {
+            let name = p.name;
             c.positive(
                 &format!("dampers.{name}.journal_radius"),
                 sfd.journal_radius,
