@@ -1,6 +1,7 @@
-//! A running simulation: the model, its speed program, the state and the
-//! clock, advanced by fixed RK4 steps. This is the step loop every front end
-//! (the tool, the node, the recorder) drives.
+//! The plant: the model, its speed program, the state, the damper switches
+//! and the clock, advanced by one fixed RK4 step at a time
+//! ([`Simulation::step`]). The step loop that drives it for every front end
+//! (the tool, the node, the recorder) is `rotor_session::StepLoop`.
 
 use crate::bearing::DefectProfile;
 use crate::config::RigConfig;

@@ -36,7 +36,7 @@ fn random_state(rng: &mut ChaCha8Rng, disp: f64, vel: f64) -> State {
 
 /// PHYSICS.md §2 written out term by term for the linear part (supports,
 /// gyroscopics, unbalance and gravity; no bearing, no dampers).
-fn model_md_linear(c: &RigConfig, s: &State, d: &DriveState) -> [f64; DOF] {
+fn physics_md_linear(c: &RigConfig, s: &State, d: &DriveState) -> [f64; DOF] {
     let [x1, y1, tx, ty, x2, y2, px, py] = [s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7]];
     let [vx1, vy1, vtx, vty, vx2, vy2, vpx, vpy] =
         [s[8], s[9], s[10], s[11], s[12], s[13], s[14], s[15]];
@@ -101,7 +101,7 @@ fn model_md_linear(c: &RigConfig, s: &State, d: &DriveState) -> [f64; DOF] {
 }
 
 #[test]
-fn right_hand_side_matches_model_md_term_by_term() {
+fn right_hand_side_matches_physics_md_term_by_term() {
     let mut c = RigConfig::preset("defect", &[]).unwrap();
     c.bearing.contact_stiffness = 0.0; // the bearing is tested on its own
     let rig = Rig::new(&c);
@@ -112,7 +112,7 @@ fn right_hand_side_matches_model_md_term_by_term() {
         let s = random_state(&mut rng, 40e-6, 5e-3);
         let d = drive.at(0.1 + rng.gen::<f64>());
         let (acc, _) = rig.accelerations(&s, &d, rig.initial_dampers_on());
-        let expected = model_md_linear(&c, &s, &d);
+        let expected = physics_md_linear(&c, &s, &d);
         for i in 0..DOF {
             let tol = 1e-12 * expected[i].abs().max(1e-3);
             assert!(

@@ -386,7 +386,7 @@ pub struct SolverParams {
 /// The whole rig's physics: the top-level sections of a rig file that
 /// this crate owns. A rig file may hold further sections (`acquisition`,
 /// `sensors`, `node`), owned by the crates downstream; the loaders here
-/// leave them to those ([`split_document`]).
+/// leave them to those ([`RigConfig::take_from`] removes this crate's).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RigConfig {
@@ -620,7 +620,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn presets_carry_model_md_values() {
+    fn presets_carry_the_physics_md_values() {
         let d = RigConfig::preset("defect", &[]).unwrap();
         assert_eq!(d.supports["lp_front"].stiffness, 6.0e7);
         assert_eq!(d.bearing.rollers, 8);
