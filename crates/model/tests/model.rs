@@ -36,20 +36,20 @@ fn random_state(rng: &mut ChaCha8Rng, disp: f64, vel: f64) -> State {
 
 /// PHYSICS.md §2 written out term by term for the linear part (supports,
 /// gyroscopics, unbalance and gravity; no bearing, no dampers).
-fn model_md_linear(c: &RigConfig, s: &State, d: &DriveState) -> [f64; DOF] {
+fn physics_md_linear(c: &RigConfig, s: &State, d: &DriveState) -> [f64; DOF] {
     let [x1, y1, tx, ty, x2, y2, px, py] = [s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7]];
     let [vx1, vy1, vtx, vty, vx2, vy2, vpx, vpy] =
         [s[8], s[9], s[10], s[11], s[12], s[13], s[14], s[15]];
     let g = &c.geometry;
     let (k1, k2, k3) = (
-        c.supports.lp_front.stiffness,
-        c.supports.lp_rear.stiffness,
-        c.supports.hp_front.stiffness,
+        c.supports["lp_front"].stiffness,
+        c.supports["lp_rear"].stiffness,
+        c.supports["hp_front"].stiffness,
     );
     let (c1, c2, c3) = (
-        c.supports.lp_front.damping,
-        c.supports.lp_rear.damping,
-        c.supports.hp_front.damping,
+        c.supports["lp_front"].damping,
+        c.supports["lp_rear"].damping,
+        c.supports["hp_front"].damping,
     );
     let (m1, m2) = (c.rotors.lp.mass, c.rotors.hp.mass);
     let (jd1, jp1, jd2, jp2) = (
@@ -101,7 +101,7 @@ fn model_md_linear(c: &RigConfig, s: &State, d: &DriveState) -> [f64; DOF] {
 }
 
 #[test]
-fn right_hand_side_matches_model_md_term_by_term() {
+fn right_hand_side_matches_physics_md_term_by_term() {
     let mut c = RigConfig::preset("defect", &[]).unwrap();
     c.bearing.contact_stiffness = 0.0; // the bearing is tested on its own
     let rig = Rig::new(&c);
@@ -112,7 +112,7 @@ fn right_hand_side_matches_model_md_term_by_term() {
         let s = random_state(&mut rng, 40e-6, 5e-3);
         let d = drive.at(0.1 + rng.gen::<f64>());
         let (acc, _) = rig.accelerations(&s, &d, rig.initial_dampers_on());
-        let expected = model_md_linear(&c, &s, &d);
+        let expected = physics_md_linear(&c, &s, &d);
         for i in 0..DOF {
             let tol = 1e-12 * expected[i].abs().max(1e-3);
             assert!(
@@ -130,11 +130,7 @@ fn bearing_moments_are_the_virtual_work_of_the_bearing_force() {
     // With only the bearing acting, the generalised forces must be those of
     // PHYSICS.md §2: ∓Fb on the discs, −l5·Fby, +l5·Fbx on LP, +l4·Fby, −l4·Fbx on HP.
     let mut c = unforced("sfd");
-    for s in [
-        &mut c.supports.lp_front,
-        &mut c.supports.lp_rear,
-        &mut c.supports.hp_front,
-    ] {
+    for s in c.supports.values_mut() {
         s.stiffness = 1e-30; // validation wants > 0; this is nothing
         s.damping = 0.0;
     }
@@ -386,7 +382,7 @@ fn film_integrals_match_adaptive_quadrature() {
 #[test]
 fn film_force_is_passive_in_every_state() {
     let c = RigConfig::preset("sfd", &[]).unwrap();
-    let d = SqueezeFilmDamper::new(&c.dampers.hp_front, &c.dampers.wall);
+    let d = SqueezeFilmDamper::new(&c.dampers["hp_front"], &c.dampers.wall);
     let mut rng = ChaCha8Rng::seed_from_u64(9);
     for _ in 0..20_000 {
         let e = 0.95 * d.clearance * rng.gen::<f64>();

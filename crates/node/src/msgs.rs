@@ -38,7 +38,10 @@ mod layout_tests {
 
     fn msg_dir() -> MsgDir {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../msg/msg");
-        MsgDir::new(crate::topics::PACKAGE, dir)
+        MsgDir::new(
+            rotor_session::interface::MessageType::SAMPLE_BLOCK.package(),
+            dir,
+        )
     }
 
     #[test]
@@ -57,6 +60,12 @@ mod layout_tests {
             ..Default::default()
         };
         let clock = Clock { clock: Time::ZERO };
+        let state = RigState {
+            support_names: vec!["lp_front".into()],
+            sfd_enabled: vec![true],
+            sfd_max_eccentricity: vec![0.5],
+            ..Default::default()
+        };
         let checks = [
             (
                 "SampleBlock",
@@ -72,7 +81,13 @@ mod layout_tests {
             ),
             (
                 "SfdEnable",
-                check(&src, "rotor_rig_msgs/SfdEnable", &SfdEnable::default()),
+                check(
+                    &src,
+                    "rotor_rig_msgs/SfdEnable",
+                    &SfdEnable {
+                        enabled: vec![true],
+                    },
+                ),
             ),
             (
                 "DefectCommand",
@@ -82,10 +97,7 @@ mod layout_tests {
                     &DefectCommand::default(),
                 ),
             ),
-            (
-                "RigState",
-                check(&src, "rotor_rig_msgs/RigState", &RigState::default()),
-            ),
+            ("RigState", check(&src, "rotor_rig_msgs/RigState", &state)),
             (
                 "rosgraph_msgs/Clock",
                 check(&src, "rosgraph_msgs/Clock", &clock),

@@ -90,7 +90,12 @@ impl Scenario {
         for (i, e) in self.events.iter().enumerate() {
             let n = i + 1;
             let command = match e.action {
-                Action::Sfd(s) => Planned::Command(Command::Dampers(s.by_support())),
+                Action::Sfd(s) => {
+                    let wanted = s.by_support(&config.supports).map_err(|name| {
+                        errors.invalid(e.line, format!("event {n}: no damper `{name}` on this rig"))
+                    })?;
+                    Planned::Command(Command::Dampers(wanted))
+                }
                 Action::Defect(d) => {
                     let mut p = track.at(e.at);
                     p.present = d.present;
