@@ -71,9 +71,10 @@ pub enum CommandError {
         max: f64,
     },
     /// A defect command whose geometry breaks a configuration rule.
-    #[error("defect command: {message}")]
+    #[error("{message}")]
     Defect {
-        /// The configuration rule's message (field, value, rule).
+        /// The configuration rule's message, which names the defect
+        /// command as its source (field, value, rule).
         message: String,
     },
     /// A message that could not be read as its type (wrong shape).

@@ -129,6 +129,9 @@ fn defect_changes_follow_the_configuration_rules() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("defect.depth"), "{e}");
+    // The command is named once, as the source of the rule's message.
+    assert!(e.starts_with("defect command: field `defect.depth`"), "{e}");
+    assert_eq!(e.matches("defect command").count(), 1, "{e}");
     let current = sim.rig().config.defect;
     Command::defect(false, f64::NAN, f64::NAN, f64::NAN, &current)
         .apply_to(&mut sim)

@@ -3,11 +3,21 @@
 //! session's one entry (`RigSession::submit`: validated at once, applied at
 //! the top of the next step).
 //!
+//! Every message on a command topic is the whole wanted state of its kind,
+//! so the last command wins: of the valid commands of one topic taken in a
+//! tick, only the last is submitted and the others are counted as
+//! superseded (as are the ones the inbox found replaced before they could
+//! be read, see `ros2_glue::inbox`). Every valid command is thus either
+//! applied or counted superseded (`/diagnostics`: `accepted`,
+//! `superseded`).
+//!
 //! A refusal (a rule broken, or a message that cannot be read) leaves the
 //! rig unchanged, is counted, logged at WARN with its reason and pushes the
-//! `commands` diagnostic out early. Accepted commands are logged at INFO,
-//! at most one line per topic and second, so that a peer streaming
-//! commands cannot flood the log.
+//! `commands` diagnostic out early; past a burst of
+//! [`REFUSED_LOG_BURST`] lines per topic, one WARN line per
+//! [`REFUSED_LOG_PERIOD`], and the lines held back are counted in the next.
+//! Accepted commands are logged at INFO, at most one line per topic and
+//! second, so that a peer streaming commands cannot flood the log.
 
 use std::time::Duration;
 
@@ -24,12 +34,31 @@ use crate::params::{self, LiveChange};
 use crate::rig_loop::RigLoop;
 use crate::topics::Inboxes;
 
-/// Most messages taken from one topic per tick (a flood cannot starve the
-/// simulation).
-const MAX_TAKES_PER_TICK: usize = 64;
 /// Least wall time between two INFO lines about accepted commands of one
 /// topic.
 const ACCEPTED_LOG_PERIOD: Duration = Duration::from_secs(1);
+/// WARN lines about refusals of one topic let through at once.
+pub const REFUSED_LOG_BURST: u32 = 20;
+/// Then one WARN line about refusals of one topic per this much time.
+pub const REFUSED_LOG_PERIOD: Duration = Duration::from_secs(1);
+
+/// The log limits of one command topic.
+struct TopicLog {
+    accepted: LogLimit,
+    refused: LogLimit,
+    /// Superseded since the last INFO line (that line says how many).
+    superseded: u64,
+}
+
+impl Default for TopicLog {
+    fn default() -> Self {
+        Self {
+            accepted: LogLimit::new(ACCEPTED_LOG_PERIOD),
+            refused: LogLimit::with_burst(REFUSED_LOG_BURST, REFUSED_LOG_PERIOD),
+            superseded: 0,
+        }
+    }
+}
 
 /// The one path by which a peer changes the rig: every topic command and
 /// every damper parameter comes through here.
@@ -37,15 +66,18 @@ pub fn submit(rig: &mut RigLoop, command: Command) -> Result<(), CommandError> {
     rig.submit(command)
 }
 
-/// What the command side keeps between ticks.
+/// What the command side keeps between ticks: the log limits of the three
+/// topics and of the live parameter sets.
 pub struct Commands {
-    limits: [LogLimit; 4],
+    topics: [TopicLog; 3],
+    sets: LogLimit,
 }
 
 impl Default for Commands {
     fn default() -> Self {
         Self {
-            limits: std::array::from_fn(|_| LogLimit::new(ACCEPTED_LOG_PERIOD)),
+            topics: Default::default(),
+            sets: LogLimit::new(ACCEPTED_LOG_PERIOD),
         }
     }
 }
@@ -82,7 +114,7 @@ impl AsCommand for DefectCommand {
         let location =
             DefectLocation::from_code(self.location).ok_or_else(|| CommandError::Defect {
                 message: format!(
-                    "location = {}: must be 0 (inner), 1 (outer) or 2 (roller)",
+                    "defect command: location = {}: must be 0 (inner), 1 (outer) or 2 (roller)",
                     self.location
                 ),
             })?;
@@ -134,8 +166,8 @@ fn accepted_line(c: &Command) -> String {
 
 /// Count and log a refusal; true (the diagnostics should go out early).
 #[track_caller]
-pub fn refuse(rig: &mut RigLoop, log: &Logger, reason: &str) -> bool {
-    log.warn(&format!("refused: {reason}"));
+pub fn refuse(rig: &mut RigLoop, log: &Logger, limit: &mut LogLimit, reason: &str) -> bool {
+    log.throttled(limit, Severity::Warn, &format!("refused: {reason}"));
     rig.count_refusal(reason);
     true
 }
@@ -144,43 +176,14 @@ impl Commands {
     /// Take every command received since the last tick, in topic order;
     /// true when something was refused.
     pub fn take(&mut self, rig: &mut RigLoop, inboxes: &mut Inboxes, log: &Logger) -> bool {
+        let [speed, sfd, defect] = &mut self.topics;
         let mut urgent = false;
-        urgent |= self.take_from(&mut inboxes.speed, 0, rig, log);
-        urgent |= self.take_from(&mut inboxes.sfd, 1, rig, log);
-        urgent |= self.take_from(&mut inboxes.defect, 2, rig, log);
+        urgent |= take_from(&mut inboxes.speed, speed, rig, log);
+        urgent |= take_from(&mut inboxes.sfd, sfd, rig, log);
+        urgent |= take_from(&mut inboxes.defect, defect, rig, log);
         for line in rig.scenario_refusals() {
             log.warn(&line);
             urgent = true;
-        }
-        urgent
-    }
-
-    fn take_from<M: AsCommand + serde::de::DeserializeOwned>(
-        &mut self,
-        inbox: &mut Inbox<M>,
-        limit: usize,
-        rig: &mut RigLoop,
-        log: &Logger,
-    ) -> bool {
-        let mut urgent = false;
-        for inbound in inbox.poll(MAX_TAKES_PER_TICK) {
-            match inbound {
-                Inbound::Message(m) => {
-                    let submitted = m.command(rig).and_then(|c| submit(rig, c).map(|()| c));
-                    match submitted {
-                        Ok(c) => {
-                            rig.counters.accepted += 1;
-                            log.throttled(
-                                &mut self.limits[limit],
-                                Severity::Info,
-                                &accepted_line(&c),
-                            );
-                        }
-                        Err(e) => urgent |= refuse(rig, log, &e.to_string()),
-                    }
-                }
-                Inbound::Unreadable(reason) => urgent |= refuse(rig, log, &reason),
-            }
         }
         urgent
     }
@@ -198,10 +201,63 @@ impl Commands {
             params,
             node,
             log,
-            limit: &mut self.limits[3],
+            limit: &mut self.sets,
             refused: false,
         }
     }
+}
+
+/// Judge every message waiting in `inbox` and submit the last valid one
+/// (the others are superseded); true when something was refused.
+fn take_from<M: AsCommand + serde::de::DeserializeOwned>(
+    inbox: &mut Inbox<M>,
+    topic_log: &mut TopicLog,
+    rig: &mut RigLoop,
+    log: &Logger,
+) -> bool {
+    let mut urgent = false;
+    let mut superseded = 0;
+    let mut last = None;
+    for inbound in inbox.poll() {
+        match inbound {
+            Inbound::Message(m) => {
+                match m
+                    .command(rig)
+                    .and_then(|c| c.validate(rig.sim()).map(|()| c))
+                {
+                    Ok(c) => superseded += u64::from(last.replace(c).is_some()),
+                    Err(e) => urgent |= refuse(rig, log, &mut topic_log.refused, &e.to_string()),
+                }
+            }
+            Inbound::Unreadable(reason) => {
+                urgent |= refuse(rig, log, &mut topic_log.refused, &reason)
+            }
+            Inbound::Superseded(n) => superseded += n,
+        }
+    }
+    rig.counters.superseded += superseded;
+    topic_log.superseded += superseded;
+    if let Some(c) = last {
+        match submit(rig, c) {
+            Ok(()) => {
+                rig.counters.accepted += 1;
+                let mut line = accepted_line(&c);
+                if topic_log.superseded > 0 && topic_log.accepted.ready() {
+                    line += &format!(
+                        " ({} older command(s) superseded: the last command wins)",
+                        std::mem::take(&mut topic_log.superseded)
+                    );
+                }
+                log.throttled(&mut topic_log.accepted, Severity::Info, &line);
+            }
+            Err(e) => urgent |= refuse(rig, log, &mut topic_log.refused, &e.to_string()),
+        }
+    }
+    if topic_log.refused.held() > 0 {
+        let what = format!("refused: {}", inbox.topic());
+        log.flush_held(&mut topic_log.refused, Severity::Warn, &what);
+    }
+    urgent
 }
 
 /// The node as the owner of its live parameters: the node's settings

@@ -16,6 +16,9 @@ pub struct Counters {
     pub overruns: u64,
     /// Commands accepted.
     pub accepted: u64,
+    /// Valid commands replaced by a newer one of the same kind before
+    /// they were applied (the last command wins).
+    pub superseded: u64,
     /// Commands refused.
     pub refused: u64,
     /// Reason of the last refusal.
@@ -198,6 +201,7 @@ pub fn build(c: &Counters, s: &Snapshot, marks: &mut Marks, stamp: Time) -> Diag
         hw,
         vec![
             KeyValue::new("accepted", c.accepted),
+            KeyValue::new("superseded", c.superseded),
             KeyValue::new("refused", c.refused),
             KeyValue::new("refused_last_period", new_refused),
             KeyValue::new("last_refusal", c.last_refusal.as_deref().unwrap_or("")),

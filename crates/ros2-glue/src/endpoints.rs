@@ -7,7 +7,7 @@ use ros2_client::{CreateError, MessageTypeName, Name, Node, Publisher, QosProfil
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
-use crate::inbox::{Checked, Inbox};
+use crate::inbox::{Checked, Inbox, READER_DEPTH};
 use crate::qos;
 use crate::ros_args::RosArgs;
 
@@ -137,7 +137,7 @@ impl<'a> Endpoints<'a> {
 
     /// A command inbox on `relative` (see [`crate::inbox`]): a reliable
     /// subscription keeping last `depth`, and the best-effort one beside it
-    /// that is read.
+    /// that is read, keeping last [`READER_DEPTH`].
     pub fn inbox<M: DeserializeOwned + 'static>(
         &mut self,
         relative: &str,
@@ -158,7 +158,7 @@ impl<'a> Endpoints<'a> {
         let reader = create(
             self.node,
             qos::sensor_data().history(ros2_client::qos::History::KeepLast {
-                depth: depth.max(64),
+                depth: READER_DEPTH.max(depth),
             }),
         )?;
         Ok(Inbox::new(full, reader, reliable))

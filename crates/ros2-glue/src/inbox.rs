@@ -17,15 +17,30 @@
 //! best-effort reader also gets what the reliable protocol recovered, but
 //! it never waits for a sample that will not come.
 //!
+//! Each message on a command topic is the whole wanted state of its kind
+//! (a speed, the dampers, the defect), so **the newest command wins**: a
+//! sample older than one already delivered from the same publisher (a late
+//! repair) is reported as [`Inbound::Superseded`], not delivered, and so
+//! are samples that newer ones pushed out of the reader's history
+//! ([`READER_DEPTH`]) before a poll took them. Nothing valid is reported
+//! as unreadable: the reader is drained at every poll, and a poll that
+//! takes a full history's worth marks the gaps it finds as overflow.
+//!
 //! What cannot be read is reported, never dropped silently:
 //! - a payload that is not the message type (wrong size or content) comes
 //!   through the decoder as a refusal with its reason;
 //! - a sample that never arrived readable shows as a gap in its publisher's
 //!   sequence numbers that is still open after [`GAP_TIMEOUT`] (longer than
 //!   a reliable retransmission takes), or, when it was the publisher's very
-//!   first sample, as a sample the reliable reader never confirms.
+//!   first sample, as a sample the reliable reader never confirms. That is
+//!   an empty or cut payload, or a sample lost on the way that its
+//!   publisher no longer holds (its history is shorter than the loss).
+//!
+//! Every table is bounded: [`MAX_OPEN_GAPS`] per publisher,
+//! [`MAX_PUBLISHERS`] publishers, [`MAX_UNATTRIBUTED`] undecodable samples
+//! waiting to be matched with their gaps.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 use std::marker::PhantomData;
 use std::time::{Duration, Instant};
 
@@ -37,8 +52,27 @@ use serde::de::{DeserializeOwned, DeserializeSeed, Deserializer};
 /// repeat a lost sample (Fast DDS heartbeats every 3 s by default).
 pub const GAP_TIMEOUT: Duration = Duration::from_secs(5);
 
+/// History depth of the reader that is read: the samples a command topic
+/// holds between two polls before the oldest are pushed out (superseded).
+/// 0.2 s of a 10 kHz stream; about 250 bytes of cache each.
+pub const READER_DEPTH: usize = 2048;
+
+/// Most samples taken from the reader per poll: more than its history
+/// holds, so that one poll empties it even while samples keep coming.
+const TAKE_PER_POLL: usize = 2 * READER_DEPTH;
+
 /// Most samples read from the confirming reader per poll.
-const CONFIRM_PER_POLL: usize = 1024;
+const CONFIRM_PER_POLL: usize = 2 * READER_DEPTH;
+
+/// Most open gaps kept per publisher; beyond, the oldest is reported at
+/// once.
+pub const MAX_OPEN_GAPS: usize = 1024;
+
+/// Most publishers tracked; beyond, those with no open gap are forgotten.
+pub const MAX_PUBLISHERS: usize = 4096;
+
+/// Most undecodable samples kept to be matched with the gaps they leave.
+pub const MAX_UNATTRIBUTED: usize = 4096;
 
 /// A sample as the decoder left it: the message, or why it is not one.
 pub type Checked<M> = Result<M, String>;
@@ -76,65 +110,120 @@ pub enum Inbound<M> {
     /// Something that came (or should have come) and cannot be used; the
     /// text names the topic and the reason.
     Unreadable(String),
+    /// This many readable samples that a newer one of the same topic
+    /// replaced before they could be delivered (the newest wins).
+    Superseded(u64),
 }
 
-/// Open gaps of one publisher: first missing → (last missing, since).
+/// An open gap: its last missing sequence number, since when, and whether
+/// it opened in a poll that found the reader's history full (its samples
+/// were then most likely pushed out by newer ones).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Gap {
+    end: i64,
+    since: Instant,
+    overflow: bool,
+}
+
+/// What became of a gap that stayed open.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Expired {
+    first: i64,
+    last: i64,
+    overflow: bool,
+}
+
+impl Expired {
+    fn count(&self) -> u64 {
+        u64::try_from(self.last - self.first + 1).unwrap_or(1)
+    }
+}
+
+/// Where a sample stands among its publisher's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Order {
+    /// Newer than any seen before: deliver it.
+    Newest,
+    /// Older than one seen before (a late repair): the newer one won.
+    Late,
+}
+
+/// Open gaps of one publisher: first missing → gap.
 #[derive(Debug, Default)]
 struct Track {
     first: i64,
     first_seen: Option<Instant>,
     last: i64,
-    missing: BTreeMap<i64, (i64, Instant)>,
+    missing: BTreeMap<i64, Gap>,
     confirmed: Option<i64>,
     start_reported: bool,
 }
 
 impl Track {
-    /// Record sample `sn`; a jump opens a gap.
-    fn saw(&mut self, sn: i64, now: Instant) {
+    /// Record sample `sn`; a jump opens a gap (marked `overflow` when the
+    /// reader's history was found full).
+    fn saw(&mut self, sn: i64, now: Instant, overflow: bool) -> Order {
         if self.first_seen.is_none() {
             self.first = sn;
             self.first_seen = Some(now);
             self.last = sn;
-            return;
+            return Order::Newest;
         }
         if sn > self.last {
             if sn > self.last + 1 {
-                self.missing.insert(self.last + 1, (sn - 1, now));
+                self.missing.insert(
+                    self.last + 1,
+                    Gap {
+                        end: sn - 1,
+                        since: now,
+                        overflow,
+                    },
+                );
             }
             self.last = sn;
+            Order::Newest
         } else {
             self.fill(sn);
+            Order::Late
         }
     }
 
     /// A late sample closes its place in a gap.
     fn fill(&mut self, sn: i64) {
-        let Some((&start, &(end, since))) = self.missing.range(..=sn).next_back() else {
+        let Some((&start, &gap)) = self.missing.range(..=sn).next_back() else {
             return;
         };
-        if sn > end {
+        if sn > gap.end {
             return;
         }
         self.missing.remove(&start);
         if start < sn {
-            self.missing.insert(start, (sn - 1, since));
+            self.missing.insert(start, Gap { end: sn - 1, ..gap });
         }
-        if sn < end {
-            self.missing.insert(sn + 1, (end, since));
+        if sn < gap.end {
+            self.missing.insert(sn + 1, gap);
         }
     }
 
-    /// Gaps open for longer than `timeout`, as (first, last) ranges.
-    fn expired(&mut self, now: Instant, timeout: Duration) -> Vec<(i64, i64)> {
+    /// Gaps open for longer than `timeout`, and the oldest beyond
+    /// [`MAX_OPEN_GAPS`].
+    fn expired(&mut self, now: Instant, timeout: Duration) -> Vec<Expired> {
+        let excess = self.missing.len().saturating_sub(MAX_OPEN_GAPS);
         let old: Vec<i64> = self
             .missing
             .iter()
-            .filter(|(_, (_, since))| now.saturating_duration_since(*since) >= timeout)
-            .map(|(s, _)| *s)
+            .enumerate()
+            .filter(|(i, (_, g))| *i < excess || now.saturating_duration_since(g.since) >= timeout)
+            .map(|(_, (s, _))| *s)
             .collect();
         old.into_iter()
-            .filter_map(|s| self.missing.remove(&s).map(|(e, _)| (s, e)))
+            .filter_map(|first| {
+                self.missing.remove(&first).map(|g| Expired {
+                    first,
+                    last: g.end,
+                    overflow: g.overflow,
+                })
+            })
             .collect()
     }
 
@@ -160,7 +249,7 @@ pub struct Inbox<M: 'static> {
     reader: Subscription<Checked<M>>,
     reliable: Subscription<Checked<M>>,
     publishers: BTreeMap<Gid, Track>,
-    unattributed: Vec<Instant>,
+    unattributed: VecDeque<Instant>,
     timeout: Duration,
 }
 
@@ -177,7 +266,7 @@ impl<M: DeserializeOwned + 'static> Inbox<M> {
             reader,
             reliable,
             publishers: BTreeMap::new(),
-            unattributed: Vec::new(),
+            unattributed: VecDeque::new(),
             timeout: GAP_TIMEOUT,
         }
     }
@@ -192,35 +281,59 @@ impl<M: DeserializeOwned + 'static> Inbox<M> {
         &self.reliable
     }
 
-    /// Take up to `max` samples, then report what never arrived readable.
-    pub fn poll(&mut self, max: usize) -> Vec<Inbound<M>> {
+    /// Take every sample waiting (the newest of each publisher delivered,
+    /// older ones superseded), then report what never arrived readable.
+    pub fn poll(&mut self) -> Vec<Inbound<M>> {
         let now = Instant::now();
-        let mut out = Vec::new();
-        for _ in 0..max {
+        let mut taken = Vec::new();
+        let mut decode_errors = Vec::new();
+        for _ in 0..TAKE_PER_POLL {
             match self.reader.take_seed(Lenient::<M>::default()) {
                 Ok(None) => break,
-                Ok(Some((checked, info))) => {
-                    self.track(&info, now);
-                    out.push(match checked {
-                        Ok(m) => Inbound::Message(m),
-                        Err(reason) => Inbound::Unreadable(format!(
-                            "{}: malformed message refused: {reason}",
-                            self.topic
-                        )),
-                    });
-                }
-                Err(e) => {
-                    // Not even decodable (an unknown representation): no
-                    // publisher, no sequence number. Its gap will show up
-                    // later and is then counted here, not twice.
-                    self.unattributed.push(now);
-                    out.push(Inbound::Unreadable(format!(
-                        "{}: malformed message refused: {e:?}",
-                        self.topic
-                    )));
-                }
+                Ok(Some(sample)) => taken.push(sample),
+                // Not even decodable (an unknown representation): no
+                // publisher, no sequence number. Its gap will show up
+                // later and is then counted here, not twice.
+                Err(e) => decode_errors.push(format!("{e:?}")),
             }
         }
+        // A full history's worth in one poll: the oldest may have been
+        // pushed out by newer ones before this poll came.
+        let overflow = taken.len() + decode_errors.len() >= READER_DEPTH;
+        let mut out = Vec::with_capacity(taken.len() + decode_errors.len());
+        let mut late = 0;
+        for (checked, info) in taken {
+            let order = self.track(&info, now, overflow);
+            match checked {
+                Ok(_) if order == Order::Late => late += 1,
+                Ok(m) => out.push(Inbound::Message(m)),
+                Err(reason) => out.push(Inbound::Unreadable(format!(
+                    "{}: malformed message refused: {reason}",
+                    self.topic
+                ))),
+            }
+        }
+        for e in decode_errors {
+            if self.unattributed.len() >= MAX_UNATTRIBUTED {
+                self.unattributed.pop_front();
+            }
+            self.unattributed.push_back(now);
+            out.push(Inbound::Unreadable(format!(
+                "{}: malformed message refused: {e}",
+                self.topic
+            )));
+        }
+        if late > 0 {
+            out.push(Inbound::Superseded(late));
+        }
+        self.confirm();
+        self.report_missing(now, &mut out);
+        out
+    }
+
+    /// Note what the reliable reader has delivered (it confirms that a
+    /// publisher's first samples were readable).
+    fn confirm(&mut self) {
         for _ in 0..CONFIRM_PER_POLL {
             match self.reliable.take_seed(Lenient::<M>::default()) {
                 Ok(Some((_, info))) => {
@@ -228,39 +341,43 @@ impl<M: DeserializeOwned + 'static> Inbox<M> {
                     let sn = info.sequence_number();
                     t.confirmed = Some(t.confirmed.map_or(sn, |c| c.max(sn)));
                 }
-                // Errors were reported from the reader above.
+                // Errors were reported from the reader.
                 Ok(None) | Err(_) => break,
             }
         }
-        self.report_missing(now, &mut out);
-        out
     }
 
-    fn track(&mut self, info: &MessageInfo, now: Instant) {
+    fn track(&mut self, info: &MessageInfo, now: Instant, overflow: bool) -> Order {
         self.publishers
             .entry(info.publisher_gid())
             .or_default()
-            .saw(info.sequence_number(), now);
+            .saw(info.sequence_number(), now, overflow)
     }
 
     fn report_missing(&mut self, now: Instant, out: &mut Vec<Inbound<M>>) {
         let timeout = self.timeout;
-        self.unattributed
-            .retain(|t| now.saturating_duration_since(*t) < 2 * timeout);
+        while self
+            .unattributed
+            .front()
+            .is_some_and(|t| now.saturating_duration_since(*t) >= 2 * timeout)
+        {
+            self.unattributed.pop_front();
+        }
+        let mut superseded = 0;
         for (gid, t) in self.publishers.iter_mut() {
-            let mut lost: Vec<(String, u64)> = t
-                .expired(now, timeout)
-                .into_iter()
-                .map(|(a, b)| {
-                    let n = u64::try_from(b - a + 1).unwrap_or(1);
-                    let which = if a == b {
-                        format!("sequence number {a}")
-                    } else {
-                        format!("sequence numbers {a}..{b}")
-                    };
-                    (which, n)
-                })
-                .collect();
+            let mut lost: Vec<(String, u64)> = Vec::new();
+            for gap in t.expired(now, timeout) {
+                if gap.overflow {
+                    superseded += gap.count();
+                    continue;
+                }
+                let which = if gap.first == gap.last {
+                    format!("sequence number {}", gap.first)
+                } else {
+                    format!("sequence numbers {}..{}", gap.first, gap.last)
+                };
+                lost.push((which, gap.count()));
+            }
             if t.stalled_at_start(now, timeout) {
                 lost.push((format!("before sequence number {}", t.first), 1));
             }
@@ -271,14 +388,18 @@ impl<M: DeserializeOwned + 'static> Inbox<M> {
                 for _ in 0..left {
                     out.push(Inbound::Unreadable(format!(
                         "{}: a message from publisher {gid:?} ({which}) never arrived readable \
-                         (empty or cut payload): refused",
+                         (an empty or cut payload, or lost on the way and no longer held by \
+                         its publisher): refused",
                         self.topic
                     )));
                 }
             }
         }
+        if superseded > 0 {
+            out.push(Inbound::Superseded(superseded));
+        }
         // Publishers long gone stay at a few bytes each; bound the table.
-        if self.publishers.len() > 4096 {
+        if self.publishers.len() > MAX_PUBLISHERS {
             self.publishers.retain(|_, t| !t.missing.is_empty());
         }
     }
@@ -288,24 +409,65 @@ impl<M: DeserializeOwned + 'static> Inbox<M> {
 mod tests {
     use super::*;
 
+    fn gap(end: i64, since: Instant) -> Gap {
+        Gap {
+            end,
+            since,
+            overflow: false,
+        }
+    }
+
     #[test]
     fn gaps_open_fill_and_expire() {
         let t0 = Instant::now();
         let mut t = Track::default();
-        t.saw(1, t0);
-        t.saw(2, t0);
-        t.saw(6, t0); // 3..5 missing
+        assert_eq!(t.saw(1, t0, false), Order::Newest);
+        t.saw(2, t0, false);
+        t.saw(6, t0, false); // 3..5 missing
         assert_eq!(t.missing.len(), 1);
-        t.saw(4, t0); // late: 3 and 5 remain
-        assert_eq!(t.missing.get(&3), Some(&(3, t0)));
-        assert_eq!(t.missing.get(&5), Some(&(5, t0)));
+        assert_eq!(t.saw(4, t0, false), Order::Late); // 3 and 5 remain
+        assert_eq!(t.missing.get(&3), Some(&gap(3, t0)));
+        assert_eq!(t.missing.get(&5), Some(&gap(5, t0)));
         assert!(t.expired(t0, Duration::from_secs(1)).is_empty());
         let later = t0 + Duration::from_secs(2);
+        let e = |first, last| Expired {
+            first,
+            last,
+            overflow: false,
+        };
         assert_eq!(
             t.expired(later, Duration::from_secs(1)),
-            vec![(3, 3), (5, 5)]
+            vec![e(3, 3), e(5, 5)]
         );
         assert!(t.missing.is_empty());
+    }
+
+    #[test]
+    fn a_gap_found_in_a_full_poll_stays_marked_when_it_is_split() {
+        let t0 = Instant::now();
+        let mut t = Track::default();
+        t.saw(1, t0, false);
+        t.saw(11, t0, true); // 2..10 pushed out of a full history
+        t.saw(5, t0, false); // one of them repaired late
+        let later = t0 + GAP_TIMEOUT;
+        let gaps = t.expired(later, GAP_TIMEOUT);
+        assert_eq!(gaps.iter().map(Expired::count).sum::<u64>(), 8);
+        assert!(gaps.iter().all(|g| g.overflow), "{gaps:?}");
+    }
+
+    #[test]
+    fn open_gaps_are_bounded() {
+        let t0 = Instant::now();
+        let mut t = Track::default();
+        // Every other sequence number missing: one gap each.
+        for k in 0..(MAX_OPEN_GAPS as i64 + 10) {
+            t.saw(2 * k + 1, t0, false);
+        }
+        assert_eq!(t.missing.len(), MAX_OPEN_GAPS + 9);
+        let early = t.expired(t0, GAP_TIMEOUT);
+        assert_eq!(early.len(), 9, "the oldest beyond the bound, at once");
+        assert_eq!(early[0].first, 2);
+        assert_eq!(t.missing.len(), MAX_OPEN_GAPS);
     }
 
     #[test]
@@ -313,16 +475,16 @@ mod tests {
         let t0 = Instant::now();
         let later = t0 + Duration::from_secs(10);
         let mut t = Track::default();
-        t.saw(2, t0);
+        t.saw(2, t0, false);
         assert!(!t.stalled_at_start(t0, GAP_TIMEOUT));
         assert!(t.stalled_at_start(later, GAP_TIMEOUT));
         assert!(!t.stalled_at_start(later, GAP_TIMEOUT), "reported once");
         let mut ok = Track::default();
-        ok.saw(2, t0);
+        ok.saw(2, t0, false);
         ok.confirmed = Some(2);
         assert!(!ok.stalled_at_start(later, GAP_TIMEOUT));
         let mut first = Track::default();
-        first.saw(1, t0);
+        first.saw(1, t0, false);
         assert!(!first.stalled_at_start(later, GAP_TIMEOUT));
     }
 

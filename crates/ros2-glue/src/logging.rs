@@ -106,9 +106,9 @@ impl Logger {
         self.log_at(Severity::Error, msg, Location::caller())
     }
 
-    /// Log `msg` at `sev` unless `limit` has let a line through within its
-    /// period; the lines held back are counted and the next line that goes
-    /// through says how many (a flood of peers must not flood the log).
+    /// Log `msg` at `sev` unless `limit` has used up its lines for now;
+    /// the lines held back are counted and the next line that goes through
+    /// says how many (a flood of peers must not flood the log).
     #[track_caller]
     pub fn throttled(&self, limit: &mut LogLimit, sev: Severity, msg: &str) {
         let at = Location::caller();
@@ -120,12 +120,29 @@ impl Logger {
             }
         }
     }
+
+    /// When `limit` holds lines back and would let one through now, say
+    /// how many, as `what: N similar lines held back` (so that the count of
+    /// a flood that stopped is not lost).
+    #[track_caller]
+    pub fn flush_held(&self, limit: &mut LogLimit, sev: Severity, what: &str) {
+        if limit.held() == 0 || !limit.ready() {
+            return;
+        }
+        if let Some(held) = limit.admit() {
+            let line = format!("{what}: {held} similar lines held back");
+            self.log_at(sev, &line, Location::caller());
+        }
+    }
 }
 
-/// At most one log line per period ([`Logger::throttled`]).
+/// A token bucket of log lines ([`Logger::throttled`]): up to `burst` at
+/// once, then one per period.
 #[derive(Debug, Clone)]
 pub struct LogLimit {
     period: Duration,
+    burst: f64,
+    tokens: f64,
     last: Option<Instant>,
     held: u64,
 }
@@ -133,24 +150,48 @@ pub struct LogLimit {
 impl LogLimit {
     /// One line per `period`.
     pub fn new(period: Duration) -> Self {
+        Self::with_burst(1, period)
+    }
+
+    /// `burst` lines at once (at least one), then one per `period`.
+    pub fn with_burst(burst: u32, period: Duration) -> Self {
+        let burst = f64::from(burst.max(1));
         Self {
             period,
+            burst,
+            tokens: burst,
             last: None,
             held: 0,
         }
     }
 
+    fn refill(&mut self, now: Instant) {
+        if let Some(last) = self.last {
+            let earned = if self.period.is_zero() {
+                self.burst
+            } else {
+                now.saturating_duration_since(last).as_secs_f64() / self.period.as_secs_f64()
+            };
+            self.tokens = (self.tokens + earned).min(self.burst);
+        }
+        self.last = Some(now);
+    }
+
+    /// Whether a line would go through now (without taking it).
+    pub fn ready(&self) -> bool {
+        let mut probe = self.clone();
+        probe.refill(Instant::now());
+        probe.tokens >= 1.0
+    }
+
     /// `Some(lines held back since the last one)` when a line may go now.
     pub fn admit(&mut self) -> Option<u64> {
-        let now = Instant::now();
-        if self
-            .last
-            .is_some_and(|t| now.saturating_duration_since(t) < self.period)
-        {
+        self.refill(Instant::now());
+        if self.tokens < 1.0 {
             self.held += 1;
             return None;
         }
-        self.last = Some(now);
+        self.tokens -= 1.0;
         Some(std::mem::take(&mut self.held))
     }
 
@@ -174,6 +215,23 @@ mod tests {
         let mut free = LogLimit::new(Duration::ZERO);
         assert_eq!(free.admit(), Some(0));
         assert_eq!(free.admit(), Some(0));
+    }
+
+    #[test]
+    fn a_burst_goes_through_then_one_line_per_period() {
+        let mut l = LogLimit::with_burst(3, Duration::from_secs(3600));
+        assert_eq!([l.admit(), l.admit(), l.admit()], [Some(0); 3]);
+        assert!(!l.ready());
+        assert_eq!(l.admit(), None);
+        assert_eq!(l.held(), 1);
+        // A short period refills: the next line carries the count.
+        let mut fast = LogLimit::with_burst(2, Duration::from_millis(20));
+        fast.admit();
+        fast.admit();
+        assert_eq!(fast.admit(), None);
+        std::thread::sleep(Duration::from_millis(30));
+        assert!(fast.ready());
+        assert_eq!(fast.admit(), Some(1));
     }
 
     #[test]

@@ -1,0 +1,290 @@
+//! The six `rcl_interfaces` parameter services, on a thread of their own:
+//! reads answered from the store at once, sets checked against the
+//! descriptors and handed to the owner.
+
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use futures::stream::{FuturesUnordered, StreamExt};
+use ros2_client::parameters::raw;
+use ros2_client::rcl_interfaces::{
+    DescribeParametersRequest, DescribeParametersResponse, GetParameterTypesRequest,
+    GetParameterTypesResponse, GetParametersRequest, GetParametersResponse, ListParametersRequest,
+    ListParametersResponse, SetParametersAtomicallyResponse, SetParametersRequest,
+    SetParametersResponse,
+};
+use ros2_client::{Name, Node, ParameterValue, Server, ServiceMapping, ServiceTypeName};
+use tokio::sync::{mpsc, oneshot};
+
+use super::replies::{Replies, MAX_WAITING};
+use super::server::SetRequest;
+use super::store::{lock, Store};
+use super::ParameterError;
+use crate::qos;
+
+type Srv<Req, Resp> = Server<Req, Resp>;
+
+/// The six services' endpoints.
+pub(super) struct Servers {
+    list: Srv<ListParametersRequest, ListParametersResponse>,
+    get: Srv<GetParametersRequest, GetParametersResponse>,
+    types: Srv<GetParameterTypesRequest, GetParameterTypesResponse>,
+    describe: Srv<DescribeParametersRequest, DescribeParametersResponse>,
+    set: Srv<SetParametersRequest, SetParametersResponse>,
+    set_atomically: Srv<SetParametersRequest, SetParametersAtomicallyResponse>,
+}
+
+fn server<Req, Resp>(
+    node: &mut Node,
+    base: &str,
+    service: &str,
+    ty: &str,
+) -> Result<Srv<Req, Resp>, ParameterError>
+where
+    Req: ros2_client::Message + Clone + 'static,
+    Resp: ros2_client::Message + 'static,
+{
+    let name = Name::new(base, service).map_err(|e| ParameterError::Name {
+        node: base.to_string(),
+        reason: e.to_string(),
+    })?;
+    node.create_server(
+        ServiceMapping::Enhanced,
+        &name,
+        &ServiceTypeName::new("rcl_interfaces", ty),
+        qos::services(),
+        qos::services(),
+    )
+    .map_err(|source| ParameterError::Service {
+        service: format!("{base}/{service}"),
+        source,
+    })
+}
+
+impl Servers {
+    pub(super) fn create(node: &mut Node) -> Result<Self, ParameterError> {
+        let base = node.fully_qualified_name();
+        Ok(Self {
+            list: server(node, &base, "list_parameters", "ListParameters")?,
+            get: server(node, &base, "get_parameters", "GetParameters")?,
+            types: server(node, &base, "get_parameter_types", "GetParameterTypes")?,
+            describe: server(node, &base, "describe_parameters", "DescribeParameters")?,
+            set: server(node, &base, "set_parameters", "SetParameters")?,
+            set_atomically: server(
+                node,
+                &base,
+                "set_parameters_atomically",
+                "SetParametersAtomically",
+            )?,
+        })
+    }
+
+    /// Serve until `stop`. Every request read is answered: reads at once,
+    /// sets when the owner has judged them (many may wait at a time).
+    ///
+    /// The readers are polled every [`POLL`] with a plain take. Replies go
+    /// out on the service's one reply topic, which every client of the
+    /// service reads; a client keeps the last 10 replies by default (the
+    /// ROS service QoS), so one with more calls in flight than that before
+    /// it spins loses replies whatever the server does (measured: 100 of
+    /// 100 requests read and answered here, half lost at clients of depth
+    /// 10, none at depth 100).
+    pub(super) async fn run(
+        self,
+        store: Arc<Mutex<Store>>,
+        sets: mpsc::Sender<SetRequest>,
+        mut stop: oneshot::Receiver<()>,
+    ) {
+        let mut pending = FuturesUnordered::new();
+        let mut replies = Replies::new(Instant::now());
+        loop {
+            self.serve_reads(&store);
+            // Sets in flight are bounded: beyond the bound, requests wait
+            // in the service's reader (keep last qos::SERVICE_DEPTH).
+            if pending.len() + replies.len() < MAX_WAITING {
+                for (id, req) in take(&self.set) {
+                    pending.push(forward(&store, &sets, id, req, false));
+                }
+                for (id, req) in take(&self.set_atomically) {
+                    pending.push(forward(&store, &sets, id, req, true));
+                }
+            }
+            // Replies are paced within a deadline (see `replies`); what was
+            // set stands meanwhile.
+            for (atomic, id, results) in replies.due(Instant::now()) {
+                self.answer_set(atomic, id, results);
+            }
+            tokio::select! {
+                _ = &mut stop => break,
+                Some(done) = pending.next() => replies.push(Instant::now(), done),
+                _ = tokio::time::sleep(POLL) => {}
+            }
+        }
+    }
+
+    /// Answer every reading request waiting now.
+    fn serve_reads(&self, store: &Mutex<Store>) {
+        // A reply that cannot be sent is the peer's loss (its call times
+        // out); there is nothing else to do with it.
+        for (id, req) in take(&self.list) {
+            let result = lock(store).list(&req.prefixes, req.depth);
+            let _ = self
+                .list
+                .send_response(id, ListParametersResponse { result });
+        }
+        for (id, req) in take(&self.get) {
+            let values = {
+                let s = lock(store);
+                req.names
+                    .iter()
+                    .map(|n| {
+                        s.entries
+                            .get(n)
+                            .map_or(ParameterValue::NotSet, |e| e.value.clone())
+                            .into()
+                    })
+                    .collect()
+            };
+            let _ = self.get.send_response(id, GetParametersResponse { values });
+        }
+        for (id, req) in take(&self.types) {
+            let values = {
+                let s = lock(store);
+                req.names
+                    .iter()
+                    .map(|n| {
+                        s.entries.get(n).map_or(raw::ParameterType::NOT_SET, |e| {
+                            e.value.to_parameter_type() as u8
+                        })
+                    })
+                    .collect()
+            };
+            let _ = self
+                .types
+                .send_response(id, GetParameterTypesResponse { values });
+        }
+        for (id, req) in take(&self.describe) {
+            let values = {
+                let s = lock(store);
+                req.names.iter().map(|n| s.describe(n)).collect()
+            };
+            let _ = self
+                .describe
+                .send_response(id, DescribeParametersResponse { values });
+        }
+    }
+
+    /// Reply to a set the owner has judged (what it did stands even if the
+    /// reply is lost).
+    fn answer_set(
+        &self,
+        atomic: bool,
+        id: ros2_client::RmwRequestId,
+        results: Vec<Result<(), String>>,
+    ) {
+        if atomic {
+            let result = atomic_result(results).into();
+            let _ = self
+                .set_atomically
+                .send_response(id, SetParametersAtomicallyResponse { result });
+        } else {
+            let results = results.into_iter().map(Into::into).collect();
+            let _ = self
+                .set
+                .send_response(id, SetParametersResponse { results });
+        }
+    }
+}
+
+/// How often the services look for requests.
+const POLL: Duration = Duration::from_millis(5);
+
+/// Most requests taken from one service per poll.
+const TAKE_PER_POLL: usize = 256;
+
+/// The requests waiting at `server` (unreadable ones are skipped: without
+/// a request id there is nobody to answer).
+fn take<Req, Resp>(server: &Srv<Req, Resp>) -> Vec<(ros2_client::RmwRequestId, Req)>
+where
+    Req: ros2_client::Message + 'static,
+    Resp: ros2_client::Message + 'static,
+{
+    let mut out = Vec::new();
+    for _ in 0..TAKE_PER_POLL {
+        match server.receive_request() {
+            Ok(Some(r)) => out.push(r),
+            Ok(None) => break,
+            Err(_) => continue,
+        }
+    }
+    out
+}
+
+/// The one result of an atomic call: the first refusal, if any.
+fn atomic_result(results: Vec<Result<(), String>>) -> Result<(), String> {
+    results.into_iter().find(|r| r.is_err()).unwrap_or(Ok(()))
+}
+
+/// Check a call against the descriptors and hand what passed to the owner;
+/// resolves to (atomic, id, a result per parameter).
+async fn forward(
+    store: &Arc<Mutex<Store>>,
+    sets: &mpsc::Sender<SetRequest>,
+    id: ros2_client::RmwRequestId,
+    req: SetParametersRequest,
+    atomic: bool,
+) -> (bool, ros2_client::RmwRequestId, Vec<Result<(), String>>) {
+    let n = req.parameter.len();
+    let mut results: Vec<Option<Result<(), String>>> = vec![None; n];
+    let mut items = Vec::new();
+    {
+        let s = lock(store);
+        for (i, p) in req.parameter.into_iter().enumerate() {
+            let value = ParameterValue::from(p.value);
+            match s.precheck(&p.name, &value) {
+                Some(reason) => results[i] = Some(Err(reason)),
+                None => items.push((i, p.name, value)),
+            }
+        }
+    }
+    let refused_here = results.iter().any(Option::is_some);
+    if items.is_empty() || (atomic && refused_here) {
+        let results = results
+            .into_iter()
+            .map(|r| r.unwrap_or(Ok(())))
+            .collect::<Vec<_>>();
+        // An atomic call with a refusal applies nothing: only the refusal
+        // is reported.
+        return (atomic, id, results);
+    }
+    let (tx, rx) = oneshot::channel();
+    let request = SetRequest {
+        items,
+        results,
+        atomic,
+        store: Arc::clone(store),
+        reply: tx,
+    };
+    let gone = vec![Err("the node is shutting down".to_string()); n];
+    if sets.send(request).await.is_err() {
+        return (atomic, id, gone);
+    }
+    match rx.await {
+        Ok(results) => (atomic, id, results),
+        Err(_) => (atomic, id, gone),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_atomic_call_reports_its_first_refusal() {
+        assert_eq!(atomic_result(vec![Ok(()), Ok(())]), Ok(()));
+        assert_eq!(
+            atomic_result(vec![Ok(()), Err("b".into()), Err("c".into())]),
+            Err("b".into())
+        );
+    }
+}
