@@ -20,6 +20,7 @@ use super::replies::{Replies, MAX_WAITING};
 use super::server::SetRequest;
 use super::store::{lock, Store};
 use super::ParameterError;
+use crate::logging::LogLimit;
 use crate::qos;
 
 type Srv<Req, Resp> = Server<Req, Resp>;
@@ -97,6 +98,7 @@ impl Servers {
     ) {
         let mut pending = FuturesUnordered::new();
         let mut replies = Replies::new(Instant::now());
+        let mut unsent = LogLimit::new(Duration::from_secs(1));
         loop {
             self.serve_reads(&store);
             // Sets in flight are bounded: beyond the bound, requests wait
@@ -112,7 +114,16 @@ impl Servers {
             // Replies are paced within a deadline (see `replies`); what was
             // set stands meanwhile.
             for (atomic, id, results) in replies.due(Instant::now()) {
-                self.answer_set(atomic, id, results);
+                if let Err(e) = self.answer_set(atomic, id, results) {
+                    // The services have no logger of the node's: stderr,
+                    // at most one line per second with a count.
+                    if let Some(held) = unsent.admit() {
+                        crate::console::eprint_line(format_args!(
+                            "[WARN] [parameter services]: a set reply could not be sent: {e} \
+                             ({held} more since the last line)"
+                        ));
+                    }
+                }
             }
             tokio::select! {
                 _ = &mut stop => break,
@@ -175,23 +186,23 @@ impl Servers {
     }
 
     /// Reply to a set the owner has judged (what it did stands even if the
-    /// reply is lost).
+    /// reply is lost); why the reply could not be sent.
     fn answer_set(
         &self,
         atomic: bool,
         id: ros2_client::RmwRequestId,
         results: Vec<Result<(), String>>,
-    ) {
+    ) -> Result<(), String> {
         if atomic {
             let result = atomic_result(results).into();
-            let _ = self
-                .set_atomically
-                .send_response(id, SetParametersAtomicallyResponse { result });
+            self.set_atomically
+                .send_response(id, SetParametersAtomicallyResponse { result })
+                .map_err(|e| format!("{e:?}"))
         } else {
             let results = results.into_iter().map(Into::into).collect();
-            let _ = self
-                .set
-                .send_response(id, SetParametersResponse { results });
+            self.set
+                .send_response(id, SetParametersResponse { results })
+                .map_err(|e| format!("{e:?}"))
         }
     }
 }
