@@ -18,7 +18,7 @@
 //! it never waits for a sample that will not come.
 //!
 //! Each message on a command topic is the whole wanted state of its kind
-//! (a speed, the dampers, the defect), so **the newest command wins**: a
+//! (a speed, a switch setting, a set point), so **the newest command wins**: a
 //! sample older than one already delivered from the same publisher (a late
 //! repair) is reported as [`Inbound::Superseded`], not delivered, and so
 //! are samples that newer ones pushed out of the reader's history
