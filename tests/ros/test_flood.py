@@ -9,6 +9,7 @@ The publisher is reliable with a history long enough to repeat what the
 loopback drops under load (a keep-last-10 publisher forgets a sample 1 ms
 after sending it at 10 kHz: what it loses on the way is its own loss)."""
 
+import re
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -103,3 +104,40 @@ def test_a_10_khz_flood_of_valid_speed_commands_loses_none(ros):
     print(f"RSS before {rss_before} kB, after {rss_after} kB")
     assert rss_after - rss_before <= RSS_MARGIN_KB, (rss_before, rss_after)
     assert rig.alive()
+
+
+def test_a_flood_of_invalid_commands_is_refused_each_with_few_log_lines_that_count_them(ros):
+    # 2000 speed commands above drive.max_lp_speed (1500 rad/s): each one
+    # refused and counted; the WARN lines come 20 at once and then one a
+    # second (commands::REFUSED_LOG_BURST, REFUSED_LOG_PERIOD), and the
+    # lines held back are counted in the later ones, so that the lines and
+    # their counts add up to every refusal.
+    n_bad = 2000
+    rig = ros.start_rig("-p", "real_time_factor:=1.0")
+    st = states(ros)
+    cmd = ros.node.create_publisher(SpeedCommand, "/rig/speed_command", PUBLISHER_QOS)
+    assert ros.spin_until(lambda: cmd.get_subscription_count() > 0, 30)
+    latest_state(ros, st, lambda s: s.sim_time_s > 0.5)
+    first = len(rig.output())
+    for i in range(n_bad):
+        cmd.publish(SpeedCommand(target_lp_speed_rad_s=1600.0 + i, ramp_rate_rad_s2=100.0, speed_ratio=0.0))
+    done = latest_state(ros, st, lambda s: s.refused_commands >= n_bad, timeout=60)
+    assert done.refused_commands == n_bad
+    assert done.target_lp_speed_rad_s == 700.0, "nothing applied"
+
+    def warn_lines():
+        return [l for l in rig.output()[first:] if l.startswith("[WARN]") and "refused:" in l]
+
+    def counted():
+        total = 0
+        for line in warn_lines():
+            held = re.search(r"(\d+) similar lines held back", line)
+            flush = re.search(r"refused: \S*speed_command: \d+ similar lines held back", line)
+            total += (0 if flush else 1) + (int(held.group(1)) if held else 0)
+        return total
+    # The last count goes out once the limit lets a line through again.
+    assert ros.spin_until(lambda: counted() == n_bad, 15), (counted(), warn_lines()[-5:])
+    lines = warn_lines()
+    print(f"{n_bad} refusals, {len(lines)} WARN lines")
+    assert len(lines) <= 40, len(lines)
+    assert all("above drive.max_lp_speed" in l or "similar lines held back" in l for l in lines)
