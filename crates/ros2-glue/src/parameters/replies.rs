@@ -8,7 +8,10 @@
 //! (one call at a time) 78–185.
 //!
 //! Pacing must not turn into an unbounded wait: replies are sent at least
-//! [`BASE_RATE`] per second, faster when the backlog would otherwise miss
+//! [`BASE_RATE`] per second, and faster than sets have been coming lately
+//! ([`KEEP_UP`] × their rate, averaged over [`RATE_TIME_CONSTANT`]), so that
+//! a sustained stream is answered as it comes while a one-off burst is
+//! spread out; faster still when the backlog would otherwise miss
 //! [`REPLY_DEADLINE`], and a reply older than the deadline goes out at
 //! once. At most [`MAX_WAITING`] replies wait; the services stop reading
 //! sets while that many are in flight.
@@ -24,6 +27,10 @@ pub(super) const BASE_RATE: f64 = 66.0;
 pub(super) const REPLY_DEADLINE: Duration = Duration::from_secs(5);
 /// Most replies waiting at a time.
 pub(super) const MAX_WAITING: usize = 1024;
+/// Time constant of the averaged rate at which sets are judged.
+const RATE_TIME_CONSTANT: Duration = Duration::from_secs(8);
+/// Replies go out this much faster than sets came lately.
+const KEEP_UP: f64 = 2.0;
 /// The shortest time left to a deadline that the rate is computed for (a
 /// reply at its deadline is sent at once anyway).
 const MIN_TIME_LEFT: Duration = Duration::from_millis(50);
@@ -33,6 +40,9 @@ pub(super) struct Replies<T> {
     waiting: VecDeque<(Instant, T)>,
     tokens: f64,
     last: Instant,
+    /// Sets judged per second, averaged, as of `pushed`.
+    arrival_rate: f64,
+    pushed: Instant,
 }
 
 impl<T> Replies<T> {
@@ -42,6 +52,8 @@ impl<T> Replies<T> {
             waiting: VecDeque::new(),
             tokens: REPLY_BURST,
             last: now,
+            arrival_rate: 0.0,
+            pushed: now,
         }
     }
 
@@ -52,19 +64,30 @@ impl<T> Replies<T> {
 
     /// A reply judged at `now`.
     pub(super) fn push(&mut self, now: Instant, reply: T) {
+        self.arrival_rate = self.arrival_rate_at(now) + 1.0 / RATE_TIME_CONSTANT.as_secs_f64();
+        self.pushed = now;
         self.waiting.push_back((now, reply));
     }
 
-    /// The rate that sends the backlog before the oldest reply's deadline,
-    /// and never less than [`BASE_RATE`].
+    /// The averaged rate of judged sets at `now` (an exponential average:
+    /// a steady stream of r per second reads r).
+    fn arrival_rate_at(&self, now: Instant) -> f64 {
+        let dt = now.saturating_duration_since(self.pushed).as_secs_f64();
+        self.arrival_rate * (-dt / RATE_TIME_CONSTANT.as_secs_f64()).exp()
+    }
+
+    /// The sending rate: [`BASE_RATE`], or [`KEEP_UP`] × the rate sets
+    /// came lately, or the rate that sends the backlog before the oldest
+    /// reply's deadline, whichever is the highest.
     fn rate(&self, now: Instant) -> f64 {
+        let steady = BASE_RATE.max(KEEP_UP * self.arrival_rate_at(now));
         let Some((oldest, _)) = self.waiting.front() else {
-            return BASE_RATE;
+            return steady;
         };
         let left = REPLY_DEADLINE
             .saturating_sub(now.saturating_duration_since(*oldest))
             .max(MIN_TIME_LEFT);
-        BASE_RATE.max(self.waiting.len() as f64 / left.as_secs_f64())
+        steady.max(self.waiting.len() as f64 / left.as_secs_f64())
     }
 
     /// The replies to send now, oldest first: those the bucket allows,
@@ -148,6 +171,7 @@ mod tests {
         let mut r = Replies::new(t0);
         let mut judged = VecDeque::new();
         let mut worst = Duration::ZERO;
+        let mut late_worst = Duration::ZERO;
         let mut most = 0;
         for k in 0..12_000u32 {
             let now = t0 + Duration::from_millis(5) * k;
@@ -159,10 +183,16 @@ mod tests {
             for at in r.due(now) {
                 assert_eq!(judged.pop_front(), Some(at), "in order");
                 worst = worst.max(now - at);
+                if now - t0 > Duration::from_secs(40) {
+                    late_worst = late_worst.max(now - at);
+                }
             }
         }
         assert!(worst <= REPLY_DEADLINE, "{worst:?}");
         assert!(most <= 100 * REPLY_DEADLINE.as_secs() as usize, "{most}");
+        // Once the averaged rate has caught up with the stream, replies go
+        // as the sets come: the last ones wait at most a poll or two.
+        assert!(late_worst <= Duration::from_millis(20), "{late_worst:?}");
     }
 
     #[test]
