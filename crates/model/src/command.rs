@@ -140,8 +140,7 @@ impl Command {
 
     /// Every damper's wanted state, in support order.
     pub fn dampers(enabled: &[bool]) -> Self {
-        let wanted: Vec<Option<bool>> = enabled.iter().map(|&b| Some(b)).collect();
-        Command::Dampers(PerSupport::from_fn(wanted.len(), |i| wanted[i]))
+        Command::Dampers(enabled.iter().map(|&b| Some(b)).collect())
     }
 
     /// An inner-ring defect command as a message gives it: with `present`

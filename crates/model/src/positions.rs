@@ -191,6 +191,23 @@ impl<T> DerefMut for PerSupport<T> {
     }
 }
 
+/// The first [`MAX_SUPPORTS`] items (a validated configuration never
+/// has more).
+impl<T: Copy + Default> FromIterator<T> for PerSupport<T> {
+    fn from_iter<I: IntoIterator<Item = T>>(iter: I) -> Self {
+        let mut items = [T::default(); MAX_SUPPORTS];
+        let mut len = 0;
+        for (slot, item) in items.iter_mut().zip(iter) {
+            *slot = item;
+            len += 1;
+        }
+        Self {
+            items,
+            len: len as u8,
+        }
+    }
+}
+
 impl<'a, T> IntoIterator for &'a PerSupport<T> {
     type Item = &'a T;
     type IntoIter = std::slice::Iter<'a, T>;
@@ -447,5 +464,7 @@ mod tests {
         assert_eq!(a.map(|x| x > 0.5).iter().filter(|&&b| b).count(), 2);
         assert_eq!(PerSupport::<bool>::from_slice(&[true; 7]), None);
         assert_ne!(PerSupport::filled(2, 0.0), PerSupport::filled(3, 0.0));
+        let capped: PerSupport<usize> = (0..10).collect();
+        assert_eq!(&*capped, &[0, 1, 2, 3, 4, 5][..MAX_SUPPORTS]);
     }
 }

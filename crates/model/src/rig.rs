@@ -260,18 +260,12 @@ impl Rig {
             r.hp.diametral_inertia,
             r.hp.diametral_inertia,
         ];
-        let positioned: Vec<Support> = s
+        let supports: PerSupport<Support> = s
             .iter()
             .map(|(p, sp)| {
                 let axial = p.axial_from_geometry.map(|f| f(g)).or(sp.axial);
                 support(point(p.rotor, axial.unwrap_or(0.0)), sp)
             })
-            .collect();
-        let supports = PerSupport::from_fn(positioned.len(), |i| positioned[i]);
-        let sfds: Vec<SqueezeFilmDamper> = config
-            .dampers
-            .by_support()
-            .map(|p| SqueezeFilmDamper::new(p, &config.dampers.wall))
             .collect();
         let mut support_moments = [SupportMoments::default(); 2];
         for sup in supports.iter() {
@@ -295,7 +289,11 @@ impl Rig {
                 &config.defect,
                 &config.defects,
             ),
-            dampers: PerSupport::from_fn(sfds.len(), |i| sfds[i]),
+            dampers: config
+                .dampers
+                .by_support()
+                .map(|p| SqueezeFilmDamper::new(p, &config.dampers.wall))
+                .collect(),
             unbalance: [
                 r.lp.mass * config.unbalance.lp_eccentricity,
                 r.hp.mass * config.unbalance.hp_eccentricity,
@@ -345,13 +343,11 @@ impl Rig {
     /// The dampers switched on in a fresh plant (the configuration's
     /// `enabled` flags), in support order.
     pub fn initial_dampers_on(&self) -> PerSupport<bool> {
-        let on: Vec<bool> = self
-            .config
+        self.config
             .dampers
             .by_support()
             .map(|p| p.enabled)
-            .collect();
-        PerSupport::from_fn(on.len(), |i| on[i])
+            .collect()
     }
 
     /// Relative displacement (dx, dy) of the rings: LP (inner) minus HP (outer).

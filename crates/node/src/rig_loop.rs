@@ -370,18 +370,10 @@ impl RigLoop {
             time_base: self.time_base.name(),
             steps: self.session.sim().steps(),
             dampers: DamperSnapshot {
-                names: {
-                    let names: Vec<&'static str> = self
-                        .session
-                        .sim()
-                        .rig()
-                        .config
-                        .supports
-                        .positions()
-                        .map(|p| p.name)
-                        .collect();
-                    PerSupport::from_fn(names.len(), |i| names[i])
-                },
+                names: (self.session.sim().rig().config.supports)
+                    .positions()
+                    .map(|p| p.name)
+                    .collect(),
                 on: self.session.sim().dampers_on(),
                 peak_eccentricity: self.session.take_journal_peaks(),
                 wall_contacts: self.session.sim().wall_contacts_by_damper(),

@@ -196,14 +196,13 @@ impl SfdSwitch {
                 return Err(p.name);
             }
         }
-        let rows: Vec<Option<bool>> = supports
+        Ok(supports
             .positions()
             .map(|p| {
                 let row = POSITIONS.iter().position(|q| q.name == p.name);
                 row.and_then(|r| self.by_position[r])
             })
-            .collect();
-        Ok(PerSupport::from_fn(rows.len(), |i| rows[i]))
+            .collect())
     }
 }
 
