@@ -7,9 +7,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 forbidden='^(rustdds|ros2-client|tokio|plotters|clap|indicatif|mio|futures) '
-rig='^(rotor-model|rotor-measurement|rotor-analysis|rotor-scenario|rotor-session|rotor-rig|rotor_rig) '
+rig='^(rotor-model|rotor-measurement|rotor-analysis|rotor-scoring|rotor-scenario|rotor-session|rotor-rig|rotor_rig) '
 status=0
-for crate in rotor-model rotor-measurement rotor-analysis rotor-scenario rotor-session; do
+for crate in rotor-model rotor-measurement rotor-analysis rotor-scoring rotor-scenario rotor-session; do
   bad=$(cargo tree -e normal -p "$crate" --prefix none 2>/dev/null | grep -E "$forbidden" | sort -u || true)
   if [[ -n "$bad" ]]; then
     echo "crate graph: $crate pulls $(echo "$bad" | tr '\n' ' ')" >&2

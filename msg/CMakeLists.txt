@@ -12,6 +12,10 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/SfdEnable.msg"
   "msg/DefectCommand.msg"
   "msg/RigState.msg"
+  "msg/DefectTruth.msg"
+  "msg/RigTruth.msg"
+  "msg/FaultReport.msg"
+  "msg/Score.msg"
   DEPENDENCIES std_msgs builtin_interfaces
 )
 

@@ -311,7 +311,7 @@ fn write_atomically(path: &Path, text: &str, tag: usize) -> Result<(), String> {
 }
 
 /// Run one job into `out`.
-fn run_job(campaign: &Campaign, job: &Job, out: &Path, ns: &str) -> Result<(), String> {
+pub fn run_job(campaign: &Campaign, job: &Job, out: &Path, ns: &str) -> Result<(), String> {
     let setup = campaign.setup(job)?;
     let scenario = campaign.scenario(job)?;
     let dir = out.join(job.bag());

@@ -6,14 +6,19 @@
 //! histories), `modes` (linearised modes, Campbell diagram), `step-study`
 //! (the RK4 step-size measurement behind the default step), `record` (a
 //! scenario into a rosbag2 bag, see docs/ROS.md), `campaign` (a matrix of
-//! recorded runs, docs/CAMPAIGNS.md).
+//! recorded runs, docs/CAMPAIGNS.md), `score` (fault reports against the
+//! truth), `play` (a bag back on the ROS 2 graph), `evaluate` (a detector
+//! scored on a campaign).
 
 #[macro_use]
 mod out;
 mod campaign;
 mod commands;
+mod evaluate;
+mod play;
 mod plot;
 mod record;
+mod score;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use rotor_session::RigSetup;
@@ -109,6 +114,12 @@ enum Command {
     Record(record::RecordArgs),
     /// A matrix of runs into labelled MCAP bags and an index (docs/CAMPAIGNS.md).
     Campaign(campaign::CampaignArgs),
+    /// Score recorded fault reports against recorded truth (README, "Scoring a detector").
+    Score(score::ScoreArgs),
+    /// Put a recorded bag (or a campaign's bags) back on the ROS 2 graph, with /clock.
+    Play(play::PlayArgs),
+    /// Score a diagnosis node on a campaign: record, play, listen, score (README, "Scoring a detector").
+    Evaluate(evaluate::EvaluateArgs),
 }
 
 /// Arguments of `sweep`.
@@ -276,6 +287,9 @@ fn main() -> ExitCode {
         Command::Envelope(args) => commands::envelope(&args),
         Command::Record(args) => record::record(&args),
         Command::Campaign(args) => campaign::campaign(&args),
+        Command::Score(args) => score::score(&args),
+        Command::Play(args) => play::play(&args),
+        Command::Evaluate(args) => evaluate::evaluate(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -33,6 +33,7 @@ mod layout_tests {
     //! of every field, recursively.
     use super::*;
     use ros2_glue::layout::{check, MsgDir};
+    use rotor_session::diagnosis::{DefectTruth, FaultReport, RigTruth, Score};
     use std::collections::BTreeMap;
     use std::path::Path;
 
@@ -85,6 +86,29 @@ mod layout_tests {
             (
                 "RigState",
                 check(&src, "rotor_rig_msgs/RigState", &RigState::default()),
+            ),
+            (
+                "DefectTruth",
+                check(&src, "rotor_rig_msgs/DefectTruth", &DefectTruth::default()),
+            ),
+            (
+                "RigTruth",
+                check(
+                    &src,
+                    "rotor_rig_msgs/RigTruth",
+                    &RigTruth {
+                        defects: vec![DefectTruth::default()],
+                        ..Default::default()
+                    },
+                ),
+            ),
+            (
+                "FaultReport",
+                check(&src, "rotor_rig_msgs/FaultReport", &FaultReport::default()),
+            ),
+            (
+                "Score",
+                check(&src, "rotor_rig_msgs/Score", &Score::default()),
             ),
             (
                 "rosgraph_msgs/Clock",

@@ -23,12 +23,15 @@
 //! - [`console`] — stdout that a closed pipe or a full device cannot make
 //!   panic;
 //! - [`bag`] — a rosbag2 MCAP writer (CDR messages, ros2msg schemas,
-//!   `metadata.yaml`).
+//!   `metadata.yaml`); [`bag_read`] — its reader (topics, QoS, messages
+//!   as recorded, CDR decoding); [`replay`] — a bag put back on the graph
+//!   under its recorded names and QoS, paced, with `/clock`.
 //!
 //! May import no crate of the rig.
 #![warn(missing_docs)]
 
 pub mod bag;
+pub mod bag_read;
 pub mod console;
 pub mod endpoints;
 pub mod inbox;
@@ -38,5 +41,6 @@ pub mod pacing;
 pub mod parameters;
 pub mod params_file;
 pub mod qos;
+pub mod replay;
 pub mod ros_args;
 pub mod ros_env;

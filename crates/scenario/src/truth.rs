@@ -45,6 +45,9 @@ pub struct GroundTruth {
     /// Slip: the relative deviation of the cage's speed over the inner
     /// ring from rolling without slip, now.
     pub cage_slip: f64,
+    /// Roller 1's spin angle χ0, with slip, wrapped to [0, 2π), rad: a
+    /// roller defect's leading edge is at χ0 + φe.
+    pub roller_spin_angle: f64,
     /// LP rotor speed, rad/s.
     pub lp_speed: f64,
     /// HP rotor speed, rad/s.
@@ -110,6 +113,7 @@ impl GroundTruth {
             defect_onset: sim.defect_onset().unwrap_or(0.0),
             cage_angle: cage_angle.rem_euclid(TAU),
             cage_slip: slip,
+            roller_spin_angle: phase.roller_spin.rem_euclid(TAU),
             lp_speed: k.lp.speed,
             hp_speed: k.hp.speed,
             lp_angle: k.lp.angle.rem_euclid(TAU),

@@ -9,6 +9,8 @@
 //!   schedule and the clock; finished messages go to an [`Outputs`] sink;
 //! - [`amplitude`] — the running disc amplitudes of the node's status line;
 //! - [`interface`] — the published messages as plain serde structs;
+//! - [`diagnosis`] — the messages of the diagnosis loop (truth, fault
+//!   reports, score) and their scoring view ([`rotor_scoring`]);
 //! - [`sweep`] — amplitude–frequency curves by continuation.
 //!
 //! May import every library crate of the rig, and no DDS, async, plotting
@@ -16,6 +18,7 @@
 #![warn(missing_docs)]
 
 pub mod amplitude;
+pub mod diagnosis;
 pub mod interface;
 pub mod session;
 pub mod setup;

@@ -1,0 +1,25 @@
+# Ground truth of the simulated rig: what a real rig would not tell a diagnosis node.
+# Published on /rig/truth at the state rate, stamped like the RigState of the same instant.
+# A detector under test must not subscribe to it (rotor-rig evaluate refuses one that does).
+
+# stamp: time of the snapshot (as RigState's); frame_id: "rig".
+std_msgs/Header header
+
+# Simulation time since start [s].
+float64 sim_time_s
+
+# Every defect present now (empty: healthy bearing), the first one first.
+DefectTruth[] defects
+
+# Actual cage angle, with slip, wrapped to [0, 2*pi) [rad].
+float64 cage_angle_rad
+# Actual slip: relative deviation of the cage's speed over the inner ring from rolling without slip.
+float64 cage_slip
+
+# Characteristic frequencies at the current speeds, without slip [Hz].
+float64 cage_freq_hz
+float64 inner_defect_freq_hz
+float64 outer_defect_freq_hz
+float64 roller_spin_freq_hz
+float64 roller_defect_freq_hz
+float64 roller_pass_freq_hz
