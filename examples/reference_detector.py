@@ -17,8 +17,7 @@ It listens to what a real rig gives: one housing accelerometer channel
    fo = Nb |fH - fc|, roller 2 fs, fc = (ri fL + ro fH)/(ri + ro),
    fs = ri ro |fH - fL| / ((ri + ro) rr);
 4. each line's height: the spectrum's largest value within ``tolerance``
-   of the line and of its second harmonic, over the median of the bins
-   1 to 10 Hz away from each (in dB, summed over the two harmonics' powers);
+   of the line, over the RMS of the spectrum between 5 Hz and 1 kHz (dB);
 5. a fault when the highest line stands ``threshold_db`` over its floor, at
    that line's location.
 
@@ -27,7 +26,7 @@ It publishes ``rotor_rig_msgs/FaultReport`` on ``/rig/fault_reports``
 NAME:=VALUE``): ``channel`` (``lp_rear_y``), ``rollers`` (8),
 ``inner_radius`` (0.058), ``outer_radius`` (0.066), ``window_s`` (2.0),
 ``period_s`` (0.5), ``band_hz`` (2000.0), ``tolerance`` (0.02),
-``threshold_db`` (10.0), ``name`` (``reference``).
+``threshold_db`` (16.0), ``name`` (``reference``).
 
 Run it with ``use_sim_time`` when the rig runs on simulated time
 (``rotor-rig evaluate`` passes ``--ros-args -p use_sim_time:=true``).
@@ -42,7 +41,7 @@ import numpy as np
 import rclpy
 import rclpy.executors
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rotor_rig_msgs.msg import FaultReport, RigState, SampleBlock
 from scipy import signal
 
@@ -89,20 +88,17 @@ def squared_envelope_spectrum(x: np.ndarray, fs: float, band: tuple[float, float
 
 
 def line_height_db(freqs: np.ndarray, spec: np.ndarray, line: float, tolerance: float) -> float:
-    """Height of ``line`` and its second harmonic over their local floors, dB."""
-    peak_power, floor_power = 0.0, 0.0
-    for h in (1, 2):
-        f0 = h * line
-        near = np.abs(freqs - f0)
-        window = near <= max(tolerance * f0, 1.5 * (freqs[1] - freqs[0]))
-        ring = (near >= 1.0) & (near <= 10.0) & ~window
-        if not np.any(window) or not np.any(ring):
-            continue
-        peak_power += float(np.max(spec[window])) ** 2
-        floor_power += float(np.median(spec[ring])) ** 2
-    if floor_power <= 0.0:
+    """Height of ``line`` over the spectrum's floor, dB: its largest value
+    within ``tolerance`` (relative) of the line over the RMS of the
+    spectrum between 5 Hz and 1 kHz."""
+    window = np.abs(freqs - line) <= max(tolerance * line, 1.5 * (freqs[1] - freqs[0]))
+    floor_band = (freqs > 5.0) & (freqs < 1000.0)
+    if not np.any(window) or not np.any(floor_band):
         return 0.0
-    return 10.0 * math.log10(max(peak_power, 1e-300) / floor_power)
+    floor = math.sqrt(float(np.mean(spec[floor_band] ** 2)))
+    if floor <= 0.0:
+        return 0.0
+    return 20.0 * math.log10(max(float(np.max(spec[window])), 1e-300) / floor)
 
 
 class ReferenceDetector(Node):
@@ -111,7 +107,7 @@ class ReferenceDetector(Node):
         p = {
             "channel": "lp_rear_y", "rollers": 8, "inner_radius": 0.058, "outer_radius": 0.066,
             "window_s": 2.0, "period_s": 0.5, "band_hz": 2000.0, "tolerance": 0.02,
-            "threshold_db": 10.0, "name": "reference",
+            "threshold_db": 16.0, "name": "reference",
         }
         for k, v in p.items():
             self.declare_parameter(k, v)
@@ -122,7 +118,10 @@ class ReferenceDetector(Node):
         self.speeds: tuple[float, float] | None = None
         self.pub = self.create_publisher(
             FaultReport, "/rig/fault_reports", QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
-        self.create_subscription(SampleBlock, "/rig/acceleration", self.on_block, qos_profile_sensor_data)
+        # Best effort as the rig offers it, with room for 10 s of blocks while a
+        # report is being computed.
+        blocks_qos = QoSProfile(depth=500, reliability=ReliabilityPolicy.BEST_EFFORT)
+        self.create_subscription(SampleBlock, "/rig/acceleration", self.on_block, blocks_qos)
         self.create_subscription(RigState, "/rig/state", self.on_state, 10)
 
     def on_state(self, msg: RigState) -> None:

@@ -7,14 +7,14 @@
 //!    is there;
 //! 2. CMD is started (`sh -c "CMD --ros-args -p use_sim_time:=true"`, its
 //!    own process group) on a private graph: its own `ROS_DOMAIN_ID`
-//!    (`--domain` + I mod 100), which evaluate joins too; run evaluate in
+//!    (`--domain` D + I mod (233 − D)), which evaluate joins too; run evaluate in
 //!    a network namespace (`unshare -n`, as `tests/ros/run.sh`) to keep
 //!    the whole graph on loopback;
-//! 3. once CMD subscribes to a played topic (at most `--startup-timeout`
-//!    s), the graph is checked: a detector that subscribes to `<ns>/truth`
-//!    is refused, the topic named (evaluate offers the topic, reliable and
-//!    transient-local so that every reader matches, and never publishes on
-//!    it; it is checked again until the job ends);
+//! 3. once CMD subscribes to a played topic and its subscriptions have
+//!    not changed for 2 s (at most `--startup-timeout` s), the graph is
+//!    checked: a detector that subscribes to `<ns>/truth` (a reader of it
+//!    among the graph's discovered readers) is refused, the topic named;
+//!    it is checked again until the job ends;
 //! 4. the bag is played (everything but `<ns>/truth`) at R× recorded time,
 //!    with `/clock`; the reports on `<ns>/fault_reports` are recorded into
 //!    `DIR/reports/job_I` (a bag) until `--grace` s after the last message;
@@ -32,11 +32,11 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use clap::Args;
-use ros2_client::{Context, Node, NodeName, NodeOptions, Publisher};
+use ros2_client::{Context, Node, NodeName, NodeOptions};
 use ros2_glue::bag::{self, BagOptions, BagWriter, OfferedQos, TopicSpec};
 use ros2_glue::bag_read::Bag;
 use ros2_glue::inbox::Inbound;
-use ros2_glue::replay::{played_qos, Player};
+use ros2_glue::replay::Player;
 use ros2_glue::ros_env::{DiscoveryConfig, DiscoveryRange};
 use rotor_scoring::{score_job, JobScore, Report};
 use rotor_session::diagnosis::FaultReport;
@@ -61,8 +61,9 @@ pub struct EvaluateArgs {
     /// Evaluate exactly job I (0-based).
     #[arg(long)]
     pub index: Option<usize>,
-    /// First ROS domain id of the private graphs (job I uses D + I mod 100).
-    #[arg(long, default_value_t = 120)]
+    /// First ROS domain id of the private graphs (job I uses D + I mod
+    /// (233 − D)).
+    #[arg(long, default_value_t = 120, value_parser = clap::value_parser!(u16).range(0..=232))]
     pub domain: u16,
     /// Wall seconds to wait for the detector to subscribe.
     #[arg(long, default_value_t = 30.0)]
@@ -77,6 +78,9 @@ pub struct EvaluateArgs {
 
 const FAULT_REPORT_MSG: &str = include_str!("../../../msg/msg/FaultReport.msg");
 const MSG_PACKAGE: &str = "rotor_rig_msgs";
+/// How long the detector's subscriptions must stay as they are before the
+/// bag starts.
+const READY_STABLE: Duration = Duration::from_secs(2);
 /// Most reports taken per poll of the inbox.
 const REPORTS_PER_POLL: usize = 256;
 
@@ -174,13 +178,10 @@ impl ReportLog {
     }
 }
 
-/// Refuse a detector that subscribes to the truth.
-fn check_truth(
-    probe: &Publisher<ros2_glue::replay::RawCdr>,
-    node: &Node,
-    topic: &str,
-) -> Result<(), String> {
-    match probe.get_subscription_count(node) {
+/// Refuse a detector that subscribes to the truth: a reader of `topic`
+/// in the graph (evaluate itself reads no truth).
+fn check_truth(node: &Node, topic: &str) -> Result<(), String> {
+    match node.subscription_count(topic) {
         0 => Ok(()),
         n => Err(format!(
             "the detector subscribes to {topic} (the ground truth; {n} subscription(s)): refused"
@@ -211,7 +212,6 @@ async fn run_one(
     let mut node = evaluator_node(&context)?;
     let player = Player::new(&mut node, &bag, std::slice::from_ref(&truth_topic))
         .map_err(|e| e.to_string())?;
-    let probe = truth_probe(&mut node, &truth_topic)?;
     let mut inbox = {
         let ros = ros2_glue::ros_args::RosArgs::default();
         let mut e =
@@ -249,10 +249,22 @@ async fn run_one(
     };
 
     let mut detector = Detector::start(&args.detector, domain)?;
-    // Ready: the detector has subscribed to a played topic, and discovery
-    // had a moment more to show all of its readers.
+    // Ready: the detector has subscribed to a played topic, and what it
+    // subscribes to has not changed for READY_STABLE (discovery has shown
+    // all of its readers). Counted from the graph (discovered readers by
+    // topic name): /clock is left out, every node reads it.
+    let watched: Vec<String> = player
+        .topics()
+        .filter(|t| *t != "/clock")
+        .map(str::to_string)
+        .collect();
+    let readers = |node: &Node| -> Vec<usize> {
+        watched.iter().map(|t| node.subscription_count(t)).collect()
+    };
     let start = Instant::now();
     let limit = Duration::from_secs_f64(args.startup_timeout);
+    let mut seen = readers(&node);
+    let mut stable_since = Instant::now();
     loop {
         if !detector.running() {
             return Err(format!(
@@ -260,7 +272,11 @@ async fn run_one(
                 job.index
             ));
         }
-        if player.subscribers(&node).iter().any(|(_, n)| *n > 0) {
+        let now = readers(&node);
+        if now != seen {
+            seen = now;
+            stable_since = Instant::now();
+        } else if seen.iter().any(|n| *n > 0) && stable_since.elapsed() >= READY_STABLE {
             break;
         }
         if start.elapsed() > limit {
@@ -271,8 +287,7 @@ async fn run_one(
         }
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
-    tokio::time::sleep(Duration::from_millis(1500)).await;
-    check_truth(&probe, &node, &truth_topic)?;
+    check_truth(&node, &truth_topic)?;
 
     let play = player.play(&bag, args.rate);
     tokio::pin!(play);
@@ -282,7 +297,7 @@ async fn run_one(
             result = &mut play => break result.map_err(|e| e.to_string())?,
             _ = poll.tick() => {
                 log.take(inbox.poll(REPORTS_PER_POLL))?;
-                check_truth(&probe, &node, &truth_topic)?;
+                check_truth(&node, &truth_topic)?;
             }
         }
     };
@@ -322,29 +337,6 @@ fn evaluator_node(context: &Context) -> Result<Node, String> {
         }
     });
     Ok(node)
-}
-
-/// A publisher on the truth topic that never publishes: its matched
-/// subscriptions are the detector's readers of the truth.
-fn truth_probe(
-    node: &mut Node,
-    topic: &str,
-) -> Result<Publisher<ros2_glue::replay::RawCdr>, String> {
-    let name = ros2_client::Name::parse(topic).map_err(|e| format!("{topic}: {e}"))?;
-    let q = played_qos(Some(OfferedQos {
-        depth: 1,
-        reliability: bag::Reliability::Reliable,
-        durability: bag::Durability::TransientLocal,
-    }));
-    let t = node
-        .create_topic(
-            &name,
-            ros2_client::MessageTypeName::new(MSG_PACKAGE, "RigTruth"),
-            &q,
-        )
-        .map_err(|e| format!("{topic}: {e:?}"))?;
-    node.create_publisher(&t, Some(q))
-        .map_err(|e| format!("{topic}: {e:?}"))
 }
 
 /// A job's row file.
@@ -409,7 +401,9 @@ pub fn evaluate(args: &EvaluateArgs) -> Result<(), String> {
         if !bag_dir.join("metadata.yaml").exists() {
             run_job(&campaign, job, &args.out, &args.ns)?;
         }
-        let domain = args.domain + (job.index % 100) as u16;
+        // Domains D, D+1, … up to 232 (ROS 2's last), then round again.
+        let span = 233 - usize::from(args.domain);
+        let domain = args.domain + (job.index % span) as u16;
         let started = Instant::now();
         let score = runtime.block_on(run_one(args, job, &bag_dir, domain))?;
         errln!(

@@ -22,6 +22,7 @@ use ros2_glue::bag::{
 };
 use rotor_measurement::Quantity;
 use rotor_scenario::Scenario;
+use rotor_session::diagnosis::RigTruth;
 use rotor_session::interface::{Clock, RigState, SampleBlock, Topic};
 use rotor_session::session::{Outputs, RigSession};
 use rotor_session::RigSetup;
@@ -58,6 +59,8 @@ pub struct RecordArgs {
 
 const SAMPLE_BLOCK_MSG: &str = include_str!("../../../msg/msg/SampleBlock.msg");
 const RIG_STATE_MSG: &str = include_str!("../../../msg/msg/RigState.msg");
+const RIG_TRUTH_MSG: &str = include_str!("../../../msg/msg/RigTruth.msg");
+const DEFECT_TRUTH_MSG: &str = include_str!("../../../msg/msg/DefectTruth.msg");
 
 /// The `ros2msg` schema of a topic's type: its definition, then each
 /// dependency under `MSG: pkg/Type`, separated as rosbag2 does.
@@ -70,6 +73,14 @@ pub fn schema(topic: Topic) -> String {
         }
         Topic::State => bag::ros2msg_schema(RIG_STATE_MSG, &[header, time]),
         Topic::Clock => bag::ros2msg_schema(bag::ROSGRAPH_MSGS_CLOCK, &[time]),
+        Topic::Truth => bag::ros2msg_schema(
+            RIG_TRUTH_MSG,
+            &[
+                header,
+                time,
+                ("rotor_rig_msgs/DefectTruth", DEFECT_TRUTH_MSG),
+            ],
+        ),
     }
 }
 
@@ -117,6 +128,9 @@ impl Outputs for BagSink {
     }
     fn clock(&mut self, msg: Clock) {
         self.write(Topic::Clock, msg.clock.to_nanos(), &msg);
+    }
+    fn truth(&mut self, msg: RigTruth) {
+        self.write(Topic::Truth, msg.header.stamp.to_nanos(), &msg);
     }
 }
 

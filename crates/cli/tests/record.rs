@@ -83,6 +83,7 @@ fn a_recorded_bag_holds_the_node_topics_with_exact_counts_and_stamps() {
         ("/rig/acceleration", (25, "rotor_rig_msgs/msg/SampleBlock")),
         ("/rig/state", (11, "rotor_rig_msgs/msg/RigState")),
         ("/clock", (50, "rosgraph_msgs/msg/Clock")),
+        ("/rig/truth", (11, "rotor_rig_msgs/msg/RigTruth")),
     ]
     .into_iter()
     .collect();
@@ -96,7 +97,8 @@ fn a_recorded_bag_holds_the_node_topics_with_exact_counts_and_stamps() {
         assert_eq!(schema.encoding, "ros2msg");
         assert_eq!(ch.message_encoding, "cdr");
         let qos = &ch.metadata["offered_qos_profiles"];
-        let reliable = ch.topic.ends_with("state") || ch.topic == "/clock";
+        let reliable =
+            ch.topic.ends_with("state") || ch.topic.ends_with("truth") || ch.topic == "/clock";
         assert!(
             qos.contains(if reliable {
                 "reliability: reliable"
@@ -157,7 +159,7 @@ fn a_recorded_bag_holds_the_node_topics_with_exact_counts_and_stamps() {
     assert_eq!(info["version"], 9);
     assert_eq!(info["storage_identifier"], "mcap");
     assert_eq!(info["relative_file_paths"][0], "bag_0.mcap");
-    assert_eq!(info["message_count"], 25 + 25 + 11 + 50);
+    assert_eq!(info["message_count"], 25 + 25 + 11 + 50 + 11);
     assert_eq!(info["starting_time"]["nanoseconds_since_epoch"], 0);
     assert_eq!(info["duration"]["nanoseconds"], 500_000_000);
     for t in info["topics_with_message_count"].as_sequence().unwrap() {

@@ -18,6 +18,7 @@ mod msgs;
 mod params;
 mod rig_loop;
 mod run;
+mod scoring;
 mod topics;
 
 use std::process::ExitCode;

@@ -13,6 +13,7 @@
 use ros2_client::Message;
 use serde::{Deserialize, Serialize};
 
+pub use rotor_session::diagnosis::{FaultReport, RigTruth, Score};
 pub use rotor_session::interface::{
     Clock, DefectCommand, DiagnosticArray, DiagnosticStatus, Header, KeyValue, RigState,
     SampleBlock, SfdEnable, SpeedCommand, Time,
@@ -33,7 +34,7 @@ mod layout_tests {
     //! of every field, recursively.
     use super::*;
     use ros2_glue::layout::{check, MsgDir};
-    use rotor_session::diagnosis::{DefectTruth, FaultReport, RigTruth, Score};
+    use rotor_session::diagnosis::DefectTruth;
     use std::collections::BTreeMap;
     use std::path::Path;
 

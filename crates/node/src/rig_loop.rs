@@ -22,6 +22,7 @@ use rotor_session::{BlowUpAction, NodeConfig, RigSetup};
 
 use crate::diagnostics::{self, Counters, DamperSnapshot, Marks, Snapshot};
 use crate::msgs::{self, Ros};
+use crate::scoring::NodeScore;
 use crate::topics::Publishers;
 
 /// Resets that blow up again before a single block is complete; after this
@@ -69,6 +70,8 @@ pub struct RigLoop {
     last_blow_up_log: Option<Instant>,
     sample_rate_hz: f64,
     block_size: u32,
+    /// The fault reports scored against the truth.
+    pub score: NodeScore,
 }
 
 impl RigLoop {
@@ -98,6 +101,7 @@ impl RigLoop {
             last_blow_up_log: None,
             sample_rate_hz: setup.acquisition.sample_rate_hz,
             block_size: setup.acquisition.block_size,
+            score: NodeScore::default(),
         })
     }
 
@@ -240,6 +244,7 @@ impl RigLoop {
             amp_status: &mut self.amp_status,
             amp_diag: &mut self.amp_diag,
             clock: clock && self.time_base == TimeBase::Sim,
+            score: &mut self.score,
         };
         let result = self.session.tick(steps, &mut sink);
         // Commands and the scenario's events act on the plant: the
@@ -382,7 +387,12 @@ impl RigLoop {
                 BlowUpAction::Reset => "reset",
             },
         };
-        let arr = diagnostics::build(&self.counters, &snap, &mut self.marks, stamp);
+        let mut arr = diagnostics::build(&self.counters, &snap, &mut self.marks, stamp);
+        let prefix = self.node_name.trim_start_matches('/').replace('/', ": ");
+        arr.status.push(
+            self.score
+                .status(format!("{prefix}: diagnosis"), &self.node_name),
+        );
         self.counters.max_abs_displacement = 0.0;
         arr
     }
@@ -395,6 +405,7 @@ struct Sink<'a> {
     amp_status: &'a mut AmplitudeMeter,
     amp_diag: &'a mut AmplitudeMeter,
     clock: bool,
+    score: &'a mut NodeScore,
 }
 
 impl Outputs for Sink<'_> {
@@ -432,6 +443,27 @@ impl Outputs for Sink<'_> {
                 self.counters.publish_failures += 1;
                 self.counters.last_publish_failure = Some(diagnostics::write_failure("state", &e));
             }
+        }
+    }
+
+    fn truth(&mut self, msg: msgs::RigTruth) {
+        self.score.truth(&msg);
+        let score = self.score.message();
+        let failures = [
+            self.pubs
+                .truth
+                .publish(Ros(msg))
+                .err()
+                .map(|e| diagnostics::write_failure("truth", &e)),
+            self.pubs
+                .score
+                .publish(Ros(score))
+                .err()
+                .map(|e| diagnostics::write_failure("score", &e)),
+        ];
+        for failure in failures.into_iter().flatten() {
+            self.counters.publish_failures += 1;
+            self.counters.last_publish_failure = Some(failure);
         }
     }
 

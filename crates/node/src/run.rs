@@ -23,6 +23,7 @@ use crate::commands::Commands;
 use crate::msgs::Ros;
 use crate::params::{self, Startup, RTF_ALIAS};
 use crate::rig_loop::{PlantChanges, RigLoop};
+use crate::scoring;
 use crate::topics::{self, Inboxes, Publishers};
 use crate::Options;
 use rotor_session::NodeConfig;
@@ -495,6 +496,8 @@ impl<'n> Runner<'n> {
         self.urgent_pending |= self
             .commands
             .take(&mut self.rig, &mut self.inboxes, &self.log);
+        let reports = self.inboxes.reports.poll(scoring::REPORTS_PER_TICK);
+        self.rig.score.take(reports, &self.log);
         let steps = self.rig.steps_for(seconds);
         self.advance_chunked(steps, clock).await;
     }
@@ -649,7 +652,7 @@ fn print_final(rig: &RigLoop, wall: f64) -> Result<(), StdoutError> {
     console::print(format_args!(
         "FINAL sim_time_s={sim:.6} wall_s={wall:.3} real_time_factor={:.3} overruns={} \
          refused={} blow_ups={} displacement_blocks={} acceleration_blocks={} publish_failures={} \
-         publish_wall_s={:.3}\n",
+         publish_wall_s={:.3} {}\n",
         if wall > 0.0 { sim / wall } else { 0.0 },
         c.overruns,
         c.refused,
@@ -657,6 +660,7 @@ fn print_final(rig: &RigLoop, wall: f64) -> Result<(), StdoutError> {
         c.blocks[0],
         c.blocks[1],
         c.publish_failures,
-        c.publish_wall_s
+        c.publish_wall_s,
+        rig.score.summary()
     ))
 }

@@ -6,10 +6,13 @@
 //! | `<ns>/acceleration` | rotor_rig_msgs/SampleBlock | best effort, keep last 10, volatile |
 //! | `<ns>/state` | rotor_rig_msgs/RigState | reliable, keep last 10, volatile |
 //! | `/clock` (sim time only) | rosgraph_msgs/Clock | reliable, keep last 1, volatile |
+//! | `<ns>/truth` | rotor_rig_msgs/RigTruth | reliable, keep last 10, volatile |
+//! | `<ns>/score` | rotor_rig_msgs/Score | reliable, keep last 10, volatile |
 //! | `/diagnostics` | diagnostic_msgs/DiagnosticArray | reliable, keep last 10, volatile |
 //! | `<ns>/speed_command` (sub) | rotor_rig_msgs/SpeedCommand | reliable, keep last 10 |
 //! | `<ns>/sfd_enable` (sub) | rotor_rig_msgs/SfdEnable | reliable, keep last 10 |
 //! | `<ns>/defect_command` (sub) | rotor_rig_msgs/DefectCommand | reliable, keep last 10 |
+//! | `<ns>/fault_reports` (sub) | rotor_rig_msgs/FaultReport | reliable, keep last 100 |
 //!
 //! Reliable publishers never stall the simulation loop: when a reader's
 //! window is full the message is dropped and counted (diagnostics). Each
@@ -24,7 +27,8 @@ use ros2_glue::qos;
 use ros2_glue::ros_args::RosArgs;
 
 use crate::msgs::{
-    Clock, DefectCommand, DiagnosticArray, RigState, Ros, SampleBlock, SfdEnable, SpeedCommand,
+    Clock, DefectCommand, DiagnosticArray, FaultReport, RigState, RigTruth, Ros, SampleBlock,
+    Score, SfdEnable, SpeedCommand,
 };
 
 /// Interface package of the rig's own messages.
@@ -38,6 +42,10 @@ pub struct Publishers {
     pub acceleration: Publisher<Ros<SampleBlock>>,
     /// Rig state.
     pub state: Publisher<Ros<RigState>>,
+    /// Ground truth, at each state instant.
+    pub truth: Publisher<Ros<RigTruth>>,
+    /// The live score of the fault reports.
+    pub score: Publisher<Ros<Score>>,
     /// Simulation clock (only off the wall clock).
     pub clock: Option<Publisher<Ros<Clock>>>,
     /// Diagnostics.
@@ -67,6 +75,8 @@ pub struct Inboxes {
     pub sfd: Inbox<SfdEnable>,
     /// Defect changes.
     pub defect: Inbox<DefectCommand>,
+    /// Diagnosis nodes' verdicts (scored, never commands).
+    pub reports: Inbox<FaultReport>,
 }
 
 /// Create the topics of node `name` in namespace `ns`, with `args`' remaps;
@@ -84,6 +94,8 @@ pub fn create(
         displacement: e.publisher("displacement", PACKAGE, block, qos::sensor_data())?,
         acceleration: e.publisher("acceleration", PACKAGE, block, qos::sensor_data())?,
         state: e.publisher("state", PACKAGE, "RigState", qos::reliable(10))?,
+        truth: e.publisher("truth", PACKAGE, "RigTruth", qos::reliable(10))?,
+        score: e.publisher("score", PACKAGE, "Score", qos::reliable(10))?,
         clock: if sim_time {
             Some(e.publisher("/clock", "rosgraph_msgs", "Clock", qos::reliable(1))?)
         } else {
@@ -100,6 +112,7 @@ pub fn create(
         speed: e.inbox("speed_command", PACKAGE, "SpeedCommand", 10)?,
         sfd: e.inbox("sfd_enable", PACKAGE, "SfdEnable", 10)?,
         defect: e.inbox("defect_command", PACKAGE, "DefectCommand", 10)?,
+        reports: e.inbox("fault_reports", PACKAGE, "FaultReport", 100)?,
     };
     Ok((pubs, inboxes, e.finish()))
 }

@@ -177,6 +177,15 @@ impl Player {
         })
     }
 
+    /// The played topics' names (the bag's, without those left out; not
+    /// the `/clock` the player adds).
+    pub fn topics(&self) -> impl Iterator<Item = &str> + '_ {
+        self.names
+            .iter()
+            .zip(&self.publishers)
+            .filter_map(|(n, p)| p.as_ref().map(|_| n.as_str()))
+    }
+
     /// Subscribers matched on each played topic, by name.
     pub fn subscribers(&self, node: &Node) -> Vec<(String, usize)> {
         self.names

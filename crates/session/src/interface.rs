@@ -224,15 +224,19 @@ pub enum Topic {
     State,
     /// `/clock`, Clock, reliable keep last 1.
     Clock,
+    /// `truth`, RigTruth, reliable: what a real rig would not tell a
+    /// detector (the ground truth, [`crate::diagnosis`]).
+    Truth,
 }
 
 impl Topic {
     /// Every topic, in this order.
-    pub const ALL: [Topic; 4] = [
+    pub const ALL: [Topic; 5] = [
         Topic::Displacement,
         Topic::Acceleration,
         Topic::State,
         Topic::Clock,
+        Topic::Truth,
     ];
 
     /// The name (relative, except `/clock`).
@@ -242,6 +246,7 @@ impl Topic {
             Topic::Acceleration => "acceleration",
             Topic::State => "state",
             Topic::Clock => "/clock",
+            Topic::Truth => "truth",
         }
     }
 
@@ -251,12 +256,13 @@ impl Topic {
             Topic::Displacement | Topic::Acceleration => "rotor_rig_msgs/msg/SampleBlock",
             Topic::State => "rotor_rig_msgs/msg/RigState",
             Topic::Clock => "rosgraph_msgs/msg/Clock",
+            Topic::Truth => "rotor_rig_msgs/msg/RigTruth",
         }
     }
 
     /// Whether the QoS is reliable (else best effort).
     pub fn reliable(self) -> bool {
-        matches!(self, Topic::State | Topic::Clock)
+        matches!(self, Topic::State | Topic::Clock | Topic::Truth)
     }
 
     /// History depth (keep last N).

@@ -8,6 +8,7 @@
 
 use std::f64::consts::TAU;
 
+use crate::diagnosis::RigTruth;
 use crate::interface::{Clock, Header, RigState, SampleBlock, Time, Topic};
 use crate::setup::RigSetup;
 use crate::step_loop::{LoopError, StepLoop};
@@ -27,6 +28,12 @@ pub trait Outputs {
     fn state(&mut self, msg: RigState);
     /// The clock at the end of a tick ([`Topic::Clock`]).
     fn clock(&mut self, msg: Clock);
+    /// The ground truth at each state instant, right after its state
+    /// ([`Topic::Truth`]); a sink that has no use for it (a benchmark)
+    /// leaves the default, which drops it.
+    fn truth(&mut self, msg: RigTruth) {
+        let _ = msg;
+    }
 }
 
 /// Values of [`RigState`] that only the node knows (0 in a recording).
@@ -264,6 +271,7 @@ impl RigSession {
             remaining -= k;
             if self.acq.step() == self.next_state_step {
                 out.state(self.state());
+                out.truth(self.truth());
                 // Each state message carries the peaks of its own period.
                 let peaks = self.steps.sim().journal_peaks();
                 for (kept, new) in self.journal_peaks.iter_mut().zip(peaks) {
@@ -299,6 +307,18 @@ impl RigSession {
             }
             j += 1.0;
         }
+    }
+
+    /// The truth message now ([`RigTruth::of`]), stamped as
+    /// [`Self::state`].
+    pub fn truth(&self) -> RigTruth {
+        let sim = self.steps.sim();
+        let sim_ns = self.acq.time_nanos();
+        let header = Header {
+            stamp: self.stamp(sim_ns),
+            frame_id: "rig".into(),
+        };
+        RigTruth::of(sim, &GroundTruth::of(sim), header, sim_ns as f64 * 1e-9)
     }
 
     /// The state message now: the ground truth ([`GroundTruth::of`]) of
