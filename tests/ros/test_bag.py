@@ -35,9 +35,10 @@ TYPES = {
     "/rig/acceleration": "rotor_rig_msgs/msg/SampleBlock",
     "/rig/state": "rotor_rig_msgs/msg/RigState",
     "/clock": "rosgraph_msgs/msg/Clock",
+    "/rig/truth": "rotor_rig_msgs/msg/RigTruth",
 }
 COUNTS = {"/rig/displacement": N_BLOCKS, "/rig/acceleration": N_BLOCKS, "/rig/state": N_STATES,
-          "/clock": N_CLOCKS}
+          "/clock": N_CLOCKS, "/rig/truth": N_STATES}
 # RigState fields only the live node knows (0 in an offline recording).
 NODE_ONLY = {"real_time_factor", "overruns", "refused_commands"}
 
