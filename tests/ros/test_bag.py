@@ -129,7 +129,7 @@ def test_offline_bag_reads_back_with_mcap_ros2(offline_bag):
                    for c in summary.channels.values())
         for schema, channel, message, decoded in reader.iter_decoded_messages(log_time_order=True):
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
-            if channel.topic.startswith("/rig/") and channel.topic != "/rig/state":
+            if channel.topic.startswith("/rig/") and channel.topic not in ("/rig/state", "/rig/truth"):
                 s = decoded.header.stamp.sec * 10**9 + decoded.header.stamp.nanosec
                 assert s == message.log_time
                 if channel.topic in last:
