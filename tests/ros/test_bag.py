@@ -35,9 +35,10 @@ TYPES = {
     "/rig/acceleration": "rotor_rig_msgs/msg/SampleBlock",
     "/rig/state": "rotor_rig_msgs/msg/RigState",
     "/clock": "rosgraph_msgs/msg/Clock",
+    "/rig/truth": "rotor_rig_msgs/msg/RigTruth",
 }
 COUNTS = {"/rig/displacement": N_BLOCKS, "/rig/acceleration": N_BLOCKS, "/rig/state": N_STATES,
-          "/clock": N_CLOCKS}
+          "/clock": N_CLOCKS, "/rig/truth": N_STATES}
 # RigState fields only the live node knows (0 in an offline recording).
 NODE_ONLY = {"real_time_factor", "overruns", "refused_commands"}
 
@@ -128,7 +129,7 @@ def test_offline_bag_reads_back_with_mcap_ros2(offline_bag):
                    for c in summary.channels.values())
         for schema, channel, message, decoded in reader.iter_decoded_messages(log_time_order=True):
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
-            if channel.topic.startswith("/rig/") and channel.topic != "/rig/state":
+            if channel.topic.startswith("/rig/") and channel.topic not in ("/rig/state", "/rig/truth"):
                 s = decoded.header.stamp.sec * 10**9 + decoded.header.stamp.nanosec
                 assert s == message.log_time
                 if channel.topic in last:

@@ -314,6 +314,11 @@ impl Campaign {
     }
 
     /// Job `index` (the last key varies fastest).
+    /// Every job, in index order.
+    pub fn jobs(&self) -> impl Iterator<Item = Job> + '_ {
+        (0..self.len()).filter_map(|i| self.job(i))
+    }
+
     pub fn job(&self, index: u64) -> Option<Job> {
         (index < self.len()).then(|| {
             let mut rest = index;

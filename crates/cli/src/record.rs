@@ -23,6 +23,7 @@ use ros2_glue::bag::{
 use ros2_glue::ros_args::checked_namespace;
 use rotor_measurement::Quantity;
 use rotor_scenario::Scenario;
+use rotor_session::diagnosis::RigTruth;
 use rotor_session::interface::{Clock, RigState, SampleBlock, Topic, TopicQos};
 use rotor_session::session::{Outputs, RigSession};
 use rotor_session::RigSetup;
@@ -61,6 +62,8 @@ pub struct RecordArgs {
     pub quiet: bool,
 }
 
+const DEFECT_TRUTH_MSG: &str = include_str!("../../../msg/msg/DefectTruth.msg");
+
 /// The `ros2msg` schema of a topic's type: its definition, then each
 /// dependency under `MSG: pkg/Type`, separated as rosbag2 does.
 pub fn schema(topic: &Topic) -> Result<String, String> {
@@ -68,6 +71,7 @@ pub fn schema(topic: &Topic) -> Result<String, String> {
         "builtin_interfaces/Time" => Ok(bag::BUILTIN_INTERFACES_TIME),
         "std_msgs/Header" => Ok(bag::STD_MSGS_HEADER),
         "rosgraph_msgs/Clock" => Ok(bag::ROSGRAPH_MSGS_CLOCK),
+        "rotor_rig_msgs/DefectTruth" => Ok(DEFECT_TRUTH_MSG),
         other => Err(format!(
             "topic {}: no definition of `{other}` for the bag's schema",
             topic.name
@@ -132,6 +136,9 @@ impl Outputs for BagSink {
     }
     fn clock(&mut self, msg: Clock) {
         self.write(&Topic::CLOCK, msg.clock.to_nanos(), &msg);
+    }
+    fn truth(&mut self, msg: RigTruth) {
+        self.write(&Topic::TRUTH, msg.header.stamp.to_nanos(), &msg);
     }
 }
 

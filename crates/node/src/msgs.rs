@@ -13,6 +13,7 @@
 use ros2_client::Message;
 use serde::{Deserialize, Serialize};
 
+pub use rotor_session::diagnosis::{FaultReport, RigTruth, Score};
 pub use rotor_session::interface::{
     Clock, DefectCommand, DiagnosticArray, DiagnosticStatus, Header, KeyValue, RigState,
     SampleBlock, SfdEnable, SpeedCommand, Time,
@@ -33,6 +34,7 @@ mod layout_tests {
     //! of every field, recursively.
     use super::*;
     use ros2_glue::layout::{check, MsgDir};
+    use rotor_session::diagnosis::DefectTruth;
     use std::collections::BTreeMap;
     use std::path::Path;
 
@@ -98,6 +100,29 @@ mod layout_tests {
                 ),
             ),
             ("RigState", check(&src, "rotor_rig_msgs/RigState", &state)),
+            (
+                "DefectTruth",
+                check(&src, "rotor_rig_msgs/DefectTruth", &DefectTruth::default()),
+            ),
+            (
+                "RigTruth",
+                check(
+                    &src,
+                    "rotor_rig_msgs/RigTruth",
+                    &RigTruth {
+                        defects: vec![DefectTruth::default()],
+                        ..Default::default()
+                    },
+                ),
+            ),
+            (
+                "FaultReport",
+                check(&src, "rotor_rig_msgs/FaultReport", &FaultReport::default()),
+            ),
+            (
+                "Score",
+                check(&src, "rotor_rig_msgs/Score", &Score::default()),
+            ),
             (
                 "rosgraph_msgs/Clock",
                 check(&src, "rosgraph_msgs/Clock", &clock),

@@ -19,7 +19,8 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 use crate::msgs::{
-    Clock, DefectCommand, DiagnosticArray, RigState, Ros, SampleBlock, SfdEnable, SpeedCommand,
+    Clock, DefectCommand, DiagnosticArray, FaultReport, RigState, RigTruth, Ros, SampleBlock,
+    Score, SfdEnable, SpeedCommand,
 };
 
 /// Everything the node publishes.
@@ -28,6 +29,10 @@ pub struct Publishers {
     pub blocks: Vec<(Quantity, &'static Topic, Publisher<Ros<SampleBlock>>)>,
     /// Rig state.
     pub state: Publisher<Ros<RigState>>,
+    /// Ground truth, at each state instant.
+    pub truth: Publisher<Ros<RigTruth>>,
+    /// The live score of the fault reports.
+    pub score: Publisher<Ros<Score>>,
     /// Simulation clock (only off the wall clock).
     pub clock: Option<Publisher<Ros<Clock>>>,
     /// Diagnostics.
@@ -61,6 +66,8 @@ pub struct Inboxes {
     pub sfd: Inbox<SfdEnable>,
     /// Defect changes.
     pub defect: Inbox<DefectCommand>,
+    /// Diagnosis nodes' verdicts (scored, never commands).
+    pub reports: Inbox<FaultReport>,
 }
 
 /// The QoS profile of a table row.
@@ -108,6 +115,8 @@ pub fn create(
     let pubs = Publishers {
         blocks,
         state: publisher(&mut e, &Topic::STATE)?,
+        truth: publisher(&mut e, &Topic::TRUTH)?,
+        score: publisher(&mut e, &Topic::SCORE)?,
         clock: if sim_time {
             Some(publisher(&mut e, &Topic::CLOCK)?)
         } else {
@@ -119,6 +128,7 @@ pub fn create(
         speed: inbox(&mut e, &Topic::SPEED_COMMAND)?,
         sfd: inbox(&mut e, &Topic::SFD_ENABLE)?,
         defect: inbox(&mut e, &Topic::DEFECT_COMMAND)?,
+        reports: inbox(&mut e, &Topic::FAULT_REPORTS)?,
     };
     Ok((pubs, inboxes, e.finish()))
 }

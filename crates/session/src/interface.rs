@@ -247,6 +247,26 @@ impl MessageType {
         "rotor_rig_msgs/msg/DefectCommand",
         include_str!("../../../msg/msg/DefectCommand.msg"),
     );
+    /// `rotor_rig_msgs/msg/RigTruth` (its defects are `DefectTruth`s).
+    pub const RIG_TRUTH: MessageType = MessageType {
+        name: "rotor_rig_msgs/msg/RigTruth",
+        definition: Some(include_str!("../../../msg/msg/RigTruth.msg")),
+        dependencies: &[
+            "std_msgs/Header",
+            "builtin_interfaces/Time",
+            "rotor_rig_msgs/DefectTruth",
+        ],
+    };
+    /// `rotor_rig_msgs/msg/FaultReport`.
+    pub const FAULT_REPORT: MessageType = MessageType::own(
+        "rotor_rig_msgs/msg/FaultReport",
+        include_str!("../../../msg/msg/FaultReport.msg"),
+    );
+    /// `rotor_rig_msgs/msg/Score`.
+    pub const SCORE: MessageType = MessageType::own(
+        "rotor_rig_msgs/msg/Score",
+        include_str!("../../../msg/msg/Score.msg"),
+    );
     /// `rosgraph_msgs/msg/Clock`.
     pub const CLOCK: MessageType = MessageType {
         name: "rosgraph_msgs/msg/Clock",
@@ -343,6 +363,18 @@ impl Topic {
     /// `/clock`: simulated time (the node publishes it only off the wall
     /// clock).
     pub const CLOCK: Topic = Topic::session("/clock", MessageType::CLOCK, TopicQos::Reliable(1));
+    /// `truth`: what a real rig would not tell a detector (the ground
+    /// truth, [`crate::diagnosis`]), at each state instant.
+    pub const TRUTH: Topic =
+        Topic::session("truth", MessageType::RIG_TRUTH, TopicQos::Reliable(10));
+    /// `score`: the live score of the fault reports (the node's own).
+    pub const SCORE: Topic = Topic {
+        name: "score",
+        message: MessageType::SCORE,
+        qos: TopicQos::Reliable(10),
+        role: TopicRole::Node,
+        set: None,
+    };
     /// `/diagnostics`: the node's health.
     pub const DIAGNOSTICS: Topic = Topic {
         name: "/diagnostics",
@@ -357,20 +389,32 @@ impl Topic {
     pub const SFD_ENABLE: Topic = Topic::command("sfd_enable", MessageType::SFD_ENABLE);
     /// `defect_command`: the defect.
     pub const DEFECT_COMMAND: Topic = Topic::command("defect_command", MessageType::DEFECT_COMMAND);
+    /// `fault_reports`: diagnosis nodes' verdicts, scored (never a
+    /// command to the rig); deep, as detectors publish in bursts.
+    pub const FAULT_REPORTS: Topic = Topic {
+        name: "fault_reports",
+        message: MessageType::FAULT_REPORT,
+        qos: TopicQos::Reliable(100),
+        role: TopicRole::Command,
+        set: None,
+    };
 
     /// The topic table: every topic the node publishes or subscribes and
     /// `rotor-rig record` writes (its [`TopicRole::Session`] rows), in this
     /// order. The node's endpoints, the recorder's bag topics and the docs'
     /// table derive from it.
-    pub const ALL: [Topic; 8] = [
+    pub const ALL: [Topic; 11] = [
         Topic::DISPLACEMENT,
         Topic::ACCELERATION,
         Topic::STATE,
         Topic::CLOCK,
+        Topic::TRUTH,
+        Topic::SCORE,
         Topic::DIAGNOSTICS,
         Topic::SPEED_COMMAND,
         Topic::SFD_ENABLE,
         Topic::DEFECT_COMMAND,
+        Topic::FAULT_REPORTS,
     ];
 
     const fn blocks(name: &'static str, set: Quantity) -> Self {
