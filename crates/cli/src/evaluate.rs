@@ -81,8 +81,6 @@ const MSG_PACKAGE: &str = "rotor_rig_msgs";
 /// How long the detector's subscriptions must stay as they are before the
 /// bag starts.
 const READY_STABLE: Duration = Duration::from_secs(2);
-/// Most reports taken per poll of the inbox.
-const REPORTS_PER_POLL: usize = 256;
 
 /// The detector's process group; stopped when dropped.
 struct Detector {
@@ -171,6 +169,11 @@ impl ReportLog {
                 Inbound::Unreadable(why) => {
                     errln!("evaluate: {why}");
                     self.unreadable += 1;
+                }
+                // Every report counts: one the reader could not hold is lost.
+                Inbound::Superseded(n) => {
+                    errln!("evaluate: {n} report(s) lost (the reader's history was full)");
+                    self.unreadable += usize::try_from(n).unwrap_or(usize::MAX);
                 }
             }
         }
@@ -296,14 +299,14 @@ async fn run_one(
         tokio::select! {
             result = &mut play => break result.map_err(|e| e.to_string())?,
             _ = poll.tick() => {
-                log.take(inbox.poll(REPORTS_PER_POLL))?;
+                log.take(inbox.poll())?;
                 check_truth(&node, &truth_topic)?;
             }
         }
     };
     let end = Instant::now();
     while end.elapsed() < Duration::from_secs_f64(args.grace) {
-        log.take(inbox.poll(REPORTS_PER_POLL))?;
+        log.take(inbox.poll())?;
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
     detector.stop();
@@ -408,7 +411,7 @@ pub fn evaluate(args: &EvaluateArgs) -> Result<(), String> {
         let bag_dir = args.out.join(job.bag());
         // Domains D, D+1, … up to 232 (ROS 2's last), then round again.
         let span = 233 - usize::from(args.domain);
-        let domain = args.domain + (job.index % span) as u16;
+        let domain = args.domain + (job.index % span as u64) as u16;
         let started = Instant::now();
         let score = runtime.block_on(run_one(args, job, &bag_dir, domain))?;
         errln!(

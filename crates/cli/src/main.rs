@@ -14,9 +14,9 @@
 mod out;
 mod campaign;
 mod commands;
+mod evaluate;
 mod interrupt;
 mod output_folder;
-mod evaluate;
 mod play;
 mod plot;
 mod record;

@@ -45,7 +45,7 @@ pub struct ScoreTable {
     /// Matrix keys, in campaign order.
     pub keys: Vec<String>,
     /// Per job: its index, its value of each key, its score.
-    pub rows: Vec<(usize, Vec<String>, JobScore)>,
+    pub rows: Vec<(u64, Vec<String>, JobScore)>,
 }
 
 fn opt(v: Option<f64>) -> String {
@@ -269,7 +269,7 @@ pub fn score(args: &ScoreArgs) -> Result<(), String> {
                 .map_or(truth.clone(), |r| r.join(&bag));
             let s = score_bags(&truth, &reports, &args.ns, &mut skipped)
                 .map_err(|e| format!("job {job}: {e}"))?;
-            table.rows.push((job, values, s));
+            table.rows.push((job as u64, values, s));
         }
     } else {
         let reports = args.reports.clone().unwrap_or(args.truth.clone());

@@ -23,7 +23,6 @@ use crate::commands::Commands;
 use crate::msgs::Ros;
 use crate::params::{self, Startup, RTF_ALIAS};
 use crate::rig_loop::{PlantChanges, RigLoop};
-use crate::scoring;
 use crate::topics::{self, Inboxes, Publishers};
 use crate::Options;
 use rotor_session::NodeConfig;
@@ -496,7 +495,7 @@ impl<'n> Runner<'n> {
         self.urgent_pending |= self
             .commands
             .take(&mut self.rig, &mut self.inboxes, &self.log);
-        let reports = self.inboxes.reports.poll(scoring::REPORTS_PER_TICK);
+        let reports = self.inboxes.reports.poll();
         self.rig.score.take(reports, &self.log);
         let steps = self.rig.steps_for(seconds);
         self.advance_chunked(steps, clock).await;

@@ -9,9 +9,6 @@ use rotor_scoring::{JobScore, LiveScore};
 use rotor_session::diagnosis::{FaultReport, RigTruth, Score};
 use rotor_session::interface::{DiagnosticStatus, Header, KeyValue};
 
-/// Most reports taken from the inbox per tick.
-pub const REPORTS_PER_TICK: usize = 256;
-
 /// The run's score so far.
 #[derive(Debug, Default)]
 pub struct NodeScore {
@@ -42,6 +39,11 @@ impl NodeScore {
                     Err(e) => format!("fault_reports: refused: {e}"),
                 },
                 Inbound::Unreadable(why) => why,
+                // Every report counts for the score: one the reader could
+                // not hold is a loss, not a superseded command.
+                Inbound::Superseded(n) => {
+                    format!("fault_reports: {n} report(s) lost (the reader's history was full)")
+                }
             };
             log.warn(&refusal);
             self.refused += 1;
