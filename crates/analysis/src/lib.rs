@@ -3,12 +3,18 @@
 //! May import `rotor_model` and nothing else of the rig, and no DDS, async,
 //! plotting or CLI crate.
 //!
-//! Post-processing: vibration amplitude, spectra, peaks, envelope analysis,
-//! and the linearised modes of the rig.
+//! Post-processing: vibration amplitude, spectra, peaks, envelope analysis
+//! (plain, and the diagnosis procedure of an engine: cepstral
+//! pre-whitening, the kurtogram and the squared envelope), and the
+//! linearised modes of the rig.
 #![warn(missing_docs)]
 
+pub mod band;
 pub mod envelope;
+pub mod kurtogram;
 pub mod modes;
 pub mod peaks;
+pub mod procedure;
 pub mod rms;
 pub mod spectrum;
+pub mod whitening;

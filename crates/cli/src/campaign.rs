@@ -288,10 +288,7 @@ fn labels_yaml(job: &Job, setup: &RigSetup, duration: f64) -> String {
             d.depth,
             d.length,
             d.initial_angle,
-            match d.waviness {
-                0 => f.defect_line_hz(d.location),
-                n => f.waviness_line_hz(d.location, n),
-            }
+            f.defect_lines(d.location, d.waviness).first_or_zero()
         );
     }
     let _ = writeln!(

@@ -102,14 +102,23 @@ impl SpeedRamp {
 }
 
 /// Components of a [`SpeedFluctuation`].
-const FLUCTUATION_COMPONENTS: usize = 4;
+const FLUCTUATION_COMPONENTS: usize = 32;
 
-/// A small random fluctuation of one rotor's speed around its program (the
-/// drive's controller and torque ripple; `drive.speed_fluctuation`, README
-/// "Realism levels"): a sum of a few cosines of random phase at
-/// frequencies spread over 0.3–8 Hz, relative to the programmed speed ω:
-/// the angle is φ + Σ εk·ω/Ωk·sin(Ωk·t + βk), and the speed and the
-/// acceleration are its exact derivatives within a ramp (where ω̈ = 0).
+/// The band of a [`SpeedFluctuation`], Hz, and the corner of its spectrum.
+const FLUCTUATION_BAND_HZ: (f64, f64) = (0.05, 8.0);
+const FLUCTUATION_CORNER_HZ: f64 = 0.5;
+
+/// A random fluctuation of one rotor's speed around its program (the
+/// drive's controller, torque ripple, the load's unsteadiness;
+/// `drive.speed_fluctuation`, README "Realism levels"): a stationary
+/// Gaussian process by the spectral representation (Shinozuka & Deodatis,
+/// Appl. Mech. Rev. 44 (1991) 191–204), relative to the programmed speed
+/// ω. Its spectrum is first-order, S(f) ∝ 1/(1 + (f/0.5 Hz)²) over
+/// 0.05–8 Hz (a correlation time of about 0.3 s): 32 log-spaced sub-bands,
+/// each one cosine at a random frequency in it and a random phase, of the
+/// sub-band's power. The angle is φ + Σ εk·ω/Ωk·sin(Ωk·t + βk), and the
+/// speed and the acceleration are its exact derivatives within a ramp
+/// (where ω̈ = 0).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpeedFluctuation {
     amplitude: [f64; FLUCTUATION_COMPONENTS],
@@ -130,16 +139,22 @@ impl SpeedFluctuation {
                 z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
                 ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
             };
-            // K equal cosines of amplitude a have an RMS of a·√(K/2).
-            let a = rms * (2.0 / FLUCTUATION_COMPONENTS as f64).sqrt();
-            let (lo, hi) = (0.3_f64.ln(), 8.0_f64.ln());
+            let (lo, hi) = (FLUCTUATION_BAND_HZ.0.ln(), FLUCTUATION_BAND_HZ.1.ln());
+            let edge = |k: usize| (lo + (hi - lo) * k as f64 / FLUCTUATION_COMPONENTS as f64).exp();
+            // The sub-band's share of ∫ S df = f0·atan(f/f0).
+            let power = |k: usize| {
+                let f0 = FLUCTUATION_CORNER_HZ;
+                (edge(k + 1) / f0).atan() - (edge(k) / f0).atan()
+            };
+            let total: f64 = (0..FLUCTUATION_COMPONENTS).map(power).sum();
             let mut f = Self {
-                amplitude: [a; FLUCTUATION_COMPONENTS],
+                amplitude: [0.0; FLUCTUATION_COMPONENTS],
                 rate: [0.0; FLUCTUATION_COMPONENTS],
                 phase: [0.0; FLUCTUATION_COMPONENTS],
             };
             for k in 0..FLUCTUATION_COMPONENTS {
-                // One component per log-spaced sub-band, placed at random in it.
+                // A cosine of amplitude a has the power a²/2.
+                f.amplitude[k] = rms * (2.0 * power(k) / total).sqrt();
                 let x = (k as f64 + uniform()) / FLUCTUATION_COMPONENTS as f64;
                 f.rate[k] = std::f64::consts::TAU * (lo + x * (hi - lo)).exp();
                 f.phase[k] = std::f64::consts::TAU * uniform();
@@ -285,14 +300,14 @@ mod tests {
 
     #[test]
     fn a_fluctuation_has_its_rms_and_exact_derivatives() {
-        // Relative RMS of the speed over 200 s (many periods of the slowest
+        // Relative RMS of the speed over 400 s (20 periods of the slowest
         // component), and speed and acceleration as the angle's derivatives
         // by central differences, on a hold and on a ramp.
         let mut d = Drive::constant(700.0, 1.28).with_fluctuation(0.002, 9);
         assert!(!d.holds_from(0.0));
         let n = 200_000;
         let rms = ((0..n)
-            .map(|i| (d.at(i as f64 * 1e-3).lp.speed / 700.0 - 1.0).powi(2))
+            .map(|i| (d.at(i as f64 * 2e-3).lp.speed / 700.0 - 1.0).powi(2))
             .sum::<f64>()
             / n as f64)
             .sqrt();
@@ -314,6 +329,27 @@ mod tests {
                 b.lp.accel
             );
         }
+        // Its spectrum: the power below the 0.5 Hz corner over that above
+        // is (atan 1 − atan 0.1)/(atan 16 − atan 1) for S ∝ 1/(1 + (f/f0)²)
+        // on 0.05–8 Hz (the sub-bands' powers, exactly: 0.5 Hz is an edge
+        // of none, so the split is read from the components' rates).
+        let f = SpeedFluctuation::new(0.002, 9, 0).unwrap();
+        let (mut below, mut above) = (0.0, 0.0);
+        for k in 0..FLUCTUATION_COMPONENTS {
+            let p = 0.5 * f.amplitude[k].powi(2);
+            if f.rate[k] < std::f64::consts::TAU * 0.5 {
+                below += p;
+            } else {
+                above += p;
+            }
+        }
+        let expected = (1.0f64.atan() - 0.1f64.atan()) / (16.0f64.atan() - 1.0f64.atan());
+        assert!(
+            (below / above / expected - 1.0).abs() < 0.15,
+            "{}",
+            below / above
+        );
+        assert!(((below + above).sqrt() / 0.002 - 1.0).abs() < 1e-12);
         // The two rotors fluctuate independently; no fluctuation is none.
         assert_ne!(d.at(2.0).lp.speed / d.at(2.0).hp.speed, 1.0 / 1.28);
         assert!(Drive::constant(700.0, 1.28)

@@ -23,17 +23,78 @@ pub struct CharacteristicFrequencies {
     pub roller_spin_hz: f64,
     /// Roller defect: the spot meets a race twice per spin, 2·fs.
     pub roller_defect_hz: f64,
+    /// The roller count Nb the lines are for.
+    #[serde(skip)]
+    pub rollers: u32,
+}
+
+/// The lines a defect makes in a fixed sensor's spectrum, Hz: at most
+/// [`DefectLines::CAPACITY`] (a waviness order meets at most three of the
+/// roller count's conditions, and only with a single roller), possibly none.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DefectLines {
+    hz: [f64; Self::CAPACITY],
+    len: usize,
+}
+
+impl DefectLines {
+    /// The most lines a set holds.
+    pub const CAPACITY: usize = 3;
+
+    /// One line.
+    pub fn one(hz: f64) -> Self {
+        let mut lines = Self::default();
+        lines.push(hz);
+        lines
+    }
+
+    /// The lines, in the order of their formulas.
+    pub fn as_slice(&self) -> &[f64] {
+        &self.hz[..self.len]
+    }
+
+    /// The first line, 0 when there is none (the truth's convention for
+    /// "no line").
+    pub fn first_or_zero(&self) -> f64 {
+        self.as_slice().first().copied().unwrap_or(0.0)
+    }
+
+    /// Add a line (a full set keeps its lines: no caller makes more).
+    fn push(&mut self, hz: f64) {
+        if self.len < Self::CAPACITY {
+            self.hz[self.len] = hz;
+            self.len += 1;
+        }
+    }
 }
 
 impl CharacteristicFrequencies {
-    /// From the rotor speeds (rad/s) and the bearing's geometry.
+    /// From the rotor speeds (rad/s) and the bearing's geometry, rolling
+    /// without slip (the kinematic lines).
     pub fn new(lp_rad_s: f64, hp_rad_s: f64, rollers: u32, ri: f64, ro: f64) -> Self {
+        Self::slipping(lp_rad_s, hp_rad_s, rollers, ri, ro, 0.0)
+    }
+
+    /// The lines of a cage that rolls `mean_slip` (a fraction) slower over
+    /// the inner ring than without slip (PHYSICS.md §3, "Slip"):
+    /// fc' = fc − s̄·(fc − fL), and the roller's spin relative to the cage,
+    /// which rolls on the inner race, fs' = (1 − s̄)·fs; every line follows
+    /// from these. `mean_slip` = 0 gives the kinematic lines exactly.
+    pub fn slipping(
+        lp_rad_s: f64,
+        hp_rad_s: f64,
+        rollers: u32,
+        ri: f64,
+        ro: f64,
+        mean_slip: f64,
+    ) -> Self {
         let tau = std::f64::consts::TAU;
         let (fl, fh) = (lp_rad_s / tau, hp_rad_s / tau);
         let nb = f64::from(rollers);
-        let fc = (ri * fl + ro * fh) / (ri + ro);
+        let rolling = (ri * fl + ro * fh) / (ri + ro);
+        let fc = rolling - mean_slip * (rolling - fl);
         let roller_radius = 0.5 * (ro - ri);
-        let fs = ri * ro * (fh - fl).abs() / ((ri + ro) * roller_radius);
+        let fs = (1.0 - mean_slip) * ri * ro * (fh - fl).abs() / ((ri + ro) * roller_radius);
         Self {
             lp_hz: fl,
             hp_hz: fh,
@@ -43,20 +104,61 @@ impl CharacteristicFrequencies {
             varying_compliance_hz: nb * fc,
             roller_spin_hz: fs,
             roller_defect_hz: 2.0 * fs,
+            rollers,
         }
     }
 
-    /// The lowest line of waviness of `waves` waves at `location`: each
-    /// roller meets a wave crest at waves·|fL − fc| (inner ring), waves·|fH −
-    /// fc| (outer ring) or, a wavy roller, each race meets a crest at
-    /// waves·fs. (The rollers together excite its harmonics that the roller
-    /// count lets through: PHYSICS.md §3.)
-    pub fn waviness_line_hz(&self, location: DefectLocation, waves: u32) -> f64 {
-        let n = f64::from(waves);
+    /// The lines a fixed sensor sees from waviness of `waves` waves at
+    /// `location` (PHYSICS.md §3, "Waviness"): the rollers together pass
+    /// only the wave orders the roller count lets through. Inner ring,
+    /// N = j·Nb ∓ 1: |j·fi ± fL| (signed rates: Nb·(fc − fL)·j + fL for
+    /// N = j·Nb − 1); N = j·Nb: j·fi (the stiffness varies under the load).
+    /// Outer ring likewise with fo and fH. A wavy roller meets the two
+    /// races half a turn apart, so odd N cancel; even N give N·fs ± fc.
+    /// Every other order gives no line (an empty set).
+    pub fn waviness_lines(&self, location: DefectLocation, waves: u32) -> DefectLines {
+        let mut lines = DefectLines::default();
+        let rollers = self.rollers;
+        let n = i64::from(waves);
         match location {
-            DefectLocation::Inner => n * (self.lp_hz - self.cage_hz).abs(),
-            DefectLocation::Outer => n * (self.hp_hz - self.cage_hz).abs(),
-            DefectLocation::Roller => n * self.roller_spin_hz,
+            DefectLocation::Inner | DefectLocation::Outer => {
+                let ring_hz = match location {
+                    DefectLocation::Inner => self.lp_hz,
+                    _ => self.hp_hz,
+                };
+                // Roller passing rate over the ring, signed: Nb·(fc − f_ring).
+                let passing = f64::from(rollers) * (self.cage_hz - ring_hz);
+                let nb = i64::from(rollers);
+                // N = j·Nb − 1: the force turns at j·passing + f_ring;
+                // N = j·Nb + 1: at −j·passing + f_ring (j = 0: N = 1, the
+                // ring's eccentricity at f_ring); N = j·Nb: j·passing.
+                if (n + 1) % nb == 0 {
+                    lines.push((((n + 1) / nb) as f64 * passing + ring_hz).abs());
+                }
+                if (n - 1) % nb == 0 {
+                    lines.push((ring_hz - ((n - 1) / nb) as f64 * passing).abs());
+                }
+                if n % nb == 0 {
+                    lines.push(((n / nb) as f64 * passing).abs());
+                }
+            }
+            DefectLocation::Roller => {
+                if waves.is_multiple_of(2) {
+                    let spin = f64::from(waves) * self.roller_spin_hz;
+                    lines.push(spin + self.cage_hz);
+                    lines.push((spin - self.cage_hz).abs());
+                }
+            }
+        }
+        lines
+    }
+
+    /// The lines of a defect at `location`: its one line ([`Self::defect_line_hz`])
+    /// for a local defect (`waves` = 0), else those of waviness.
+    pub fn defect_lines(&self, location: DefectLocation, waves: u32) -> DefectLines {
+        match waves {
+            0 => DefectLines::one(self.defect_line_hz(location)),
+            n => self.waviness_lines(location, n),
         }
     }
 
@@ -118,18 +220,77 @@ mod tests {
     }
 
     #[test]
-    fn waviness_lines_are_wave_counts_of_the_per_roller_rates() {
-        // N waves on the inner ring meet a roller N·|fL − fc| times a
-        // second: with N = Nb that is fi, on the outer ring fo; a wavy
-        // roller meets each race N·fs times.
-        let (ri, ro) = (0.058, 0.066);
-        let f = CharacteristicFrequencies::new(700.0, 896.0, 8, ri, ro);
-        let inner = f.waviness_line_hz(DefectLocation::Inner, 8);
-        let outer = f.waviness_line_hz(DefectLocation::Outer, 8);
-        assert!((inner - f.inner_defect_hz).abs() < 1e-9 * inner);
-        assert!((outer - f.outer_defect_hz).abs() < 1e-9 * outer);
-        let roller = f.waviness_line_hz(DefectLocation::Roller, 5);
-        assert!((roller - 5.0 * f.roller_spin_hz).abs() < 1e-12 * roller);
+    fn waviness_lines_are_the_orders_the_rollers_pass() {
+        // Hand-computed for preset `defect` at 700 rad/s (PHYSICS.md §3
+        // example: fL 111.41, fH 142.60, fc 128.01, fi 132.83, fo 116.73,
+        // fs 240.75 Hz), Nb = 8.
+        let f = CharacteristicFrequencies::new(700.0, 896.0, 8, 0.058, 0.066);
+        let (fl, fh, fc) = (f.lp_hz, f.hp_hz, f.cage_hz);
+        let (fi, fo, fs) = (f.inner_defect_hz, f.outer_defect_hz, f.roller_spin_hz);
+        let lines = |location, n| f.waviness_lines(location, n).as_slice().to_vec();
+        let close = |got: Vec<f64>, want: &[f64]| {
+            assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
+            for (g, w) in got.iter().zip(want) {
+                assert!((g - w).abs() < 1e-9 * w.max(1.0), "{got:?} vs {want:?}");
+            }
+        };
+        // Inner: N = 7 = Nb − 1 → fi + fL (244.24 Hz), N = 9 → fi − fL,
+        // N = 8 → fi, N = 15 → 2fi + fL, N = 17 → 2fi − fL; N = 5: none.
+        assert!((fi + fl - 244.24).abs() < 0.01, "{}", fi + fl);
+        close(lines(DefectLocation::Inner, 7), &[fi + fl]);
+        close(lines(DefectLocation::Inner, 9), &[fi - fl]);
+        close(lines(DefectLocation::Inner, 8), &[fi]);
+        close(lines(DefectLocation::Inner, 15), &[2.0 * fi + fl]);
+        close(lines(DefectLocation::Inner, 17), &[2.0 * fi - fl]);
+        close(lines(DefectLocation::Inner, 5), &[]);
+        // Outer: the rollers pass the outer ring backwards (fc < fH), so
+        // N = 7 → fH − fo, N = 9 → fH + fo, N = 16 → 2fo.
+        close(lines(DefectLocation::Outer, 7), &[fh - fo]);
+        close(lines(DefectLocation::Outer, 9), &[fh + fo]);
+        close(lines(DefectLocation::Outer, 16), &[2.0 * fo]);
+        close(lines(DefectLocation::Outer, 3), &[]);
+        // Roller: even N at N·fs ± fc, odd N cancel between the races.
+        close(
+            lines(DefectLocation::Roller, 4),
+            &[4.0 * fs + fc, 4.0 * fs - fc],
+        );
+        close(lines(DefectLocation::Roller, 5), &[]);
+        assert_eq!(
+            f.waviness_lines(DefectLocation::Roller, 5).first_or_zero(),
+            0.0
+        );
+        // One roller: N = 2 meets N = j·Nb − 1, j·Nb + 1 and j·Nb at once.
+        let single = CharacteristicFrequencies::new(700.0, 896.0, 1, 0.058, 0.066);
+        assert_eq!(
+            single
+                .waviness_lines(DefectLocation::Inner, 2)
+                .as_slice()
+                .len(),
+            3
+        );
+    }
+
+    #[test]
+    fn mean_slip_slows_the_cage_over_the_inner_ring() {
+        // fc' = fc − s̄(fc − fL): fi' = (1 − s̄)·fi, fs' = (1 − s̄)·fs, and
+        // fo' = Nb·(fH − fL)·(ri + s̄·ro)/(ri + ro); fi' + fo' = Nb·(fH − fL).
+        let (ri, ro, s) = (0.058, 0.066, 0.02);
+        let kin = CharacteristicFrequencies::new(700.0, 896.0, 8, ri, ro);
+        let slip = CharacteristicFrequencies::slipping(700.0, 896.0, 8, ri, ro, s);
+        let d = kin.hp_hz - kin.lp_hz;
+        assert!((slip.inner_defect_hz - (1.0 - s) * kin.inner_defect_hz).abs() < 1e-9);
+        assert!((slip.roller_spin_hz - (1.0 - s) * kin.roller_spin_hz).abs() < 1e-9);
+        let fo = 8.0 * d * (ri + s * ro) / (ri + ro);
+        assert!(
+            (slip.outer_defect_hz - fo).abs() < 1e-9,
+            "{}",
+            slip.outer_defect_hz
+        );
+        assert!((slip.inner_defect_hz + slip.outer_defect_hz - 8.0 * d).abs() < 1e-9);
+        assert_eq!(
+            CharacteristicFrequencies::slipping(700.0, 896.0, 8, ri, ro, 0.0),
+            kin
+        );
     }
 
     #[test]

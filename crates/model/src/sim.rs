@@ -233,7 +233,7 @@ impl Simulation {
     pub fn from_state(rig: Rig, state: State, drive: Drive) -> Self {
         let dt = rig.config.solver.time_step;
         let d0 = drive.at(0.0);
-        let slip = CageSlip::new(&rig.config.bearing, dt);
+        let mut slip = CageSlip::new(&rig.config.bearing, dt);
         let clock = StageClock::synchronised(
             &rig,
             &drive,
@@ -245,6 +245,9 @@ impl Simulation {
         let defect_onset = rig.bearing.defect.map(|_| 0.0);
         let walls = seated_walls(&rig, &state, dampers_on, rig.nominal_walls());
         let (accel, forces) = rig.accelerations_with_walls(&state, &d0, dampers_on, &walls);
+        if let Some(slip) = &mut slip {
+            slip.carry(forces.bearing.fx.hypot(forces.bearing.fy), true);
+        }
         let step_start = Observation {
             time: 0.0,
             state,
@@ -284,6 +287,12 @@ impl Simulation {
         self.slip
             .as_ref()
             .map_or((0.0, 0.0), |s| (s.lag(), s.slip()))
+    }
+
+    /// The cage's mean slip now, at the bearing's load (0 without slip;
+    /// [`crate::slip`]).
+    pub fn mean_slip(&self) -> f64 {
+        self.slip.as_ref().map_or(0.0, CageSlip::mean_slip)
     }
 
     /// The model.
@@ -432,6 +441,9 @@ impl Simulation {
         let (rig, on, end) = (&self.rig, self.dampers_on, &self.clock.now);
         let (accel, forces, mut hint) =
             rig.evaluate(&self.state, &start, on, walls, self.roller_hint);
+        if let Some(slip) = &mut self.slip {
+            slip.carry(forces.bearing.fx.hypot(forces.bearing.fy), false);
+        }
         self.step_start = Observation {
             time: self.steps as f64 * self.dt,
             state: self.state,

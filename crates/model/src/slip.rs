@@ -6,6 +6,12 @@
 //! Λ(t) = ∫ s·ξ·(ωc − ω1) dt, a random walk that smears the defect lines,
 //! the more the higher the harmonic.
 //!
+//! Under it lies a mean slip s̄ that falls with the bearing's load F,
+//! s̄ = s̄0·F0/(F0 + F) (`bearing.mean_slip`, `bearing.mean_slip_load`): a
+//! lightly loaded bearing skids more. The load is the contact force's
+//! magnitude, low-passed over τ (the traction follows the load no faster
+//! than the slip itself), so θ̇c = ωc + (s·ξ − s̄)·(ωc − ω1).
+//!
 //! The process is advanced on RK4's stage grid (half steps) by the exact
 //! OU recurrence ξ ← a·ξ + √(1 − a²)·N, a = e^(−h/τ), and Λ by the
 //! trapezoid; the normal numbers N come from a seeded SplitMix64 stream
@@ -30,13 +36,22 @@ pub struct CageSlip {
     xi: f64,
     /// The cage's lag Λ behind rolling without slip now, rad.
     lag: f64,
+    /// s̄0, the mean slip without load.
+    unloaded_mean: f64,
+    /// F0, the load that halves it, N.
+    half_load: f64,
+    /// The load low-passed over τ, N.
+    load: f64,
+    /// The filter's weight per step, 1 − e^(−dt/τ).
+    load_weight: f64,
 }
 
 impl CageSlip {
     /// The process of bearing `b` on the half-step grid of step `dt`, or
-    /// `None` without slip (then nothing at all changes in the model).
+    /// `None` without slip, random or mean (then nothing at all changes in
+    /// the model). The load starts at 0 until [`Self::carry`] gives one.
     pub fn new(b: &BearingParams, dt: f64) -> Option<Self> {
-        (b.slip > 0.0).then(|| {
+        (b.slip > 0.0 || b.mean_slip > 0.0).then(|| {
             let decay = (-0.5 * dt / b.slip_correlation_time).exp();
             let mut slip = Self {
                 rms: b.slip,
@@ -46,6 +61,10 @@ impl CageSlip {
                 spare: None,
                 xi: 0.0,
                 lag: 0.0,
+                unloaded_mean: b.mean_slip,
+                half_load: b.mean_slip_load,
+                load: 0.0,
+                load_weight: -(-dt / b.slip_correlation_time).exp_m1(),
             };
             // Start in the stationary law, not at ξ = 0.
             slip.xi = slip.normal();
@@ -58,19 +77,37 @@ impl CageSlip {
         self.lag
     }
 
-    /// The slip now: the relative deviation s·ξ of the cage's speed over
-    /// the inner ring from rolling without slip.
+    /// The slip now: the relative deviation s·ξ − s̄ of the cage's speed
+    /// over the inner ring from rolling without slip.
     pub fn slip(&self) -> f64 {
-        self.rms * self.xi
+        self.rms * self.xi - self.mean_slip()
+    }
+
+    /// The mean slip s̄ = s̄0·F0/(F0 + F) at the low-passed load now: the
+    /// fraction by which the lines sit below their kinematic values
+    /// ([`crate::frequencies::CharacteristicFrequencies::slipping`]).
+    pub fn mean_slip(&self) -> f64 {
+        self.unloaded_mean * self.half_load / (self.half_load + self.load)
+    }
+
+    /// The bearing carried `load` N over the last step: the low-passed
+    /// load moves towards it (or starts there, `first`).
+    pub fn carry(&mut self, load: f64, first: bool) {
+        if first {
+            self.load = load;
+        } else {
+            self.load += self.load_weight * (load - self.load);
+        }
     }
 
     /// Advance by a half step `h` over which the no-slip rolling speed
     /// ωc − ω1 goes from `rolling_before` to `rolling_after` (rad/s);
-    /// returns the new lag.
+    /// returns the new lag. The mean slip holds over the half step.
     pub fn advance(&mut self, h: f64, rolling_before: f64, rolling_after: f64) -> f64 {
-        let before = self.rms * self.xi * rolling_before;
+        let mean = self.mean_slip();
+        let before = (self.rms * self.xi - mean) * rolling_before;
         self.xi = self.decay * self.xi + self.kick * self.normal();
-        let after = self.rms * self.xi * rolling_after;
+        let after = (self.rms * self.xi - mean) * rolling_after;
         self.lag += 0.5 * h * (before + after);
         self.lag
     }
@@ -160,5 +197,34 @@ mod tests {
             assert_eq!(a.advance(5e-6, 50.0, 50.0), b.advance(5e-6, 50.0, 50.0));
         }
         assert_ne!(process(0.01, 0.02, 5, 1e-5).slip(), a.slip());
+    }
+
+    #[test]
+    fn mean_slip_falls_with_the_load_and_makes_the_cage_lag_steadily() {
+        // s̄ = s̄0·F0/(F0 + F): 3 % unloaded, 1.5 % at F0, 1 % at 2·F0; with
+        // no random part the lag is −s̄·w·t exactly (w the rolling speed).
+        let mut b = RigConfig::preset("defect", &[]).unwrap().bearing;
+        (b.mean_slip, b.mean_slip_load) = (0.03, 400.0);
+        let mut p = CageSlip::new(&b, 1e-5).unwrap();
+        assert_eq!(p.mean_slip(), 0.03);
+        p.carry(400.0, true);
+        assert!((p.mean_slip() - 0.015).abs() < 1e-15);
+        p.carry(800.0, true);
+        assert!((p.mean_slip() - 0.01).abs() < 1e-15);
+        assert!((p.slip() + 0.01).abs() < 1e-15, "{}", p.slip());
+        let (w, h) = (50.0, 5e-6);
+        for _ in 0..20_000 {
+            p.advance(h, w, w);
+        }
+        assert!((p.lag() + 0.01 * w * 0.1).abs() < 1e-12, "{}", p.lag());
+        // The load is low-passed over τ: one τ after a step from 800 N to
+        // 0 N, 1/e of the step is left.
+        let tau = b.slip_correlation_time;
+        let steps = (tau / 1e-5).round() as usize;
+        for _ in 0..steps {
+            p.carry(0.0, false);
+        }
+        let load = 400.0 * (0.03 / p.mean_slip() - 1.0);
+        assert!((load / 800.0 - (-1.0f64).exp()).abs() < 1e-3, "{load}");
     }
 }

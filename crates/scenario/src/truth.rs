@@ -3,7 +3,7 @@
 
 use rotor_model::bearing::DefectProfile;
 use rotor_model::config::DefectLocation;
-use rotor_model::frequencies::CharacteristicFrequencies;
+use rotor_model::frequencies::{CharacteristicFrequencies, DefectLines};
 use rotor_model::sim::Simulation;
 use std::f64::consts::TAU;
 
@@ -33,9 +33,17 @@ pub struct GroundTruth {
     /// roller defect the spot's angle χ on roller 1 from the outward
     /// radial direction.
     pub defect_angle: f64,
-    /// The first defect's characteristic line at the present speeds (fi,
-    /// fo or 2·fs; for waviness its lowest line), Hz (0 without a defect).
+    /// The first defect's characteristic line at the present speeds,
+    /// rolling without slip (fi, fo or 2·fs; for waviness the first of
+    /// [`Self::defect_lines`]), Hz (0 without a defect or a line).
     pub defect_line_hz: f64,
+    /// Every line the first defect makes, rolling without slip (one for a
+    /// local defect; for waviness those its order lets through, possibly
+    /// none: PHYSICS.md §3).
+    pub defect_lines: DefectLines,
+    /// The same lines where they sit, with the cage's mean slip
+    /// ([`Self::mean_slip`]).
+    pub slipping_defect_lines: DefectLines,
     /// Defects present: the first and the rig file's further ones.
     pub defect_count: u32,
     /// When the first defect appeared, s (0 without a defect).
@@ -43,8 +51,11 @@ pub struct GroundTruth {
     /// Cage angle θc wrapped to [0, 2π), with slip, rad.
     pub cage_angle: f64,
     /// Slip: the relative deviation of the cage's speed over the inner
-    /// ring from rolling without slip, now.
+    /// ring from rolling without slip, now (random part minus mean slip).
     pub cage_slip: f64,
+    /// The mean slip at the bearing's present load: the fraction by which
+    /// the cage rolls slower over the inner ring (PHYSICS.md §3, "Slip").
+    pub mean_slip: f64,
     /// LP rotor speed, rad/s.
     pub lp_speed: f64,
     /// HP rotor speed, rad/s.
@@ -62,8 +73,11 @@ pub struct GroundTruth {
     /// Steps that ended with each damper's journal against its wall, since
     /// the plant started.
     pub wall_contacts: [u64; 3],
-    /// Characteristic frequencies at the present speeds, Hz.
+    /// Characteristic frequencies at the present speeds, rolling without
+    /// slip (the kinematic values), Hz.
     pub frequencies: CharacteristicFrequencies,
+    /// The same with the mean slip: where the lines sit, Hz.
+    pub slipping_frequencies: CharacteristicFrequencies,
 }
 
 impl GroundTruth {
@@ -81,6 +95,21 @@ impl GroundTruth {
             b.inner_radius,
             b.outer_radius,
         );
+        let mean_slip = sim.mean_slip();
+        let slipping_frequencies = CharacteristicFrequencies::slipping(
+            k.lp.speed,
+            k.hp.speed,
+            b.rollers() as u32,
+            b.inner_radius,
+            b.outer_radius,
+            mean_slip,
+        );
+        let lines_of = |f: &CharacteristicFrequencies| {
+            defect.map_or(DefectLines::default(), |d| {
+                f.defect_lines(d.location, d.waves)
+            })
+        };
+        let defect_lines = lines_of(&frequencies);
         let (lag, slip) = sim.cage_slip();
         let cage_angle = b.cage_angle(k.lp.angle, k.hp.angle) + lag;
         let phase = b.slipped_cage_phase_with(
@@ -102,14 +131,14 @@ impl GroundTruth {
             defect_length: defect.map_or(0.0, |d| d.length(params)),
             defect_span: defect.map_or(0.0, |d| d.span),
             defect_angle: defect.as_ref().map_or(0.0, defect_angle),
-            defect_line_hz: defect.map_or(0.0, |d| match d.waves {
-                0 => frequencies.defect_line_hz(d.location),
-                n => frequencies.waviness_line_hz(d.location, n),
-            }),
+            defect_line_hz: defect_lines.first_or_zero(),
+            defect_lines,
+            slipping_defect_lines: lines_of(&slipping_frequencies),
             defect_count: b.defects().count() as u32,
             defect_onset: sim.defect_onset().unwrap_or(0.0),
             cage_angle: cage_angle.rem_euclid(TAU),
             cage_slip: slip,
+            mean_slip,
             lp_speed: k.lp.speed,
             hp_speed: k.hp.speed,
             lp_angle: k.lp.angle.rem_euclid(TAU),
@@ -118,6 +147,7 @@ impl GroundTruth {
             journal_peak_eccentricity: sim.journal_peaks(),
             wall_contacts: sim.wall_contacts_by_damper(),
             frequencies,
+            slipping_frequencies,
         }
     }
 }

@@ -137,12 +137,16 @@ impl RigSetup {
         };
         let (mut rig, mut sensors) = (rig, sensors);
         // The level's defaults fill what the file leaves out: an
-        // environment not given, a slip and a speed fluctuation left at 0.
+        // environment not given, a slip, a mean slip and a speed fluctuation
+        // left at 0.
         if sensors.environment.is_none() {
             sensors.environment = realism.environment();
         }
         if rig.bearing.slip == 0.0 {
             rig.bearing.slip = realism.slip();
+        }
+        if rig.bearing.mean_slip == 0.0 {
+            rig.bearing.mean_slip = realism.mean_slip();
         }
         if rig.drive.speed_fluctuation == 0.0 {
             rig.drive.speed_fluctuation = realism.speed_fluctuation();

@@ -66,6 +66,17 @@ fn lines() -> [(&'static str, f64); 3] {
     ]
 }
 
+/// The fault library's sizes (README "Faults"), 20 µm deep: the paper's
+/// 10 mm groove on the inner ring (a grown spall), seeded faults as real
+/// test benches make them (CWRU: 0.18–0.71 mm) elsewhere: 1 mm on the
+/// outer ring, a 0.5 mm spot on the roller (not 10 mm, 40 % of its
+/// circumference).
+pub const FAULT_LENGTHS: [(&str, &str); 3] = [
+    ("inner", "10.0e-3"),
+    ("outer", "1.0e-3"),
+    ("roller", "0.5e-3"),
+];
+
 #[test]
 fn each_location_raises_its_own_line_only() {
     let lines = lines();
@@ -81,25 +92,27 @@ fn each_location_raises_its_own_line_only() {
     }
     let healthy = housing_envelope(&[("defect.present", "false")]);
     let base: Vec<f64> = lines.iter().map(|(_, f)| height_db(&healthy, *f)).collect();
-    for (location, _) in lines {
-        let faulty = housing_envelope(&[("defect.location", location)]);
+    let mut failures = vec![];
+    for (location, length) in FAULT_LENGTHS {
+        let faulty = housing_envelope(&[("defect.location", location), ("defect.length", length)]);
         let rise: Vec<f64> = lines
             .iter()
             .zip(&base)
             .map(|((_, f), b)| height_db(&faulty, *f) - b)
             .collect();
         eprintln!(
-            "defect.location={location}: rise over healthy fi {:+.1} dB, fo {:+.1} dB, 2fs {:+.1} dB",
+            "defect.location={location} defect.length={length}: rise over healthy fi {:+.1} dB, fo {:+.1} dB, 2fs {:+.1} dB",
             rise[0], rise[1], rise[2]
         );
         for ((name, _), r) in lines.iter().zip(&rise) {
-            if *name == location {
-                assert!(*r >= 10.0, "{location}: own line rises {r:.1} dB");
-            } else {
-                assert!(*r < 6.0, "{location}: the {name} line rises {r:.1} dB");
+            if *name == location && *r < 10.0 {
+                failures.push(format!("{location}: own line rises {r:.1} dB"));
+            } else if *name != location && *r >= 6.0 {
+                failures.push(format!("{location}: the {name} line rises {r:.1} dB"));
             }
         }
     }
+    assert!(failures.is_empty(), "{failures:?}");
 }
 
 /// The height of the line at `f` in dB re 1 m/s² (amplitude, not over the
@@ -217,13 +230,27 @@ fn locations_come_from_rig_files_scenarios_and_commands_through_one_check() {
     assert!((truth.defect_span - 10e-3 / 0.066).abs() < 1e-12);
 }
 
+/// Where the first defect's line sits with the mean slip of preset
+/// `defect` under `overrides` (the truth's `slipping_defect_lines`, at the
+/// static load).
+fn slipping_line(overrides: &[(&str, &str)]) -> f64 {
+    let over: Vec<(String, String)> = overrides
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    let setup = RigSetup::preset("defect", &over).unwrap();
+    rotor_scenario::GroundTruth::of(&Simulation::new(&setup.rig))
+        .slipping_defect_lines
+        .first_or_zero()
+}
+
 #[test]
 fn realism_levels_from_the_papers_rig_to_an_engine() {
     // `paper` is the rig as it was: the same spectrum to the last bit.
-    // `engine` (transfer path, in-band blade-passing tone, hum, flow noise,
-    // slip) keeps the default defect detectable by the standard envelope
-    // analysis, 8–30 dB over its floor instead of 45, and above the
-    // healthy engine rig's line.
+    // `lab` keeps the default defect clear of the healthy lab rig in the
+    // standard envelope, at the line where the slipping cage puts it;
+    // `engine` hides it from this plain analysis (its own test,
+    // `engine_diagnosis.rs`, holds it to that and to the full procedure).
     let fi = lines()[0].1;
     let plain = housing_envelope(&[]);
     let paper = housing_envelope(&[("realism", "paper")]);
@@ -231,8 +258,10 @@ fn realism_levels_from_the_papers_rig_to_an_engine() {
         plain.amplitude == paper.amplitude,
         "realism=paper changed the output"
     );
+    assert!((slipping_line(&[("realism", "paper")]) - fi).abs() < 1e-9 * fi);
     let mut report = vec![format!("paper {:.1} dB", height_db(&paper, fi))];
     for level in ["lab", "engine"] {
+        let fi = slipping_line(&[("realism", level)]);
         let faulty = housing_envelope(&[("realism", level)]);
         let healthy = housing_envelope(&[("realism", level), ("defect.present", "false")]);
         let (over_floor, over_healthy) = (
@@ -240,16 +269,12 @@ fn realism_levels_from_the_papers_rig_to_an_engine() {
             level_db(&faulty, fi) - level_db(&healthy, fi),
         );
         report.push(format!(
-            "{level} {over_floor:.1} dB ({over_healthy:.1} dB over healthy)"
+            "{level} at {fi:.2} Hz: {over_floor:.1} dB ({over_healthy:.1} dB over healthy)"
         ));
-        assert!(
-            over_healthy >= 6.0,
-            "{level}: {over_healthy:.1} dB over healthy"
-        );
-        if level == "engine" {
+        if level == "lab" {
             assert!(
-                (8.0..=30.0).contains(&over_floor),
-                "engine: {over_floor:.1} dB"
+                over_healthy >= 6.0,
+                "{level}: {over_healthy:.1} dB over healthy"
             );
         }
     }

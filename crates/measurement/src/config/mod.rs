@@ -7,7 +7,10 @@ use serde::{Deserialize, Serialize};
 mod environment;
 mod sensors;
 
-pub use environment::{EnvironmentConfig, HumConfig, PathConfig, Realism, RotorName, ToneConfig};
+pub use environment::{
+    EnvironmentConfig, EnvironmentError, FlowNoiseConfig, HumConfig, ModeConfig, PathConfig,
+    Realism, RotorName, ToneConfig, MAX_HUM_HARMONICS, MAX_MODES, MAX_TONES,
+};
 
 pub use sensors::{
     AccelerometerConfig, AdcConfig, AntiAliasConfig, HighPassConfig, NoiseConfig, ProbeConfig,

@@ -353,6 +353,10 @@ impl SensorsConfig {
             ));
         }
         p.noise.check("probes.noise")?;
+        if let Some(e) = &self.environment {
+            e.check(sample_rate_hz)
+                .map_err(|e| err(&format!("environment.{}", e.field), e.value, &e.rule))?;
+        }
         Ok(())
     }
 }

@@ -69,6 +69,7 @@ pub mod environment;
 pub mod filter;
 pub mod noise;
 mod stage;
+pub mod transfer_path;
 
 pub use bank::{ClipCounts, SensorBank, SensorFrame};
 pub use chain::{configured_chains, ChainError, SensorChain};

@@ -194,6 +194,20 @@ pub struct BearingParams {
     /// Seed of the slip's random stream.
     #[serde(default)]
     pub slip_seed: u64,
+    /// Mean slip of the unloaded bearing: the fraction by which the cage
+    /// rolls slower over the inner ring than without slip, under no load
+    /// (0: none, as in the papers). It falls with the load as
+    /// s̄ = s̄0·F0/(F0 + F) (PHYSICS.md §3, "Slip").
+    #[serde(default)]
+    pub mean_slip: f64,
+    /// F0: the bearing load at which the mean slip is half its unloaded
+    /// value, N.
+    #[serde(default = "default_mean_slip_load")]
+    pub mean_slip_load: f64,
+}
+
+fn default_mean_slip_load() -> f64 {
+    500.0
 }
 
 fn default_slip_correlation_time() -> f64 {

@@ -202,6 +202,15 @@ impl RigConfig {
             ));
         }
         c.positive("bearing.slip_correlation_time", b.slip_correlation_time)?;
+        c.non_negative("bearing.mean_slip", b.mean_slip)?;
+        if b.mean_slip >= 0.2 {
+            return Err(c.err(
+                "bearing.mean_slip",
+                b.mean_slip,
+                "must be below 0.2 (a fraction of the rolling speed; 0.005-0.03 is typical)",
+            ));
+        }
+        c.positive("bearing.mean_slip_load", b.mean_slip_load)?;
 
         self.defect.check(b, source)?;
         for (i, d) in self.defects.iter().enumerate() {
