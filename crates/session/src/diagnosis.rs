@@ -132,10 +132,9 @@ impl RigTruth {
                 } + d.initial_angle)
                     .rem_euclid(TAU),
                 onset_s,
-                line_hz: match d.waves {
-                    0 => f.defect_line_hz(d.location),
-                    n => f.waviness_line_hz(d.location, n),
-                },
+                // A waviness may make up to three lines, or none
+                // (PHYSICS.md §3): the message carries the first, 0 for none.
+                line_hz: f.defect_lines(d.location, d.waves).first_or_zero(),
             })
             .collect();
         Self {

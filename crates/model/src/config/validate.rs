@@ -62,14 +62,22 @@ fn check_waviness_resolved(
     let fastest_hz = [0.0, drive.speed_ratio, drive.max_speed_ratio]
         .iter()
         .map(|ratio| {
-            CharacteristicFrequencies::new(
+            let f = CharacteristicFrequencies::new(
                 lp,
                 ratio * lp,
                 b.rollers,
                 b.inner_radius,
                 b.outer_radius,
-            )
-            .waviness_line_hz(d.location, d.waviness)
+            );
+            // The rate at which one roller meets wave crests: what the
+            // integrator must resolve, whether or not the rollers together
+            // make a line a fixed sensor sees (PHYSICS.md §3).
+            let n = f64::from(d.waviness);
+            match d.location {
+                DefectLocation::Inner => n * (f.lp_hz - f.cage_hz).abs(),
+                DefectLocation::Outer => n * (f.hp_hz - f.cage_hz).abs(),
+                DefectLocation::Roller => n * f.roller_spin_hz,
+            }
         })
         .fold(0.0, f64::max);
     if fastest_hz < nyquist_hz {
@@ -79,7 +87,7 @@ fn check_waviness_resolved(
         field,
         d.waviness,
         &format!(
-            "makes a line at {fastest_hz:.4e} Hz at drive.max_lp_speed = {lp} rad/s: it must lie \
+            "meets wave crests at {fastest_hz:.4e} Hz at drive.max_lp_speed = {lp} rad/s: it must lie \
              below half the solver's rate, 1/(2*solver.time_step) = {nyquist_hz} Hz"
         ),
     ))
