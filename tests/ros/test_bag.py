@@ -176,7 +176,11 @@ def test_live_recording_matches_the_offline_bag(ros, tmp_path, offline_bag):
                 for f in y.__dataclass_fields__:
                     if f in NODE_ONLY or f == "header":
                         continue
-                    assert getattr(x, f) == getattr(y, f), (topic, f, _stamp(y.header))
+                    # Per-support fields are arrays (support_names, sfd_enabled, ...).
+                    gx, gy = getattr(x, f), getattr(y, f)
+                    same = (np.array_equal(np.asarray(gx), np.asarray(gy))
+                            if isinstance(gy, (list, np.ndarray)) else gx == gy)
+                    assert same, (topic, f, _stamp(y.header))
             else:
                 assert list(x.channel_names) == list(y.channel_names)
                 # Same seed, same ticks, same code (rotor_rig::session): bit for bit.

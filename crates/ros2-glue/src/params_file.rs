@@ -25,6 +25,15 @@ pub enum ParamsFileError {
         /// Why.
         source: std::io::Error,
     },
+    /// Not a regular file, or larger than [`MAX_PARAMS_FILE_BYTES`]: refused
+    /// before it is read (`/dev/zero`, a FIFO, a wrong large path).
+    #[error("--params-file {file}: {what}: only a regular file of at most {limit} bytes is read (MAX_PARAMS_FILE_BYTES)", limit = MAX_PARAMS_FILE_BYTES)]
+    NotReadable {
+        /// The file.
+        file: String,
+        /// What it is instead.
+        what: String,
+    },
     /// Not a parameter file.
     #[error("--params-file {file}: {message}")]
     Format {
@@ -107,6 +116,41 @@ fn flatten_into(prefix: &str, value: &Value, origin: &str, out: &mut Vec<Assignm
     }
 }
 
+/// The largest params file read: 1 MiB (a node's parameters are a few kB).
+pub const MAX_PARAMS_FILE_BYTES: u64 = 1 << 20;
+
+/// The text of `path`, if it is a regular file of at most
+/// [`MAX_PARAMS_FILE_BYTES`] (checked before reading, and the read itself
+/// stops there, should the file grow meanwhile).
+fn read_bounded(path: &Path, file: &str) -> Result<String, ParamsFileError> {
+    use std::io::Read;
+    let read_err = |source| ParamsFileError::Read {
+        file: file.to_string(),
+        source,
+    };
+    let refuse = |what: String| ParamsFileError::NotReadable {
+        file: file.to_string(),
+        what,
+    };
+    let meta = std::fs::metadata(path).map_err(read_err)?;
+    if !meta.is_file() {
+        return Err(refuse("not a regular file".into()));
+    }
+    if meta.len() > MAX_PARAMS_FILE_BYTES {
+        return Err(refuse(format!("{} bytes", meta.len())));
+    }
+    let mut text = String::new();
+    std::fs::File::open(path)
+        .map_err(read_err)?
+        .take(MAX_PARAMS_FILE_BYTES + 1)
+        .read_to_string(&mut text)
+        .map_err(read_err)?;
+    if text.len() as u64 > MAX_PARAMS_FILE_BYTES {
+        return Err(refuse("grew past the limit while read".into()));
+    }
+    Ok(text)
+}
+
 /// The assignments of the params file `path` that apply to the node; a
 /// file with no section for it adds a warning (rcl ignores it silently,
 /// which hides typos in node names).
@@ -117,10 +161,7 @@ pub fn read_params_file(
     warnings: &mut Vec<String>,
 ) -> Result<Vec<Assignment>, ParamsFileError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ParamsFileError::Read {
-        file: file.clone(),
-        source,
-    })?;
+    let text = read_bounded(path, &file)?;
     let doc: Value = serde_yaml::from_str(&text).map_err(|e| ParamsFileError::Format {
         file: file.clone(),
         message: format!("not YAML: {e}"),
@@ -301,6 +342,30 @@ mod tests {
         assert!(e.to_string().contains("ros__parameters"), "{e}");
         let e = read_params_file(Path::new("/nonexistent/x.yaml"), "me", "/me", &mut w);
         assert!(matches!(e, Err(ParamsFileError::Read { .. })));
+    }
+
+    #[test]
+    fn only_a_small_regular_file_is_read() {
+        let mut w = Vec::new();
+        // /dev/zero would be read to the end of memory.
+        let e = read_params_file(Path::new("/dev/zero"), "me", "/me", &mut w).unwrap_err();
+        assert!(matches!(e, ParamsFileError::NotReadable { .. }), "{e}");
+        assert!(e.to_string().contains("MAX_PARAMS_FILE_BYTES"), "{e}");
+        let dir = tempfile::tempdir().unwrap();
+        let e = read_params_file(dir.path(), "me", "/me", &mut w).unwrap_err();
+        assert!(e.to_string().contains("not a regular file"), "{e}");
+        // One byte over the limit, of valid YAML (a comment).
+        let mut big = tempfile::NamedTempFile::new().unwrap();
+        let line = format!("#{}\n", "x".repeat(1022));
+        for _ in 0..1024 {
+            big.write_all(line.as_bytes()).unwrap();
+        }
+        big.write_all(b"#").unwrap();
+        let e = read_params_file(big.path(), "me", "/me", &mut w).unwrap_err();
+        assert!(
+            e.to_string().contains(&format!("{} bytes", (1 << 20) + 1)),
+            "{e}"
+        );
     }
 
     #[test]
