@@ -1,62 +1,61 @@
 #!/usr/bin/env python3
-"""The rig's speed figures and their targets, all measured in one run.
+"""The rig's speed, as users run it, against the numba reference, pair by pair.
 
-    pip install numpy scipy          # the only Python packages it needs
-    python3 benches/compare.py       # from anywhere; about 4 minutes
+    python3 benches/compare.py            # from anywhere; about 12 minutes
+    python3 benches/compare.py --quick    # a smoke test, under 3 minutes
 
-The machine this runs on is usually shared, so a figure means something only
-next to the others of the same run: every row below comes from this one
-invocation, and the ratios are taken between numbers measured minutes apart.
+The machine this runs on is usually shared and its speed drifts by up to 2x
+within minutes, and one binary's speed depends on where the loader puts its
+stack. So no figure is taken alone: every figure is measured as several
+processes, and each process is paired with a run of the numba reference (an
+independent implementation of the same equations, `numba_ref.py`, which
+prints its own real-time factor), the two run back to back on the same core.
+What is reported is the ratio within each pair: its median, min, max and
+max/min. The processes of one figure differ in the size of their environment
+(a dummy variable `ROTOR_RIG_BENCH_PAD` of 0 to 4 kB, which moves the initial
+stack) and every second one runs with ASLR off (`setarch -R`), so a figure
+that only holds for one stack placement shows as a wide max/min.
 
-What it does, in order:
+The figures (single-core ones under `taskset -c 0`, the sweep on `0,1`):
 
-1. builds what it times, one cargo command at a time, release only:
-   `cargo build --release -p rotor-rig` (the CLI), `cargo build --release
-   -p rotor_rig` (the ROS 2 node) and `cargo bench -p rotor-session
-   --bench rig --no-run` (the criterion benchmarks, crates/session/benches/
-   rig.rs). A program that does not build gets a "not built" row and the
-   rest still runs; a binary left over from an earlier build is never used.
-2. on one core (`taskset -c 0`):
-   - the criterion benchmarks `rhs/*` (one evaluation of the equations of
-     motion), `rk4_0.1_simulated_s/*` (RK4 at the preset's own step) and
-     `session_0.1_simulated_s/*` (the session's step loop,
-     `RigSession::advance`, with the preset's realistic sensors and a sink
-     that drops the messages: the library as the node and the recorder run
-     it, without DDS or a bag), for presets `defect` and `sfd`; a factor
-     "x real time" is simulated seconds per wall second;
-   - the NumPy/SciPy baseline, benches/numpy_baseline.py: an independent
-     implementation of the same equations (right-hand side and fixed-step
-     RK4) as a researcher would first write it; the Rust/NumPy ratios of
-     the right-hand side and of RK4 come from it;
-   - `rotor-rig record --scenario fault_onset` (6 s simulated into an MCAP
-     bag of the node's topics): simulated seconds over the process's wall
-     seconds, the median of 5 runs with their range;
-   - the node running free, `rotor_rig_node --sim-duration-s S --ros-args
-     -p real_time_factor:=0 -p preset:=P`, inside `unshare -n` with only the
-     loopback up (no DDS traffic leaves the machine; needs root): the
-     `real_time_factor` of its `FINAL` line, nobody subscribed, the median
-     of 5 runs with their range (a run lasts a fraction of a second of wall
-     time on a machine shared with others);
-3. on two cores (`taskset -c 0,1`): the 400-point up+down sweep of preset
-   `defect`, `rotor-rig sweep --preset defect --from 550 --to 900 --step
-   0.87719298 --direction both` (the two directions run on two threads):
-   wall seconds and the number of points that did not settle; with
-   `--baseline-rig OLD` the same sweep of another `rotor-rig` binary too.
+- RK4 of presets `defect` and `sfd` at the preset's step:
+  `target/release/examples/step_loop PRESET STEPS --warmup 51200`
+  (crates/model/examples/step_loop.rs), and `sfd` with its three dampers on
+  (`--dampers`);
+- the library with the preset's realistic sensors, blocks assembled and
+  dropped: the `BENCH acquisition` line of `rotor_rig_node --bench-library S`;
+- `rotor-rig record --scenario fault_onset` (6 s simulated into an MCAP bag),
+  simulated over the process's wall seconds;
+- the node running free, nobody subscribed: the `FINAL` line of
+  `rotor_rig_node --sim-duration-s S --ros-args -p real_time_factor:=0.0
+  -p preset:=P`, inside `unshare -n` with only the loopback up (no DDS
+  traffic leaves the machine; needs root);
+- the 400-point up+down sweep of `defect` on two cores, `rotor-rig sweep
+  --preset defect --from 550 --to 900 --step 0.87719298 --direction both`:
+  its wall seconds times numba's factor (the target, wall <= 42 s / numba's
+  factor, is then "<= 42") and its unsettled points;
+- once per preset, the NumPy/SciPy baseline benches/numpy_baseline.py (RK4
+  of the same equations as a researcher would first write it).
 
-Then it prints every figure next to its target (RK4 >= 60x, library with
-sensors >= 40x, record >= 35x, node >= 40x, sweep <= 8 s with <= 58
-unsettled of 800) and the NumPy ratios. Targets are reported, not enforced:
-the exit status is non-zero only if something that built failed to run.
+Targets (issue 16) are printed next to each figure, never enforced: the exit
+status is non-zero only if something that built failed to run.
 
-Options: --skip-build (time the binaries the last build left, unchecked;
-the bench is still brought up to date), --node-seconds S
-(simulated seconds of each node run, default 10), --baseline-rig PATH.
+Python packages: numba and numpy for the reference, numpy and scipy for the
+NumPy baseline. By default the script makes its own venv, benches/.venv
+(gitignored), with `pip install numba numpy scipy` the first time; `--python
+EXE` uses another interpreter that has them.
+
+Build: `cargo build --release -p rotor-rig -p rotor_rig` and `cargo build
+--release -p rotor-model --example step_loop`, unless `--skip-build` (then
+the binaries the last build left are timed, unchecked). `--release-dir DIR`
+times another build's binaries (before/after: run it once per build).
 """
 import argparse
 import json
 import os
 import re
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -65,258 +64,281 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 RELEASE = os.path.join(REPO, "target", "release")
+DEFAULT_NUMBA_REF = os.path.normpath(os.path.join(REPO, "..", "shared", "bench", "numba_ref.py"))
+VENV = os.path.join(HERE, ".venv")
 PRESETS = ["defect", "sfd"]
 DT = 1.0 / 51200.0  # the presets' step, config/*.yaml solver.time_step
 ONE_CORE = ["taskset", "-c", "0"]
 TWO_CORES = ["taskset", "-c", "0,1"]
 SWEEP = ["sweep", "--preset", "defect", "--from", "550", "--to", "900",
          "--step", "0.87719298", "--direction", "both"]
-SINGLE_CORE_BENCHES = r"^(rhs|rk4_0\.1_simulated_s|session_0\.1_simulated_s)/"
-CHUNK_S = 0.1  # simulated seconds per iteration of the rk4 and session benches
+MAX_PAD = 4000  # bytes of the environment padding, the largest (not a whole page)
+PAD_VARIABLE = "ROTOR_RIG_BENCH_PAD"
 
 
 def log(msg):
     print(f"compare.py: {msg}", file=sys.stderr, flush=True)
 
 
-def cargo(args):
-    """Run one cargo command from the repository root; (ok, stdout)."""
-    log("cargo " + " ".join(args))
-    r = subprocess.run(["cargo", *args], cwd=REPO, capture_output=True, text=True)
-    if r.returncode != 0:
-        tail = "\n".join(r.stderr.strip().splitlines()[-15:])
-        log(f"cargo {' '.join(args)} failed:\n{tail}")
-    return r.returncode == 0, r.stdout
+def python_with_packages(explicit):
+    """An interpreter with numba, numpy and scipy: --python, or benches/.venv (made once)."""
+    if explicit:
+        return explicit
+    exe = os.path.join(VENV, "bin", "python")
+    if not os.access(exe, os.X_OK):
+        log(f"making {VENV} (pip install numba numpy scipy)")
+        subprocess.run([sys.executable, "-m", "venv", VENV], check=True)
+        subprocess.run([exe, "-m", "pip", "install", "-q", "numba", "numpy", "scipy"], check=True)
+    return exe
 
 
 def build(skip):
-    """Build the CLI, the node and the bench; the paths of those that built."""
-    built = {}
-    bins = {"rotor-rig": ("rotor-rig", "rotor-rig"),
-            "rotor_rig_node": ("rotor_rig", "rotor_rig_node")}
-    for key, (package, binary) in bins.items():
-        path = os.path.join(RELEASE, binary)
-        if skip:
-            built[key] = path if os.access(path, os.X_OK) else None
-        else:
-            ok, _ = cargo(["build", "--release", "-p", package, "--bin", binary])
-            built[key] = path if ok else None
-    # Up to date after a build, so cheap with --skip-build too; it names the executable.
-    ok, out = cargo(["bench", "-p", "rotor-session", "--bench", "rig", "--no-run",
-                     "--message-format=json"])
-    built["bench"] = None
-    if ok:
-        for line in out.splitlines():
-            try:
-                msg = json.loads(line)
-            except ValueError:
-                continue
-            target = msg.get("target", {})
-            if (msg.get("reason") == "compiler-artifact" and "bench" in target.get("kind", [])
-                    and target.get("name") == "rig" and msg.get("executable")):
-                built["bench"] = msg["executable"]
-    return built
+    """Build what is timed; False if a build failed (what is left is timed anyway)."""
+    if skip:
+        return True
+    ok = True
+    for args in (["build", "--release", "-p", "rotor-rig", "--bin", "rotor-rig",
+                  "-p", "rotor_rig", "--bin", "rotor_rig_node"],
+                 ["build", "--release", "-p", "rotor-model", "--example", "step_loop"]):
+        log("cargo " + " ".join(args))
+        r = subprocess.run(["cargo", *args], cwd=REPO, capture_output=True, text=True)
+        if r.returncode != 0:
+            ok = False
+            log("failed:\n" + "\n".join(r.stderr.strip().splitlines()[-15:]))
+    return ok
 
 
-def criterion(exe):
-    """The single-core criterion benches, pinned: id -> ns per iteration."""
-    log("criterion benches on core 0 (about 1.5 min)")
-    out = subprocess.run(ONE_CORE + [exe, "--bench", "--output-format", "bencher",
-                                     SINGLE_CORE_BENCHES],
-                         cwd=REPO, check=True, capture_output=True, text=True).stdout
-    results = {}
-    for m in re.finditer(r"^test (\S+)\s+\.\.\. bench:\s+([\d,]+) ns/iter", out, re.M):
-        results[m.group(1)] = float(m.group(2).replace(",", ""))
-    return results
+def placement(index, count):
+    """The environment padding (bytes) and ASLR switch of process `index` of `count`.
+
+    The pads spread over 0..MAX_PAD and are not multiples of 64, so the
+    processes' stacks start at different offsets within a page."""
+    pad = 0 if count == 1 else round(index * MAX_PAD / (count - 1)) // 8 * 8
+    return pad, index % 2 == 1
 
 
-def numpy_baseline(preset):
-    log(f"NumPy baseline, {preset}, on core 0")
-    out = subprocess.run(
-        ONE_CORE + [sys.executable, os.path.join(HERE, "numpy_baseline.py"), "--preset", preset,
-                    "--dt", str(DT), "--sim-seconds", "0.05", "--json"],
-        check=True, capture_output=True, text=True,
-    ).stdout
-    return json.loads(out.strip().splitlines()[-1])
+def environment(pad):
+    env = dict(os.environ)
+    # numba's compilation cache in the venv, not beside the reference script
+    env.setdefault("NUMBA_CACHE_DIR", os.path.join(VENV, "numba-cache"))
+    env[PAD_VARIABLE] = "x" * pad
+    return env
 
 
-REPEATS = 5  # runs of each whole-program figure; the median is reported
+def run(cmd, pad, aslr_off, timeout, cwd=None):
+    """Run one timed process with its placement; (stdout+stderr, wall s)."""
+    if aslr_off:
+        cmd = ["setarch", "-R", *cmd]
+    t0 = time.perf_counter()
+    r = subprocess.run(cmd, env=environment(pad), capture_output=True, text=True,
+                       timeout=timeout, cwd=cwd)
+    wall = time.perf_counter() - t0
+    out = r.stdout + r.stderr
+    if r.returncode != 0:
+        tail = "\n".join(out.strip().splitlines()[-5:])
+        raise RuntimeError(f"{' '.join(cmd[:6])}...: exit {r.returncode}\n{tail}")
+    return out, wall
 
 
-def spread(values):
-    """'median (min-max of n)' of a list of factors."""
-    v = sorted(values)
-    return f"{v[len(v) // 2]:.1f}x real time ({v[0]:.1f}-{v[-1]:.1f}, {len(v)} runs)"
-
-
-def record(rig, tmp):
-    """`rotor-rig record --scenario fault_onset` on core 0: x real time of
-    each of REPEATS runs (one run lasts a fraction of a second, so a single
-    one is at the mercy of the machine's neighbours)."""
-    log(f"rotor-rig record --scenario fault_onset, on core 0, {REPEATS} runs")
-    factors = []
-    for i in range(REPEATS):
-        bag = os.path.join(tmp, f"bag{i}")
-        t0 = time.perf_counter()
-        r = subprocess.run(ONE_CORE + [rig, "record", "--scenario", "fault_onset", "--out", bag],
-                           capture_output=True, text=True, check=True)
-        wall = time.perf_counter() - t0
-        m = re.search(r"([\d.]+) s simulated", r.stdout)
-        sim = float(m.group(1)) if m else 6.0  # fault_onset's duration
-        factors.append(sim / wall)
-        shutil.rmtree(bag, ignore_errors=True)
-    return factors
-
-
-def node(exe, preset, seconds):
-    """The node running free in a private network namespace: its FINAL
-    factors over REPEATS runs."""
-    return [node_once(exe, preset, seconds) for _ in range(REPEATS)]
-
-
-def node_once(exe, preset, seconds):
-    """One free run of the node in a private network namespace: its FINAL factor."""
-    log(f"rotor_rig_node {preset}, {seconds} s simulated, on core 0, in unshare -n")
-    script = ('ip link set lo up && exec taskset -c 0 "$0" --sim-duration-s "$1" '
-              '--ros-args -p real_time_factor:=0 -p preset:="$2"')
-    r = subprocess.run(["unshare", "-n", "sh", "-c", script, exe, str(seconds), preset],
-                       capture_output=True, text=True, timeout=600 + 60 * seconds)
-    m = re.search(r"^FINAL .*real_time_factor=([\d.]+)", r.stdout, re.M)
-    if r.returncode != 0 or not m:
-        tail = "\n".join((r.stdout + r.stderr).strip().splitlines()[-5:])
-        raise RuntimeError(f"node {preset}: exit {r.returncode}, no FINAL line:\n{tail}")
+def factor(pattern, text, what):
+    m = re.search(pattern, text, re.M)
+    if not m:
+        raise RuntimeError(f"{what}: no figure in its output:\n{text.strip()[-400:]}")
     return float(m.group(1))
 
 
-def sweep(rig, tmp):
-    """The 400-point up+down sweep on two cores: (wall s, unsettled, points)."""
-    log(f"{os.path.basename(rig)} {' '.join(SWEEP)}, on cores 0,1")
-    out = os.path.join(tmp, "sweep.csv")
-    t0 = time.perf_counter()
-    r = subprocess.run(TWO_CORES + [rig, *SWEEP, "--out", out], capture_output=True, text=True,
-                       check=True)
-    wall = time.perf_counter() - t0
-    m = re.search(r"(\d+) points to .*\((\d+) did not settle", r.stderr)
-    points, unsettled = (int(m.group(1)), int(m.group(2))) if m else (None, None)
-    return wall, unsettled, points
+class Figures:
+    """How each figure is measured: a function (pad, aslr_off) -> value."""
+
+    def __init__(self, quick, tmp, release):
+        self.quick = quick
+        self.tmp = tmp
+        self.step_loop = os.path.join(release, "examples", "step_loop")
+        self.steps = 200_000 if quick else 1_000_000  # 3.9 s / 19.5 s simulated
+        self.seconds = 4.0 if quick else 20.0  # simulated s of the library and node runs
+        self.rig = os.path.join(release, "rotor-rig")
+        self.node = os.path.join(release, "rotor_rig_node")
+        self.bags = 0
+        self.unsettled = []  # "n/points" of each sweep run
+
+    def rk4(self, preset, dampers=False):
+        def measure(pad, aslr_off):
+            cmd = ONE_CORE + [self.step_loop, preset, str(self.steps), "--warmup", "51200"]
+            out, _ = run(cmd + (["--dampers"] if dampers else []), pad, aslr_off, 900)
+            return factor(r"real_time_factor=([\d.]+)", out, "step_loop")
+        return measure
+
+    def library(self, preset):
+        def measure(pad, aslr_off):
+            cmd = ONE_CORE + [self.node, "--bench-library", str(self.seconds),
+                              "--ros-args", "-p", f"preset:={preset}"]
+            out, _ = run(cmd, pad, aslr_off, 900)
+            return factor(r"^BENCH acquisition .*real_time_factor=([\d.]+)", out,
+                          "--bench-library")
+        return measure
+
+    def record(self, pad, aslr_off):
+        self.bags += 1
+        bag = os.path.join(self.tmp, f"bag{self.bags}")
+        cmd = ONE_CORE + [self.rig, "record", "--scenario", "fault_onset", "--out", bag]
+        out, wall = run(cmd, pad, aslr_off, 900)
+        shutil.rmtree(bag, ignore_errors=True)
+        return factor(r"([\d.]+) s simulated", out, "record") / wall
+
+    def node_final(self, preset):
+        def measure(pad, aslr_off):
+            inner = (["setarch", "-R"] if aslr_off else []) + [
+                self.node, "--sim-duration-s", str(self.seconds), "--ros-args",
+                "-p", "real_time_factor:=0.0", "-p", f"preset:={preset}"]
+            script = 'ip link set lo up && exec taskset -c 0 "$@"'
+            out, _ = run(["unshare", "-n", "sh", "-c", script, "sh", *inner], pad, False,
+                         900)
+            return factor(r"^FINAL .*real_time_factor=([\d.]+)", out, "node")
+        return measure
+
+    def sweep(self, pad, aslr_off):
+        csv = os.path.join(self.tmp, "sweep.csv")
+        out, wall = run(TWO_CORES + [self.rig, *SWEEP, "--out", csv], pad, aslr_off, 1800)
+        m = re.search(r"(\d+) points to .*\((\d+) did not settle", out)
+        self.unsettled.append(f"{m.group(2)}/{m.group(1)}" if m else "?")
+        return wall
 
 
-class Table:
-    def __init__(self, *headers):
-        self.headers = headers
-        self.rows = []
+def numba_reference(python, script):
+    def measure(pad, aslr_off):
+        out, _ = run(ONE_CORE + [python, script], 0, False, 900)
+        return float(out.strip().splitlines()[-1])
+    return measure
 
-    def add(self, *cells, ok=None):
-        cells = list(cells) + [""] * (len(self.headers) - len(cells))
-        if ok is not None:
-            cells[-1] = f"{cells[-1]}  {'ok' if ok else 'MISSED'}"
-        self.rows.append(cells)
 
-    def print(self, title):
-        """First column left-aligned, the figures right-aligned, the target left."""
-        print(f"\n{title}")
-        rows = [list(self.headers)] + self.rows
-        widths = [max(len(r[i]) for r in rows) for i in range(len(self.headers))]
-        for r in rows:
-            cells = [r[0].ljust(widths[0])] + [c.rjust(w) for c, w in zip(r[1:], widths[1:])]
-            if len(self.headers) > 2:
-                cells[-1] = r[-1].ljust(widths[-1])
-            print("  ".join(cells).rstrip())
+def pairs(name, measure, reference, count):
+    """`count` pairs (figure, numba factor), the order within a pair alternating."""
+    results = []
+    for i in range(count):
+        pad, aslr_off = placement(i, count)
+        log(f"{name}: pair {i + 1}/{count}, environment +{pad} B, "
+            f"ASLR {'off' if aslr_off else 'on'}")
+        if i % 2 == 0:
+            value, ref = measure(pad, aslr_off), reference(0, False)
+        else:
+            ref, value = reference(0, False), measure(pad, aslr_off)
+        results.append((value, ref))
+    return results
+
+
+def summary(values):
+    v = sorted(values)
+    return statistics.median(v), v[0], v[-1]
+
+
+def numpy_baseline(python, preset, quick):
+    out = subprocess.run(
+        ONE_CORE + [python, os.path.join(HERE, "numpy_baseline.py"), "--preset", preset,
+                    "--dt", str(DT), "--sim-seconds", "0.02" if quick else "0.05",
+                    "--json"], check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])["sim_seconds_per_wall_second"]
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true",
+                    help="2 pairs per figure (1 for the sweep), shorter runs: a smoke test")
+    ap.add_argument("--pairs", type=int, help="pairs per figure (default 8, --quick 2)")
+    ap.add_argument("--sweep-pairs", type=int, help="pairs of the sweep (default 4, --quick 1)")
+    ap.add_argument("--numba-ref", default=DEFAULT_NUMBA_REF,
+                    help=f"the numba reference script (default {DEFAULT_NUMBA_REF})")
+    ap.add_argument("--python", help="an interpreter with numba, numpy and scipy "
+                    "(default: benches/.venv, made if missing)")
     ap.add_argument("--skip-build", action="store_true")
-    ap.add_argument("--node-seconds", type=float, default=10.0)
-    ap.add_argument("--baseline-rig", help="another rotor-rig binary to time the same sweep with")
+    ap.add_argument("--release-dir", help="time the binaries of another build instead "
+                    "(its rotor-rig, rotor_rig_node, examples/step_loop; e.g. an older "
+                    "release's target/release); implies --skip-build")
+    ap.add_argument("--only", help="measure only the figures whose name contains this")
     args = ap.parse_args()
-    for tool in ["taskset", "unshare"]:
+    for tool in ["taskset", "unshare", "setarch"]:
         if shutil.which(tool) is None:
             sys.exit(f"compare.py: needs `{tool}` (util-linux)")
+    if not os.path.isfile(args.numba_ref):
+        sys.exit(f"compare.py: no numba reference at {args.numba_ref} (--numba-ref PATH)")
+    count = args.pairs or (2 if args.quick else 8)
+    sweep_count = args.sweep_pairs or (1 if args.quick else 4)
+    python = python_with_packages(args.python)
+    built = build(args.skip_build or args.release_dir)
+    started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    reference = numba_reference(python, args.numba_ref)
+    log("numba reference: one run to fill its compilation cache")
+    reference(0, False)
 
-    built = build(args.skip_build)
-    failed = False
-    targets = Table("measure", "figure", "target")
-    ratios = Table("measure", "Rust vs NumPy")
+    failed = not built
+    rows = []
     with tempfile.TemporaryDirectory(prefix="rotor-rig-compare-") as tmp:
-        bench = criterion(built["bench"]) if built["bench"] else {}
-        py = {p: numpy_baseline(p) for p in PRESETS}
-        for p in PRESETS:
-            rhs = bench.get(f"rhs/{p}")
-            if rhs:
-                targets.add(f"rhs {p} (1 core)", f"{rhs:.1f} ns")
-                ratios.add(f"rhs {p}: NumPy {py[p]['rhs_ns'] / 1e3:.1f} us",
-                           f"{py[p]['rhs_ns'] / rhs:.0f}x faster")
-        three = bench.get("rhs/sfd_three_dampers")
-        if three:
-            targets.add("rhs sfd, three SFDs on (1 core)", f"{three:.1f} ns")
-        for p in PRESETS:
-            ns = bench.get(f"rk4_0.1_simulated_s/{p}")
-            if ns:
-                rtf = CHUNK_S / (ns * 1e-9)
-                targets.add(f"RK4 {p} (1 core)", f"{rtf:.1f}x real time", ">= 60x", ok=rtf >= 60)
-                np_rtf = py[p]["sim_seconds_per_wall_second"]
-                ratios.add(f"RK4 {p}: NumPy {np_rtf:.3f}x real time", f"{rtf / np_rtf:.0f}x faster")
-            else:
-                targets.add(f"RK4 {p} (1 core)", "not built", ">= 60x")
-        for p in PRESETS:
-            ns = bench.get(f"session_0.1_simulated_s/{p}")
-            measure = f"library + realistic sensors {p} (1 core)"
-            if ns:
-                rtf = CHUNK_S / (ns * 1e-9)
-                targets.add(measure, f"{rtf:.1f}x real time", ">= 40x", ok=rtf >= 40)
-            else:
-                targets.add(measure, "not built", ">= 40x")
-
-        rig = built["rotor-rig"]
-        if rig:
-            try:
-                runs = record(rig, tmp)
-                rtf = sorted(runs)[len(runs) // 2]
-                targets.add("rotor-rig record fault_onset (1 core)", spread(runs),
-                            ">= 35x", ok=rtf >= 35)
-            except subprocess.CalledProcessError as e:
-                failed = True
-                log(f"record failed: {e.stderr.strip()[-500:]}")
-                targets.add("rotor-rig record fault_onset (1 core)", "failed", ">= 35x", ok=False)
-        else:
-            targets.add("rotor-rig record fault_onset (1 core)", "not built", ">= 35x")
-
-        for p in PRESETS:
-            measure = f"node FINAL {p}, free running (1 core)"
-            if not built["rotor_rig_node"]:
-                targets.add(measure, "not built", ">= 40x")
+        f = Figures(args.quick, tmp, args.release_dir or RELEASE)
+        plan = [(f"RK4 {p} (step_loop)", f.rk4(p), ">= 12x numba", 12.0, count)
+                for p in PRESETS]
+        plan += [("RK4 sfd, three dampers on", f.rk4("sfd", dampers=True),
+                  ">= 1/2 of dampers off", None, count)]
+        plan += [(f"library + realistic sensors {p}", f.library(p), "", None, count)
+                 for p in PRESETS]
+        plan += [("record --scenario fault_onset", f.record, ">= 7x numba", 7.0, count)]
+        plan += [(f"node FINAL {p}, free running", f.node_final(p), ">= 8x numba", 8.0, count)
+                 for p in PRESETS]
+        plan += [("sweep 400 pts up+down, 2 cores", f.sweep, "<= 42 (wall s x numba)", 42.0,
+                  sweep_count)]
+        results = {}
+        for name, measure, target, goal, n in plan:
+            if args.only and args.only not in name:
                 continue
             try:
-                runs = node(built["rotor_rig_node"], p, args.node_seconds)
-                rtf = sorted(runs)[len(runs) // 2]
-                targets.add(measure, spread(runs), ">= 40x", ok=rtf >= 40)
-            except (RuntimeError, subprocess.TimeoutExpired) as e:
+                results[name] = pairs(name, measure, reference, n)
+            except (RuntimeError, subprocess.TimeoutExpired, OSError) as e:
                 failed = True
-                log(str(e))
-                targets.add(measure, "failed", ">= 40x", ok=False)
+                log(f"{name} failed: {e}")
+                rows.append((name, "failed", "", "", "", "", target))
+                continue
+            got = results[name]
+            is_sweep = name.startswith("sweep")
+            ratios = [v * r if is_sweep else v / r for v, r in got]
+            med, lo, hi = summary(ratios)
+            fig, flo, fhi = summary([v for v, _ in got])
+            unit = " s" if is_sweep else "x"
+            verdict = ""
+            if goal is not None:
+                verdict = "ok" if (med <= goal if is_sweep else med >= goal) else "MISSED"
+            if name.startswith("RK4 sfd, three"):
+                off = results.get("RK4 sfd (step_loop)")
+                if off:
+                    half = 0.5 * summary([v / r for v, r in off])[0]
+                    verdict = f"{'ok' if med >= half else 'MISSED'} (1/2 of off = {half:.2f})"
+            extra = f", unsettled {' '.join(f.unsettled)}" if is_sweep else ""
+            rows.append((name, f"{fig:.1f}{unit} ({flo:.1f}-{fhi:.1f}){extra}",
+                         f"{statistics.median(r for _, r in got):.2f}x",
+                         f"{med:.2f}", f"{lo:.2f}-{hi:.2f}", f"{hi / lo:.2f}",
+                         f"{target} {verdict}".strip()))
+        baseline = []
+        if not args.only:
+            for p in PRESETS:
+                log(f"NumPy baseline {p}")
+                try:
+                    baseline.append((p, numpy_baseline(python, p, args.quick)))
+                except (subprocess.CalledProcessError, ValueError, KeyError) as e:
+                    failed = True
+                    log(f"NumPy baseline {p} failed: {e}")
 
-        measure = "sweep defect 400 pts up+down (2 cores)"
-        if rig:
-            try:
-                wall, unsettled, points = sweep(rig, tmp)
-                ok = wall <= 8.0 and unsettled is not None and unsettled <= 58
-                targets.add(measure, f"{wall:.2f} s, {unsettled}/{points} unsettled",
-                            "<= 8 s, <= 58 unsettled", ok=ok)
-            except subprocess.CalledProcessError as e:
-                failed = True
-                log(f"sweep failed: {e.stderr.strip()[-500:]}")
-                targets.add(measure, "failed", "<= 8 s, <= 58 unsettled", ok=False)
-        else:
-            targets.add(measure, "not built", "<= 8 s, <= 58 unsettled")
-        if args.baseline_rig:
-            wall, unsettled, points = sweep(args.baseline_rig, tmp)
-            targets.add(f"  the same with {os.path.basename(args.baseline_rig)}",
-                        f"{wall:.2f} s, {unsettled}/{points} unsettled")
-
-    targets.print("Figures and targets (one run; targets reported, not enforced)")
-    if ratios.rows:
-        ratios.print("Against the NumPy/SciPy baseline (benches/numpy_baseline.py), same run, 1 core")
+    binaries = f" binaries of {args.release_dir}," if args.release_dir else ""
+    print(f"\nbenches/compare.py{' --quick' if args.quick else ''}, started {started},{binaries} "
+          f"{count} pairs per figure ({sweep_count} for the sweep), environment padded "
+          f"0-{MAX_PAD} B, ASLR off in every second pair; ratio = figure / numba factor "
+          "of the same pair (sweep: wall s x numba factor). Targets reported, not enforced.")
+    headers = ("figure", "rig (median, min-max)", "numba", "ratio median", "ratio min-max",
+               "max/min", "target")
+    table = [headers] + rows
+    widths = [max(len(r[i]) for r in table) for i in range(len(headers))]
+    for r in table:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())
+    for p, np_rtf in baseline:
+        rk4 = results.get(f"RK4 {p} (step_loop)")
+        vs = f", RK4 {summary([v for v, _ in rk4])[0] / np_rtf:.0f}x faster" if rk4 else ""
+        print(f"NumPy/SciPy baseline {p}: {np_rtf:.3f}x real time{vs}")
     sys.exit(1 if failed else 0)
 
 

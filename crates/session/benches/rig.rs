@@ -3,10 +3,9 @@
 //! step loop, messages dropped), and the 400-point up-and-down sweep of
 //! preset `defect` on two threads.
 //!
-//! `cargo bench --bench rig` runs them; `python3 benches/compare.py` runs
-//! the single-core ones pinned to one core, adds the NumPy baseline and the
-//! programs (`rotor-rig record`, the node, `rotor-rig sweep`) and prints
-//! the ratios and the targets.
+//! `cargo bench --bench rig` runs them. `python3 benches/compare.py` times
+//! the programs users run instead (step_loop, the node, `rotor-rig record`
+//! and `sweep`), each as several processes paired with the numba reference.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use rotor_measurement::Quantity;
