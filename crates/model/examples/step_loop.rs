@@ -1,12 +1,15 @@
 //! Runs `Simulation::step` in a loop and prints the speed, for timing runs
 //! and instruction counts (callgrind) before and after a change:
 //!
-//! `cargo run --release -p rotor-model --example step_loop -- PRESET [STEPS] [--dampers] [--speed W] [--warmup N]`
+//! `cargo run --release -p rotor-model --example step_loop -- PRESET [STEPS] [--dampers] [--speed W] [--warmup N] [--heap]`
 //!
 //! `--dampers` switches all three squeeze film dampers on; `--warmup N`
 //! (default 0) steps first, untimed, so the timed part sees the running
-//! orbit. Instructions per step under callgrind: run twice with different
-//! STEPS and divide the difference of the totals by the difference of STEPS.
+//! orbit. `--heap` keeps the simulation (the rig's constants, the state) on
+//! the heap, where a long-lived program keeps it, while the stage data stays
+//! on the stack: benches/stack_offset.py then moves one against the other.
+//! Instructions per step under callgrind: run twice with different STEPS and
+//! divide the difference of the totals by the difference of STEPS.
 use rotor_model::config::RigConfig;
 use rotor_model::sim::Simulation;
 use std::time::Instant;
@@ -17,11 +20,13 @@ fn main() {
     let mut steps: u64 = 200_000;
     let mut warmup: u64 = 0;
     let mut dampers = false;
+    let mut on_heap = false;
     let mut speed: Option<f64> = None;
     let mut positional = 0;
     while let Some(arg) = args.next() {
         match arg.as_str() {
             "--dampers" => dampers = true,
+            "--heap" => on_heap = true,
             "--speed" => speed = Some(args.next().and_then(|w| w.parse().ok()).expect("--speed W")),
             "--warmup" => {
                 warmup = args
@@ -47,14 +52,18 @@ fn main() {
     if let Some(w) = speed {
         config.drive.initial_lp_speed = w;
     }
-    let mut sim = Simulation::new(&config);
-    sim.advance_steps(warmup).expect("stable");
-    let start = Instant::now();
-    sim.advance_steps(steps).expect("stable");
-    let wall = start.elapsed().as_secs_f64();
+    let (wall, sim) = if on_heap {
+        let mut sim = Box::new(Simulation::new(&config));
+        let wall = timed(&mut sim, warmup, steps);
+        (wall, *sim)
+    } else {
+        let mut sim = Simulation::new(&config);
+        let wall = timed(&mut sim, warmup, steps);
+        (wall, sim)
+    };
     let simulated = steps as f64 * sim.dt();
     println!(
-        "preset={preset} dampers={dampers} speed={} steps={steps} wall={wall:.4}s steps/s={:.0} \
+        "preset={preset} dampers={dampers} heap={on_heap} speed={} steps={steps} wall={wall:.4}s steps/s={:.0} \
          ns/step={:.1} real_time_factor={:.2} substepped={} x1={:e}",
         config.drive.initial_lp_speed,
         steps as f64 / wall,
@@ -63,4 +72,12 @@ fn main() {
         sim.substepped_steps(),
         sim.state()[0],
     );
+}
+
+/// Steps `warmup` untimed, then `steps`: the wall seconds of the latter.
+fn timed(sim: &mut Simulation, warmup: u64, steps: u64) -> f64 {
+    sim.advance_steps(warmup).expect("stable");
+    let start = Instant::now();
+    sim.advance_steps(steps).expect("stable");
+    start.elapsed().as_secs_f64()
 }
