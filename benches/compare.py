@@ -254,6 +254,7 @@ def main():
                     "(its rotor-rig, rotor_rig_node, examples/step_loop; e.g. an older "
                     "release's target/release); implies --skip-build")
     ap.add_argument("--only", help="measure only the figures whose name contains this")
+    ap.add_argument("--markdown", action="store_true", help="print the table as Markdown too")
     args = ap.parse_args()
     for tool in ["taskset", "unshare", "setarch"]:
         if shutil.which(tool) is None:
@@ -335,6 +336,12 @@ def main():
     widths = [max(len(r[i]) for r in table) for i in range(len(headers))]
     for r in table:
         print("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())
+    if args.markdown:
+        print()
+        for i, r in enumerate(table):
+            print("| " + " | ".join(r) + " |")
+            if i == 0:
+                print("|" + "---|" * len(r))
     for p, np_rtf in baseline:
         rk4 = results.get(f"RK4 {p} (step_loop)")
         vs = f", RK4 {summary([v for v, _ in rk4])[0] / np_rtf:.0f}x faster" if rk4 else ""

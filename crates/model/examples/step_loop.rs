@@ -1,13 +1,14 @@
 //! Runs `Simulation::step` in a loop and prints the speed, for timing runs
 //! and instruction counts (callgrind) before and after a change:
 //!
-//! `cargo run --release -p rotor-model --example step_loop -- PRESET [STEPS] [--dampers] [--speed W] [--warmup N] [--heap]`
+//! `cargo run --release -p rotor-model --example step_loop -- PRESET [STEPS] [--dampers] [--speed W] [--warmup N] [--heap] [--thread]`
 //!
 //! `--dampers` switches all three squeeze film dampers on; `--warmup N`
 //! (default 0) steps first, untimed, so the timed part sees the running
 //! orbit. `--heap` keeps the simulation (the rig's constants, the state) on
 //! the heap, where a long-lived program keeps it, while the stage data stays
 //! on the stack: benches/stack_offset.py then moves one against the other.
+//! `--thread` runs the loop on a spawned thread (its stack page aligned).
 //! Instructions per step under callgrind: run twice with different STEPS and
 //! divide the difference of the totals by the difference of STEPS.
 use rotor_model::config::RigConfig;
@@ -21,12 +22,14 @@ fn main() {
     let mut warmup: u64 = 0;
     let mut dampers = false;
     let mut on_heap = false;
+    let mut in_thread = false;
     let mut speed: Option<f64> = None;
     let mut positional = 0;
     while let Some(arg) = args.next() {
         match arg.as_str() {
             "--dampers" => dampers = true,
             "--heap" => on_heap = true,
+            "--thread" => in_thread = true,
             "--speed" => speed = Some(args.next().and_then(|w| w.parse().ok()).expect("--speed W")),
             "--warmup" => {
                 warmup = args
@@ -52,20 +55,31 @@ fn main() {
     if let Some(w) = speed {
         config.drive.initial_lp_speed = w;
     }
-    let (wall, sim) = if on_heap {
-        let mut sim = Box::new(Simulation::new(&config));
-        let wall = timed(&mut sim, warmup, steps);
-        (wall, *sim)
+    let lp_speed = config.drive.initial_lp_speed;
+    let run = move || {
+        if on_heap {
+            let mut sim = Box::new(Simulation::new(&config));
+            let wall = timed(&mut sim, warmup, steps);
+            (wall, *sim)
+        } else {
+            let mut sim = Simulation::new(&config);
+            let wall = timed(&mut sim, warmup, steps);
+            (wall, sim)
+        }
+    };
+    let (wall, sim) = if in_thread {
+        // A spawned thread's stack is a fresh mapping whose top is page aligned.
+        std::thread::spawn(run)
+            .join()
+            .expect("the step loop thread")
     } else {
-        let mut sim = Simulation::new(&config);
-        let wall = timed(&mut sim, warmup, steps);
-        (wall, sim)
+        run()
     };
     let simulated = steps as f64 * sim.dt();
     println!(
-        "preset={preset} dampers={dampers} heap={on_heap} speed={} steps={steps} wall={wall:.4}s steps/s={:.0} \
+        "preset={preset} dampers={dampers} heap={on_heap} thread={in_thread} speed={} steps={steps} wall={wall:.4}s steps/s={:.0} \
          ns/step={:.1} real_time_factor={:.2} substepped={} x1={:e}",
-        config.drive.initial_lp_speed,
+        lp_speed,
         steps as f64 / wall,
         1e9 * wall / steps as f64,
         simulated / wall,
