@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """The rig's speed, as users run it, against the numba reference, pair by pair.
 
-    python3 benches/compare.py            # from anywhere; about 12 minutes
-    python3 benches/compare.py --quick    # a smoke test, under 3 minutes
+    python3 benches/compare.py            # from anywhere; 5 min quiet, 10 loaded
+    python3 benches/compare.py --quick    # a smoke test, 1.5 min quiet
 
 The machine this runs on is usually shared and its speed drifts by up to 2x
 within minutes, and one binary's speed depends on where the loader puts its
