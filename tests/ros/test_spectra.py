@@ -107,8 +107,12 @@ def test_sfd_lowers_a_resonance(ros):
     # Both then ramp to fL = 60 Hz, onto the first resonance, and the LP
     # disc amplitudes are compared.
     start, speed = 2 * math.pi * 40.0, 2 * math.pi * 60.0
+    # Two rigs' 10-channel blocks into one Python process: at 5x real time
+    # (500 blocks/s) a loaded machine drops best-effort blocks faster than a
+    # 100-block window can fill; 2x keeps every block and is still quick.
     for ns in ("/dry", "/damped"):
-        ros.start_rig("-r", f"__ns:={ns}", "-p", "preset:=sfd", "-p", f"drive.initial_lp_speed:={start}", *FAST)
+        ros.start_rig("-r", f"__ns:={ns}", "-p", "preset:=sfd", "-p", f"drive.initial_lp_speed:={start}",
+                      "-p", "real_time_factor:=2.0")
     st = {ns: states(ros, ns=ns) for ns in ("/dry", "/damped")}
     disp = {ns: blocks(ros, "displacement", ns=ns) for ns in ("/dry", "/damped")}
     sfd = ros.node.create_publisher(SfdEnable, "/damped/sfd_enable", RELIABLE10)
@@ -123,6 +127,10 @@ def test_sfd_lowers_a_resonance(ros):
         reached = latest_state(ros, st[ns], lambda s: abs(s.lp_speed_rad_s - speed) < 1e-9, timeout=120)
         run = _window(ros, disp[ns], stamp_ns(reached.header.stamp) * 1e-9 + SETTLE_S)
         amplitude[ns] = _disc_amplitude(run)
+        # Done with this rig's blocks: stop taking them, so that the other
+        # rig's window fills on a process that keeps up.
+        ros.node.destroy_subscription(disp[ns].sub)
+        disp[ns].clear()
     assert amplitude["/damped"] <= SFD_RATIO * amplitude["/dry"], \
         f"LP disc amplitude at 60 Hz: {amplitude['/dry'] * 1e6:.1f} um dry, {amplitude['/damped'] * 1e6:.1f} um with SFDs"
     print(f"LP disc amplitude at 60 Hz: {amplitude['/dry'] * 1e6:.1f} um dry, "
