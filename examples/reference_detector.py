@@ -18,15 +18,26 @@ It listens to what a real rig gives: one housing accelerometer channel
    fs = ri ro |fH - fL| / ((ri + ro) rr);
 4. each line's height: the spectrum's largest value within ``tolerance``
    of the line, over the RMS of the spectrum between 5 Hz and 1 kHz (dB);
-5. a fault when the highest line stands ``threshold_db`` over its floor, at
-   that line's location.
+5. each location's score: the lower of the heights of its line and of its
+   second harmonic (``harmonics`` = 2 lines of the series);
+6. a fault when the highest score reaches ``threshold_db``, at that score's
+   location.
+
+Why a series and not the line alone: a healthy rig has lines of its own at
+fo and fi. The load that rotates with a rotor's unbalance is fixed in that
+rotor's ring, so the rollers pass it at that ring's defect rate (the HP
+unbalance at fo = Nb |fH - fc|, the LP unbalance at fi); the contact's
+stiffness breathes there (varying compliance). That modulation is smooth
+over the loaded arc, so its envelope spectrum is nearly one line; a local
+defect strikes each roller briefly, and its impacts make a series of
+harmonics (README, "The reference detector", has the measurements).
 
 It publishes ``rotor_rig_msgs/FaultReport`` on ``/rig/fault_reports``
 (reliable), stamped with the newest sample's time. Parameters (``-p
 NAME:=VALUE``): ``channel`` (``lp_rear_y``), ``rollers`` (8),
 ``inner_radius`` (0.058), ``outer_radius`` (0.066), ``window_s`` (2.0),
 ``period_s`` (0.5), ``band_hz`` (2000.0), ``tolerance`` (0.02),
-``threshold_db`` (16.0), ``name`` (``reference``).
+``harmonics`` (2), ``threshold_db`` (10.0), ``name`` (``reference``).
 
 Run it with ``use_sim_time`` when the rig runs on simulated time
 (``rotor-rig evaluate`` passes ``--ros-args -p use_sim_time:=true``).
@@ -101,13 +112,19 @@ def line_height_db(freqs: np.ndarray, spec: np.ndarray, line: float, tolerance: 
     return 20.0 * math.log10(max(float(np.max(spec[window])), 1e-300) / floor)
 
 
+def series_height_db(freqs: np.ndarray, spec: np.ndarray, line: float, harmonics: int, tolerance: float) -> float:
+    """The lowest height of the series ``line``, 2 ``line``, ... (``harmonics``
+    lines): the whole series must stand over the floor, not the line alone."""
+    return min(line_height_db(freqs, spec, n * line, tolerance) for n in range(1, max(1, harmonics) + 1))
+
+
 class ReferenceDetector(Node):
     def __init__(self) -> None:
         super().__init__("reference_detector")
         p = {
             "channel": "lp_rear_y", "rollers": 8, "inner_radius": 0.058, "outer_radius": 0.066,
             "window_s": 2.0, "period_s": 0.5, "band_hz": 2000.0, "tolerance": 0.02,
-            "threshold_db": 16.0, "name": "reference",
+            "harmonics": 2, "threshold_db": 10.0, "name": "reference",
         }
         for k, v in p.items():
             self.declare_parameter(k, v)
@@ -158,7 +175,8 @@ class ReferenceDetector(Node):
             band = sk_band(x, fs, self.cfg["band_hz"])
             freqs, spec = squared_envelope_spectrum(x, fs, band)
             lines = defect_lines(*self.speeds, self.cfg["rollers"], self.cfg["inner_radius"], self.cfg["outer_radius"])
-            heights = {k: line_height_db(freqs, spec, f, self.cfg["tolerance"]) for k, f in lines.items()}
+            heights = {k: series_height_db(freqs, spec, f, self.cfg["harmonics"], self.cfg["tolerance"])
+                       for k, f in lines.items()}
             name, code = max(LOCATIONS, key=lambda loc: heights[loc[0]])
             h = heights[name]
             if h >= self.cfg["threshold_db"]:

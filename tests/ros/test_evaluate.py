@@ -9,6 +9,7 @@ the definitions (README, "Scoring a detector")."""
 import csv
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -130,20 +131,45 @@ def test_a_played_bag_is_received_as_recorded(tmp_path, ros):
         assert have == want, topic
 
 
-@pytest.mark.xfail(strict=True, reason="measured 2026-12-20 (README, 'Scoring a detector'): at paper the "
-                   "reference detector misses the outer-ring defect at 600 and 700 rad/s and gave two "
-                   "false alarms on healthy 600 rad/s jobs; the issue asks for 100 % and none")
 def test_reference_detector_at_paper_realism(tmp_path, ros):
-    campaign = """preset: defect
-duration: 3.0
-matrix:
-  speed: [600.0, 700.0]
-  defect.present: [true, false]
-  defect.location: [inner, outer, roller]
-"""
+    """Issue 14: 100 % detection, right locations, no false alarm at paper,
+    on the shipped campaign (2 speeds x inner, outer, roller, none)."""
+    campaign = (REPO / "config" / "diagnosis_campaign.yaml").read_text()
     r, out = evaluate(tmp_path, REFERENCE, ros.domain, campaign=campaign)
     assert r.returncode == 0, r.stdout + r.stderr
     s = json.loads((out / "summary.json").read_text())
+    assert (s["faulty_jobs"], s["healthy_stretch_jobs"]) == (6, 2), s
     assert s["detection_rate"] == 1.0, r.stdout
     assert s["location_accuracy"] == 1.0, r.stdout
     assert s["false_alarm_rate"] == 0.0, r.stdout
+
+
+FAULT_CASES = """preset: defect
+duration: 3.0
+matrix:
+  speed: [700.0]
+  fault: [inner, outer, roller, none]
+"""
+
+
+def test_one_job_rerun_by_index_gives_its_row_again(tmp_path, ros):
+    """--rate 0 (reliable topics never dropped) on the four fault cases, then
+    job 3 alone with its score and reports deleted: scores.csv is the same
+    bytes. Hand-computed rows: reports at 0, 0.5, ..., 3.0 s, fault = true
+    at the outer ring from 1.0 s; onset 0 in the three faulty jobs."""
+    detector = SCRIPTED + ["--fault-from", "1.0", "--location", "outer"]
+    r, out = evaluate(tmp_path, detector, ros.domain, campaign=FAULT_CASES, extra=("--rate", "0"))
+    assert r.returncode == 0, r.stdout + r.stderr
+    want = ("job,speed,fault,faulty,detected,delay_s,location_correct,false_alarm\n"
+            "0,700.0,inner,true,true,1.0,false,false\n"
+            "1,700.0,outer,true,true,1.0,true,false\n"
+            "2,700.0,roller,true,true,1.0,false,false\n"
+            "3,700.0,none,false,false,,false,true\n")
+    first = (out / "scores.csv").read_text()
+    assert first == want, first
+    shutil.rmtree(out / "reports" / "job_0003")
+    (out / "scores" / "job_0003.json").unlink()
+    r, out = evaluate(tmp_path, detector, ros.domain, campaign=FAULT_CASES, extra=("--rate", "0", "--index", "3"))
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert (out / "reports" / "job_0003").is_dir()
+    assert (out / "scores.csv").read_text() == first

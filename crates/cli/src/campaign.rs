@@ -5,10 +5,13 @@
 //! ```yaml
 //! preset: defect            # or `rig: FILE.yaml` (relative to this file)
 //! duration: 1.0             # s of simulated time per job
-//! matrix:                   # configuration keys in dotted form, or `speed`
+//! matrix:                   # configuration keys in dotted form, `speed` or `fault`
 //!   speed: [600.0, 700.0]   # the LP speed held, rad/s (the rig starts there)
 //!   defect.present: [true, false]
 //! ```
+//!
+//! `fault: [inner, outer, roller, none]` names fault cases: the defect
+//! present at that location, or (`none`) the healthy rig.
 //!
 //! The jobs are the product of the lists in the order written (the last key
 //! varies fastest), numbered from 0. Job I writes the bag folder
@@ -146,13 +149,35 @@ fn scalar(key: &str, v: &Value) -> Result<String, String> {
     }
 }
 
-/// The configuration key a matrix key sets (`speed` is the LP speed the
-/// rig starts at and holds).
-fn config_key(key: &str) -> &str {
-    if key == "speed" {
-        "drive.initial_lp_speed"
-    } else {
-        key
+/// The matrix key that names a fault case: `inner`, `outer`, `roller` (the
+/// first defect present there) or [`NO_FAULT`] (no defect), so that one list
+/// can hold the healthy rig beside the faulty ones.
+const FAULT_KEY: &str = "fault";
+/// The `fault` value of a healthy job.
+const NO_FAULT: &str = "none";
+
+/// The configuration keys a matrix key sets (`speed` is the LP speed the
+/// rig starts at and holds; `fault` sets the defect's presence and location).
+fn config_keys(key: &str) -> Vec<&str> {
+    match key {
+        "speed" => vec!["drive.initial_lp_speed"],
+        FAULT_KEY => vec!["defect.present", "defect.location"],
+        _ => vec![key],
+    }
+}
+
+/// The configuration overrides of one matrix value.
+fn matrix_overrides(key: &str, value: &str) -> Vec<(String, String)> {
+    match (key, value) {
+        (FAULT_KEY, NO_FAULT) => vec![("defect.present".into(), "false".into())],
+        (FAULT_KEY, location) => vec![
+            ("defect.present".into(), "true".into()),
+            ("defect.location".into(), location.into()),
+        ],
+        _ => config_keys(key)
+            .into_iter()
+            .map(|k| (k.to_string(), value.to_string()))
+            .collect(),
     }
 }
 
@@ -162,17 +187,21 @@ fn config_key(key: &str) -> &str {
 fn check_distinct(keys: &[&str]) -> Result<(), String> {
     for (i, a) in keys.iter().enumerate() {
         for b in &keys[..i] {
-            let (ca, cb) = (config_key(a), config_key(b));
-            let nested = ca.starts_with(&format!("{cb}.")) || cb.starts_with(&format!("{ca}."));
-            if ca == cb || nested {
-                let how = if ca == cb {
-                    format!("both set `{ca}`")
-                } else {
-                    "one lies inside the other".to_string()
-                };
-                return Err(format!(
-                    "matrix keys `{b}` and `{a}` set the same value ({how}): keep one"
-                ));
+            for ca in config_keys(a) {
+                for cb in config_keys(b) {
+                    let nested =
+                        ca.starts_with(&format!("{cb}.")) || cb.starts_with(&format!("{ca}."));
+                    if ca == cb || nested {
+                        let how = if ca == cb {
+                            format!("both set `{ca}`")
+                        } else {
+                            "one lies inside the other".to_string()
+                        };
+                        return Err(format!(
+                            "matrix keys `{b}` and `{a}` set the same value ({how}): keep one"
+                        ));
+                    }
+                }
             }
         }
     }
@@ -200,8 +229,14 @@ fn job_count(lengths: &[(String, usize)]) -> Result<u64, String> {
 /// The value `key` has in the set-up a job ran (`None` if it is not a
 /// single value there).
 fn plant_value(tree: &Value, key: &str) -> Option<String> {
+    if key == FAULT_KEY {
+        return match plant_value(tree, "defect.present")?.as_str() {
+            "false" => Some(NO_FAULT.to_string()),
+            _ => plant_value(tree, "defect.location"),
+        };
+    }
     let mut v = tree;
-    for part in config_key(key).split('.') {
+    for part in config_keys(key).first()?.split('.') {
         v = v.as_mapping()?.get(part)?;
     }
     match v {
@@ -339,7 +374,7 @@ impl Campaign {
         let overrides: Vec<(String, String)> = job
             .values
             .iter()
-            .map(|(k, v)| (config_key(k).to_string(), v.clone()))
+            .flat_map(|(k, v)| matrix_overrides(k, v))
             .collect();
         RigSetup::load(&self.rig, &overrides).map_err(|e| e.to_string())
     }

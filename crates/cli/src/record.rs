@@ -18,7 +18,7 @@ use std::time::Instant;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use ros2_glue::bag::{
-    self, BagError, BagOptions, BagSummary, BagWriter, OfferedQos, TopicId, TopicSpec,
+    self, BagError, BagOptions, BagSummary, BagWriter, Durability, OfferedQos, TopicId, TopicSpec,
 };
 use ros2_glue::ros_args::checked_namespace;
 use rotor_measurement::Quantity;
@@ -94,6 +94,10 @@ pub fn schema(topic: &Topic) -> Result<String, String> {
 pub fn qos(topic: &Topic) -> OfferedQos {
     match topic.qos {
         TopicQos::Reliable(depth) => OfferedQos::reliable(depth),
+        TopicQos::ReliableTransientLocal(depth) => OfferedQos {
+            durability: Durability::TransientLocal,
+            ..OfferedQos::reliable(depth)
+        },
         TopicQos::SensorData => OfferedQos::best_effort(TopicQos::SensorData.depth()),
     }
 }

@@ -117,3 +117,52 @@ fn a_two_by_two_campaign_is_labelled_and_reproducible_by_index() {
         index
     );
 }
+
+/// `fault: [outer, none]`: one list holds a faulty and the healthy rig; the
+/// index and the labels say what each job's set-up holds.
+#[test]
+fn a_fault_list_names_the_healthy_rig_beside_the_faulty() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("campaign.yaml");
+    std::fs::write(
+        &file,
+        "preset: defect\nduration: 0.1\nmatrix:\n  speed: [700.0]\n  fault: [outer, none]\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    rotor_rig(&[], &file, &out);
+    let index = std::fs::read_to_string(out.join("index.csv")).unwrap();
+    assert_eq!(
+        index,
+        "job,bag,speed,fault\n0,job_0000,700.0,outer\n1,job_0001,700.0,none\n"
+    );
+    let labels = |job: &str| -> serde_yaml::Value {
+        let text = std::fs::read_to_string(out.join(job).join("labels.yaml")).unwrap();
+        serde_yaml::from_str(&text).unwrap()
+    };
+    let faulty = labels("job_0000");
+    let faults = faulty["truth"]["faults"].as_sequence().unwrap();
+    assert_eq!(faults.len(), 1);
+    assert_eq!(faults[0]["location"].as_str(), Some("outer"));
+    assert_eq!(faulty["matrix"]["fault"].as_str(), Some("outer"));
+    let healthy = labels("job_0001");
+    assert!(healthy["truth"]["faults"].as_sequence().unwrap().is_empty());
+    assert_eq!(healthy["matrix"]["fault"].as_str(), Some("none"));
+    // `fault` sets defect.present and defect.location: either beside it is refused.
+    for other in ["defect.present: [true]", "defect.location: [inner]"] {
+        std::fs::write(
+            &file,
+            format!("preset: defect\nduration: 0.1\nmatrix:\n  fault: [none]\n  {other}\n"),
+        )
+        .unwrap();
+        let output = Command::new(env!("CARGO_BIN_EXE_rotor-rig"))
+            .args(["campaign", "--list", "--out"])
+            .arg(dir.path().join("refused"))
+            .arg(&file)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&output.stderr);
+        assert!(!output.status.success(), "{other}: accepted");
+        assert!(err.contains("set the same value"), "{other}: {err}");
+    }
+}

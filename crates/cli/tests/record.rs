@@ -107,6 +107,13 @@ fn a_recorded_bag_holds_the_node_topics_with_exact_counts_and_stamps() {
             }),
             "{qos}"
         );
+        // The truth stays for late joiners (docs/ROS.md, "Ground truth").
+        let durability = if ch.topic.ends_with("truth") {
+            "durability: transient_local"
+        } else {
+            "durability: volatile"
+        };
+        assert!(qos.contains(durability), "{}: {qos}", ch.topic);
         let text = String::from_utf8(schema.data.to_vec()).unwrap();
         assert!(text.contains("MSG: builtin_interfaces/Time"), "{text}");
     }

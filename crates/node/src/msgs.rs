@@ -111,6 +111,7 @@ mod layout_tests {
                     "rotor_rig_msgs/RigTruth",
                     &RigTruth {
                         defects: vec![DefectTruth::default()],
+                        slipping_defect_lines_hz: vec![1.0],
                         ..Default::default()
                     },
                 ),

@@ -75,6 +75,7 @@ fn profile(q: TopicQos) -> QosProfile {
     match q {
         TopicQos::SensorData => qos::sensor_data(),
         TopicQos::Reliable(depth) => qos::reliable(depth as usize),
+        TopicQos::ReliableTransientLocal(depth) => qos::reliable_transient_local(depth as usize),
     }
 }
 

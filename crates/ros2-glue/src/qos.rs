@@ -29,6 +29,12 @@ pub fn reliable(depth: usize) -> QosProfile {
         .history(History::KeepLast { depth })
 }
 
+/// As [`reliable`], but transient local: the writer keeps its last `depth`
+/// messages for readers that join later (volatile readers match it too).
+pub fn reliable_transient_local(depth: usize) -> QosProfile {
+    reliable(depth).durability(Durability::TransientLocal)
+}
+
 /// Service requests and replies: reliable, volatile, keep last
 /// [`SERVICE_DEPTH`]. ros2-client's own parameter services keep only the
 /// last request, which loses requests that arrive together (several

@@ -47,6 +47,9 @@ pub struct RigTruth {
     pub roller_spin_freq_hz: f64,
     pub roller_defect_freq_hz: f64,
     pub roller_pass_freq_hz: f64,
+    pub mean_slip: f64,
+    /// At most [`rotor_model::frequencies::DefectLines::CAPACITY`] lines.
+    pub slipping_defect_lines_hz: Vec<f64>,
 }
 
 /// rotor_rig_msgs/msg/FaultReport (see `msg/msg/FaultReport.msg`).
@@ -149,6 +152,8 @@ impl RigTruth {
             roller_spin_freq_hz: f.roller_spin_hz,
             roller_defect_freq_hz: f.roller_defect_hz,
             roller_pass_freq_hz: f.varying_compliance_hz,
+            mean_slip: truth.mean_slip,
+            slipping_defect_lines_hz: truth.slipping_defect_lines.as_slice().to_vec(),
         }
     }
 }

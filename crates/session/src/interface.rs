@@ -306,13 +306,17 @@ impl MessageType {
     }
 }
 
-/// The quality of service of a topic (always volatile).
+/// The quality of service of a topic.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TopicQos {
-    /// Best effort, keep last 10 (ROS 2's sensor data profile).
+    /// Best effort, keep last 10, volatile (ROS 2's sensor data profile).
     SensorData,
-    /// Reliable, keep last N.
+    /// Reliable, keep last N, volatile.
     Reliable(u32),
+    /// Reliable, keep last N, transient local: a subscriber that joins late
+    /// gets the last N at once. Volatile subscribers match it too; a
+    /// transient-local subscriber matches no volatile publisher.
+    ReliableTransientLocal(u32),
 }
 
 impl TopicQos {
@@ -320,7 +324,7 @@ impl TopicQos {
     pub const fn depth(self) -> u32 {
         match self {
             TopicQos::SensorData => 10,
-            TopicQos::Reliable(n) => n,
+            TopicQos::Reliable(n) | TopicQos::ReliableTransientLocal(n) => n,
         }
     }
 }
@@ -365,8 +369,11 @@ impl Topic {
     pub const CLOCK: Topic = Topic::session("/clock", MessageType::CLOCK, TopicQos::Reliable(1));
     /// `truth`: what a real rig would not tell a detector (the ground
     /// truth, [`crate::diagnosis`]), at each state instant.
-    pub const TRUTH: Topic =
-        Topic::session("truth", MessageType::RIG_TRUTH, TopicQos::Reliable(10));
+    pub const TRUTH: Topic = Topic::session(
+        "truth",
+        MessageType::RIG_TRUTH,
+        TopicQos::ReliableTransientLocal(10),
+    );
     /// `score`: the live score of the fault reports (the node's own).
     pub const SCORE: Topic = Topic {
         name: "score",
@@ -532,6 +539,9 @@ mod tests {
             let qos = match t.qos {
                 TopicQos::SensorData => "best effort, keep last 10, volatile".to_string(),
                 TopicQos::Reliable(n) => format!("reliable, keep last {n}"),
+                TopicQos::ReliableTransientLocal(n) => {
+                    format!("reliable, keep last {n}, transient local")
+                }
             };
             let row = format!("| {name} | `{}` | {qos} |", t.type_name());
             assert!(doc.contains(&row), "docs/ROS.md lacks the row {row}");
