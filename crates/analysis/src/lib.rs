@@ -5,7 +5,8 @@
 //!
 //! Post-processing: vibration amplitude, spectra, peaks, envelope analysis
 //! (plain, and the diagnosis procedure of an engine: cepstral
-//! pre-whitening, the kurtogram and the squared envelope), and the
+//! pre-whitening, the kurtogram and the squared envelope), computed order
+//! tracking and synchronous averaging from a keyphasor's pulses, and the
 //! linearised modes of the rig.
 #![warn(missing_docs)]
 
@@ -14,6 +15,7 @@ pub mod envelope;
 pub mod fault_lines;
 pub mod kurtogram;
 pub mod modes;
+pub mod order;
 pub mod peaks;
 pub mod procedure;
 pub mod rms;

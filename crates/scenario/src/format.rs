@@ -7,7 +7,7 @@ use serde::Deserialize;
 use std::path::PathBuf;
 
 /// The scenarios shipped in `config/scenarios/`, by name.
-pub const BUILTIN_SCENARIOS: [(&str, &str); 4] = [
+pub const BUILTIN_SCENARIOS: [(&str, &str); 6] = [
     (
         "runup",
         include_str!("../../../config/scenarios/runup.yaml"),
@@ -23,6 +23,14 @@ pub const BUILTIN_SCENARIOS: [(&str, &str); 4] = [
     (
         "sfd_on_at_resonance",
         include_str!("../../../config/scenarios/sfd_on_at_resonance.yaml"),
+    ),
+    (
+        "runup_15pct",
+        include_str!("../../../config/scenarios/runup_15pct.yaml"),
+    ),
+    (
+        "coastdown_15pct",
+        include_str!("../../../config/scenarios/coastdown_15pct.yaml"),
     ),
 ];
 
