@@ -23,3 +23,10 @@ float64 outer_defect_freq_hz
 float64 roller_spin_freq_hz
 float64 roller_defect_freq_hz
 float64 roller_pass_freq_hz
+
+# Run to failure (a scenario's `degradation` event, docs/PHYSICS.md §3 "Run to failure"), in seconds of
+# the bearing's life, NaN without one: the life the snapshot being played stands for, when in that life
+# the defect appeared (the onset), and the life left until failure (the remaining useful life).
+float64 life_s
+float64 degradation_onset_life_s
+float64 remaining_useful_life_s

@@ -1,13 +1,14 @@
 //! The scenario file's format: what a parsed scenario holds (its speed
 //! segments, its events and what they do) and the shipped examples.
 
+use crate::degradation::Degradation;
 use rotor_model::config::{DefectLocation, Supports};
 use rotor_model::positions::{PerSupport, Positioned, POSITIONS};
 use serde::Deserialize;
 use std::path::PathBuf;
 
 /// The scenarios shipped in `config/scenarios/`, by name.
-pub const BUILTIN_SCENARIOS: [(&str, &str); 6] = [
+pub const BUILTIN_SCENARIOS: [(&str, &str); 7] = [
     (
         "runup",
         include_str!("../../../config/scenarios/runup.yaml"),
@@ -31,6 +32,10 @@ pub const BUILTIN_SCENARIOS: [(&str, &str); 6] = [
     (
         "coastdown_15pct",
         include_str!("../../../config/scenarios/coastdown_15pct.yaml"),
+    ),
+    (
+        "run_to_failure",
+        include_str!("../../../config/scenarios/run_to_failure.yaml"),
     ),
 ];
 
@@ -167,6 +172,8 @@ pub enum Action {
     Defect(DefectChange),
     /// Grow the defect.
     DefectGrowth(DefectGrowth),
+    /// Play a life to failure as snapshots of the defect.
+    Degradation(Degradation),
 }
 
 /// An action at a simulated time.

@@ -27,7 +27,11 @@
 //! PHYSICS.md §3): fields left out keep their values. A
 //! `defect_growth` makes the depth (`depth_rate`, m/s, up to `until_depth`)
 //! and/or the length (`length_rate`, `until_length`) grow linearly from
-//! then on; a later `defect` event ends it.
+//! then on; a later `defect` event ends it. A `degradation` plays a life
+//! to failure from then on as `snapshots` snapshots of `snapshot_s` s each
+//! (the defect absent, then appearing and growing at random through the
+//! stable, onset and accelerating phases: [`Degradation`]); the truth then
+//! carries where each snapshot stands in the life ([`LifeTruth`]).
 //!
 //! [`Scenario::from_yaml_str`] refuses a malformed file, and
 //! [`Scenario::check`] (and [`ScenarioRunner::new`], which runs the same
@@ -39,6 +43,7 @@
 //! plotting or CLI crate.
 #![warn(missing_docs)]
 
+mod degradation;
 mod format;
 mod locate;
 mod parse;
@@ -47,6 +52,7 @@ mod resolve;
 mod runner;
 mod truth;
 
+pub use degradation::{Degradation, LifeTruth, Snapshot, MAX_SNAPSHOTS, ONSET_PHASE_SHARE};
 pub use format::{
     Action, DefectChange, DefectGrowth, Event, Scenario, Segment, SfdSwitch, SpeedSegment,
     BUILTIN_SCENARIOS, MAX_DURATION_S, MAX_SCRIPT_ITEMS,

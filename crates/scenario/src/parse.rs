@@ -7,7 +7,7 @@ use crate::format::{
     MAX_SCRIPT_ITEMS,
 };
 use crate::locate::{line_of, Seg};
-use crate::{DefectChange, DefectGrowth, ScenarioError, SfdSwitch};
+use crate::{DefectChange, DefectGrowth, Degradation, ScenarioError, SfdSwitch};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -46,6 +46,7 @@ struct RawEvent {
     sfd: Option<SfdSwitch>,
     defect: Option<DefectChange>,
     defect_growth: Option<DefectGrowth>,
+    degradation: Option<Degradation>,
 }
 
 /// Builds errors for one source text.
@@ -224,12 +225,13 @@ impl Scenario {
                 e.sfd.map(Action::Sfd),
                 e.defect.map(Action::Defect),
                 e.defect_growth.map(Action::DefectGrowth),
+                e.degradation.map(Action::Degradation),
             ];
             let mut given = actions.iter().flatten();
             let (Some(&action), None) = (given.next(), given.next()) else {
                 return Err(errors.invalid(
                     at_line,
-                    format!("event {n}: needs exactly one of `sfd`, `defect`, `defect_growth`"),
+                    format!("event {n}: needs exactly one of `sfd`, `defect`, `defect_growth`, `degradation`"),
                 ));
             };
             events.push(Event {

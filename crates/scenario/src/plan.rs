@@ -2,7 +2,9 @@
 //! commands it gives in time order.
 
 use crate::parse::{finite_non_negative, Errors};
-use crate::{Action, DefectGrowth, Planned, Scenario, ScenarioError, SpeedSegment, TimedCommand};
+use crate::{
+    Action, DefectGrowth, Degradation, Planned, Scenario, ScenarioError, SpeedSegment, TimedCommand,
+};
 use rotor_model::command::{Command, Ramp};
 use rotor_model::config::{DefectParams, RigConfig};
 use std::f64::consts::TAU;
@@ -87,8 +89,19 @@ impl Scenario {
             params: config.defect,
             growth: None,
         };
+        // A degradation's snapshots own the defect until they end.
+        let mut degradation_until: Option<f64> = None;
         for (i, e) in self.events.iter().enumerate() {
             let n = i + 1;
+            if let Some(until) = degradation_until.filter(|&u| e.at < u) {
+                return Err(errors.invalid(
+                    e.line,
+                    format!(
+                        "event {n} at {} s falls inside the degradation that plays until {until} s",
+                        e.at
+                    ),
+                ));
+            }
             let command = match e.action {
                 Action::Sfd(s) => {
                     let wanted = s.by_support(&config.supports).map_err(|name| {
@@ -141,6 +154,43 @@ impl Scenario {
                     };
                     Planned::DefectGrowth(g)
                 }
+                Action::Degradation(life) => {
+                    let invalid =
+                        |reason: String| errors.invalid(e.line, format!("event {n}: {reason}"));
+                    if degradation_until.is_some() {
+                        return Err(invalid("a scenario plays one degradation".into()));
+                    }
+                    let base = track.at(e.at);
+                    let (snapshots, end) =
+                        degradation_snapshots(&life, e.at, base, config).map_err(invalid)?;
+                    if end > self.duration * (1.0 + 1e-12) {
+                        return Err(invalid(format!(
+                            "the degradation's {} snapshots of {} s end at {end} s, after the end of the scenario (`duration` = {} s)",
+                            life.snapshots, life.snapshot_s, self.duration
+                        )));
+                    }
+                    degradation_until = Some(end);
+                    let mut timed = snapshots.into_iter().map(|(time, p)| TimedCommand {
+                        time,
+                        command: Planned::Command(Command::Defect(p)),
+                        line: e.line,
+                    });
+                    // The first is the event's own; the rest follow it.
+                    let first = timed.next().map(|t| t.command);
+                    for t in timed {
+                        if let Planned::Command(Command::Defect(p)) = t.command {
+                            track = DefectTrack {
+                                params: p,
+                                growth: None,
+                            };
+                        }
+                        commands.push(t);
+                    }
+                    match first {
+                        Some(c) => c,
+                        None => continue,
+                    }
+                }
             };
             commands.push(TimedCommand {
                 time: e.at,
@@ -153,6 +203,37 @@ impl Scenario {
         commands.sort_by(|a, b| a.time.total_cmp(&b.time));
         Ok(commands)
     }
+}
+
+/// The defect commands of a degradation that starts at `at` on the
+/// defect `base` (its place and edge; the snapshots set presence, length
+/// and depth), each at its snapshot's start, and when the last ends.
+fn degradation_snapshots(
+    life: &Degradation,
+    at: f64,
+    base: DefectParams,
+    config: &RigConfig,
+) -> Result<(Vec<(f64, DefectParams)>, f64), String> {
+    life.check()?;
+    if life.snapshot_s <= 0.0 {
+        return Err(
+            "a scenario's degradation needs `snapshot_s` > 0 (seconds each snapshot plays)".into(),
+        );
+    }
+    let mut out = Vec::new();
+    for (i, s) in life.snapshots().iter().enumerate() {
+        let p = DefectParams {
+            present: s.present,
+            length: if s.present { s.length } else { base.length },
+            depth: if s.present { s.depth } else { base.depth },
+            ..base
+        };
+        Command::Defect(p)
+            .check(config)
+            .map_err(|err| format!("snapshot {i}: {err}"))?;
+        out.push((at + i as f64 * life.snapshot_s, p));
+    }
+    Ok((out, at + f64::from(life.snapshots) * life.snapshot_s))
 }
 
 fn check_growth(g: &DefectGrowth, now: &DefectParams, circumference: f64) -> Result<(), String> {

@@ -1,6 +1,6 @@
 //! Turns a checked scenario into the commands due at each step.
 
-use super::{grown, DefectGrowth, Scenario, ScenarioError};
+use super::{grown, Action, DefectGrowth, Degradation, LifeTruth, Scenario, ScenarioError};
 use rotor_model::command::{Command, CommandError};
 use rotor_model::config::DefectParams;
 use rotor_model::sim::{SimError, Simulation};
@@ -67,6 +67,15 @@ pub struct ScenarioRunner {
     start_step: u64,
     end_step: u64,
     growth: Option<ActiveGrowth>,
+    life: Option<PlayedLife>,
+}
+
+/// A degradation being played: its model and the step at which each
+/// snapshot starts.
+#[derive(Debug, Clone)]
+struct PlayedLife {
+    model: Degradation,
+    starts: Vec<u64>,
 }
 
 impl ScenarioRunner {
@@ -84,13 +93,38 @@ impl ScenarioRunner {
             .into_iter()
             .map(|c| (start_step + sim.steps_for(c.time), c))
             .collect();
+        // The plan refuses more than one degradation.
+        let lives: Vec<PlayedLife> = scenario
+            .events
+            .iter()
+            .filter_map(|e| match e.action {
+                Action::Degradation(model) => Some(PlayedLife {
+                    model,
+                    starts: (0..model.snapshots)
+                        .map(|i| start_step + sim.steps_for(e.at + f64::from(i) * model.snapshot_s))
+                        .collect(),
+                }),
+                _ => None,
+            })
+            .collect();
         Ok(Self {
             commands,
             next: 0,
             start_step,
             end_step: start_step + sim.steps_for(scenario.duration).max(1),
             growth: None,
+            life: lives.into_iter().last(),
         })
+    }
+
+    /// Where the snapshot that the last step played stands in the life
+    /// of the scenario's degradation (`None` without one, or before it).
+    pub fn life(&self, sim: &Simulation) -> Option<LifeTruth> {
+        let life = self.life.as_ref()?;
+        let last_step = sim.steps().checked_sub(1)?;
+        let played = life.starts.partition_point(|&s| s <= last_step);
+        let index = played.checked_sub(1)?;
+        Some(life.model.truth_at(index as u32))
     }
 
     /// The step count at which the scenario started.

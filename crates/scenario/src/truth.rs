@@ -1,6 +1,7 @@
 //! The ground truth of a run: what the model is doing at an instant, to
 //! label the sensor data with.
 
+use crate::LifeTruth;
 use rotor_model::bearing::DefectProfile;
 use rotor_model::config::DefectLocation;
 use rotor_model::frequencies::{CharacteristicFrequencies, DefectLines};
@@ -82,6 +83,10 @@ pub struct GroundTruth {
     pub frequencies: CharacteristicFrequencies,
     /// The same with the mean slip: where the lines sit, Hz.
     pub slipping_frequencies: CharacteristicFrequencies,
+    /// Run to failure: where the snapshot being played stands in the
+    /// life of the scenario's degradation (`None` without one;
+    /// [`GroundTruth::with_life`]).
+    pub life: Option<LifeTruth>,
 }
 
 impl GroundTruth {
@@ -153,6 +158,13 @@ impl GroundTruth {
             wall_contacts: sim.wall_contacts_by_damper(),
             frequencies,
             slipping_frequencies,
+            life: None,
         }
+    }
+
+    /// The same truth with the life a scenario's degradation stands at
+    /// ([`crate::ScenarioRunner::life`]).
+    pub fn with_life(self, life: Option<LifeTruth>) -> Self {
+        Self { life, ..self }
     }
 }

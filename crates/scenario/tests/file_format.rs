@@ -195,3 +195,47 @@ fn the_stated_limits_are_refused_with_their_names() {
         );
     }
 }
+
+#[test]
+fn a_degradation_plans_one_defect_command_a_snapshot_and_owns_the_defect() {
+    let life = "{ life_h: 10.0, snapshots: 5, snapshot_s: 0.5, onset: 0.5, acceleration: 0.7, length: [0.3e-3, 2.0e-3], depth: [5.0e-6, 40.0e-6], scatter: 0.0 }";
+    let config = rotor_model::config::RigConfig::preset("defect", &[]).unwrap();
+    let s = Scenario::from_yaml_str(
+        &format!("duration: 3.0\nevents:\n  - {{ at: 0.5, degradation: {life} }}\n"),
+        "ok.yaml",
+    )
+    .unwrap();
+    let plan = s.check(&config).unwrap();
+    // Snapshots at 0, 2.5, 5, 7.5, 10 h of life from 0.5 s, 0.5 s apart:
+    // healthy to half the life, then 0.3 mm growing to 2 mm at failure.
+    let defects: Vec<(f64, bool, f64)> = plan
+        .iter()
+        .filter_map(|c| match c.command {
+            Planned::Command(rotor_model::command::Command::Defect(p)) => {
+                Some((c.time, p.present, p.length))
+            }
+            _ => None,
+        })
+        .collect();
+    assert_eq!(defects.len(), 5);
+    for (i, (t, present, _)) in defects.iter().enumerate() {
+        assert!((t - (0.5 + 0.5 * i as f64)).abs() < 1e-12);
+        assert_eq!(*present, i > 2, "snapshot {i}");
+    }
+    assert!((defects[4].2 - 2.0e-3).abs() < 1e-15);
+    // Too long for the scenario, or an event inside it: refused by line.
+    for (text, says) in [
+        (format!("duration: 2.0\nevents:\n  - {{ at: 0.5, degradation: {life} }}\n"), "after the end of the scenario"),
+        (
+            format!("duration: 4.0\nevents:\n  - {{ at: 0.5, degradation: {life} }}\n  - {{ at: 1.0, defect: {{ present: false }} }}\n"),
+            "falls inside the degradation",
+        ),
+    ] {
+        let e = Scenario::from_yaml_str(&text, "bad.yaml")
+            .unwrap()
+            .check(&config)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(says), "{e}");
+    }
+}

@@ -47,6 +47,9 @@ pub struct RigTruth {
     pub roller_spin_freq_hz: f64,
     pub roller_defect_freq_hz: f64,
     pub roller_pass_freq_hz: f64,
+    pub life_s: f64,
+    pub degradation_onset_life_s: f64,
+    pub remaining_useful_life_s: f64,
 }
 
 /// rotor_rig_msgs/msg/FaultReport (see `msg/msg/FaultReport.msg`).
@@ -149,6 +152,9 @@ impl RigTruth {
             roller_spin_freq_hz: f.roller_spin_hz,
             roller_defect_freq_hz: f.roller_defect_hz,
             roller_pass_freq_hz: f.varying_compliance_hz,
+            life_s: truth.life.map_or(f64::NAN, |l| l.life_s),
+            degradation_onset_life_s: truth.life.map_or(f64::NAN, |l| l.onset_life_s),
+            remaining_useful_life_s: truth.life.map_or(f64::NAN, |l| l.remaining_useful_life_s),
         }
     }
 }

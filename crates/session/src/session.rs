@@ -318,7 +318,9 @@ impl RigSession {
             stamp: self.stamp(sim_ns),
             frame_id: "rig".into(),
         };
-        RigTruth::of(sim, &GroundTruth::of(sim), header, sim_ns as f64 * 1e-9)
+        let life = self.steps.runner().and_then(|r| r.life(sim));
+        let truth = GroundTruth::of(sim).with_life(life);
+        RigTruth::of(sim, &truth, header, sim_ns as f64 * 1e-9)
     }
 
     /// The state message now: the ground truth ([`GroundTruth::of`]) of
