@@ -56,31 +56,33 @@ pub fn film_integrals(eps: f64, theta1: f64, theta2: f64) -> FilmIntegrals {
 /// cos θ and sin θ change sign; Booker's χ has, algebraically,
 /// cos χ = (cos θ + ε)/(1 + ε cos θ) and sin χ = √(1−ε²)·sin θ/(1 + ε cos θ),
 /// and the one angle the antiderivatives need, χ2 − χ1, is
-/// π + 2·atan(ε·sin θ1/√(1−ε²)) (PHYSICS.md §4). One `atan`, one `sqrt`.
+/// π + 2·atan(ε·sin θ1/√(1−ε²)) (PHYSICS.md §4). One `atan`, one `sqrt`
+/// and two divisions: this runs for every damper at every RK4 stage.
 #[inline]
 pub fn half_film_integrals(eps: f64, cos1: f64, sin1: f64) -> FilmIntegrals {
     let root = (1.0 - eps * eps).sqrt();
-    let delta_chi = PI + 2.0 * (eps * sin1 / root).atan();
-    // (sin χ, sin 2χ) at an end (c, s) = (cos θ, sin θ).
-    let chi_sines = |c: f64, s: f64| {
-        let w = 1.0 / (1.0 + eps * c);
+    let inv_root = 1.0 / root;
+    let delta_chi = PI + 2.0 * (eps * sin1 * inv_root).atan();
+    // 1/(1 + ε cos θ) at the two ends, cos θ = ±cos θ1, from one division.
+    let (near, far) = (1.0 + eps * cos1, 1.0 - eps * cos1);
+    let inv_product = 1.0 / (near * far);
+    let (w1, w2) = (far * inv_product, near * inv_product);
+    // (sin χ, sin 2χ) at an end (c, s) = (cos θ, sin θ), w = 1/(1 + ε c).
+    let chi_sines = |c: f64, s: f64, w: f64| {
         let (cos_chi, sin_chi) = ((c + eps) * w, root * s * w);
         (sin_chi, 2.0 * sin_chi * cos_chi)
     };
-    let (sin_chi1, sin2_chi1) = chi_sines(cos1, sin1);
-    let (sin_chi2, sin2_chi2) = chi_sines(-cos1, -sin1);
+    let (sin_chi1, sin2_chi1) = chi_sines(cos1, sin1, w1);
+    let (sin_chi2, sin2_chi2) = chi_sines(-cos1, -sin1, w2);
     let d_sin2 = sin2_chi2 - sin2_chi1;
-    // −cos²θ/(2(1 + ε cos θ)²) between the ends.
-    let mixed = |c: f64| {
-        let w = 1.0 + eps * c;
-        -c * c / (2.0 * w * w)
-    };
-    let r3 = root * root * root;
+    // −cos²θ/(2(1 + ε cos θ)²) between the ends: (c²/2)·(w1² − w2²).
+    let i11 = 0.5 * cos1 * cos1 * (w1 * w1 - w2 * w2);
+    let inv_r3 = inv_root * inv_root * inv_root;
     FilmIntegrals {
-        i20: (0.5 * delta_chi - 0.25 * d_sin2) / r3,
-        i11: mixed(-cos1) - mixed(cos1),
+        i20: (0.5 * delta_chi - 0.25 * d_sin2) * inv_r3,
+        i11,
         i02: ((0.5 + eps * eps) * delta_chi + 0.25 * d_sin2 - 2.0 * eps * (sin_chi2 - sin_chi1))
-            / (r3 * root * root),
+            * (inv_r3 * inv_root * inv_root),
     }
 }
 
@@ -89,14 +91,17 @@ pub fn half_film_integrals(eps: f64, cos1: f64, sin1: f64) -> FilmIntegrals {
 /// `coeff` = μRL³/cl³, `eps` = e/cl < 1. Returns (Fr, Ft).
 #[inline]
 pub fn polar_film_force(coeff: f64, eps: f64, e_dot: f64, e_psi_dot: f64) -> (f64, f64) {
-    let speed = e_dot.hypot(e_psi_dot);
-    if speed == 0.0 {
+    // √(a² + b²), not `hypot`: the speeds are far from over- and underflow
+    // and libm's `hypot` costs several times more.
+    let speed_sq = e_dot * e_dot + e_psi_dot * e_psi_dot;
+    if speed_sq == 0.0 {
         return (0.0, 0.0);
     }
+    let inv_speed = 1.0 / speed_sq.sqrt();
     // The film is squeezed (∂h/∂t = ė cosθ + eψ̇ sinθ < 0) on the half turn
     // starting at θ1 = β + π/2, β = atan2(eψ̇, ė): (cos θ1, sin θ1) =
     // (−sin β, cos β).
-    let i = half_film_integrals(eps, -e_psi_dot / speed, e_dot / speed);
+    let i = half_film_integrals(eps, -e_psi_dot * inv_speed, e_dot * inv_speed);
     let fr = -coeff * (i.i02 * e_dot + i.i11 * e_psi_dot);
     let ft = -coeff * (i.i11 * e_dot + i.i20 * e_psi_dot);
     (fr, ft)
@@ -152,10 +157,13 @@ impl SqueezeFilmDamper {
     /// stays finite for any state, and the contact is reported.
     #[inline]
     pub fn force(&self, x: f64, y: f64, vx: f64, vy: f64, wall: f64) -> DamperForce {
-        let e = x.hypot(y);
+        // √(x² + y²), not `hypot` (see `polar_film_force`): offsets are
+        // microns, far from over- and underflow.
+        let e = (x * x + y * y).sqrt();
         // Centred journal: any direction gives the same (isotropic) film.
         let (ux, uy) = if e > 1e-12 * self.clearance {
-            (x / e, y / e)
+            let inv_e = 1.0 / e;
+            (x * inv_e, y * inv_e)
         } else {
             (1.0, 0.0)
         };

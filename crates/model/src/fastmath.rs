@@ -167,7 +167,7 @@ pub fn pow_10_9(x: f64) -> f64 {
 #[inline]
 pub fn wrap_to_turn(angle: f64) -> f64 {
     if angle.abs() >= 4_503_599_627_370_496.0 || angle.is_nan() {
-        return angle.rem_euclid(TAU);
+        return far_wrap_to_turn(angle);
     }
     // Whole turns toward zero, then at most one turn of correction.
     let turns = (angle * (1.0 / TAU)) as i64 as f64;
@@ -179,6 +179,15 @@ pub fn wrap_to_turn(angle: f64) -> f64 {
     } else {
         wrapped
     }
+}
+
+/// [`wrap_to_turn`]'s `rem_euclid` for the angles it cannot take, out of
+/// line: inlined, LLVM treats the `fmod` under `rem_euclid` as free of side
+/// effects and computes it on every call, whatever the branch decides.
+#[cold]
+#[inline(never)]
+fn far_wrap_to_turn(angle: f64) -> f64 {
+    angle.rem_euclid(TAU)
 }
 
 /// e^{iα} as (cos α, sin α): an angle that can be advanced by a rotation

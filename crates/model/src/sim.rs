@@ -512,8 +512,9 @@ impl Simulation {
             let (sfd, point) = (&self.rig.dampers[i], self.rig.supports[i].point);
             let (x, y) = point.of(q);
             let (vx, vy) = point.of(v);
-            // How far out the journal can get within the step, to first order.
-            let reach = x.hypot(y) + vx.hypot(vy) * self.dt;
+            // How far out the journal can get within the step, to first
+            // order (√, not `hypot`: microns and m/s, nowhere near overflow).
+            let reach = (x * x + y * y).sqrt() + (vx * vx + vy * vy).sqrt() * self.dt;
             damping_rate += sfd.damping_bound(reach / sfd.clearance) * mobility[i];
             if reach > self.walls[i] {
                 wall_rate = wall_rate.max((sfd.wall_stiffness * mobility[i]).sqrt());
