@@ -357,8 +357,8 @@ impl InterShaftBearing {
     /// contact, where αk = 2π(k − 1)/Nb is its angle in the cage frame (its
     /// direction is γk = θc + αk) and δk its deformation (the visitor checks
     /// δk > 0). `dx`, `dy`: inner ring (LP) minus outer ring (HP) at the
-    /// bearing. Returns the roller nearest to the direction of (dx, dy) if
-    /// any is loaded, else `roller_hint`.
+    /// bearing. Returns the first roller of the loaded arc (in the order of
+    /// the visits) if any is loaded, else `roller_hint`.
     ///
     /// A roller touches only if its healthy deformation dx·cos γ + dy·sin γ − δ0
     /// is positive (the defect only deepens the gap), and those rollers form
@@ -366,14 +366,16 @@ impl InterShaftBearing {
     /// 34 rollers. (dx, dy) is turned into the cage frame once, (u, v), so
     /// each roller's healthy deformation is u·cos αk + v·sin αk − δ0.
     ///
-    /// Any loaded roller leads to the arc. The first tried is `roller_hint`,
-    /// the nearest one of the previous evaluation, which is almost always
-    /// still loaded (the arc turns by a fraction of a roller per step), so
-    /// no angle is computed; else the roller a rough angle points at, which
+    /// The visits start at the arc's first roller. The first tried is
+    /// `roller_hint`, the first one of the previous evaluation, which is
+    /// almost always still first (the arc turns by a fraction of a roller
+    /// per step): two rollers checked, no angle computed, no walk. Else any
+    /// loaded roller leads to the arc: the hint or the roller after it (the
+    /// arc moved on by one), else the roller a rough angle points at, which
     /// is in the arc unless the arc is one roller and the guess its
-    /// neighbour; else the nearest roller, found by climbing, decides. The
-    /// walk goes back to the arc's first roller and then visits forward,
-    /// so the visits' order, and the sums, do not depend on where it started.
+    /// neighbour, else the nearest roller, found by climbing; from there
+    /// the walk goes back to the arc's first roller. The visits' order,
+    /// and the sums, do not depend on where it started.
     #[inline]
     fn for_each_roller(
         &self,
@@ -390,50 +392,57 @@ impl InterShaftBearing {
         let Phasor { cos: cc, sin: sc } = phase.cage;
         let (u, v) = (dx * cc + dy * sc, dy * cc - dx * sc);
         let loaded = |k: usize| self.healthy_deformation(k, u, v) > 0.0;
-        let start = if roller_hint < n && loaded(roller_hint) {
+        let hinted = roller_hint < n;
+        let first = if hinted && loaded(roller_hint) && !loaded(self.neighbour(roller_hint, false))
+        {
             roller_hint
         } else {
-            let guess = self.roller_towards(u, v);
-            if loaded(guess) {
-                guess
+            let start = if hinted && loaded(roller_hint) {
+                roller_hint
+            } else if hinted && loaded(self.neighbour(roller_hint, true)) {
+                self.neighbour(roller_hint, true)
             } else {
-                let nearest = self.climb_to_nearest(guess, u, v);
-                if !loaded(nearest) {
-                    return roller_hint;
+                let guess = self.roller_towards(u, v);
+                if loaded(guess) {
+                    guess
+                } else {
+                    let nearest = self.climb_to_nearest(guess, u, v);
+                    if !loaded(nearest) {
+                        return roller_hint;
+                    }
+                    nearest
                 }
-                nearest
-            }
+            };
+            self.first_of_arc(start, loaded)
         };
-        // Back to the arc's first roller (roller 0 if all are loaded).
-        let mut first = start;
-        let mut all_loaded = true;
-        for _ in 1..n {
-            let previous = self.neighbour(first, false);
-            if !loaded(previous) {
-                all_loaded = false;
-                break;
-            }
-            first = previous;
-        }
-        if all_loaded {
-            first = 0;
-        }
-        // Forward over the arc, keeping the most deformed (nearest) roller.
-        let (mut k, mut nearest, mut deepest) = (first, first, f64::MIN);
+        // Forward over the arc.
+        let mut k = first;
         for _ in 0..n {
-            let Some((co, so, healthy, delta)) = self.roller_deformation(k, u, v, phase) else {
+            let Some((co, so, delta)) = self.roller_deformation(k, u, v, phase) else {
                 break;
             };
             visit(co, so, delta);
-            if healthy > deepest {
-                (nearest, deepest) = (k, healthy);
-            }
             k = self.neighbour(k, true);
         }
-        nearest
+        first
     }
 
-    /// Roller k's (cos αk, sin αk, healthy deformation, δk) if it is loaded
+    /// The arc's first roller, walking back from its roller `start` (roller
+    /// 0 if every roller is loaded).
+    #[inline]
+    fn first_of_arc(&self, start: usize, loaded: impl Fn(usize) -> bool) -> usize {
+        let mut first = start;
+        for _ in 1..self.offsets.len() {
+            let previous = self.neighbour(first, false);
+            if !loaded(previous) {
+                return first;
+            }
+            first = previous;
+        }
+        0
+    }
+
+    /// Roller k's (cos αk, sin αk, δk) if it is loaded
     /// when healthy (u·cos αk + v·sin αk > δ0), δk with the defect's depth
     /// under it.
     #[inline(always)]
@@ -443,7 +452,7 @@ impl InterShaftBearing {
         u: f64,
         v: f64,
         phase: &CagePhase,
-    ) -> Option<(f64, f64, f64, f64)> {
+    ) -> Option<(f64, f64, f64)> {
         let (offset, co, so) = self.offsets[k];
         let healthy = u * co + v * so - self.clearance;
         if healthy <= 0.0 {
@@ -456,7 +465,7 @@ impl InterShaftBearing {
         for d in &self.more_defects {
             delta -= d.depth_under(k, offset, phase);
         }
-        Some((co, so, healthy, delta))
+        Some((co, so, delta))
     }
 
     /// Fb = Kb·Σ [δk]₊ⁿ (cos γk, sin γk), the force on the HP rotor.
@@ -474,9 +483,9 @@ impl InterShaftBearing {
 
     /// [`Self::force_at`], trying roller `roller_hint` first as the way into
     /// the loaded arc (any index; the previous evaluation's answer saves
-    /// finding the arc from the angle), and returning the roller nearest to
-    /// the load for the next evaluation. The force is the same, bit for
-    /// bit, whatever the hint.
+    /// finding the arc from the angle), and returning the loaded arc's first
+    /// roller for the next evaluation. The force is the same, bit for bit,
+    /// whatever the hint.
     #[inline]
     pub fn force_near(
         &self,
@@ -487,7 +496,7 @@ impl InterShaftBearing {
     ) -> (BearingForce, usize) {
         let law = ContactLaw::new(self.exponent);
         let (mut fu, mut fv, mut loaded) = (0.0, 0.0, 0);
-        let nearest = self.for_each_roller(dx, dy, phase, roller_hint, |co, so, delta| {
+        let first = self.for_each_roller(dx, dy, phase, roller_hint, |co, so, delta| {
             if delta > 0.0 {
                 let p = law.power(delta);
                 fu += p * co;
@@ -501,7 +510,7 @@ impl InterShaftBearing {
             fy: self.stiffness * (fu * sc + fv * cc),
             rollers_loaded: loaded,
         };
-        (force, nearest)
+        (force, first)
     }
 
     /// Elastic energy stored in the rollers, Kb/(n+1)·Σ [δk]₊ⁿ⁺¹ (J): the
@@ -768,8 +777,9 @@ mod tests {
 
     #[test]
     fn the_force_does_not_depend_on_the_roller_hint() {
-        // Bit for bit, for every hint; the returned roller is the nearest
-        // one when any is in contact before the defect, else the hint.
+        // Bit for bit, for every hint; the returned roller is the first of
+        // the arc in contact before the defect (loaded, its predecessor not;
+        // roller 0 if all are) when any is, else the hint.
         let mut uniform = uniform_stream(7);
         for preset in ["defect", "sfd"] {
             let cfg = RigConfig::preset(preset, &[]).unwrap();
@@ -781,16 +791,21 @@ mod tests {
                 let reference = b.force_at(dx, dy, &phase);
                 let Phasor { cos: cc, sin: sc } = phase.cage;
                 let (u, v) = (dx * cc + dy * sc, dy * cc - dx * sc);
-                let deepest = (0..b.rollers())
-                    .map(|k| b.healthy_deformation(k, u, v))
-                    .fold(f64::MIN, f64::max);
-                for hint in (0..b.rollers()).chain([b.rollers(), usize::MAX]) {
-                    let (force, nearest) = b.force_near(dx, dy, &phase, hint);
+                let n = b.rollers();
+                let loaded = |k: usize| b.healthy_deformation(k, u, v) > 0.0;
+                let arc_starts: Vec<usize> = (0..n)
+                    .filter(|&k| loaded(k) && !loaded((k + n - 1) % n))
+                    .collect();
+                let all_loaded = (0..n).all(loaded);
+                for hint in (0..n).chain([n, usize::MAX]) {
+                    let (force, first) = b.force_near(dx, dy, &phase, hint);
                     assert_eq!(force, reference, "hint {hint}");
-                    if deepest > 0.0 {
-                        assert_eq!(b.healthy_deformation(nearest, u, v), deepest);
+                    if all_loaded {
+                        assert_eq!(first, 0);
+                    } else if arc_starts.is_empty() {
+                        assert_eq!(first, hint);
                     } else {
-                        assert_eq!(nearest, hint);
+                        assert_eq!(arc_starts, [first], "one arc, starting there");
                     }
                 }
             }

@@ -506,7 +506,7 @@ impl Rig {
         }
 
         let (dx, dy) = self.bearing_offset(q);
-        let (fb, nearest_roller) = self.bearing.force_near(dx, dy, &phases.cage, roller_hint);
+        let (fb, first_roller) = self.bearing.force_near(dx, dy, &phases.cage, roller_hint);
         self.bearing_hp.add_force(fb.fx, fb.fy, &mut gen);
         self.bearing_lp.add_force(-fb.fx, -fb.fy, &mut gen);
         forces.bearing = fb;
@@ -530,7 +530,7 @@ impl Rig {
         for i in 0..DOF {
             acc[i] = gen[i] * self.inv_mass[i];
         }
-        (acc, forces, nearest_roller)
+        (acc, forces, first_roller)
     }
 
     /// ds/dt = [q̇, q̈].

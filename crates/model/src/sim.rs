@@ -200,8 +200,8 @@ pub struct Simulation {
     step_start: Observation,
     /// The rotor trigonometry carried from step to step, updated in place.
     clock: StageClock,
-    /// The bearing roller nearest to the load at the last evaluation, where
-    /// the next one starts looking for the loaded arc.
+    /// The first roller of the bearing's loaded arc at the last evaluation,
+    /// where the next one starts looking for it.
     roller_hint: usize,
     /// The cage's random slip (`None` without: the presets).
     slip: Option<CageSlip>,
