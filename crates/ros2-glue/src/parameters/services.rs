@@ -13,7 +13,9 @@ use ros2_client::rcl_interfaces::{
     ListParametersResponse, SetParametersAtomicallyResponse, SetParametersRequest,
     SetParametersResponse,
 };
-use ros2_client::{Name, Node, ParameterValue, Server, ServiceMapping, ServiceTypeName};
+use ros2_client::{
+    Name, Node, ParameterValue, ReadResult, RmwRequestId, Server, ServiceMapping, ServiceTypeName,
+};
 use tokio::sync::{mpsc, oneshot};
 
 use super::replies::{Replies, MAX_WAITING};
@@ -83,7 +85,11 @@ impl Servers {
     /// Serve until `stop`. Every request read is answered: reads at once,
     /// sets when the owner has judged them (many may wait at a time).
     ///
-    /// The readers are polled every [`POLL`] with a plain take. Replies go
+    /// The loop sleeps until a request arrives at any of the services (the
+    /// readers' wakers), a set is judged, or, while replies wait for their
+    /// pace, the next [`POLL`]; then it takes every request waiting. Idle,
+    /// it wakes once per [`IDLE_POLL`] only (polling every [`POLL`] cost a
+    /// node 0.75 % of a core doing nothing). Replies go
     /// out on the service's one reply topic, which every client of the
     /// service reads; a client keeps the last 10 replies by default (the
     /// ROS service QoS), so one with more calls in flight than that before
@@ -125,64 +131,114 @@ impl Servers {
                     }
                 }
             }
+            // Replies waiting for their pace need the clock; else only an
+            // arrival or a judged set has anything to do.
+            let wait = if replies.len() > 0 { POLL } else { IDLE_POLL };
+            let room = pending.len() + replies.len() < MAX_WAITING;
             tokio::select! {
                 _ = &mut stop => break,
                 Some(done) = pending.next() => replies.push(Instant::now(), done),
-                _ = tokio::time::sleep(POLL) => {}
+                arrived = self.next_arrival(room) => match arrived {
+                    Arrival::Read(request) => self.answer_read(&store, request),
+                    Arrival::Set(id, req, atomic) => {
+                        pending.push(forward(&store, &sets, id, req, atomic));
+                    }
+                    Arrival::Unreadable => {}
+                },
+                _ = tokio::time::sleep(wait) => {}
             }
+        }
+    }
+
+    /// The first request to arrive at any service, taken (sets only if
+    /// `sets_too`: beyond the bound they wait in their reader).
+    async fn next_arrival(&self, sets_too: bool) -> Arrival {
+        let read = |r: ReadResult<(RmwRequestId, ReadRequest)>| {
+            r.map_or(Arrival::Unreadable, |(id, q)| Arrival::Read((id, q)))
+        };
+        let set = |r: ReadResult<(RmwRequestId, SetParametersRequest)>, atomic| {
+            r.map_or(Arrival::Unreadable, |(id, q)| Arrival::Set(id, q, atomic))
+        };
+        tokio::select! {
+            r = self.list.async_receive_request() => read(r.map(|(i, q)| (i, ReadRequest::List(q)))),
+            r = self.get.async_receive_request() => read(r.map(|(i, q)| (i, ReadRequest::Get(q)))),
+            r = self.types.async_receive_request() => {
+                read(r.map(|(i, q)| (i, ReadRequest::Types(q))))
+            }
+            r = self.describe.async_receive_request() => {
+                read(r.map(|(i, q)| (i, ReadRequest::Describe(q))))
+            }
+            r = self.set.async_receive_request(), if sets_too => set(r, false),
+            r = self.set_atomically.async_receive_request(), if sets_too => set(r, true),
         }
     }
 
     /// Answer every reading request waiting now.
     fn serve_reads(&self, store: &Mutex<Store>) {
+        for (id, q) in take(&self.list) {
+            self.answer_read(store, (id, ReadRequest::List(q)));
+        }
+        for (id, q) in take(&self.get) {
+            self.answer_read(store, (id, ReadRequest::Get(q)));
+        }
+        for (id, q) in take(&self.types) {
+            self.answer_read(store, (id, ReadRequest::Types(q)));
+        }
+        for (id, q) in take(&self.describe) {
+            self.answer_read(store, (id, ReadRequest::Describe(q)));
+        }
+    }
+
+    /// Answer one reading request from the store (the lock is released
+    /// before the reply is written).
+    fn answer_read(&self, store: &Mutex<Store>, (id, request): (RmwRequestId, ReadRequest)) {
         // A reply that cannot be sent is the peer's loss (its call times
         // out); there is nothing else to do with it.
-        for (id, req) in take(&self.list) {
-            let result = lock(store).list(&req.prefixes, req.depth);
-            let _ = self
-                .list
-                .send_response(id, ListParametersResponse { result });
-        }
-        for (id, req) in take(&self.get) {
-            let values = {
-                let s = lock(store);
-                req.names
-                    .iter()
-                    .map(|n| {
-                        s.entries
-                            .get(n)
-                            .map_or(ParameterValue::NotSet, |e| e.value.clone())
-                            .into()
-                    })
-                    .collect()
-            };
-            let _ = self.get.send_response(id, GetParametersResponse { values });
-        }
-        for (id, req) in take(&self.types) {
-            let values = {
-                let s = lock(store);
-                req.names
-                    .iter()
-                    .map(|n| {
-                        s.entries.get(n).map_or(raw::ParameterType::NOT_SET, |e| {
-                            e.value.to_parameter_type() as u8
+        let _ = match request {
+            ReadRequest::List(req) => {
+                let result = lock(store).list(&req.prefixes, req.depth);
+                self.list
+                    .send_response(id, ListParametersResponse { result })
+            }
+            ReadRequest::Get(req) => {
+                let values = {
+                    let s = lock(store);
+                    req.names
+                        .iter()
+                        .map(|n| {
+                            s.entries
+                                .get(n)
+                                .map_or(ParameterValue::NotSet, |e| e.value.clone())
+                                .into()
                         })
-                    })
-                    .collect()
-            };
-            let _ = self
-                .types
-                .send_response(id, GetParameterTypesResponse { values });
-        }
-        for (id, req) in take(&self.describe) {
-            let values = {
-                let s = lock(store);
-                req.names.iter().map(|n| s.describe(n)).collect()
-            };
-            let _ = self
-                .describe
-                .send_response(id, DescribeParametersResponse { values });
-        }
+                        .collect()
+                };
+                self.get.send_response(id, GetParametersResponse { values })
+            }
+            ReadRequest::Types(req) => {
+                let values = {
+                    let s = lock(store);
+                    req.names
+                        .iter()
+                        .map(|n| {
+                            s.entries.get(n).map_or(raw::ParameterType::NOT_SET, |e| {
+                                e.value.to_parameter_type() as u8
+                            })
+                        })
+                        .collect()
+                };
+                self.types
+                    .send_response(id, GetParameterTypesResponse { values })
+            }
+            ReadRequest::Describe(req) => {
+                let values = {
+                    let s = lock(store);
+                    req.names.iter().map(|n| s.describe(n)).collect()
+                };
+                self.describe
+                    .send_response(id, DescribeParametersResponse { values })
+            }
+        };
     }
 
     /// Reply to a set the owner has judged (what it did stands even if the
@@ -207,15 +263,36 @@ impl Servers {
     }
 }
 
-/// How often the services look for requests.
+/// How often the services look again while set replies wait for their pace.
 const POLL: Duration = Duration::from_millis(5);
+
+/// How often they look with nothing to do (a request wakes them at once;
+/// this only bounds the wait if a wake-up were ever lost).
+const IDLE_POLL: Duration = Duration::from_millis(500);
+
+/// A request of one of the four reading services.
+enum ReadRequest {
+    List(ListParametersRequest),
+    Get(GetParametersRequest),
+    Types(GetParameterTypesRequest),
+    Describe(DescribeParametersRequest),
+}
+
+/// What woke the services.
+enum Arrival {
+    Read((RmwRequestId, ReadRequest)),
+    /// A set (or, `true`, an atomic set) to check and forward.
+    Set(RmwRequestId, SetParametersRequest, bool),
+    /// A request that could not be read: nobody to answer.
+    Unreadable,
+}
 
 /// Most requests taken from one service per poll.
 const TAKE_PER_POLL: usize = 256;
 
 /// The requests waiting at `server` (unreadable ones are skipped: without
 /// a request id there is nobody to answer).
-fn take<Req, Resp>(server: &Srv<Req, Resp>) -> Vec<(ros2_client::RmwRequestId, Req)>
+fn take<Req, Resp>(server: &Srv<Req, Resp>) -> Vec<(RmwRequestId, Req)>
 where
     Req: ros2_client::Message + 'static,
     Resp: ros2_client::Message + 'static,
