@@ -200,8 +200,8 @@ pub struct Simulation {
     step_start: Observation,
     /// The rotor trigonometry carried from step to step, updated in place.
     clock: StageClock,
-    /// The bearing roller nearest to the load at the last evaluation, where
-    /// the next one starts looking for the loaded arc.
+    /// The first roller of the bearing's loaded arc at the last evaluation,
+    /// where the next one starts looking for it.
     roller_hint: usize,
     /// The cage's random slip (`None` without: the presets).
     slip: Option<CageSlip>,
@@ -512,8 +512,9 @@ impl Simulation {
             let (sfd, point) = (&self.rig.dampers[i], self.rig.supports[i].point);
             let (x, y) = point.of(q);
             let (vx, vy) = point.of(v);
-            // How far out the journal can get within the step, to first order.
-            let reach = x.hypot(y) + vx.hypot(vy) * self.dt;
+            // How far out the journal can get within the step, to first
+            // order (√, not `hypot`: microns and m/s, nowhere near overflow).
+            let reach = (x * x + y * y).sqrt() + (vx * vx + vy * vy).sqrt() * self.dt;
             damping_rate += sfd.damping_bound(reach / sfd.clearance) * mobility[i];
             if reach > self.walls[i] {
                 wall_rate = wall_rate.max((sfd.wall_stiffness * mobility[i]).sqrt());
