@@ -55,8 +55,9 @@ node:
   status_period_s: 5.0       # console status line period (wall time)
   on_blow_up: reset          # reset | hold
 # Sensor chains (src/sensors): the defaults but for the accelerometer sensitivity.
-# Accelerometers on the three support housings and eddy-current probes at the
-# three supports, x and y each, sampled at acquisition.sample_rate_hz.
+# Accelerometers on the four support housings and eddy-current probes at the
+# four supports, x and y each, sampled at acquisition.sample_rate_hz (the
+# channels follow the supports: rotor_measurement::channels).
 sensors:
   kind: realistic            # realistic | ideal (ideal: every D-th physical value, untouched)
   seed: 0                    # noise seed; channel c draws from ChaCha8 stream c

@@ -33,11 +33,13 @@ N_CLOCKS = int(round(DURATION_S / TICK_S))
 TYPES = {
     "/rig/displacement": "rotor_rig_msgs/msg/SampleBlock",
     "/rig/acceleration": "rotor_rig_msgs/msg/SampleBlock",
+    "/rig/keyphasor": "rotor_rig_msgs/msg/SampleBlock",
     "/rig/state": "rotor_rig_msgs/msg/RigState",
     "/clock": "rosgraph_msgs/msg/Clock",
     "/rig/truth": "rotor_rig_msgs/msg/RigTruth",
 }
-COUNTS = {"/rig/displacement": N_BLOCKS, "/rig/acceleration": N_BLOCKS, "/rig/state": N_STATES,
+COUNTS = {"/rig/displacement": N_BLOCKS, "/rig/acceleration": N_BLOCKS, "/rig/keyphasor": N_BLOCKS,
+          "/rig/state": N_STATES,
           "/clock": N_CLOCKS, "/rig/truth": N_STATES}
 # RigState fields only the live node knows (0 in an offline recording).
 NODE_ONLY = {"real_time_factor", "overruns", "refused_commands"}
@@ -96,7 +98,7 @@ def test_offline_bag_reads_back_with_rosbags(offline_bag):
         assert qos["/rig/state"].reliability.name == "RELIABLE"
         assert qos["/clock"].depth == 1
     msgs = _read(offline_bag, store)
-    for topic in ("/rig/displacement", "/rig/acceleration"):
+    for topic in ("/rig/displacement", "/rig/acceleration", "/rig/keyphasor"):
         stamps = [_stamp(m.header) for _, m in msgs[topic]]
         # Contiguous: block b starts at exactly b x 20 ms; log time = stamp.
         assert stamps == [b * 20_000_000 for b in range(N_BLOCKS)]
@@ -149,12 +151,13 @@ def _wait_exit(proc: subprocess.Popen, timeout: float) -> str:
 
 def test_live_recording_matches_the_offline_bag(ros, tmp_path, offline_bag):
     # The recorder first; the node waits until it is subscribed to every
-    # data topic, then runs the scenario at 2x (sim time base, /clock on)
-    # and stops at its end.
+    # data topic (each sensor set's, state, /clock), then runs the scenario
+    # at 2x (sim time base, /clock on) and stops at its end.
     live = tmp_path / "live"
     rec = subprocess.Popen([sys.executable, str(REPO / "launch-scripts" / "record.py"), "--out", str(live),
                             "--use-sim-time", "--topic", "displacement", "--topic", "acceleration",
-                            "--topic", "state", "--topic", "/clock", "--duration", "120"],
+                            "--topic", "keyphasor", "--topic", "state", "--topic", "/clock",
+                            "--duration", "120"],
                            env=ros.env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         rig = ros.start_rig("-p", f"scenario:={SCENARIO}", "-p", "real_time_factor:=2.0",
@@ -167,7 +170,7 @@ def test_live_recording_matches_the_offline_bag(ros, tmp_path, offline_bag):
     assert rec.returncode == 0, rec_out
     store = _typestore()
     a, b = _read(live, store), _read(offline_bag, store)
-    for topic in ("/rig/displacement", "/rig/acceleration", "/rig/state"):
+    for topic in ("/rig/displacement", "/rig/acceleration", "/rig/keyphasor", "/rig/state"):
         got, want = [m for _, m in a.get(topic, [])], [m for _, m in b[topic]]
         assert len(got) == len(want) == COUNTS[topic], (topic, len(got), len(want), rec_out)
         for x, y in zip(got, want):

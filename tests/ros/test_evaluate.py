@@ -113,7 +113,7 @@ def test_a_played_bag_is_received_as_recorded(tmp_path, ros):
             types[conn.topic] = conn.msgtype
     got: dict[str, list[bytes]] = {t: [] for t in recorded}
     for topic, ty in types.items():
-        reliable = not topic.endswith(("displacement", "acceleration"))
+        reliable = not topic.endswith(("displacement", "acceleration", "keyphasor"))
         qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE if reliable
                          else ReliabilityPolicy.BEST_EFFORT)
         ros.node.create_subscription(get_message(ty), topic, lambda m, t=topic: got[t].append(m), qos, raw=True)

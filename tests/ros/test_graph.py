@@ -8,6 +8,7 @@ from rig_helpers import NS, NODE
 PUBLISHED = {
     "/rig/displacement": "rotor_rig_msgs/msg/SampleBlock",
     "/rig/acceleration": "rotor_rig_msgs/msg/SampleBlock",
+    "/rig/keyphasor": "rotor_rig_msgs/msg/SampleBlock",
     "/rig/state": "rotor_rig_msgs/msg/RigState",
     "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
     "/rosout": "rcl_interfaces/msg/Log",
@@ -64,6 +65,7 @@ def test_qos_as_discovered(ros):
 
     for topic, reliability in [("/rig/displacement", ReliabilityPolicy.BEST_EFFORT),
                                ("/rig/acceleration", ReliabilityPolicy.BEST_EFFORT),
+                               ("/rig/keyphasor", ReliabilityPolicy.BEST_EFFORT),
                                ("/rig/state", ReliabilityPolicy.RELIABLE),
                                ("/diagnostics", ReliabilityPolicy.RELIABLE),
                                ("/clock", ReliabilityPolicy.RELIABLE)]:

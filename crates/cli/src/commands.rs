@@ -515,18 +515,6 @@ pub fn envelope(a: &EnvelopeArgs) -> Result<(), String> {
             known.join(", ")
         )
     })?;
-    // The channel table has housing accelerometers at the presets' three
-    // positions only (rotor_measurement::channels).
-    let at = rotor_measurement::Location::Support(support);
-    if rotor_measurement::Quantity::Acceleration
-        .channel_at(at, rotor_measurement::Axis::X)
-        .is_none()
-    {
-        return Err(format!(
-            "--support {}: no housing accelerometer there in the channel table",
-            a.support
-        ));
-    }
     let axis = match a.axis.as_str() {
         "x" => 0,
         "y" => 1,
@@ -534,8 +522,13 @@ pub fn envelope(a: &EnvelopeArgs) -> Result<(), String> {
     };
     let band = (a.band[0], a.band[1]);
     let mut steps = plant_at(config, a.speed)?;
-    let mut bank = SensorBank::new(config.solver.time_step, &setup.acquisition, &setup.sensors)
-        .map_err(|e| e.to_string())?;
+    let mut bank = SensorBank::new(
+        config.solver.time_step,
+        &setup.acquisition,
+        &setup.sensors,
+        config,
+    )
+    .map_err(|e| e.to_string())?;
     let fs = bank.sample_rate_hz();
     let settle_steps = steps.sim().steps_for(a.settle);
     let samples = (a.duration * fs).round() as usize;

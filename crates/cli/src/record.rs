@@ -21,7 +21,7 @@ use ros2_glue::bag::{
     self, BagError, BagOptions, BagSummary, BagWriter, OfferedQos, TopicId, TopicSpec,
 };
 use ros2_glue::ros_args::checked_namespace;
-use rotor_measurement::Quantity;
+use rotor_measurement::SensorSet;
 use rotor_scenario::Scenario;
 use rotor_session::diagnosis::RigTruth;
 use rotor_session::interface::{Clock, RigState, SampleBlock, Topic, TopicQos};
@@ -128,7 +128,7 @@ impl BagSink {
 }
 
 impl Outputs for BagSink {
-    fn block(&mut self, topic: &'static Topic, _quantity: Quantity, msg: SampleBlock) {
+    fn block(&mut self, topic: &'static Topic, _set: &'static SensorSet, msg: SampleBlock) {
         self.write(topic, msg.header.stamp.to_nanos(), &msg);
     }
     fn state(&mut self, msg: RigState) {

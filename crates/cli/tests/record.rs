@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
 
-use rotor_measurement::Quantity;
+use rotor_measurement::SensorSet;
 use rotor_scenario::Scenario;
 use rotor_session::interface::{Clock, RigState, SampleBlock, Topic};
 use rotor_session::session::{Outputs, RigSession};
@@ -32,8 +32,14 @@ fn cdr<T: serde::de::DeserializeOwned>(data: &[u8]) -> T {
 
 /// `rotor-rig record --scenario SCENARIO --out BAG`, which must succeed.
 fn record(scenario: &std::ffi::OsStr, bag: &Path) {
+    record_with(scenario, bag, &[]);
+}
+
+/// [`record`] with more arguments.
+fn record_with(scenario: &std::ffi::OsStr, bag: &Path, extra: &[&str]) {
     let out = Command::new(env!("CARGO_BIN_EXE_rotor-rig"))
         .arg("record")
+        .args(extra)
         .arg("--scenario")
         .arg(scenario)
         .arg("--out")
@@ -55,7 +61,7 @@ struct Collect {
 }
 
 impl Outputs for Collect {
-    fn block(&mut self, topic: &'static Topic, _quantity: Quantity, msg: SampleBlock) {
+    fn block(&mut self, topic: &'static Topic, _set: &'static SensorSet, msg: SampleBlock) {
         self.blocks.push((topic, msg));
     }
     fn state(&mut self, msg: RigState) {
@@ -81,6 +87,7 @@ fn a_recorded_bag_holds_the_node_topics_with_exact_counts_and_stamps() {
     let expected: BTreeMap<&str, (usize, &str)> = [
         ("/rig/displacement", (25, "rotor_rig_msgs/msg/SampleBlock")),
         ("/rig/acceleration", (25, "rotor_rig_msgs/msg/SampleBlock")),
+        ("/rig/keyphasor", (25, "rotor_rig_msgs/msg/SampleBlock")),
         ("/rig/state", (11, "rotor_rig_msgs/msg/RigState")),
         ("/clock", (50, "rosgraph_msgs/msg/Clock")),
         ("/rig/truth", (11, "rotor_rig_msgs/msg/RigTruth")),
@@ -123,7 +130,7 @@ fn a_recorded_bag_holds_the_node_topics_with_exact_counts_and_stamps() {
     }
 
     // Blocks: stamp b x 20 ms exactly, log time = stamp.
-    for topic in ["/rig/displacement", "/rig/acceleration"] {
+    for topic in ["/rig/displacement", "/rig/acceleration", "/rig/keyphasor"] {
         for (b, (log, data)) in by_topic[topic].iter().enumerate() {
             let msg: SampleBlock = cdr(data);
             assert_eq!(msg.header.stamp.to_nanos() as u64, *log);
@@ -159,7 +166,7 @@ fn a_recorded_bag_holds_the_node_topics_with_exact_counts_and_stamps() {
     assert_eq!(info["version"], 9);
     assert_eq!(info["storage_identifier"], "mcap");
     assert_eq!(info["relative_file_paths"][0], "bag_0.mcap");
-    assert_eq!(info["message_count"], 25 + 25 + 11 + 50 + 11);
+    assert_eq!(info["message_count"], 25 + 25 + 25 + 11 + 50 + 11);
     assert_eq!(info["starting_time"]["nanoseconds_since_epoch"], 0);
     assert_eq!(info["duration"]["nanoseconds"], 500_000_000);
     for t in info["topics_with_message_count"].as_sequence().unwrap() {
@@ -187,7 +194,7 @@ fn a_recorded_bag_holds_the_node_topics_with_exact_counts_and_stamps() {
     let direct_disp: Vec<&SampleBlock> = direct
         .blocks
         .iter()
-        .filter(|(t, _)| **t == Topic::DISPLACEMENT)
+        .filter(|(t, _)| *t == Topic::of_set(SensorSet::DISPLACEMENT))
         .map(|(_, m)| m)
         .collect();
     assert_eq!(disp.len(), direct_disp.len());
@@ -269,4 +276,52 @@ fn dampers_switched_on_at_the_resonance_record_through_and_take_the_orbit_down()
         "{}",
         last.sfd_max_eccentricity[1]
     );
+}
+
+/// `record` on `config/four_supports.yaml` with its fourth damper on: the
+/// bag's states carry four dampers, the sensor sets the fourth support's
+/// channels, and the keyphasor set is there.
+#[test]
+fn a_four_support_rig_records_four_dampers_and_its_channels() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("hold.yaml");
+    std::fs::write(
+        &scenario,
+        "description: hold\nduration: 0.1\nspeed:\n  - { hold: 250.0, for: 0.1 }\n",
+    )
+    .unwrap();
+    let rig = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../config/four_supports.yaml"
+    );
+    let bag = dir.path().join("bag");
+    let extra = [
+        "--quiet",
+        "--preset",
+        rig,
+        "--set",
+        "dampers.hp_rear.enabled=true",
+    ];
+    record_with(scenario.as_os_str(), &bag, &extra);
+    let bytes = std::fs::read(bag.join("bag_0.mcap")).unwrap();
+    let mut first: BTreeMap<String, Vec<u8>> = BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        first
+            .entry(m.channel.topic.clone())
+            .or_insert_with(|| m.data.to_vec());
+    }
+    let state: RigState = cdr(&first["/rig/state"]);
+    assert_eq!(
+        state.support_names,
+        ["lp_front", "lp_rear", "hp_front", "hp_rear"]
+    );
+    assert_eq!(state.sfd_enabled, [false, false, false, true]);
+    assert_eq!(state.sfd_max_eccentricity.len(), 4);
+    let names = |topic: &str| cdr::<SampleBlock>(&first[topic]).channel_names;
+    assert_eq!(names("/rig/displacement").len(), 12);
+    let accel = names("/rig/acceleration");
+    assert_eq!(accel.len(), 8);
+    assert_eq!(accel[6..], ["hp_rear_x", "hp_rear_y"]);
+    assert_eq!(names("/rig/keyphasor"), ["lp_keyphasor", "hp_keyphasor"]);
 }

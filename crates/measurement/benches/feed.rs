@@ -1,6 +1,6 @@
 //! Cost of the sensor chain per integration step: `Acquisition::feed` of
 //! recorded observations of preset `defect` (51.2 kHz steps, 25.6 kHz
-//! samples, 16 channels), realistic and ideal sensors. The observations are
+//! samples, 16 channels and the 2 keyphasors), realistic and ideal sensors. The observations are
 //! recorded once, before timing, so the model's speed does not enter.
 //!
 //! `taskset -c 0 cargo bench -p rotor-measurement --bench feed` (add
@@ -42,8 +42,13 @@ fn feed(c: &mut Criterion) {
             kind,
             ..SensorsConfig::default()
         };
-        let mut acq = Acquisition::from_config(time_step, &AcquisitionConfig::default(), &sensors)
-            .expect("acquisition");
+        let mut acq = Acquisition::from_config(
+            time_step,
+            &AcquisitionConfig::default(),
+            &sensors,
+            &sim.rig().config,
+        )
+        .expect("acquisition");
         let name = match kind {
             SensorKind::Realistic => "realistic_per_4096_steps",
             SensorKind::Ideal => "ideal_per_4096_steps",

@@ -19,8 +19,13 @@ use rotor_model::sim::{Observation, Simulation};
 use std::time::Instant;
 
 fn run(sim: &Simulation, recorded: &[Observation], sensors: &SensorsConfig, steps: usize) -> usize {
-    let mut acq = Acquisition::from_config(sim.dt(), &AcquisitionConfig::default(), sensors)
-        .expect("acquisition");
+    let mut acq = Acquisition::from_config(
+        sim.dt(),
+        &AcquisitionConfig::default(),
+        sensors,
+        &sim.rig().config,
+    )
+    .expect("acquisition");
     let mut values = 0_usize;
     for obs in recorded.iter().cycle().take(steps) {
         acq.feed(sim.rig(), obs, &mut |b| values += b.data.len())

@@ -1,31 +1,29 @@
-//! The channel table: the one place where the rig's sensor channels are
-//! listed. Every channel's name, quantity (hence unit and frame), location,
-//! axis, data index within its set and noise stream derive from
-//! [`CHANNELS`]; nothing else in the crate spells a channel name.
+//! The channels of the rig's sensor sets, derived from the support-position
+//! table (`rotor_model::positions::POSITIONS`) and the supports a rig has:
+//! every channel's name, location, axis, data index within its set and
+//! noise stream come from here; nothing else in the crate spells a channel
+//! name. Which sets there are, with their units and frames, is the set
+//! table ([`crate::sets::SensorSet::ALL`]).
 //!
 //! | set | data order | unit | frame |
 //! |-----|------------|------|-------|
-//! | [`Quantity::Displacement`] | `lp_disc_x`, `lp_disc_y`, `hp_disc_x`, `hp_disc_y`, `lp_front_x`, `lp_front_y`, `lp_rear_x`, `lp_rear_y`, `hp_front_x`, `hp_front_y` | m | `displacement_probes` |
-//! | [`Quantity::Acceleration`] | `lp_front_x`, `lp_front_y`, `lp_rear_x`, `lp_rear_y`, `hp_front_x`, `hp_front_y` | m/s^2 | `housing_accelerometers` |
+//! | `displacement` | `lp_disc_x`, `lp_disc_y`, `hp_disc_x`, `hp_disc_y`, then `NAME_x`, `NAME_y` of each support in support order | m | `displacement_probes` |
+//! | `acceleration` | `NAME_x`, `NAME_y` of each support in support order | m/s^2 | `housing_accelerometers` |
+//! | `keyphasor` | `lp_keyphasor`, `hp_keyphasor` | 1 | `keyphasors` |
 //!
-//! The noise stream of a channel (of `sensors.seed`) is its row in the
-//! table: the displacement channels 0 … 9 in data order, the acceleration
-//! channels 10 … 15.
+//! A preset's three supports (`lp_front`, `lp_rear`, `hp_front`) give the
+//! ten displacement and six acceleration channels of before.
+//!
+//! The noise stream of a channel (of `sensors.seed`) is fixed by its
+//! place, never by its row: the disc probes 0 … 3, a support's probes and
+//! accelerometers the streams of its row of the position table
+//! (`SupportPosition::streams`), the keyphasors [`KEYPHASOR_STREAMS`]. A
+//! rig with more or fewer supports renumbers no other channel's stream.
 
+use rotor_model::positions::{SupportPosition, MAX_SUPPORTS};
 use rotor_model::{coord, Rig, State, DOF};
 
-/// What the channels of a set measure.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Quantity {
-    /// Displacement probes: both discs' centres and the three support
-    /// points, x and y, m.
-    Displacement,
-    /// Accelerometers on the three bearing housings (support points), x
-    /// and y, m/s², from the equations of motion.
-    Acceleration,
-}
-
-/// The disc a disc probe looks at.
+/// The disc a disc probe looks at, and the rotor a keyphasor marks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Disc {
     /// The low-pressure rotor's disc (coordinates x1, y1).
@@ -35,11 +33,22 @@ pub enum Disc {
 }
 
 impl Disc {
+    /// Both, LP first.
+    pub const ALL: [Disc; 2] = [Disc::Lp, Disc::Hp];
+
     /// 0 for LP, 1 for HP.
     pub const fn index(self) -> usize {
         match self {
             Disc::Lp => 0,
             Disc::Hp => 1,
+        }
+    }
+
+    /// `lp` or `hp`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Disc::Lp => "lp",
+            Disc::Hp => "hp",
         }
     }
 
@@ -57,9 +66,11 @@ impl Disc {
 pub enum Location {
     /// At a disc centre.
     Disc(Disc),
-    /// At support point `n` of the rig (`Rig::supports[n]`: 0 LP front,
-    /// 1 LP rear, 2 HP front), on its bearing housing.
+    /// At support point `n` of the rig (`Rig::supports[n]`, in support
+    /// order), on its bearing housing.
     Support(usize),
+    /// Looking at a once-per-revolution mark on a rotor's shaft.
+    Shaft(Disc),
 }
 
 /// The axis a sensor reads along.
@@ -72,6 +83,9 @@ pub enum Axis {
 }
 
 impl Axis {
+    /// Both, x first.
+    pub const ALL: [Axis; 2] = [Axis::X, Axis::Y];
+
     /// 0 for x, 1 for y.
     pub const fn index(self) -> usize {
         match self {
@@ -79,245 +93,207 @@ impl Axis {
             Axis::Y => 1,
         }
     }
+
+    /// `x` or `y`.
+    pub const fn letter(self) -> &'static str {
+        match self {
+            Axis::X => "x",
+            Axis::Y => "y",
+        }
+    }
 }
 
-/// One row of the channel table.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// One channel of a set.
+#[derive(Debug, Clone, PartialEq)]
 pub struct ChannelSpec {
-    /// Name, `<place>_<axis>` (e.g. `lp_front_x`); unique within its set.
-    pub name: &'static str,
-    /// The set it belongs to.
-    pub quantity: Quantity,
+    /// Name, `<place>_<axis>` (e.g. `lp_front_x`) or `<rotor>_keyphasor`;
+    /// unique within its set.
+    pub name: String,
     /// Where the sensor sits.
     pub location: Location,
-    /// The axis it reads along.
-    pub axis: Axis,
+    /// The axis it reads along (`None` for a keyphasor).
+    pub axis: Option<Axis>,
+    /// The support position of a support channel.
+    pub position: Option<&'static SupportPosition>,
     /// Its position in its set's data (the channel index of a block).
     pub data_index: usize,
-    /// Its noise stream of `sensors.seed`: its row in [`CHANNELS`].
+    /// Its noise stream of `sensors.seed`.
     pub noise_stream: u64,
 }
 
+/// Most channels in any set: the displacement set of a rig with
+/// [`MAX_SUPPORTS`] supports (four disc probes, two per support).
+pub const MAX_CHANNELS: usize = 4 + 2 * MAX_SUPPORTS;
+
+/// The disc probes' noise streams, `[disc][axis]`.
+pub const DISC_PROBE_STREAMS: [[u64; 2]; 2] = [[0, 1], [2, 3]];
+
+/// The keyphasors' timing-jitter streams, LP then HP.
+pub const KEYPHASOR_STREAMS: [u64; 2] = [20, 21];
+
 impl ChannelSpec {
-    /// The physical value the channel reads: from the coordinates of
-    /// `state` for a displacement, from the accelerations `accel` (q̈) for
-    /// an acceleration; a support channel through `rig`'s shaft point.
+    /// A support channel's position and the place it reads, x or y.
     #[inline]
-    pub fn read(&self, rig: &Rig, state: &State, accel: &[f64; DOF]) -> f64 {
-        let source: &[f64] = match self.quantity {
-            Quantity::Displacement => &state[..DOF],
-            Quantity::Acceleration => accel,
-        };
+    fn point_of(&self, rig: &Rig, source: &[f64]) -> f64 {
         let (x, y) = match self.location {
             Location::Disc(disc) => {
                 let i = disc.x_coordinate();
                 (source[i], source[i + 1])
             }
             Location::Support(n) => rig.supports[n].point.of(source),
+            // A keyphasor reads no point (its set reads the angles).
+            Location::Shaft(_) => return 0.0,
         };
         match self.axis {
-            Axis::X => x,
-            Axis::Y => y,
+            Some(Axis::Y) => y,
+            _ => x,
         }
     }
 }
 
-/// A row with its place name and axis letter joined into the name; data
-/// index and noise stream are filled in by [`number`].
-macro_rules! row {
-    ($quantity:ident, $place:literal, $location:expr, $axis:ident, $letter:literal) => {
-        ChannelSpec {
-            name: concat!($place, "_", $letter),
-            quantity: Quantity::$quantity,
-            location: $location,
-            axis: Axis::$axis,
-            data_index: 0,
-            noise_stream: 0,
-        }
-    };
+/// The displacement (from the coordinates of `state`) of each of
+/// `channels`, in data order, into `out`.
+#[inline]
+pub fn read_displacements(channels: &[ChannelSpec], rig: &Rig, state: &State, out: &mut [f64]) {
+    for (value, channel) in out.iter_mut().zip(channels) {
+        *value = channel.point_of(rig, &state[..DOF]);
+    }
 }
 
-/// An x and a y row per sensor position.
-macro_rules! table {
-    ($($quantity:ident $place:literal $location:expr;)*) => {
-        [$(
-            row!($quantity, $place, $location, X, "x"),
-            row!($quantity, $place, $location, Y, "y"),
-        )*]
-    };
+/// The acceleration (from q̈, `accel`) of each of `channels`, in data
+/// order, into `out`.
+#[inline]
+pub fn read_accelerations(
+    channels: &[ChannelSpec],
+    rig: &Rig,
+    accel: &[f64; DOF],
+    out: &mut [f64],
+) {
+    for (value, channel) in out.iter_mut().zip(channels) {
+        *value = channel.point_of(rig, accel);
+    }
 }
 
-/// Fill in every row's data index (its position among the rows of its
-/// set) and noise stream (its row).
-const fn number<const N: usize>(mut rows: [ChannelSpec; N]) -> [ChannelSpec; N] {
-    let mut row = 0;
-    while row < N {
-        let mut before = 0;
-        let mut other = 0;
-        while other < row {
-            if same_quantity(rows[other].quantity, rows[row].quantity) {
-                before += 1;
-            }
-            other += 1;
-        }
-        rows[row].data_index = before;
-        rows[row].noise_stream = row as u64;
-        row += 1;
+/// Fill in the data indices (the order given).
+fn numbered(mut rows: Vec<ChannelSpec>) -> Vec<ChannelSpec> {
+    for (i, row) in rows.iter_mut().enumerate() {
+        row.data_index = i;
     }
     rows
 }
 
-const fn same_quantity(a: Quantity, b: Quantity) -> bool {
-    matches!(
-        (a, b),
-        (Quantity::Displacement, Quantity::Displacement)
-            | (Quantity::Acceleration, Quantity::Acceleration)
+/// An x and a y channel at `location`, named `place_x`, `place_y`.
+fn pair<'a>(
+    place: &'a str,
+    location: Location,
+    position: Option<&'static SupportPosition>,
+    streams: [u64; 2],
+) -> impl Iterator<Item = ChannelSpec> + 'a {
+    Axis::ALL.into_iter().map(move |axis| ChannelSpec {
+        name: format!("{place}_{}", axis.letter()),
+        location,
+        axis: Some(axis),
+        position,
+        data_index: 0,
+        noise_stream: streams[axis.index()],
+    })
+}
+
+/// The displacement probes of a rig with `supports` (in support order):
+/// both discs, then each support, x and y.
+pub fn displacement_channels(supports: &[&'static SupportPosition]) -> Vec<ChannelSpec> {
+    let discs = Disc::ALL.into_iter().flat_map(|d| {
+        pair(
+            if d == Disc::Lp { "lp_disc" } else { "hp_disc" },
+            Location::Disc(d),
+            None,
+            DISC_PROBE_STREAMS[d.index()],
+        )
+    });
+    let at_supports = supports
+        .iter()
+        .enumerate()
+        .flat_map(|(n, p)| pair(p.name, Location::Support(n), Some(*p), p.streams.probe));
+    numbered(discs.chain(at_supports).collect())
+}
+
+/// The housing accelerometers of a rig with `supports`: each support, x
+/// and y.
+pub fn acceleration_channels(supports: &[&'static SupportPosition]) -> Vec<ChannelSpec> {
+    numbered(
+        supports
+            .iter()
+            .enumerate()
+            .flat_map(|(n, p)| {
+                pair(
+                    p.name,
+                    Location::Support(n),
+                    Some(*p),
+                    p.streams.accelerometer,
+                )
+            })
+            .collect(),
     )
 }
 
-/// Every channel of the rig, set by set, each set in data order.
-pub const CHANNELS: [ChannelSpec; 16] = number(table! {
-    Displacement "lp_disc" Location::Disc(Disc::Lp);
-    Displacement "hp_disc" Location::Disc(Disc::Hp);
-    Displacement "lp_front" Location::Support(0);
-    Displacement "lp_rear" Location::Support(1);
-    Displacement "hp_front" Location::Support(2);
-    Acceleration "lp_front" Location::Support(0);
-    Acceleration "lp_rear" Location::Support(1);
-    Acceleration "hp_front" Location::Support(2);
-});
-
-const fn count(quantity: Quantity) -> usize {
-    let mut n = 0;
-    let mut row = 0;
-    while row < CHANNELS.len() {
-        if same_quantity(CHANNELS[row].quantity, quantity) {
-            n += 1;
-        }
-        row += 1;
-    }
-    n
+/// The keyphasors: one per rotor, whatever the supports.
+pub fn keyphasor_channels(_supports: &[&'static SupportPosition]) -> Vec<ChannelSpec> {
+    numbered(
+        Disc::ALL
+            .into_iter()
+            .map(|d| ChannelSpec {
+                name: format!("{}_keyphasor", d.name()),
+                location: Location::Shaft(d),
+                axis: None,
+                position: None,
+                data_index: 0,
+                noise_stream: KEYPHASOR_STREAMS[d.index()],
+            })
+            .collect(),
+    )
 }
 
-/// The names of a set's `N` channels, in data order.
-const fn names<const N: usize>(quantity: Quantity) -> [&'static str; N] {
-    let mut out = [""; N];
-    let mut row = 0;
-    while row < CHANNELS.len() {
-        if same_quantity(CHANNELS[row].quantity, quantity) {
-            out[CHANNELS[row].data_index] = CHANNELS[row].name;
-        }
-        row += 1;
-    }
-    out
+/// The channel named `name` among `channels`.
+pub fn channel_named<'a>(channels: &'a [ChannelSpec], name: &str) -> Option<&'a ChannelSpec> {
+    channels.iter().find(|c| c.name == name)
 }
 
-const DISPLACEMENT_COUNT: usize = count(Quantity::Displacement);
-const ACCELERATION_COUNT: usize = count(Quantity::Acceleration);
-
-/// The table, as a static reference.
-const ROWS: &[ChannelSpec] = &CHANNELS;
-/// The displacement set's rows (the table's first rows).
-const DISPLACEMENT_ROWS: &[ChannelSpec] = ROWS.split_at(DISPLACEMENT_COUNT).0;
-/// The acceleration set's rows (the table's last rows).
-const ACCELERATION_ROWS: &[ChannelSpec] = ROWS.split_at(DISPLACEMENT_COUNT).1;
-
-/// Channel names of the displacement set, in data order.
-pub const DISPLACEMENT_CHANNELS: [&str; DISPLACEMENT_COUNT] = names(Quantity::Displacement);
-
-/// Channel names of the acceleration set, in data order.
-pub const ACCELERATION_CHANNELS: [&str; ACCELERATION_COUNT] = names(Quantity::Acceleration);
-
-/// Most channels in any set.
-pub const MAX_CHANNELS: usize = if DISPLACEMENT_COUNT > ACCELERATION_COUNT {
-    DISPLACEMENT_COUNT
-} else {
-    ACCELERATION_COUNT
-};
-
-// The table lists each set's rows together, the displacement set first.
-const _: () = assert!(DISPLACEMENT_ROWS.len() + ACCELERATION_ROWS.len() == CHANNELS.len());
-const _: () = {
-    let mut row = 0;
-    while row < CHANNELS.len() {
-        let displacement = row < DISPLACEMENT_COUNT;
-        assert!(displacement == same_quantity(CHANNELS[row].quantity, Quantity::Displacement));
-        row += 1;
-    }
-};
-
-impl Quantity {
-    /// Both sets, in the order of the table.
-    pub const ALL: [Quantity; 2] = [Quantity::Displacement, Quantity::Acceleration];
-
-    /// The set's rows of [`CHANNELS`], in data order.
-    pub const fn channels(self) -> &'static [ChannelSpec] {
-        match self {
-            Quantity::Displacement => DISPLACEMENT_ROWS,
-            Quantity::Acceleration => ACCELERATION_ROWS,
-        }
-    }
-
-    /// Number of channels of the set.
-    pub const fn channel_count(self) -> usize {
-        self.channels().len()
-    }
-
-    /// The channels' names, in data order.
-    pub const fn channel_names(self) -> &'static [&'static str] {
-        match self {
-            Quantity::Displacement => &DISPLACEMENT_CHANNELS,
-            Quantity::Acceleration => &ACCELERATION_CHANNELS,
-        }
-    }
-
-    /// The channel named `name`, if the set has it.
-    pub fn channel(self, name: &str) -> Option<&'static ChannelSpec> {
-        self.channels().iter().find(|c| c.name == name)
-    }
-
-    /// The channel at `location` along `axis`, if the set has one there.
-    pub fn channel_at(self, location: Location, axis: Axis) -> Option<&'static ChannelSpec> {
-        self.channels()
-            .iter()
-            .find(|c| c.location == location && c.axis == axis)
-    }
-
-    /// The SI unit shared by the channels.
-    pub const fn unit(self) -> &'static str {
-        match self {
-            Quantity::Displacement => "m",
-            Quantity::Acceleration => "m/s^2",
-        }
-    }
-
-    /// The frame of the sensor set (the `frame_id` of its messages).
-    pub const fn frame_id(self) -> &'static str {
-        match self {
-            Quantity::Displacement => "displacement_probes",
-            Quantity::Acceleration => "housing_accelerometers",
-        }
-    }
-
-    /// The physical values of the set's channels ([`ChannelSpec::read`]),
-    /// written to `out` in data order (`out` holds at least
-    /// [`Self::channel_count`] values).
-    #[inline]
-    pub fn physical_values(self, rig: &Rig, state: &State, accel: &[f64; DOF], out: &mut [f64]) {
-        for (value, channel) in out.iter_mut().zip(self.channels()) {
-            *value = channel.read(rig, state, accel);
-        }
-    }
+/// The channel at `location` along `axis` among `channels`.
+pub fn channel_at(
+    channels: &[ChannelSpec],
+    location: Location,
+    axis: Option<Axis>,
+) -> Option<&ChannelSpec> {
+    channels
+        .iter()
+        .find(|c| c.location == location && c.axis == axis)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rotor_model::positions::{position, POSITIONS};
 
+    fn three() -> Vec<&'static SupportPosition> {
+        ["lp_front", "lp_rear", "hp_front"]
+            .iter()
+            .map(|n| position(n).unwrap())
+            .collect()
+    }
+
+    fn names(channels: &[ChannelSpec]) -> Vec<&str> {
+        channels.iter().map(|c| c.name.as_str()).collect()
+    }
+
+    /// The presets' layout and streams, as published before the channels
+    /// derived from the position table: displacement 0 … 9 in data order,
+    /// acceleration 10 … 15.
     #[test]
-    fn the_published_layout() {
+    fn three_supports_give_the_published_layout_and_streams() {
+        let d = displacement_channels(&three());
+        let a = acceleration_channels(&three());
         assert_eq!(
-            DISPLACEMENT_CHANNELS,
+            names(&d),
             [
                 "lp_disc_x",
                 "lp_disc_y",
@@ -332,7 +308,7 @@ mod tests {
             ]
         );
         assert_eq!(
-            ACCELERATION_CHANNELS,
+            names(&a),
             [
                 "lp_front_x",
                 "lp_front_y",
@@ -342,30 +318,58 @@ mod tests {
                 "hp_front_y",
             ]
         );
-        assert_eq!(MAX_CHANNELS, 10);
-        assert_eq!(Quantity::Displacement.unit(), "m");
-        assert_eq!(Quantity::Acceleration.unit(), "m/s^2");
-        assert_eq!(Quantity::Displacement.frame_id(), "displacement_probes");
-        assert_eq!(Quantity::Acceleration.frame_id(), "housing_accelerometers");
+        let streams: Vec<u64> = d.iter().chain(&a).map(|c| c.noise_stream).collect();
+        assert_eq!(streams, (0..16).collect::<Vec<u64>>());
+        for (i, c) in d.iter().enumerate() {
+            assert_eq!(c.data_index, i);
+            assert_eq!(channel_named(&d, &c.name), Some(c));
+            assert_eq!(channel_at(&d, c.location, c.axis), Some(c));
+        }
+        assert_eq!(
+            channel_at(&a, Location::Support(1), Some(Axis::Y)).map(|c| (
+                c.name.as_str(),
+                c.data_index,
+                c.noise_stream
+            )),
+            Some(("lp_rear_y", 3, 13))
+        );
     }
 
     #[test]
-    fn indices_and_streams_derive_from_the_rows() {
-        for q in Quantity::ALL {
-            for (i, c) in q.channels().iter().enumerate() {
-                assert_eq!(c.quantity, q);
-                assert_eq!(c.data_index, i);
-                assert_eq!(q.channel(c.name), Some(c));
-                assert_eq!(q.channel_at(c.location, c.axis), Some(c));
-            }
-        }
-        let streams: Vec<u64> = CHANNELS.iter().map(|c| c.noise_stream).collect();
-        assert_eq!(streams, (0..16).collect::<Vec<u64>>());
+    fn a_fourth_support_adds_channels_and_renumbers_no_stream() {
+        let four: Vec<&'static SupportPosition> = POSITIONS.iter().collect();
+        let (d3, d4) = (
+            displacement_channels(&three()),
+            displacement_channels(&four),
+        );
+        let (a3, a4) = (
+            acceleration_channels(&three()),
+            acceleration_channels(&four),
+        );
+        assert_eq!(d4.len(), 12);
+        assert_eq!(a4.len(), 8);
+        assert_eq!(d4[..10], d3[..]);
+        assert_eq!(a4[..6], a3[..]);
+        assert_eq!(names(&a4[6..]), ["hp_rear_x", "hp_rear_y"]);
+        assert_eq!(a4[7].location, Location::Support(3));
+        // A rig without lp_rear: hp_front keeps its streams at support 1.
+        let two = [position("lp_front").unwrap(), position("hp_front").unwrap()];
+        let a2 = acceleration_channels(&two);
         assert_eq!(
-            Quantity::Acceleration
-                .channel_at(Location::Support(1), Axis::Y)
-                .map(|c| (c.name, c.data_index, c.noise_stream)),
-            Some(("lp_rear_y", 3, 13))
+            a2.iter()
+                .map(|c| (c.name.as_str(), c.noise_stream))
+                .collect::<Vec<_>>(),
+            [
+                ("lp_front_x", 10),
+                ("lp_front_y", 11),
+                ("hp_front_x", 14),
+                ("hp_front_y", 15)
+            ]
+        );
+        assert_eq!(a2[2].location, Location::Support(1));
+        assert_eq!(
+            displacement_channels(&[&POSITIONS[0]; MAX_SUPPORTS]).len(),
+            MAX_CHANNELS
         );
     }
 }

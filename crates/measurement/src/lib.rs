@@ -1,7 +1,9 @@
 //! # rotor_measurement: what the rig's sensors make of its motion
 //!
-//! - [`channels`] — the one channel table (names, units, frames, locations,
-//!   data indices, noise streams);
+//! - [`sets`] — the sensor-set table (name and topic, frame, unit, channels,
+//!   reading, chain): every set the rig publishes;
+//! - [`channels`] — each set's channels on a rig's supports (names,
+//!   locations, data indices, noise streams);
 //! - [`grid`] — the one checked sample grid (step rate, decimation, sample
 //!   rate) and [`clock`], its exact timestamps;
 //! - [`sensors`] — the sensor-chain stages (one [`sensors::Stage`]
@@ -22,9 +24,11 @@ pub mod clock;
 pub mod config;
 pub mod grid;
 pub mod sensors;
+pub mod sets;
 
 pub use acquisition::{Acquisition, AcquisitionError, Block, ChannelSet};
-pub use channels::{Axis, ChannelSpec, Location, Quantity, CHANNELS};
+pub use channels::{Axis, ChannelSpec, Location};
 pub use clock::SampleClock;
 pub use grid::{GridError, SampleGrid};
 pub use sensors::{SensorBank, SensorChain, SensorFrame, Stage};
+pub use sets::SensorSet;

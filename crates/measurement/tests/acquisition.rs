@@ -4,15 +4,14 @@
 
 mod common;
 
-use common::mean_chain;
+use common::{mean_chain, preset_rig};
 use rotor_measurement::acquisition::{Acquisition, AcquisitionError, Block, ChannelSet};
-use rotor_measurement::channels::{
-    Location, Quantity, ACCELERATION_CHANNELS, DISPLACEMENT_CHANNELS,
-};
+use rotor_measurement::channels::{read_accelerations, read_displacements, Location};
 use rotor_measurement::clock::{SampleClock, NANOS_PER_SEC};
 use rotor_measurement::config::{AcquisitionConfig, SensorKind, SensorsConfig};
 use rotor_measurement::grid::{GridError, SampleGrid};
 use rotor_measurement::sensors::SensorBank;
+use rotor_measurement::SensorSet;
 use rotor_model::config::RigConfig;
 use rotor_model::sim::{Observation, Simulation};
 
@@ -35,7 +34,7 @@ fn acquisition(sim: &Simulation, block_size: u32, sensors: &SensorsConfig) -> Ac
         block_size,
         ..AcquisitionConfig::default()
     };
-    Acquisition::from_config(sim.dt(), &a, sensors).unwrap()
+    Acquisition::from_config(sim.dt(), &a, sensors, &sim.rig().config).unwrap()
 }
 
 fn feed_all(acq: &mut Acquisition, sim: &Simulation, obs: &[Observation]) -> Vec<Block> {
@@ -46,8 +45,8 @@ fn feed_all(acq: &mut Acquisition, sim: &Simulation, obs: &[Observation]) -> Vec
     blocks
 }
 
-fn of(blocks: &[Block], q: Quantity) -> Vec<&Block> {
-    blocks.iter().filter(|b| b.quantity == q).collect()
+fn of<'a>(blocks: &'a [Block], q: &SensorSet) -> Vec<&'a Block> {
+    blocks.iter().filter(|b| b.set == q).collect()
 }
 
 #[test]
@@ -57,7 +56,8 @@ fn the_grid_is_checked_once_with_a_typed_error() {
         sample_rate_hz: 30_000.0,
         ..AcquisitionConfig::default()
     };
-    let e = Acquisition::from_config(sim.dt(), &a, &SensorsConfig::default()).unwrap_err();
+    let e = Acquisition::from_config(sim.dt(), &a, &SensorsConfig::default(), &preset_rig())
+        .unwrap_err();
     assert!(
         matches!(
             e,
@@ -72,7 +72,7 @@ fn the_grid_is_checked_once_with_a_typed_error() {
     let c = a.check(sim.dt()).unwrap_err();
     assert_eq!(c.field, "sample_rate_hz");
     assert!(c.rule.contains("whole multiple"), "{}", c.rule);
-    assert!(SensorBank::new(sim.dt(), &a, &SensorsConfig::default()).is_err());
+    assert!(SensorBank::new(sim.dt(), &a, &SensorsConfig::default(), &preset_rig()).is_err());
     let grid = AcquisitionConfig::default().grid(sim.dt()).unwrap();
     assert_eq!(
         (
@@ -94,13 +94,18 @@ fn blocks_are_contiguous_with_exact_stamps_for_every_kind_of_sensor() {
         };
         let mut acq = acquisition(&sim, 64, &sensors);
         let blocks = feed_all(&mut acq, &sim, &obs);
-        let (disp, acc) = (
-            of(&blocks, Quantity::Displacement),
-            of(&blocks, Quantity::Acceleration),
+        let (disp, acc, keys) = (
+            of(&blocks, SensorSet::DISPLACEMENT),
+            of(&blocks, SensorSet::ACCELERATION),
+            of(&blocks, SensorSet::KEYPHASOR),
         );
         // Samples 0..=steps/2 were taken; 20 full blocks of 64 of each set.
-        assert_eq!((disp.len(), acc.len()), (20, 20), "{kind:?}");
-        for set in [&disp, &acc] {
+        assert_eq!(
+            (disp.len(), acc.len(), keys.len()),
+            (20, 20, 20),
+            "{kind:?}"
+        );
+        for set in [&disp, &acc, &keys] {
             for (i, b) in set.iter().enumerate() {
                 assert_eq!(b.first_sample, 64 * i as u64);
                 assert_eq!(b.samples_per_channel, 64);
@@ -115,12 +120,15 @@ fn blocks_are_contiguous_with_exact_stamps_for_every_kind_of_sensor() {
         }
         let steps = obs.len() as u64;
         assert_eq!(acq.step(), steps);
-        assert_eq!(acq.displacement.next_sample(), steps / 2 + 1);
-        assert_eq!(acq.displacement.pending(), ((steps / 2 + 1) % 64) as usize);
-        assert_eq!(disp[0].channel_names(), &DISPLACEMENT_CHANNELS);
+        let probes = acq.set(SensorSet::DISPLACEMENT).unwrap();
+        assert_eq!(probes.next_sample(), steps / 2 + 1);
+        assert_eq!(probes.pending(), ((steps / 2 + 1) % 64) as usize);
+        assert_eq!(disp[0].channel_names().len(), 10);
         assert_eq!(disp[0].unit(), "m");
-        assert_eq!(acc[0].channel_names(), &ACCELERATION_CHANNELS);
+        assert_eq!(acc[0].channel_names().len(), 6);
         assert_eq!(acc[0].unit(), "m/s^2");
+        assert_eq!(keys[0].channel_names(), ["lp_keyphasor", "hp_keyphasor"]);
+        assert_eq!(keys[0].unit(), "1");
     }
 }
 
@@ -135,12 +143,12 @@ fn the_realistic_acquisition_is_reproducible_by_seed() {
         feed_all(&mut acquisition(&sim, 64, &sensors), &sim, &obs)
     };
     let a = run(1);
-    assert_eq!(a.len(), 8);
+    assert_eq!(a.len(), 12);
     assert_eq!(a, run(1), "same seed, same samples");
     assert_ne!(a, run(2), "another seed, other noise");
     // The probes read gap + displacement: ≈ 1.25 mm.
     let gap = SensorsConfig::default().probes.gap;
-    let disp = of(&a, Quantity::Displacement);
+    let disp = of(&a, SensorSet::DISPLACEMENT);
     assert!(disp[0].data.iter().all(|v| (v - gap).abs() < 0.5e-3));
 }
 
@@ -155,8 +163,8 @@ fn the_bank_reads_every_channel_of_the_table_once_per_sample() {
         ..SensorsConfig::default()
     };
     let a = AcquisitionConfig::default();
-    let mut bank = SensorBank::new(sim.dt(), &a, &ideal).unwrap();
-    let mut real = SensorBank::new(sim.dt(), &a, &SensorsConfig::default()).unwrap();
+    let mut bank = SensorBank::new(sim.dt(), &a, &ideal, &config).unwrap();
+    let mut real = SensorBank::new(sim.dt(), &a, &SensorsConfig::default(), &config).unwrap();
     let mut frames = 0;
     for n in 1..=64_u64 {
         sim.step().unwrap();
@@ -170,25 +178,30 @@ fn the_bank_reads_every_channel_of_the_table_once_per_sample() {
         };
         frames += 1;
         assert_eq!(f.time, o.time);
-        for q in Quantity::ALL {
-            for c in q.channels() {
-                let want = c.read(sim.rig(), &o.state, &o.accel);
-                let a = c.axis.index();
-                let (got, realistic) = match (q, c.location) {
-                    (Quantity::Acceleration, Location::Support(s)) => {
+        for q in [SensorSet::DISPLACEMENT, SensorSet::ACCELERATION] {
+            let channels = q.channels_of(&config);
+            let mut wanted = [0.0; 16];
+            if q == SensorSet::DISPLACEMENT {
+                read_displacements(&channels, sim.rig(), &o.state, &mut wanted);
+            } else {
+                read_accelerations(&channels, sim.rig(), &o.accel, &mut wanted);
+            }
+            for c in &channels {
+                let want = wanted[c.data_index];
+                let a = c.axis.expect("a point channel").index();
+                let (got, realistic) = match c.location {
+                    Location::Support(s) if q == SensorSet::ACCELERATION => {
                         (f.accel[s][a], r.accel[s][a])
                     }
-                    (Quantity::Displacement, Location::Support(s)) => {
-                        (f.probe[s][a], r.probe[s][a] - ideal.probes.gap)
-                    }
-                    (Quantity::Displacement, Location::Disc(d)) => (
+                    Location::Support(s) => (f.probe[s][a], r.probe[s][a] - ideal.probes.gap),
+                    Location::Disc(d) => (
                         f.disc[d.index()][a],
                         r.disc[d.index()][a] - ideal.probes.gap,
                     ),
-                    _ => unreachable!("no disc accelerometers"),
+                    Location::Shaft(_) => unreachable!("no keyphasor in these sets"),
                 };
                 assert_eq!(got, want, "{}", c.name);
-                if q == Quantity::Displacement {
+                if q == SensorSet::DISPLACEMENT {
                     // Gap + displacement, within the noise (σ ≈ 0.11 µm).
                     assert!((realistic - want).abs() < 1e-6, "{}", c.name);
                 }
@@ -206,11 +219,11 @@ fn a_reset_drops_the_unfinished_block_and_resumes_at_the_next_boundary() {
     let mut acq = acquisition(&sim, 10, &SensorsConfig::default());
     let blocks = feed_all(&mut acq, &sim, &obs[..45]);
     // Samples 0..=22 taken (steps 0..=44): blocks 0–9 and 10–19 published.
-    assert_eq!(of(&blocks, Quantity::Displacement).len(), 2);
+    assert_eq!(of(&blocks, SensorSet::DISPLACEMENT).len(), 2);
     let at = acq.restart();
     assert_eq!(at, 60, "next boundary: sample 30 = step 60");
     let after = feed_all(&mut acq, &sim, &obs[..20]);
-    let firsts: Vec<u64> = of(&after, Quantity::Displacement)
+    let firsts: Vec<u64> = of(&after, SensorSet::DISPLACEMENT)
         .iter()
         .map(|b| b.first_sample)
         .collect();
@@ -219,16 +232,16 @@ fn a_reset_drops_the_unfinished_block_and_resumes_at_the_next_boundary() {
     // On a boundary nothing is dropped and no block is skipped.
     let mut acq = acquisition(&sim, 10, &SensorsConfig::default());
     let blocks = feed_all(&mut acq, &sim, &obs[..60]);
-    assert_eq!(of(&blocks, Quantity::Displacement).len(), 3);
+    assert_eq!(of(&blocks, SensorSet::DISPLACEMENT).len(), 3);
     assert_eq!(acq.restart(), 60);
     let after = feed_all(&mut acq, &sim, &obs[..20]);
-    assert_eq!(of(&after, Quantity::Displacement)[0].first_sample, 30);
+    assert_eq!(of(&after, SensorSet::DISPLACEMENT)[0].first_sample, 30);
 }
 
 #[test]
 fn a_filtering_chain_is_fed_every_step_and_emits_every_decimation() {
     let grid = SampleGrid::new(1.0 / 4000.0, 1000.0).unwrap();
-    let mut set = ChannelSet::new(mean_chain(Quantity::Acceleration, 4.0), &grid, 3).unwrap();
+    let mut set = ChannelSet::new(mean_chain(SensorSet::ACCELERATION, 4.0), &grid, 3).unwrap();
     let mut blocks = Vec::new();
     for step in 0..=24_u64 {
         assert!(set.needs(step));
@@ -248,28 +261,31 @@ fn a_filtering_chain_is_fed_every_step_and_emits_every_decimation() {
 #[test]
 fn ideal_sensors_skip_the_steps_between_samples() {
     let grid = SampleGrid::new(1.0 / 5000.0, 1000.0).unwrap();
-    let set = ChannelSet::ideal(Quantity::Displacement, &grid, 8).unwrap();
+    let probes = || SensorSet::DISPLACEMENT.channels_of(&preset_rig());
+    let set = ChannelSet::ideal(SensorSet::DISPLACEMENT, probes(), &grid, 8).unwrap();
     let needed: Vec<u64> = (0..16).filter(|s| set.needs(*s)).collect();
     assert_eq!(needed, vec![0, 5, 10, 15]);
-    let zero = ChannelSet::ideal(Quantity::Displacement, &grid, 0).unwrap_err();
+    let zero = ChannelSet::ideal(SensorSet::DISPLACEMENT, probes(), &grid, 0).unwrap_err();
     assert_eq!(zero, AcquisitionError::BlockSize { block_size: 0 });
 }
 
 #[test]
 fn a_non_finite_sample_is_refused_and_not_stored() {
     let grid = SampleGrid::new(1e-3, 1000.0).unwrap();
-    let mut set = ChannelSet::ideal(Quantity::Displacement, &grid, 4).unwrap();
+    let probes = SensorSet::DISPLACEMENT.channels_of(&preset_rig());
+    let mut set = ChannelSet::ideal(SensorSet::DISPLACEMENT, probes, &grid, 4).unwrap();
     set.feed(0, &[0.0; 10]).unwrap();
     let mut bad = [0.0; 10];
     bad[3] = f64::NAN;
     let e = set.feed(1, &bad).unwrap_err();
     assert!(matches!(
-        e,
+        &e,
         AcquisitionError::NonFinite {
-            channel: "hp_disc_y",
+            set: "displacement",
+            channel,
             sample: 1,
             ..
-        }
+        } if channel == "hp_disc_y"
     ));
     assert!(e.to_string().contains("hp_disc_y"), "{e}");
     assert_eq!(set.pending(), 1);

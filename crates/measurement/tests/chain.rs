@@ -6,9 +6,8 @@
 
 mod common;
 
-use common::{MeanSinceLast, Sum};
+use common::{preset_rig, MeanSinceLast, Sum};
 use realfft::RealFftPlanner;
-use rotor_measurement::channels::{Quantity, CHANNELS};
 use rotor_measurement::config::{
     AccelerometerConfig, AdcConfig, AntiAliasConfig, ProbeConfig, SensorsConfig, STANDARD_GRAVITY,
 };
@@ -17,6 +16,7 @@ use rotor_measurement::sensors::adc::Adc;
 use rotor_measurement::sensors::filter::butterworth_gain;
 use rotor_measurement::sensors::noise::noise_sigma;
 use rotor_measurement::sensors::{ChainError, Rate, SensorChain, Stage};
+use rotor_measurement::SensorSet;
 use std::f64::consts::PI;
 
 const STEP_RATE: f64 = 51_200.0;
@@ -50,7 +50,8 @@ fn accelerometers(a: AccelerometerConfig, aa: AntiAliasConfig, seed: u64) -> Sen
         seed,
         ..SensorsConfig::default()
     };
-    SensorChain::accelerometers(&sensors, &grid())
+    let set = SensorSet::ACCELERATION;
+    SensorChain::accelerometers(set, set.channels_of(&preset_rig()), &sensors, &grid())
 }
 
 fn probes(p: ProbeConfig, aa: AntiAliasConfig, seed: u64) -> SensorChain {
@@ -60,7 +61,8 @@ fn probes(p: ProbeConfig, aa: AntiAliasConfig, seed: u64) -> SensorChain {
         seed,
         ..SensorsConfig::default()
     };
-    SensorChain::probes(&sensors, &grid())
+    let set = SensorSet::DISPLACEMENT;
+    SensorChain::probes(set, set.channels_of(&preset_rig()), &sensors, &grid())
 }
 
 /// Feeds a chain step by step from step 0, every channel the same value,
@@ -234,7 +236,10 @@ fn anti_alias_gain_follows_the_butterworth_closed_form() {
 #[test]
 fn decimation_without_the_filter_aliases_and_with_it_does_not() {
     let f = 15_000.0;
-    let mut ideal = Driver::new(SensorChain::ideal(Quantity::Acceleration));
+    let mut ideal = Driver::new(SensorChain::ideal_on(
+        SensorSet::ACCELERATION,
+        &preset_rig(),
+    ));
     let folded = tone_amplitude(&ideal.sine(0, f, 0, 25_600), FS - f, FS, 0);
     assert!((folded - 1.0).abs() < 1e-9, "the ideal pick folds it whole");
     let mut plain = Driver::new(accelerometers(bare_accelerometer(), no_anti_alias(), 0));
@@ -403,14 +408,13 @@ fn noise_is_reproducible_by_seed_and_independent_between_channels() {
             cross / sigma2
         );
     }
-    // The streams are the table's rows.
-    let streams: Vec<u64> = Quantity::Acceleration
-        .channels()
+    // The streams are the positions' (rotor_model::positions).
+    let streams: Vec<u64> = SensorSet::ACCELERATION
+        .channels_of(&preset_rig())
         .iter()
         .map(|c| c.noise_stream)
         .collect();
     assert_eq!(streams, [10, 11, 12, 13, 14, 15]);
-    assert_eq!(CHANNELS.len(), 16);
 }
 
 #[test]
@@ -418,7 +422,8 @@ fn a_chain_of_custom_stages_sees_every_step_and_samples_every_decimation() {
     // A running sum at the step rate and its increase per sample at the
     // sample rate: the mean of the values since the last sample (a crude
     // anti-alias filter).
-    let n = Quantity::Acceleration.channel_count();
+    let channels = SensorSet::ACCELERATION.channels_of(&preset_rig());
+    let n = channels.len();
     let stages: Vec<Box<dyn Stage>> = vec![
         Box::new(Sum(vec![0.0; n])),
         Box::new(MeanSinceLast {
@@ -426,7 +431,8 @@ fn a_chain_of_custom_stages_sees_every_step_and_samples_every_decimation() {
             decimation: 4.0,
         }),
     ];
-    let mut chain = SensorChain::with_stages(Quantity::Acceleration, stages).unwrap();
+    let mut chain =
+        SensorChain::with_stages(SensorSet::ACCELERATION, channels.clone(), stages).unwrap();
     assert!(chain.uses_every_step());
     let kinds: Vec<&str> = chain.stages().map(|s| s.kind()).collect();
     assert_eq!(kinds, ["sum", "mean_since_last"]);
@@ -449,7 +455,7 @@ fn a_chain_of_custom_stages_sees_every_step_and_samples_every_decimation() {
         }),
         Box::new(Sum(vec![0.0; n])),
     ];
-    let e = SensorChain::with_stages(Quantity::Acceleration, stages).unwrap_err();
+    let e = SensorChain::with_stages(SensorSet::ACCELERATION, channels, stages).unwrap_err();
     assert_eq!(
         e,
         ChainError::StepAfterSample {
@@ -467,7 +473,12 @@ fn the_default_chains_are_made_of_their_stages_in_order() {
         c.stages().map(|s| (s.kind(), s.rate())).collect()
     };
     assert_eq!(
-        kinds(&SensorChain::accelerometers(&sensors, &grid())),
+        kinds(&SensorChain::from_config(
+            SensorSet::ACCELERATION,
+            &preset_rig(),
+            &sensors,
+            &grid()
+        )),
         [
             ("housing_resonance", Rate::Step),
             ("anti_alias", Rate::Step),
@@ -477,7 +488,12 @@ fn the_default_chains_are_made_of_their_stages_in_order() {
         ]
     );
     assert_eq!(
-        kinds(&SensorChain::probes(&sensors, &grid())),
+        kinds(&SensorChain::from_config(
+            SensorSet::DISPLACEMENT,
+            &preset_rig(),
+            &sensors,
+            &grid()
+        )),
         [
             ("anti_alias", Rate::Step),
             ("offset", Rate::Sample),
@@ -485,7 +501,7 @@ fn the_default_chains_are_made_of_their_stages_in_order() {
             ("range_clip", Rate::Sample),
         ]
     );
-    let ideal = SensorChain::ideal(Quantity::Displacement);
+    let ideal = SensorChain::ideal_on(SensorSet::DISPLACEMENT, &preset_rig());
     assert!(!ideal.uses_every_step());
     assert_eq!(ideal.stages().count(), 0);
 }

@@ -34,6 +34,13 @@ pub struct PositionStreams {
     pub probe: [u64; 2],
     /// The housing accelerometer pair.
     pub accelerometer: [u64; 2],
+    /// The flow-noise streams of the signal environment (`realism: lab |
+    /// engine`) at the housing accelerometers.
+    pub flow: [u64; 2],
+    /// The keys of the environment's seeded constants (transfer-path
+    /// scatter, tone and hum phases) of the housing accelerometers; key 6
+    /// is the constants shared by all channels, so no row uses it.
+    pub environment: [u64; 2],
 }
 
 /// One row of the position table.
@@ -70,7 +77,8 @@ impl SupportPosition {
 }
 
 /// Every support position a rig file may use, in support order. The disc
-/// probes take noise streams 0–3; the streams of a row are its own.
+/// probes take noise streams 0–3, the environment's shared streams 70 and
+/// 71, the keyphasors 20 and 21; the streams of a row are its own.
 pub const POSITIONS: [SupportPosition; 4] = [
     SupportPosition {
         name: "lp_front",
@@ -79,6 +87,8 @@ pub const POSITIONS: [SupportPosition; 4] = [
         streams: PositionStreams {
             probe: [4, 5],
             accelerometer: [10, 11],
+            flow: [64, 65],
+            environment: [0, 1],
         },
         description: "support 1, LP front",
     },
@@ -89,6 +99,8 @@ pub const POSITIONS: [SupportPosition; 4] = [
         streams: PositionStreams {
             probe: [6, 7],
             accelerometer: [12, 13],
+            flow: [66, 67],
+            environment: [2, 3],
         },
         description: "support 2, LP rear",
     },
@@ -99,6 +111,8 @@ pub const POSITIONS: [SupportPosition; 4] = [
         streams: PositionStreams {
             probe: [8, 9],
             accelerometer: [14, 15],
+            flow: [68, 69],
+            environment: [4, 5],
         },
         description: "support 3, HP front",
     },
@@ -109,6 +123,8 @@ pub const POSITIONS: [SupportPosition; 4] = [
         streams: PositionStreams {
             probe: [16, 17],
             accelerometer: [18, 19],
+            flow: [72, 73],
+            environment: [7, 8],
         },
         description: "an HP rear support (its `axial` in the rig file)",
     },
@@ -427,11 +443,18 @@ mod tests {
                 assert_ne!(a.name, b.name);
             }
         }
-        let mut streams: Vec<u64> = (0..4).collect();
+        let mut streams: Vec<u64> = vec![0, 1, 2, 3, 20, 21, 70, 71];
+        let mut keys = vec![6];
         for p in &POSITIONS {
             streams.extend(p.streams.probe);
             streams.extend(p.streams.accelerometer);
+            streams.extend(p.streams.flow);
+            keys.extend(p.streams.environment);
         }
+        let mut sorted_keys = keys.clone();
+        sorted_keys.sort_unstable();
+        sorted_keys.dedup();
+        assert_eq!(sorted_keys.len(), keys.len(), "an environment key twice");
         let mut sorted = streams.clone();
         sorted.sort_unstable();
         sorted.dedup();

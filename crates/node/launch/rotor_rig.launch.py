@@ -23,7 +23,7 @@ Arguments (all optional):
   namespace      node namespace (default /rig)
   node_name      node name (default rotor_rig)
   params_file    ROS 2 params file (rotor_rig: ros__parameters: {...})
-  preset         built-in preset to start from: defect | sfd (default: the file's, else defect)
+  preset         built-in preset (defect | sfd) or rig file to start from (default: the file's, else defect)
   real_time_factor  1 wall clock, N N-times faster, 0 as fast as possible
   extra_params   space-separated name:=value overrides, applied last
   log_level      debug | info | warn | error
@@ -56,7 +56,7 @@ ARGUMENTS = {
     "namespace": ("/rig", "node namespace"),
     "node_name": ("rotor_rig", "node name"),
     "params_file": ("", "ROS 2 params file (rotor_rig: ros__parameters: ...)"),
-    "preset": ("", "built-in preset: defect or sfd"),
+    "preset": ("", "built-in preset (defect or sfd) or rig file"),
     "real_time_factor": ("", "1 wall clock, N times faster, 0 as fast as possible"),
     "extra_params": ("", "space-separated name:=value parameter overrides"),
     "log_level": ("info", "debug, info, warn or error"),

@@ -30,6 +30,7 @@ pub fn library(setup: &RigSetup, seconds: f64) -> Result<(), String> {
         setup.rig.solver.time_step,
         &setup.acquisition,
         &setup.sensors,
+        &setup.rig,
     )
     .map_err(|e| e.to_string())?;
     let mut steps_loop = StepLoop::new(Simulation::new(&setup.rig), None);

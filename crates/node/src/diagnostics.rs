@@ -3,6 +3,7 @@
 
 use crate::msgs::Time;
 use ros2_client::WriteError;
+use rotor_measurement::SensorSet;
 use rotor_model::PerSupport;
 
 use crate::msgs::{DiagnosticArray, DiagnosticStatus, Header, KeyValue};
@@ -32,8 +33,9 @@ pub struct Counters {
     pub last_error: Option<String>,
     /// Holding after a blow-up (no longer advancing).
     pub holding: bool,
-    /// Blocks published per stream (displacement, acceleration).
-    pub blocks: [u64; 2],
+    /// Blocks published per sensor set, in the order of
+    /// `rotor_measurement::SensorSet::ALL`.
+    pub blocks: [u64; SensorSet::ALL.len()],
     /// State messages published.
     pub states: u64,
     /// Messages that could not be published (window full or error).
@@ -303,14 +305,22 @@ pub fn build(c: &Counters, s: &Snapshot, marks: &mut Marks, stamp: Time) -> Diag
         &format!("{prefix}: streams"),
         message,
         hw,
-        vec![
+        [
             KeyValue::new("sample_rate_hz", s.sample_rate_hz),
             KeyValue::new("block_size", s.block_size),
-            KeyValue::new("displacement_blocks", c.blocks[0]),
-            KeyValue::new("acceleration_blocks", c.blocks[1]),
+        ]
+        .into_iter()
+        .chain(
+            SensorSet::ALL
+                .iter()
+                .zip(c.blocks)
+                .map(|(set, n)| KeyValue::new(&format!("{}_blocks", set.name), n)),
+        )
+        .chain([
             KeyValue::new("state_messages", c.states),
             KeyValue::new("publish_failures", c.publish_failures),
-        ],
+        ])
+        .collect(),
     );
 
     DiagnosticArray {

@@ -5,7 +5,8 @@
 //! model's sections, `acquisition`, `node`, `sensors`), read in ROS
 //! params-file form and from `-p` overrides in command-line order (the
 //! generic reading is `ros2_glue::params_file`). Two names are not paths
-//! of the file: `preset` (start from a built-in preset, default `defect`;
+//! of the file: `preset` (start from a built-in preset or a rig file, read
+//! through the bounded `rotor_model::input_file` reader, default `defect`;
 //! the other keys override it) and `real_time_factor` (an alias of
 //! `node.real_time_factor`); `scenario` runs a scenario from the start and
 //! `use_sim_time` is accepted as in every ROS node.
@@ -23,7 +24,7 @@ use rotor_scenario::Scenario;
 use rotor_session::{BlowUpAction, NodeConfig, RigSetup};
 use serde_yaml::Value;
 
-/// Parameter naming the built-in preset to start from.
+/// Parameter naming the built-in preset or the rig file to start from.
 pub const PRESET: &str = "preset";
 /// Parameter naming a scenario to run from the start (a built-in name or a
 /// file); empty for none.
@@ -160,6 +161,8 @@ fn scalar_text(a: &Assignment) -> Result<String, ParamError> {
 /// the scenario and `use_sim_time` (the last one given of each wins).
 struct Meta {
     preset: String,
+    /// Where `preset` was given (for the message of a file that fails).
+    preset_origin: String,
     scenario: Option<String>,
     use_sim_time: Option<bool>,
 }
@@ -167,6 +170,7 @@ struct Meta {
 fn meta(assignments: &[Assignment]) -> Result<Meta, ParamError> {
     let mut m = Meta {
         preset: DEFAULT_PRESET.to_string(),
+        preset_origin: "default".to_string(),
         scenario: None,
         use_sim_time: None,
     };
@@ -183,12 +187,15 @@ fn meta(assignments: &[Assignment]) -> Result<Meta, ParamError> {
                 }
             },
             PRESET => match a.value.as_str() {
-                Some(p) if PRESETS.contains(&p) => m.preset = p.to_string(),
+                Some(p) if !p.is_empty() => {
+                    m.preset = p.to_string();
+                    m.preset_origin = a.origin.clone();
+                }
                 _ => {
                     return Err(value_error(
                         a,
                         format!(
-                            "{:?} is not a built-in preset (known: {})",
+                            "{:?}: must be a built-in preset ({}) or a rig file",
                             a.value,
                             PRESETS.join(", ")
                         ),
@@ -203,6 +210,22 @@ fn meta(assignments: &[Assignment]) -> Result<Meta, ParamError> {
         }
     }
     Ok(m)
+}
+
+/// A `preset` that is neither a built-in preset nor a usable rig file.
+fn preset_error(meta: &Meta, e: ConfigError) -> ParamError {
+    if PRESETS.contains(&meta.preset.as_str()) {
+        return e.into();
+    }
+    ParamError::Value {
+        name: PRESET.into(),
+        origin: meta.preset_origin.clone(),
+        message: format!(
+            "{:?} is not a built-in preset (known: {}), and as a rig file: {e}",
+            meta.preset,
+            PRESETS.join(", ")
+        ),
+    }
 }
 
 /// Build the starting set-up from the assignments: the preset's (or the
@@ -222,7 +245,7 @@ pub fn startup(
     };
     let base = match &scenario {
         Some((_, sc)) => sc.rig_with(&meta.preset, &[], RigSetup::load)?,
-        None => RigSetup::preset(&meta.preset, &[])?,
+        None => RigSetup::load(&meta.preset, &[]).map_err(|e| preset_error(&meta, e))?,
     };
     let mut tree = base.to_value();
     for a in assignments {
@@ -320,7 +343,7 @@ fn node_range(name: &str) -> Option<Range> {
 /// describe`); the rig file's documentation has the details.
 fn description(name: &str) -> String {
     let exact = match canonical(name) {
-        PRESET => "built-in preset the set-up starts from (defect, sfd)",
+        PRESET => "built-in preset (defect, sfd) or rig file the set-up starts from",
         SCENARIO => "scenario run from the start: a built-in name or a YAML file (empty: none)",
         RTF => "pacing: 1 follows the wall clock, N runs N times faster, 0 as fast as possible",
         STATUS_PERIOD => "period of the console status line, s of wall time",
@@ -560,6 +583,26 @@ mod tests {
         );
     }
 
+    /// A rig file as `preset`: the node's set-up is the file's (four
+    /// supports and dampers), and it declares the fourth damper's switch.
+    #[test]
+    fn a_rig_file_is_a_preset_and_its_supports_are_declared() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../config/four_supports.yaml"
+        );
+        let s = load(&[over("preset", path)]).unwrap();
+        assert_eq!(s.setup, RigSetup::load(path, &[]).unwrap());
+        assert_eq!(s.setup.rig.supports.len(), 4);
+        let set = declarations(&s);
+        let declared = set.declarations();
+        assert!(
+            declared.iter().any(|d| d.name == "dampers.hp_rear.enabled"),
+            "{:?}",
+            declared.iter().map(|d| &d.name).collect::<Vec<_>>()
+        );
+    }
+
     #[test]
     fn default_is_preset_defect() {
         let s = load(&[]).unwrap();
@@ -605,7 +648,10 @@ mod tests {
             .to_string();
         assert!(e.contains("lp_frnt"), "{e}");
         let e = load(&[over("preset", "turbo")]).unwrap_err().to_string();
-        assert!(e.contains("turbo") && e.contains("defect, sfd"), "{e}");
+        assert!(
+            e.contains("turbo") && e.contains("defect, sfd") && e.contains("cannot read"),
+            "{e}"
+        );
         let e = load(&[over("gravity", "[1, 2]")]).unwrap_err().to_string();
         assert!(e.contains("list"), "{e}");
         let e = load(&[over("gravity", "-1.0")]).unwrap_err().to_string();

@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use ros2_client::builtin_interfaces::Time;
 use ros2_glue::pacing::TimeBase;
-use rotor_measurement::Quantity;
+use rotor_measurement::SensorSet;
 use rotor_model::command::{Command, CommandError};
 use rotor_model::config::DefectParams;
 use rotor_model::sim::Simulation;
@@ -278,7 +278,7 @@ impl RigLoop {
             self.sim_time_s()
         );
         self.counters.last_error = Some(what.clone());
-        let published = self.counters.blocks[0] + self.counters.blocks[1];
+        let published: u64 = self.counters.blocks.iter().sum();
         self.futile_resets = if published == self.blocks_at_reset {
             self.futile_resets + 1
         } else {
@@ -414,18 +414,23 @@ struct Sink<'a> {
 }
 
 impl Outputs for Sink<'_> {
-    fn block(&mut self, topic: &'static Topic, quantity: Quantity, msg: interface::SampleBlock) {
-        let Some(idx) = self.pubs.blocks.iter().position(|(q, _, _)| *q == quantity) else {
+    fn block(
+        &mut self,
+        topic: &'static Topic,
+        set: &'static SensorSet,
+        msg: interface::SampleBlock,
+    ) {
+        let Some(idx) = self.pubs.blocks.iter().position(|(q, _, _)| *q == set) else {
             self.counters.publish_failures += 1;
             self.counters.last_publish_failure =
-                Some(format!("{}: no publisher for {quantity:?}", topic.name));
+                Some(format!("{}: no publisher for set {}", topic.name, set.name));
             return;
         };
         let publisher = &self.pubs.blocks[idx].2;
-        if quantity == Quantity::Displacement {
+        if set == SensorSet::DISPLACEMENT {
             let n = msg.samples_per_channel as usize;
-            self.amp_status.add_samples(quantity, n, &msg.data);
-            self.amp_diag.add_samples(quantity, n, &msg.data);
+            self.amp_status.add_samples(set, n, &msg.data);
+            self.amp_diag.add_samples(set, n, &msg.data);
             let m = msg
                 .data
                 .iter()

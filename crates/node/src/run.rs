@@ -649,16 +649,19 @@ impl<'n> Runner<'n> {
 fn print_final(rig: &RigLoop, wall: f64) -> Result<(), StdoutError> {
     let sim = rig.sim_time_s();
     let c = &rig.counters;
+    let blocks: String = rotor_measurement::SensorSet::ALL
+        .iter()
+        .zip(c.blocks)
+        .map(|(set, n)| format!("{}_blocks={n} ", set.name))
+        .collect();
     console::print(format_args!(
         "FINAL sim_time_s={sim:.6} wall_s={wall:.3} real_time_factor={:.3} overruns={} \
-         refused={} blow_ups={} displacement_blocks={} acceleration_blocks={} publish_failures={} \
+         refused={} blow_ups={} {blocks}publish_failures={} \
          publish_wall_s={:.3} {}\n",
         if wall > 0.0 { sim / wall } else { 0.0 },
         c.overruns,
         c.refused,
         c.blow_ups,
-        c.blocks[0],
-        c.blocks[1],
         c.publish_failures,
         c.publish_wall_s,
         rig.score.summary()

@@ -13,7 +13,7 @@ use ros2_glue::endpoints::{Endpoint, Endpoints, TopicError};
 use ros2_glue::inbox::Inbox;
 use ros2_glue::qos;
 use ros2_glue::ros_args::RosArgs;
-use rotor_measurement::Quantity;
+use rotor_measurement::SensorSet;
 use rotor_session::interface::{Topic, TopicQos, TopicRole};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -26,7 +26,11 @@ use crate::msgs::{
 /// Everything the node publishes.
 pub struct Publishers {
     /// Each sensor set's blocks, with the set and its topic, in table order.
-    pub blocks: Vec<(Quantity, &'static Topic, Publisher<Ros<SampleBlock>>)>,
+    pub blocks: Vec<(
+        &'static SensorSet,
+        &'static Topic,
+        Publisher<Ros<SampleBlock>>,
+    )>,
     /// Rig state.
     pub state: Publisher<Ros<RigState>>,
     /// Ground truth, at each state instant.

@@ -8,7 +8,7 @@
 //! and `sweep`), each as several processes paired with the numba reference.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
-use rotor_measurement::Quantity;
+use rotor_measurement::SensorSet;
 use rotor_model::config::RigConfig;
 use rotor_model::drive::Drive;
 use rotor_model::linear::static_equilibrium;
@@ -88,7 +88,7 @@ struct Discard {
 }
 
 impl Outputs for Discard {
-    fn block(&mut self, _topic: &'static Topic, _quantity: Quantity, msg: SampleBlock) {
+    fn block(&mut self, _topic: &'static Topic, _set: &'static SensorSet, msg: SampleBlock) {
         self.blocks += black_box(msg).data.len() as u64;
     }
     fn state(&mut self, msg: RigState) {

@@ -3,8 +3,8 @@
 //! reading, for the live status line and diagnostics.
 
 use rotor_analysis::rms::OrbitSums;
-use rotor_measurement::channels::{Axis, Disc, Location, Quantity};
-use rotor_measurement::Block;
+use rotor_measurement::channels::{channel_at, displacement_channels, Axis, Disc, Location};
+use rotor_measurement::{Block, SensorSet};
 
 /// Amplitudes of the LP and HP discs from displacement blocks.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -27,19 +27,21 @@ pub struct Amplitudes {
 impl AmplitudeMeter {
     /// Add a displacement block (other blocks are ignored).
     pub fn add_block(&mut self, block: &Block) {
-        self.add_samples(block.quantity, block.samples_per_channel, &block.data);
+        self.add_samples(block.set, block.samples_per_channel, &block.data);
     }
 
-    /// Add the samples of a block of `quantity` laid out as
-    /// [`Block::data`] (channel-major, `samples_per_channel` each), e.g. a
-    /// message's data (other quantities are ignored).
-    pub fn add_samples(&mut self, quantity: Quantity, samples_per_channel: usize, data: &[f64]) {
-        if quantity != Quantity::Displacement {
+    /// Add the samples of a block of `set` laid out as [`Block::data`]
+    /// (channel-major, `samples_per_channel` each), e.g. a message's data
+    /// (other sets than the displacement probes are ignored).
+    pub fn add_samples(&mut self, set: &SensorSet, samples_per_channel: usize, data: &[f64]) {
+        if set != SensorSet::DISPLACEMENT {
             return;
         }
+        // The disc probes lead the set whatever the supports.
+        let discs = displacement_channels(&[]);
         let n = samples_per_channel;
         let channel = |disc, axis| {
-            let c = quantity.channel_at(Location::Disc(disc), axis)?;
+            let c = channel_at(&discs, Location::Disc(disc), Some(axis))?;
             data.get(c.data_index * n..(c.data_index + 1) * n)
         };
         for (sums, disc) in self.discs.iter_mut().zip([Disc::Lp, Disc::Hp]) {
@@ -76,7 +78,12 @@ mod tests {
 
     fn orbit_blocks(samples: u64, block: usize, orbit: impl Fn(u64) -> [f64; 4]) -> Vec<Block> {
         let grid = SampleGrid::new(1e-3, 1000.0).unwrap();
-        let mut set = ChannelSet::ideal(Quantity::Displacement, &grid, block).unwrap();
+        let three: Vec<_> = ["lp_front", "lp_rear", "hp_front"]
+            .iter()
+            .map(|n| rotor_model::positions::position(n).unwrap())
+            .collect();
+        let channels = displacement_channels(&three);
+        let mut set = ChannelSet::ideal(SensorSet::DISPLACEMENT, channels, &grid, block).unwrap();
         let mut blocks = Vec::new();
         for k in 0..samples {
             let mut v = [0.0; 10];

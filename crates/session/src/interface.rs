@@ -14,7 +14,7 @@
 //!
 //! The node's `msgs::layout_tests` check every struct against its .msg.
 
-use rotor_measurement::Quantity;
+use rotor_measurement::SensorSet;
 use serde::{Deserialize, Serialize};
 
 /// builtin_interfaces/msg/Time: seconds and nanoseconds (< 10⁹).
@@ -349,14 +349,10 @@ pub struct Topic {
     /// Who writes it.
     pub role: TopicRole,
     /// The sensor set whose sample blocks it carries, if any.
-    pub set: Option<Quantity>,
+    pub set: Option<&'static SensorSet>,
 }
 
 impl Topic {
-    /// `displacement`: the displacement probes' blocks.
-    pub const DISPLACEMENT: Topic = Topic::blocks("displacement", Quantity::Displacement);
-    /// `acceleration`: the housing accelerometers' blocks.
-    pub const ACCELERATION: Topic = Topic::blocks("acceleration", Quantity::Acceleration);
     /// `state`: the rig's state and ground truth.
     pub const STATE: Topic =
         Topic::session("state", MessageType::RIG_STATE, TopicQos::Reliable(10));
@@ -399,13 +395,9 @@ impl Topic {
         set: None,
     };
 
-    /// The topic table: every topic the node publishes or subscribes and
-    /// `rotor-rig record` writes (its [`TopicRole::Session`] rows), in this
-    /// order. The node's endpoints, the recorder's bag topics and the docs'
-    /// table derive from it.
-    pub const ALL: [Topic; 11] = [
-        Topic::DISPLACEMENT,
-        Topic::ACCELERATION,
+    /// The topics that carry no sensor set, in table order after the
+    /// sets'.
+    const OTHERS: [Topic; 9] = [
         Topic::STATE,
         Topic::CLOCK,
         Topic::TRUTH,
@@ -417,9 +409,30 @@ impl Topic {
         Topic::FAULT_REPORTS,
     ];
 
-    const fn blocks(name: &'static str, set: Quantity) -> Self {
+    /// The topic table: every topic the node publishes or subscribes and
+    /// `rotor-rig record` writes (its [`TopicRole::Session`] rows), in this
+    /// order: one row per sensor set of [`SensorSet::ALL`] (its name, its
+    /// blocks as `SampleBlock`s, sensor-data QoS), then [`Self::OTHERS`].
+    /// The node's endpoints, the recorder's bag topics and the docs' table
+    /// derive from it.
+    pub const ALL: [Topic; SensorSet::ALL.len() + Self::OTHERS.len()] = {
+        let mut all = [Topic::STATE; SensorSet::ALL.len() + Self::OTHERS.len()];
+        let mut i = 0;
+        while i < SensorSet::ALL.len() {
+            all[i] = Topic::blocks(SensorSet::ALL[i]);
+            i += 1;
+        }
+        while i < all.len() {
+            all[i] = Self::OTHERS[i - SensorSet::ALL.len()];
+            i += 1;
+        }
+        all
+    };
+
+    /// The row of sensor set `set`'s blocks: its name, sensor-data QoS.
+    const fn blocks(set: &'static SensorSet) -> Self {
         Topic {
-            name,
+            name: set.name,
             message: MessageType::SAMPLE_BLOCK,
             qos: TopicQos::SensorData,
             role: TopicRole::Session,
@@ -452,13 +465,10 @@ impl Topic {
         Self::ALL.iter().filter(|t| t.role == TopicRole::Session)
     }
 
-    /// The topic of sensor set `set`'s blocks (the table has one for every
-    /// set: checked at compile time below).
-    pub fn of_set(set: Quantity) -> &'static Topic {
-        Self::ALL
-            .iter()
-            .find(|t| t.set == Some(set))
-            .expect("a topic row for every sensor set (const-checked)")
+    /// The topic of sensor set `set`'s blocks (the table's row
+    /// [`SensorSet::index`]: [`Self::ALL`] begins with one row per set).
+    pub fn of_set(set: &SensorSet) -> &'static Topic {
+        &Self::ALL[set.index()]
     }
 
     /// The ROS 2 type name.
@@ -476,42 +486,17 @@ impl Topic {
     }
 }
 
-/// Whether [`Topic::ALL`] has exactly one row for sensor set `set`.
-const fn one_topic_row(set: Quantity) -> bool {
-    let mut rows = 0;
-    let mut i = 0;
-    while i < Topic::ALL.len() {
-        if let Some(s) = Topic::ALL[i].set {
-            if s as u8 == set as u8 {
-                rows += 1;
-            }
-        }
-        i += 1;
-    }
-    rows == 1
-}
-
-const _: () = {
-    let mut i = 0;
-    while i < Quantity::ALL.len() {
-        assert!(
-            one_topic_row(Quantity::ALL[i]),
-            "every sensor set needs one topic row"
-        );
-        i += 1;
-    }
-};
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn every_sensor_set_has_one_topic_and_names_are_unique() {
-        for q in Quantity::ALL {
+        for q in SensorSet::ALL {
             let rows: Vec<&Topic> = Topic::ALL.iter().filter(|t| t.set == Some(q)).collect();
             assert_eq!(rows.len(), 1, "{q:?}");
             assert_eq!(Topic::of_set(q), rows[0]);
+            assert_eq!(rows[0].name, q.name);
         }
         for (i, a) in Topic::ALL.iter().enumerate() {
             for b in &Topic::ALL[i + 1..] {

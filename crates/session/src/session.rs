@@ -12,7 +12,7 @@ use crate::diagnosis::RigTruth;
 use crate::interface::{Clock, Header, RigState, SampleBlock, Time, Topic};
 use crate::setup::RigSetup;
 use crate::step_loop::{LoopError, StepLoop};
-use rotor_measurement::{Acquisition, AcquisitionError, Block, Quantity};
+use rotor_measurement::{Acquisition, AcquisitionError, Block, SensorSet};
 use rotor_model::command::{Command, CommandError};
 use rotor_model::sim::SimError;
 use rotor_model::sim::Simulation;
@@ -21,9 +21,9 @@ use rotor_scenario::{GroundTruth, Scenario, ScenarioError, ScenarioRunner, Timed
 
 /// Where the finished messages go (DDS publishers, a bag writer, a test).
 pub trait Outputs {
-    /// A finished sample block of sensor set `quantity` on its `topic`
+    /// A finished sample block of sensor set `set` on its `topic`
     /// ([`Topic::of_set`]); the block's samples are moved into `msg.data`.
-    fn block(&mut self, topic: &'static Topic, quantity: Quantity, msg: SampleBlock);
+    fn block(&mut self, topic: &'static Topic, set: &'static SensorSet, msg: SampleBlock);
     /// The state at one of its instants ([`Topic::STATE`]).
     fn state(&mut self, msg: RigState);
     /// The clock at the end of a tick ([`Topic::CLOCK`]).
@@ -81,7 +81,8 @@ pub struct RigSession {
     state_rate_hz: f64,
     next_state_step: u64,
     step_carry: f64,
-    templates: [SampleBlock; 2],
+    /// Each set's message without its stamp and data, in set order.
+    templates: Vec<SampleBlock>,
     /// Each journal's largest eccentricity ratio over the state periods
     /// since [`Self::take_journal_peaks`].
     journal_peaks: PerSupport<f64>,
@@ -100,21 +101,31 @@ impl RigSession {
             setup.rig.solver.time_step,
             &setup.acquisition,
             &setup.sensors,
+            &setup.rig,
         )?;
         let sim = Simulation::new(&setup.rig);
         let runner = scenario.map(|s| ScenarioRunner::new(s, &sim)).transpose()?;
         let rate = setup.acquisition.sample_rate_hz;
-        let template = |q: Quantity| SampleBlock {
-            header: Header {
-                stamp: Time::ZERO,
-                frame_id: q.frame_id().to_string(),
-            },
-            sample_rate_hz: rate,
-            channel_names: q.channel_names().iter().map(|s| s.to_string()).collect(),
-            unit: q.unit().to_string(),
-            samples_per_channel: setup.acquisition.block_size,
-            data: Vec::new(),
-        };
+        let templates = acq
+            .sets()
+            .iter()
+            .map(|set| SampleBlock {
+                header: Header {
+                    stamp: Time::ZERO,
+                    frame_id: set.set().frame_id.to_string(),
+                },
+                sample_rate_hz: rate,
+                channel_names: set
+                    .chain()
+                    .channel_specs()
+                    .iter()
+                    .map(|c| c.name.clone())
+                    .collect(),
+                unit: set.set().unit.to_string(),
+                samples_per_channel: setup.acquisition.block_size,
+                data: Vec::new(),
+            })
+            .collect();
         Ok(Self {
             steps: StepLoop::new(sim, runner),
             acq,
@@ -123,10 +134,7 @@ impl RigSession {
             state_rate_hz: setup.node.state_rate_hz,
             next_state_step: 0,
             step_carry: 0.0,
-            templates: [
-                template(Quantity::Displacement),
-                template(Quantity::Acceleration),
-            ],
+            templates,
             journal_peaks: PerSupport::filled(setup.rig.supports.len(), 0.0),
         })
     }
@@ -239,11 +247,10 @@ impl RigSession {
                 } = self;
                 let offset = *stamp_offset_ns;
                 let mut sink = |b: Block| {
-                    let idx = match b.quantity {
-                        Quantity::Displacement => 0,
-                        Quantity::Acceleration => 1,
+                    // The acquisition's sets are in table order.
+                    let Some(t) = templates.get(b.set.index()) else {
+                        return;
                     };
-                    let t = &templates[idx];
                     let ns = i128::try_from(b.start_nanos()).unwrap_or(i128::MAX);
                     let stamp = Time::from_nanos(
                         i64::try_from(offset.saturating_add(ns)).unwrap_or(i64::MAX),
@@ -259,7 +266,7 @@ impl RigSession {
                         samples_per_channel: b.samples_per_channel as u32,
                         data: b.data,
                     };
-                    out.block(Topic::of_set(b.quantity), b.quantity, msg);
+                    out.block(Topic::of_set(b.set), b.set, msg);
                 };
                 steps
                     .run(k, |rig, instant| acq.feed(rig, instant, &mut sink))

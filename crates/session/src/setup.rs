@@ -151,6 +151,9 @@ impl RigSetup {
         if rig.drive.speed_fluctuation == 0.0 {
             rig.drive.speed_fluctuation = realism.speed_fluctuation();
         }
+        if sensors.keyphasor.timing_jitter_s == 0.0 {
+            sensors.keyphasor.timing_jitter_s = realism.keyphasor_jitter_s();
+        }
         if let Some((key, _)) = doc.iter().next() {
             let key = key.as_str().unwrap_or("(not a string)").to_string();
             let known: Vec<&str> = RigConfig::SECTIONS
@@ -175,25 +178,6 @@ impl RigSetup {
         sensors
             .check(acquisition.sample_rate_hz)
             .map_err(|e| invalid(format!("sensors.{}", e.field), e.value, e.rule))?;
-        // The channel table places its support channels at support n by
-        // the presets' order; the rig must have that position there.
-        let names: Vec<&str> = rig.supports.positions().map(|p| p.name).collect();
-        for c in rotor_measurement::CHANNELS.iter() {
-            if let rotor_measurement::Location::Support(n) = c.location {
-                let place = &c.name[..c.name.len() - 2];
-                if names.get(n) != Some(&place) {
-                    return Err(invalid(
-                        "supports".to_string(),
-                        format!("[{}]", names.join(", ")),
-                        format!(
-                            "the sensors' channel table reads support {} as `{place}` (channel {})",
-                            n + 1,
-                            c.name
-                        ),
-                    ));
-                }
-            }
-        }
         Ok(Self {
             rig,
             acquisition,

@@ -4,10 +4,10 @@
 //! is tested in `crates/measurement/tests/acquisition.rs`).
 
 use rotor_measurement::acquisition::{Acquisition, AcquisitionError, Block};
-use rotor_measurement::channels::{Quantity, ACCELERATION_CHANNELS, DISPLACEMENT_CHANNELS};
 use rotor_measurement::clock::NANOS_PER_SEC;
 use rotor_measurement::grid::GridError;
 use rotor_measurement::sensors::noise::noise_sigma;
+use rotor_measurement::SensorSet;
 use rotor_model::sim::Simulation;
 use rotor_model::{coord, DOF};
 use rotor_session::RigSetup;
@@ -37,7 +37,8 @@ fn advance(
 }
 
 fn ideal_acquisition(setup: &RigSetup) -> Acquisition {
-    Acquisition::ideal(setup.rig.solver.time_step, &setup.acquisition).expect("acquisition")
+    Acquisition::ideal(setup.rig.solver.time_step, &setup.acquisition, &setup.rig)
+        .expect("acquisition")
 }
 
 fn run(setup: &RigSetup, steps: u64) -> (Vec<Block>, Acquisition, Simulation) {
@@ -69,11 +70,11 @@ fn blocks_are_contiguous_with_exact_stamps() {
     let (blocks, acq, _) = run(&cfg, steps);
     let disp: Vec<&Block> = blocks
         .iter()
-        .filter(|b| b.quantity == Quantity::Displacement)
+        .filter(|b| b.set == SensorSet::DISPLACEMENT)
         .collect();
     let acc: Vec<&Block> = blocks
         .iter()
-        .filter(|b| b.quantity == Quantity::Acceleration)
+        .filter(|b| b.set == SensorSet::ACCELERATION)
         .collect();
     // Samples 0..=steps/d were taken; 20 full blocks of 64 of each set.
     assert_eq!(disp.len(), 20);
@@ -92,11 +93,41 @@ fn blocks_are_contiguous_with_exact_stamps() {
         }
     }
     assert_eq!(acq.step(), steps);
-    assert_eq!(acq.displacement.next_sample(), steps / d + 1);
-    assert_eq!(acq.displacement.pending(), ((steps / d + 1) % 64) as usize);
-    assert_eq!(disp[0].channel_names(), &DISPLACEMENT_CHANNELS);
+    assert_eq!(
+        acq.set(SensorSet::DISPLACEMENT).unwrap().next_sample(),
+        steps / d + 1
+    );
+    assert_eq!(
+        acq.set(SensorSet::DISPLACEMENT).unwrap().pending(),
+        ((steps / d + 1) % 64) as usize
+    );
+    assert_eq!(
+        disp[0].channel_names(),
+        [
+            "lp_disc_x",
+            "lp_disc_y",
+            "hp_disc_x",
+            "hp_disc_y",
+            "lp_front_x",
+            "lp_front_y",
+            "lp_rear_x",
+            "lp_rear_y",
+            "hp_front_x",
+            "hp_front_y",
+        ]
+    );
     assert_eq!(disp[0].unit(), "m");
-    assert_eq!(acc[0].channel_names(), &ACCELERATION_CHANNELS);
+    assert_eq!(
+        acc[0].channel_names(),
+        [
+            "lp_front_x",
+            "lp_front_y",
+            "lp_rear_x",
+            "lp_rear_y",
+            "hp_front_x",
+            "hp_front_y",
+        ]
+    );
     assert_eq!(acc[0].unit(), "m/s^2");
 }
 
@@ -111,7 +142,7 @@ fn displacement_samples_are_the_model_at_the_sample_instants() {
     let (blocks, _, _) = run(&cfg, 32 * d * 3);
     let disp: Vec<&Block> = blocks
         .iter()
-        .filter(|b| b.quantity == Quantity::Displacement)
+        .filter(|b| b.set == SensorSet::DISPLACEMENT)
         .collect();
     let mut sim = Simulation::new(&cfg.rig);
     for k in 0..96_u64 {
@@ -145,7 +176,7 @@ fn accelerations_are_the_equations_of_motion_and_the_velocities_agree() {
     let (blocks, _, _) = run(&cfg, 16 * d * 4);
     let acc: Vec<&Block> = blocks
         .iter()
-        .filter(|b| b.quantity == Quantity::Acceleration)
+        .filter(|b| b.set == SensorSet::ACCELERATION)
         .collect();
     // Every step's state, to check the samples against q̈ exactly and
     // against the central difference of the support velocities.
@@ -204,7 +235,7 @@ fn a_reset_drops_the_unfinished_block_and_resumes_at_the_next_boundary() {
     assert_eq!(
         blocks
             .iter()
-            .filter(|b| b.quantity == Quantity::Displacement)
+            .filter(|b| b.set == SensorSet::DISPLACEMENT)
             .count(),
         2
     );
@@ -215,7 +246,7 @@ fn a_reset_drops_the_unfinished_block_and_resumes_at_the_next_boundary() {
     advance(&mut acq, &mut sim, 20, &mut |b| after.push(b)).unwrap();
     let firsts: Vec<u64> = after
         .iter()
-        .filter(|b| b.quantity == Quantity::Displacement)
+        .filter(|b| b.set == SensorSet::DISPLACEMENT)
         .map(|b| b.first_sample)
         .collect();
     assert_eq!(firsts, vec![30]);
@@ -232,7 +263,7 @@ fn a_reset_on_a_block_boundary_drops_nothing_and_leaves_no_gap() {
     advance(&mut acq, &mut sim, 60, &mut |b| blocks.push(b)).unwrap();
     let disp = |v: &[rotor_measurement::acquisition::Block]| -> Vec<u64> {
         v.iter()
-            .filter(|b| b.quantity == Quantity::Displacement)
+            .filter(|b| b.set == SensorSet::DISPLACEMENT)
             .map(|b| b.first_sample)
             .collect()
     };
@@ -252,7 +283,7 @@ fn a_reset_on_a_block_boundary_drops_nothing_and_leaves_no_gap() {
 fn the_sample_rate_must_divide_the_step_rate() {
     let mut c = preset("defect", &[]);
     c.acquisition.sample_rate_hz = 30_000.0;
-    let e = Acquisition::ideal(c.rig.solver.time_step, &c.acquisition).unwrap_err();
+    let e = Acquisition::ideal(c.rig.solver.time_step, &c.acquisition, &c.rig).unwrap_err();
     assert!(
         matches!(
             e,
@@ -280,9 +311,13 @@ fn the_sample_rate_must_divide_the_step_rate() {
 fn the_configured_sensor_chain_is_reproducible_and_ideal_matches_the_ideal_sensor() {
     let collect = |cfg: &RigSetup| -> Vec<Block> {
         let mut sim = Simulation::new(&cfg.rig);
-        let mut acq =
-            Acquisition::from_config(cfg.rig.solver.time_step, &cfg.acquisition, &cfg.sensors)
-                .unwrap();
+        let mut acq = Acquisition::from_config(
+            cfg.rig.solver.time_step,
+            &cfg.acquisition,
+            &cfg.sensors,
+            &cfg.rig,
+        )
+        .unwrap();
         let mut blocks = Vec::new();
         advance(&mut acq, &mut sim, 4 * 64 * 2 + 3, &mut |b| blocks.push(b)).unwrap();
         blocks
@@ -295,8 +330,8 @@ fn the_configured_sensor_chain_is_reproducible_and_ideal_matches_the_ideal_senso
     let (plain, _, _) = run(&ideal, 4 * 64 * 2 + 3);
     let mut a = collect(&ideal);
     let mut b = plain;
-    a.sort_by_key(|x| (x.first_sample, x.quantity == Quantity::Acceleration));
-    b.sort_by_key(|x| (x.first_sample, x.quantity == Quantity::Acceleration));
+    a.sort_by_key(|x| (x.first_sample, x.set.index()));
+    b.sort_by_key(|x| (x.first_sample, x.set.index()));
     assert_eq!(a, b);
     // Realistic: same seed, same samples; another seed, other noise; the
     // probes read gap + displacement.
@@ -312,7 +347,7 @@ fn the_configured_sensor_chain_is_reproducible_and_ideal_matches_the_ideal_senso
     let mut other = real.clone();
     other.sensors.seed += 1;
     assert_ne!(r1, collect(&other));
-    assert_eq!(r1.len(), 8);
+    assert_eq!(r1.len(), 12, "4 blocks of each of the 3 sets");
     // The probes read gap + the ideal run's displacement, sample by sample.
     // The anti-alias filter is off here (it delays and attenuates the
     // signal, which a sample-wise check cannot bound simply), so the only
@@ -321,7 +356,7 @@ fn the_configured_sensor_chain_is_reproducible_and_ideal_matches_the_ideal_senso
     let displacements = |blocks: &[Block]| -> Vec<Block> {
         blocks
             .iter()
-            .filter(|b| b.quantity == Quantity::Displacement)
+            .filter(|b| b.set == SensorSet::DISPLACEMENT)
             .cloned()
             .collect()
     };

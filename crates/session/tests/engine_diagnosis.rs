@@ -26,6 +26,7 @@ fn housing_signals(overrides: &[(&str, &str)]) -> ([Vec<f64>; 6], f64, GroundTru
         setup.rig.solver.time_step,
         &setup.acquisition,
         &setup.sensors,
+        &setup.rig,
     )
     .unwrap();
     let fs = bank.sample_rate_hz();

@@ -26,6 +26,7 @@ pub fn housing_envelope(overrides: &[(&str, &str)]) -> Spectrum {
         setup.rig.solver.time_step,
         &setup.acquisition,
         &setup.sensors,
+        &setup.rig,
     )
     .unwrap();
     let fs = bank.sample_rate_hz();

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use rotor_measurement::Quantity;
+use rotor_measurement::SensorSet;
 use rotor_model::command::{Command, CommandError};
 use rotor_model::coord::{PHI_Y, X2};
 use rotor_model::linear::LinearParts;
@@ -23,7 +23,7 @@ fn four() -> RigSetup {
 struct States(Vec<RigState>);
 
 impl Outputs for States {
-    fn block(&mut self, _: &'static Topic, _: Quantity, _: SampleBlock) {}
+    fn block(&mut self, _: &'static Topic, _: &'static SensorSet, _: SampleBlock) {}
     fn state(&mut self, msg: RigState) {
         self.0.push(msg);
     }
@@ -85,4 +85,57 @@ fn a_damper_at_a_position_the_rig_lacks_is_refused_by_name() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("dampers"), "{e}");
+}
+
+#[derive(Default)]
+struct Blocks(Vec<(&'static str, SampleBlock)>);
+
+impl Outputs for Blocks {
+    fn block(&mut self, topic: &'static Topic, _: &'static SensorSet, msg: SampleBlock) {
+        self.0.push((topic.name, msg));
+    }
+    fn state(&mut self, _: RigState) {}
+    fn clock(&mut self, _: Clock) {}
+}
+
+/// The fourth support's probes and accelerometers follow the others in
+/// every support set, on its own noise streams: the three supports'
+/// channels read as on the three-support rig's table.
+#[test]
+fn the_fourth_support_has_its_channels_in_every_support_set() {
+    let setup = four();
+    let mut session = RigSession::new(&setup, None, 0).unwrap();
+    let mut out = Blocks::default();
+    session.tick(2 * 512 * 2, &mut out).unwrap();
+    let names = |topic: &str| -> Vec<String> {
+        out.0
+            .iter()
+            .find(|(t, _)| *t == topic)
+            .map(|(_, b)| b.channel_names.clone())
+            .unwrap_or_default()
+    };
+    let accel = names("acceleration");
+    assert_eq!(
+        accel,
+        [
+            "lp_front_x",
+            "lp_front_y",
+            "lp_rear_x",
+            "lp_rear_y",
+            "hp_front_x",
+            "hp_front_y",
+            "hp_rear_x",
+            "hp_rear_y"
+        ]
+    );
+    let disp = names("displacement");
+    assert_eq!(disp.len(), 12);
+    assert_eq!(disp[10..], ["hp_rear_x", "hp_rear_y"]);
+    assert_eq!(names("keyphasor"), ["lp_keyphasor", "hp_keyphasor"]);
+    let streams: Vec<u64> = SensorSet::ACCELERATION
+        .channels_of(&setup.rig)
+        .iter()
+        .map(|c| c.noise_stream)
+        .collect();
+    assert_eq!(streams, [10, 11, 12, 13, 14, 15, 18, 19]);
 }

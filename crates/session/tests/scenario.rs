@@ -129,8 +129,13 @@ fn fault_onset_shows_fi_only_after_it_and_the_truth_switches_with_the_model() {
     let config = &setup.rig;
     let mut sim = Simulation::new(config);
     let mut runner = ScenarioRunner::new(&s, &sim).unwrap();
-    let mut bank =
-        SensorBank::new(config.solver.time_step, &setup.acquisition, &setup.sensors).unwrap();
+    let mut bank = SensorBank::new(
+        config.solver.time_step,
+        &setup.acquisition,
+        &setup.sensors,
+        config,
+    )
+    .unwrap();
     let (mut times, mut accel, mut truth, mut model) = (vec![], vec![], vec![], vec![]);
     while !runner.finished(&sim) {
         runner.step(&mut sim).unwrap();

@@ -36,6 +36,7 @@ fn frames(config: &RigSetup, sim: &Simulation, obs: &[Observation]) -> Vec<Senso
         config.rig.solver.time_step,
         &config.acquisition,
         &config.sensors,
+        &config.rig,
     )
     .unwrap();
     obs.iter().filter_map(|o| bank.push(o, sim.rig())).collect()
@@ -186,6 +187,7 @@ fn housing_envelope(defect: bool) -> (Spectrum, f64) {
         config.rig.solver.time_step,
         &config.acquisition,
         &config.sensors,
+        &config.rig,
     )
     .unwrap();
     let mut x = Vec::new();

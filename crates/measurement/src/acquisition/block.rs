@@ -1,14 +1,19 @@
 //! A finished block of samples of one channel set.
 
-use crate::channels::Quantity;
+use std::sync::Arc;
+
+use crate::channels::{channel_named, ChannelSpec};
 use crate::clock::SampleClock;
+use crate::sets::SensorSet;
 
 /// `samples_per_channel` consecutive samples of every channel of a set,
 /// channel-major: sample j of channel c is `data[c * samples_per_channel + j]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Block {
-    /// What the channels measure (names and unit follow from it).
-    pub quantity: Quantity,
+    /// The set (its unit, frame and topic follow from it).
+    pub set: &'static SensorSet,
+    /// Its channels, in data order.
+    pub channels: Arc<[ChannelSpec]>,
     /// Index of the block's first sample since the start of the run.
     pub first_sample: u64,
     /// Samples per channel.
@@ -21,13 +26,13 @@ pub struct Block {
 
 impl Block {
     /// Channel names, in data order.
-    pub fn channel_names(&self) -> &'static [&'static str] {
-        self.quantity.channel_names()
+    pub fn channel_names(&self) -> Vec<&str> {
+        self.channels.iter().map(|c| c.name.as_str()).collect()
     }
 
     /// Unit of every channel.
     pub fn unit(&self) -> &'static str {
-        self.quantity.unit()
+        self.set.unit
     }
 
     /// Index of the sample after the block's last one (the next block's
@@ -50,7 +55,7 @@ impl Block {
 
     /// The samples of the channel named `name`, if the set has it.
     pub fn channel_by_name(&self, name: &str) -> Option<&[f64]> {
-        let c = self.quantity.channel(name)?;
+        let c = channel_named(&self.channels, name)?;
         Some(self.channel(c.data_index))
     }
 }

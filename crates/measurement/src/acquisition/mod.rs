@@ -2,11 +2,16 @@
 //! channel sets and their sample blocks with exact contiguous timestamps.
 //! It is fed observations ([`Acquisition::feed`]) and steps nothing.
 //!
-//! - Displacement probes ([`Quantity::Displacement`]): both discs' centres
-//!   and the three support points, x and y, m.
-//! - Housing accelerometers ([`Quantity::Acceleration`]): the three support
-//!   points' x and y accelerations, m/s², from the equations of motion at
-//!   the sample instant (`Observation::accel` through `ShaftPoint::of`).
+//! One channel set per row of the set table ([`SensorSet::ALL`]), each on
+//! the rig's supports:
+//!
+//! - displacement probes: both discs' centres and every support point, x
+//!   and y, m;
+//! - housing accelerometers: every support point's x and y accelerations,
+//!   m/s², from the equations of motion at the sample instant
+//!   (`Observation::accel` through `ShaftPoint::of`);
+//! - keyphasors: a once-per-revolution pulse per rotor
+//!   ([`crate::sensors::keyphasor`]).
 //!
 //! Timing: the integration steps are counted on a global timeline from 0 at
 //! the start of the run. Sample k is taken at step k·D (D = decimation =
@@ -23,12 +28,14 @@ mod set;
 pub use block::Block;
 pub use set::ChannelSet;
 
-use crate::channels::{Quantity, MAX_CHANNELS};
+use crate::channels::MAX_CHANNELS;
 use crate::clock::SampleClock;
 use crate::config::{AcquisitionConfig, SensorConfigError, SensorsConfig};
 use crate::grid::{GridError, SampleGrid};
 use crate::sensors::configured_chains;
 use crate::sensors::SensorChain;
+use crate::sets::SensorSet;
+use rotor_model::config::RigConfig;
 use rotor_model::sim::Observation;
 use rotor_model::Rig;
 
@@ -49,12 +56,12 @@ pub enum AcquisitionError {
     #[error(transparent)]
     Sensors(#[from] SensorConfigError),
     /// A sample came out NaN or infinite; it is never published.
-    #[error("{quantity:?} channel {channel}: sample {sample} = {value} is not finite")]
+    #[error("{set} channel {channel}: sample {sample} = {value} is not finite")]
     NonFinite {
         /// The set.
-        quantity: Quantity,
+        set: &'static str,
         /// The channel.
-        channel: &'static str,
+        channel: String,
         /// The sample index.
         sample: u64,
         /// The value.
@@ -62,14 +69,13 @@ pub enum AcquisitionError {
     },
 }
 
-/// Both sensor sets on one simulation, driven step by step.
+/// Every sensor set on one simulation, driven step by step.
 #[derive(Debug, Clone)]
 pub struct Acquisition {
-    /// Displacement probes.
-    pub displacement: ChannelSet,
-    /// Housing accelerometers.
-    pub acceleration: ChannelSet,
+    /// One per row of [`SensorSet::ALL`], in its order.
+    sets: Vec<ChannelSet>,
     grid: SampleGrid,
+    block_size: usize,
     /// Global step index of the simulation's current state.
     step: u64,
     /// `step % decimation`, kept by counting.
@@ -77,57 +83,64 @@ pub struct Acquisition {
 }
 
 impl Acquisition {
-    /// The sets of the configuration's `sensors` section on the grid of
-    /// `time_step` and `acquisition`: with `sensors.kind: ideal` every
-    /// sample is the physical value at the instant; with `realistic` the
-    /// housing accelerometers and all ten displacement probes run the
-    /// chains of [`SensorChain::accelerometers`] and
-    /// [`SensorChain::probes`] (each channel's noise on the stream of its
-    /// row of [`crate::channels::CHANNELS`]).
+    /// The sets of the configuration's `sensors` section on `rig`'s
+    /// supports, on the grid of `time_step` and `acquisition`: each set's
+    /// own chain ([`SensorSet::chain`]; with `sensors.kind: ideal` every
+    /// displacement and acceleration sample is the physical value at the
+    /// instant), each channel's noise on the stream of its place
+    /// ([`crate::channels`]).
     pub fn from_config(
         time_step: f64,
         acquisition: &AcquisitionConfig,
         sensors: &SensorsConfig,
+        rig: &RigConfig,
     ) -> Result<Self, AcquisitionError> {
-        let (grid, [displacement, acceleration]) =
-            configured_chains(time_step, acquisition, sensors)?;
-        Self::with_chains(
-            grid,
-            acquisition.block_size as usize,
-            displacement,
-            acceleration,
-        )
+        let (grid, chains) = configured_chains(time_step, acquisition, sensors, rig)?;
+        Self::with_chains(grid, acquisition.block_size as usize, chains)
     }
 
-    /// Ideal sensors at the configuration's sample rate and block size.
+    /// Ideal sensors on `rig` at the configuration's sample rate and block
+    /// size (the keyphasors as ever, without jitter).
     pub fn ideal(
         time_step: f64,
         acquisition: &AcquisitionConfig,
+        rig: &RigConfig,
     ) -> Result<Self, AcquisitionError> {
-        let grid = acquisition.grid(time_step)?;
-        Self::with_chains(
-            grid,
-            acquisition.block_size as usize,
-            SensorChain::ideal(Quantity::Displacement),
-            SensorChain::ideal(Quantity::Acceleration),
-        )
+        let ideal = SensorsConfig {
+            kind: crate::config::SensorKind::Ideal,
+            ..SensorsConfig::default()
+        };
+        Self::from_config(time_step, acquisition, &ideal, rig)
     }
 
-    /// Both sets with the chains given, on `grid`, in blocks of
-    /// `block_size` samples per channel.
+    /// The sets of the chains given (one per set of [`SensorSet::ALL`], in
+    /// its order: the session finds a block's topic and message by it), on
+    /// `grid`, in blocks of `block_size` samples per channel.
     pub fn with_chains(
         grid: SampleGrid,
         block_size: usize,
-        displacement: SensorChain,
-        acceleration: SensorChain,
+        chains: Vec<SensorChain>,
     ) -> Result<Self, AcquisitionError> {
         Ok(Self {
-            displacement: ChannelSet::new(displacement, &grid, block_size)?,
-            acceleration: ChannelSet::new(acceleration, &grid, block_size)?,
+            sets: chains
+                .into_iter()
+                .map(|c| ChannelSet::new(c, &grid, block_size))
+                .collect::<Result<_, _>>()?,
             grid,
+            block_size,
             step: 0,
             phase: 0,
         })
+    }
+
+    /// The sets, in table order.
+    pub fn sets(&self) -> &[ChannelSet] {
+        &self.sets
+    }
+
+    /// The channel set of `set`, if the acquisition has it.
+    pub fn set(&self, set: &SensorSet) -> Option<&ChannelSet> {
+        self.sets.iter().find(|s| s.set() == set)
     }
 
     /// The sample grid.
@@ -147,7 +160,7 @@ impl Acquisition {
 
     /// Steps per block.
     pub fn steps_per_block(&self) -> u64 {
-        self.grid.decimation() * self.displacement.block_size() as u64
+        self.grid.decimation() * self.block_size as u64
     }
 
     /// The exact clock of the integration steps (its rate is the step rate).
@@ -182,24 +195,9 @@ impl Acquisition {
         sink: &mut impl FnMut(Block),
     ) -> Result<(), AcquisitionError> {
         let sampling = self.phase == 0;
-        // Each set with its quantity as a constant, so that reading the
-        // table's channels unrolls.
-        feed_set(
-            &mut self.displacement,
-            Quantity::Displacement,
-            sampling,
-            rig,
-            obs,
-            sink,
-        )?;
-        feed_set(
-            &mut self.acceleration,
-            Quantity::Acceleration,
-            sampling,
-            rig,
-            obs,
-            sink,
-        )?;
+        for set in &mut self.sets {
+            feed_set(set, sampling, rig, obs, sink)?;
+        }
         self.step += 1;
         self.phase += 1;
         if self.phase == self.grid.decimation() {
@@ -216,19 +214,19 @@ impl Acquisition {
         // On a boundary no block has begun: nothing is dropped, no gap.
         let next = self.step.div_ceil(per_block) * per_block;
         let next_sample = next / self.grid.decimation();
-        self.displacement.restart_at(next_sample);
-        self.acceleration.restart_at(next_sample);
+        for set in &mut self.sets {
+            set.restart_at(next_sample);
+        }
         self.step = next;
         self.phase = 0;
         next
     }
 }
 
-/// Feed `obs` to `set` (of `quantity`) if it needs this step.
+/// Feed `obs` to `set` if it needs this step.
 #[inline(always)]
 fn feed_set(
     set: &mut ChannelSet,
-    quantity: Quantity,
     sampling: bool,
     rig: &Rig,
     obs: &Observation,
@@ -236,8 +234,7 @@ fn feed_set(
 ) -> Result<(), AcquisitionError> {
     if set.needs_at(sampling) {
         let mut values = [0.0; MAX_CHANNELS];
-        quantity.physical_values(rig, &obs.state, &obs.accel, &mut values);
-        set.apply_environment(obs, &mut values);
+        set.read(rig, obs, &mut values);
         if let Some(b) = set.feed_in_place(sampling, &mut values)? {
             sink(b);
         }

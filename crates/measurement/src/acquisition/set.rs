@@ -2,10 +2,11 @@
 
 use super::block::Block;
 use super::AcquisitionError;
-use crate::channels::{Quantity, MAX_CHANNELS};
+use crate::channels::{ChannelSpec, MAX_CHANNELS};
 use crate::clock::SampleClock;
 use crate::grid::SampleGrid;
 use crate::sensors::SensorChain;
+use crate::sets::SensorSet;
 
 /// The channels of one set, sampled together through their chain, with
 /// the block being filled.
@@ -23,10 +24,16 @@ pub struct ChannelSet {
 }
 
 impl ChannelSet {
-    /// Apply the chain's signal environment to one step's physical values.
+    /// The set's physical values at `obs` through the chain's front
+    /// ([`SensorChain::read`]).
     #[inline]
-    pub fn apply_environment(&mut self, obs: &rotor_model::sim::Observation, values: &mut [f64]) {
-        self.chain.apply_environment(obs, values);
+    pub fn read(
+        &mut self,
+        rig: &rotor_model::Rig,
+        obs: &rotor_model::sim::Observation,
+        values: &mut [f64],
+    ) {
+        self.chain.read(rig, obs, values);
     }
 
     /// The set of `chain` on `grid`, in blocks of `block_size` samples per
@@ -51,18 +58,20 @@ impl ChannelSet {
         })
     }
 
-    /// A set of ideal sensors (the samples are the physical values).
+    /// A set of ideal sensors on `channels` (the samples are the physical
+    /// values).
     pub fn ideal(
-        quantity: Quantity,
+        set: &'static SensorSet,
+        channels: Vec<ChannelSpec>,
         grid: &SampleGrid,
         block_size: usize,
     ) -> Result<Self, AcquisitionError> {
-        Self::new(SensorChain::ideal(quantity), grid, block_size)
+        Self::new(SensorChain::ideal(set, channels), grid, block_size)
     }
 
-    /// The quantity measured.
-    pub fn quantity(&self) -> Quantity {
-        self.chain.quantity()
+    /// The set measured.
+    pub fn set(&self) -> &'static SensorSet {
+        self.chain.set()
     }
 
     /// Number of channels.
@@ -167,10 +176,9 @@ impl ChannelSet {
     #[cold]
     fn non_finite(&self, samples: &[f64]) -> AcquisitionError {
         let c = samples.iter().position(|v| !v.is_finite()).unwrap_or(0);
-        let quantity = self.quantity();
         AcquisitionError::NonFinite {
-            quantity,
-            channel: quantity.channel_names()[c],
+            set: self.set().name,
+            channel: self.chain.channel_specs()[c].name.clone(),
             sample: self.next_sample,
             value: samples[c],
         }
@@ -182,7 +190,8 @@ impl ChannelSet {
         let first_sample = self.next_sample - self.block_size as u64;
         let fresh = vec![0.0; self.data.len()];
         Block {
-            quantity: self.quantity(),
+            set: self.set(),
+            channels: self.chain.channel_specs().clone(),
             first_sample,
             samples_per_channel: self.block_size,
             clock: self.clock,

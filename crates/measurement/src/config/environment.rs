@@ -393,6 +393,17 @@ impl Realism {
         }
     }
 
+    /// The keyphasors' RMS timing jitter of the level, s
+    /// (`sensors.keyphasor.timing_jitter_s` where the rig file leaves it
+    /// at 0; `crate::sensors::keyphasor`).
+    pub fn keyphasor_jitter_s(self) -> f64 {
+        match self {
+            Realism::Paper => 0.0,
+            Realism::Lab => 1.0e-6,
+            Realism::Engine => 3.0e-6,
+        }
+    }
+
     /// The cage slip of the level (`bearing.slip` where the rig file leaves
     /// it at 0).
     pub fn slip(self) -> f64 {

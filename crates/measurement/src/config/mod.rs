@@ -13,8 +13,8 @@ pub use environment::{
 };
 
 pub use sensors::{
-    AccelerometerConfig, AdcConfig, AntiAliasConfig, HighPassConfig, NoiseConfig, ProbeConfig,
-    ResonanceConfig, SensorConfigError, SensorKind, SensorsConfig, STANDARD_GRAVITY,
+    AccelerometerConfig, AdcConfig, AntiAliasConfig, HighPassConfig, KeyphasorConfig, NoiseConfig,
+    ProbeConfig, ResonanceConfig, SensorConfigError, SensorKind, SensorsConfig, STANDARD_GRAVITY,
 };
 
 /// Sampling of the published signals.

@@ -194,15 +194,26 @@ impl Default for ProbeConfig {
     }
 }
 
-/// Accelerometers on the three support housings and displacement probes at
-/// the three supports, x and y each.
+/// The keyphasors (`crate::sensors::keyphasor`): one once-per-revolution
+/// pulse per rotor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct KeyphasorConfig {
+    /// RMS timing jitter of each pulse, s, 0 … 1e-4 (100 µs). Default 0,
+    /// filled by `realism:` where left at 0 (`paper` 0, `lab` 1 µs,
+    /// `engine` 3 µs).
+    pub timing_jitter_s: f64,
+}
+
+/// Accelerometers on every support housing and displacement probes at the
+/// discs and every support, x and y each, and a keyphasor per rotor.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorsConfig {
     /// Realistic chains (default) or ideal sampling.
     pub kind: SensorKind,
-    /// Seed of every noise stream (each channel uses the stream of its row
-    /// of [`crate::channels::CHANNELS`]). Default 0.
+    /// Seed of every noise stream (each channel uses the stream of its
+    /// place, [`crate::channels`]). Default 0.
     pub seed: u64,
     /// Anti-alias filter shared by all realistic channels.
     pub anti_alias: AntiAliasConfig,
@@ -210,6 +221,8 @@ pub struct SensorsConfig {
     pub accelerometers: AccelerometerConfig,
     /// Displacement probes.
     pub probes: ProbeConfig,
+    /// Keyphasors.
+    pub keyphasor: KeyphasorConfig,
     /// What the signal environment adds to the housing accelerometers
     /// (set by `realism:` unless given; none for `realism: paper`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -224,6 +237,7 @@ impl Default for SensorsConfig {
             anti_alias: AntiAliasConfig::default(),
             accelerometers: AccelerometerConfig::default(),
             probes: ProbeConfig::default(),
+            keyphasor: KeyphasorConfig::default(),
             environment: None,
         }
     }
@@ -353,6 +367,15 @@ impl SensorsConfig {
             ));
         }
         p.noise.check("probes.noise")?;
+        let jitter = self.keyphasor.timing_jitter_s;
+        let most = crate::sensors::keyphasor::MAX_TIMING_JITTER_S;
+        if !(jitter.is_finite() && (0.0..=most).contains(&jitter)) {
+            return Err(err(
+                "keyphasor.timing_jitter_s",
+                jitter,
+                &format!("must lie in [0, {most}] s"),
+            ));
+        }
         if let Some(e) = &self.environment {
             e.check(sample_rate_hz)
                 .map_err(|e| err(&format!("environment.{}", e.field), e.value, &e.rule))?;

@@ -1,35 +1,39 @@
 //! The offline reading of the sensors, sample by sample (`rotor-rig
-//! envelope`, tests): both sets' chains of the acquisition, without the
+//! envelope`, tests): every set's chain of the acquisition, without the
 //! blocks, with the samples of one instant as a [`SensorFrame`].
 
 use super::chain::{configured_chains, SensorChain};
 use crate::acquisition::AcquisitionError;
-use crate::channels::{ChannelSpec, Location, Quantity, MAX_CHANNELS};
+use crate::channels::{ChannelSpec, Location, MAX_CHANNELS};
 use crate::config::{AcquisitionConfig, SensorsConfig};
 use crate::grid::SampleGrid;
+use crate::sets::SensorSet;
+use rotor_model::config::RigConfig;
 use rotor_model::sim::{Observation, Simulation};
-use rotor_model::Rig;
+use rotor_model::{PerSupport, Rig};
 
 /// Every channel's sample at one output instant, by location.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorFrame {
     /// Simulated time of the sample, s (the observation's).
     pub time: f64,
-    /// Housing accelerometers, m/s², `[support][axis]`.
-    pub accel: [[f64; 2]; 3],
+    /// Housing accelerometers, m/s², `[support][axis]` in support order.
+    pub accel: PerSupport<[f64; 2]>,
     /// Probes at the supports, m (the gap), `[support][axis]`.
-    pub probe: [[f64; 2]; 3],
+    pub probe: PerSupport<[f64; 2]>,
     /// Probes at the discs, m (the gap), `[disc][axis]` (LP, HP).
     pub disc: [[f64; 2]; 2],
+    /// Keyphasor pulses, `[rotor]` (LP, HP).
+    pub keyphasor: [f64; 2],
 }
 
 /// Samples that hit the end of their range, per channel.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ClipCounts {
     /// Accelerometers, `[support][axis]`.
-    pub accel: [[u64; 2]; 3],
+    pub accel: PerSupport<[u64; 2]>,
     /// Support probes, `[support][axis]`.
-    pub probe: [[u64; 2]; 3],
+    pub probe: PerSupport<[u64; 2]>,
     /// Disc probes, `[disc][axis]`.
     pub disc: [[u64; 2]; 2],
 }
@@ -39,43 +43,59 @@ impl ClipCounts {
     pub fn total(&self) -> u64 {
         self.accel
             .iter()
-            .chain(&self.probe)
+            .chain(self.probe.iter())
             .chain(&self.disc)
             .flatten()
             .sum()
     }
 }
 
-/// Where channel `c` goes in per-location arrays (`None`: nowhere, for a
-/// location the arrays do not have).
-fn slot<'a, T>(
-    c: &ChannelSpec,
-    accel: &'a mut [[T; 2]; 3],
-    probe: &'a mut [[T; 2]; 3],
+/// Per-location arrays of one kind of value (a frame's, clip counts').
+struct Slots<'a, T> {
+    accel: &'a mut PerSupport<[T; 2]>,
+    probe: &'a mut PerSupport<[T; 2]>,
     disc: &'a mut [[T; 2]; 2],
-) -> Option<&'a mut T> {
-    let by_axis = match (c.quantity, c.location) {
-        (Quantity::Acceleration, Location::Support(s)) => accel.get_mut(s)?,
-        (Quantity::Displacement, Location::Support(s)) => probe.get_mut(s)?,
-        (Quantity::Displacement, Location::Disc(d)) => &mut disc[d.index()],
-        (Quantity::Acceleration, Location::Disc(_)) => return None,
-    };
-    Some(&mut by_axis[c.axis.index()])
+    keyphasor: Option<&'a mut [T; 2]>,
 }
 
-/// Both sets' sensor chains, fed after every step, one frame per sample.
+impl<T> Slots<'_, T> {
+    /// Where channel `c` of `set` goes (`None`: nowhere, for a place the
+    /// arrays do not have).
+    fn slot(&mut self, set: &SensorSet, c: &ChannelSpec) -> Option<&mut T> {
+        let axis = c.axis.map(|a| a.index());
+        match (c.location, axis) {
+            (Location::Support(s), Some(a)) if set == SensorSet::ACCELERATION => {
+                Some(&mut self.accel.get_mut(s)?[a])
+            }
+            (Location::Support(s), Some(a)) if set == SensorSet::DISPLACEMENT => {
+                Some(&mut self.probe.get_mut(s)?[a])
+            }
+            (Location::Disc(d), Some(a)) if set == SensorSet::DISPLACEMENT => {
+                Some(&mut self.disc[d.index()][a])
+            }
+            (Location::Shaft(d), None) if set == SensorSet::KEYPHASOR => {
+                Some(&mut self.keyphasor.as_mut()?[d.index()])
+            }
+            _ => None,
+        }
+    }
+}
+
+/// Every set's sensor chain, fed after every step, one frame per sample.
 #[derive(Debug, Clone)]
 pub struct SensorBank {
-    displacement: SensorChain,
-    acceleration: SensorChain,
+    /// One per row of [`SensorSet::ALL`].
+    chains: Vec<SensorChain>,
     grid: SampleGrid,
+    /// Supports of the rig (the frames' per-support arrays' length).
+    supports: usize,
     /// Pushes since the last sampling instant.
     phase: u64,
 }
 
 impl SensorBank {
-    /// The chains of `sensors` on the grid of `time_step` and
-    /// `acquisition.sample_rate_hz`.
+    /// The chains of `sensors` on `rig`'s supports, on the grid of
+    /// `time_step` and `acquisition.sample_rate_hz`.
     ///
     /// # Errors
     ///
@@ -85,13 +105,13 @@ impl SensorBank {
         time_step: f64,
         acquisition: &AcquisitionConfig,
         sensors: &SensorsConfig,
+        rig: &RigConfig,
     ) -> Result<Self, AcquisitionError> {
-        let (grid, [displacement, acceleration]) =
-            configured_chains(time_step, acquisition, sensors)?;
+        let (grid, chains) = configured_chains(time_step, acquisition, sensors, rig)?;
         Ok(Self {
-            displacement,
-            acceleration,
+            chains,
             grid,
+            supports: rig.supports.len(),
             phase: 0,
         })
     }
@@ -118,35 +138,37 @@ impl SensorBank {
         if sampling {
             self.phase = 0;
         }
-        let mut displacement = [0.0; MAX_CHANNELS];
-        let mut acceleration = [0.0; MAX_CHANNELS];
-        for (chain, values) in [
-            (&mut self.displacement, &mut displacement),
-            (&mut self.acceleration, &mut acceleration),
-        ] {
+        let mut values = [[0.0; MAX_CHANNELS]; SensorSet::ALL.len()];
+        for (chain, values) in self.chains.iter_mut().zip(&mut values) {
             if sampling || chain.uses_every_step() {
-                let q = chain.quantity();
-                q.physical_values(rig, &observation.state, &observation.accel, values);
-                chain.apply_environment(observation, values);
+                chain.read(rig, observation, values);
                 chain.feed(values, sampling);
             }
         }
         sampling.then(|| {
             let mut frame = SensorFrame {
                 time: observation.time,
-                accel: [[0.0; 2]; 3],
-                probe: [[0.0; 2]; 3],
+                accel: PerSupport::filled(self.supports, [0.0; 2]),
+                probe: PerSupport::filled(self.supports, [0.0; 2]),
                 disc: [[0.0; 2]; 2],
+                keyphasor: [0.0; 2],
             };
-            for (q, values) in [
-                (Quantity::Displacement, &displacement),
-                (Quantity::Acceleration, &acceleration),
-            ] {
-                for c in q.channels() {
-                    let SensorFrame {
-                        accel, probe, disc, ..
-                    } = &mut frame;
-                    if let Some(v) = slot(c, accel, probe, disc) {
+            let SensorFrame {
+                accel,
+                probe,
+                disc,
+                keyphasor,
+                ..
+            } = &mut frame;
+            let mut slots = Slots {
+                accel,
+                probe,
+                disc,
+                keyphasor: Some(keyphasor),
+            };
+            for (chain, values) in self.chains.iter().zip(&values) {
+                for c in chain.channel_specs().iter() {
+                    if let Some(v) = slots.slot(chain.set(), c) {
                         *v = values[c.data_index];
                     }
                 }
@@ -166,19 +188,29 @@ impl SensorBank {
     /// Reset every chain (after a simulation reset): the next push primes
     /// the filters again and starts a new sample count.
     pub fn reset(&mut self) {
-        self.displacement.reset();
-        self.acceleration.reset();
+        for chain in &mut self.chains {
+            chain.reset();
+        }
         self.phase = 0;
     }
 
     /// Samples clipped so far, per channel (zero for ideal chains).
     pub fn clipped(&self) -> ClipCounts {
-        let mut counts = ClipCounts::default();
-        for chain in [&self.displacement, &self.acceleration] {
-            let q = chain.quantity();
-            for c in q.channels() {
-                let ClipCounts { accel, probe, disc } = &mut counts;
-                if let Some(n) = slot(c, accel, probe, disc) {
+        let mut counts = ClipCounts {
+            accel: PerSupport::filled(self.supports, [0; 2]),
+            probe: PerSupport::filled(self.supports, [0; 2]),
+            disc: [[0; 2]; 2],
+        };
+        let ClipCounts { accel, probe, disc } = &mut counts;
+        let mut slots = Slots {
+            accel,
+            probe,
+            disc,
+            keyphasor: None,
+        };
+        for chain in &self.chains {
+            for c in chain.channel_specs().iter() {
+                if let Some(n) = slots.slot(chain.set(), c) {
                     *n = chain.clipped(c.data_index);
                 }
             }

@@ -1,21 +1,39 @@
 //! A set's sensor chain: its [`Stage`]s in order, the step-rate ones
 //! first, then the sample-rate ones, run on all the set's channels at once.
 
+use std::sync::Arc;
+
 use super::adc::{converter, offset, range_clip};
 use super::environment::Environment;
 use super::filter::{anti_alias, housing_resonance, iepe_high_pass};
+use super::keyphasor::KeyphasorPulse;
 use super::noise::white_noise;
 use super::stage::{Rate, Stage};
-use crate::channels::{Quantity, MAX_CHANNELS};
+use crate::acquisition::AcquisitionError;
+use crate::channels::{ChannelSpec, MAX_CHANNELS};
+use crate::config::{AcquisitionConfig, SensorsConfig};
+use crate::grid::SampleGrid;
+use crate::sets::SensorSet;
+use rotor_model::config::RigConfig;
 use rotor_model::sim::Observation;
 
-/// Channels of the acceleration set.
-const ACCELEROMETERS: usize = Quantity::Acceleration.channel_count();
-/// Channels of the displacement set.
-const PROBES: usize = Quantity::Displacement.channel_count();
-use crate::acquisition::AcquisitionError;
-use crate::config::{AcquisitionConfig, SensorKind, SensorsConfig};
-use crate::grid::SampleGrid;
+/// What a chain does to one step's physical values before its stages,
+/// knowing the whole observation: the signal environment of the housing
+/// accelerometers, the keyphasors' pulse former.
+pub trait Front: std::fmt::Debug + Send + Sync {
+    /// Turn the physical values of the step at `obs` (in place).
+    fn apply(&mut self, obs: &Observation, values: &mut [f64]);
+    /// Back to rest (after a simulation reset); noise streams go on.
+    fn reset(&mut self);
+    /// A boxed copy (for `Clone` of the chains).
+    fn clone_box(&self) -> Box<dyn Front>;
+}
+
+impl Clone for Box<dyn Front> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}
 
 /// A chain that cannot be built from the stages given.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -41,14 +59,21 @@ pub enum ChainError {
 /// steady state of the first values it sees (no start-up transient).
 #[derive(Debug, Clone)]
 pub struct SensorChain {
-    quantity: Quantity,
+    set: &'static SensorSet,
+    channels: Arc<[ChannelSpec]>,
     step_stages: Vec<Box<dyn Stage>>,
     sample_stages: Vec<Box<dyn Stage>>,
     step_primed: bool,
     sample_primed: bool,
-    /// The signal environment before the chain (housing accelerometers of
-    /// `realism: lab | engine` only).
-    environment: Option<Environment>,
+    /// What comes before the stages: the signal environment (housing
+    /// accelerometers of `realism: lab | engine`), the keyphasors' pulses.
+    front: Option<Box<dyn Front>>,
+}
+
+/// Append a boxed `stage` to `stages` if there is one (a disabled stage is
+/// `None`).
+fn push_boxed(stages: &mut Vec<Box<dyn Stage>>, stage: Option<Box<dyn Stage>>) {
+    stages.extend(stage);
 }
 
 /// Append `stage` to `stages` if there is one (a disabled stage is `None`).
@@ -59,8 +84,9 @@ fn push_stage<S: Stage + 'static>(stages: &mut Vec<Box<dyn Stage>>, stage: Optio
 }
 
 /// The sample grid of `time_step` and `acquisition`, with the configured
-/// chains of both sets on it (displacement, acceleration): what the node's
-/// acquisition and the offline bank are built from, checked once.
+/// chain of every set of [`SensorSet::ALL`] (in its order) on `rig`'s
+/// supports: what the node's acquisition and the offline bank are built
+/// from, checked once.
 ///
 /// # Errors
 ///
@@ -70,30 +96,27 @@ pub fn configured_chains(
     time_step: f64,
     acquisition: &AcquisitionConfig,
     sensors: &SensorsConfig,
-) -> Result<(SampleGrid, [SensorChain; 2]), AcquisitionError> {
+    rig: &RigConfig,
+) -> Result<(SampleGrid, Vec<SensorChain>), AcquisitionError> {
     let grid = acquisition.grid(time_step)?;
     sensors.check(grid.sample_rate_hz())?;
-    let chain = |q| SensorChain::from_config(q, sensors, &grid);
-    let chains = [chain(Quantity::Displacement), chain(Quantity::Acceleration)];
+    let chains = SensorSet::ALL
+        .iter()
+        .map(|set| (set.chain)(set, set.channels_of(rig), sensors, &grid))
+        .collect();
     Ok((grid, chains))
 }
 
 impl SensorChain {
-    /// A chain of the given stages for the channels of `quantity`, in
-    /// order (every step-rate stage before every sample-rate stage). Each
-    /// stage is handed one value per channel of the set.
+    /// A chain of the given stages for `channels` of `set`, in order
+    /// (every step-rate stage before every sample-rate stage). Each stage
+    /// is handed one value per channel.
     pub fn with_stages(
-        quantity: Quantity,
+        set: &'static SensorSet,
+        channels: Vec<ChannelSpec>,
         stages: Vec<Box<dyn Stage>>,
     ) -> Result<Self, ChainError> {
-        let mut chain = Self {
-            quantity,
-            step_stages: Vec::new(),
-            sample_stages: Vec::new(),
-            step_primed: false,
-            sample_primed: false,
-            environment: None,
-        };
+        let mut chain = Self::ideal(set, channels);
         for (position, stage) in stages.into_iter().enumerate() {
             match stage.rate() {
                 Rate::Step if !chain.sample_stages.is_empty() => {
@@ -110,113 +133,142 @@ impl SensorChain {
     }
 
     /// No stage: every sample is the physical value at the instant.
-    pub fn ideal(quantity: Quantity) -> Self {
+    pub fn ideal(set: &'static SensorSet, channels: Vec<ChannelSpec>) -> Self {
         Self {
-            quantity,
+            set,
+            channels: channels.into(),
             step_stages: Vec::new(),
             sample_stages: Vec::new(),
             step_primed: false,
             sample_primed: false,
-            environment: None,
+            front: None,
         }
     }
 
-    /// The chain of `sensors` for the set `quantity` on `grid`: ideal for
-    /// `sensors.kind: ideal`, else [`Self::accelerometers`] or
-    /// [`Self::probes`].
-    pub fn from_config(quantity: Quantity, sensors: &SensorsConfig, grid: &SampleGrid) -> Self {
-        match (sensors.kind, quantity) {
-            (SensorKind::Ideal, _) => Self::ideal(quantity),
-            (SensorKind::Realistic, Quantity::Acceleration) => Self::accelerometers(sensors, grid),
-            (SensorKind::Realistic, Quantity::Displacement) => Self::probes(sensors, grid),
-        }
+    /// The ideal chain of `set`'s channels on `rig`.
+    pub fn ideal_on(set: &'static SensorSet, rig: &RigConfig) -> Self {
+        Self::ideal(set, set.channels_of(rig))
+    }
+
+    /// The chain `sensors` configures for `set` on `rig` and `grid` (the
+    /// set's own [`SensorSet::chain`]).
+    pub fn from_config(
+        set: &'static SensorSet,
+        rig: &RigConfig,
+        sensors: &SensorsConfig,
+        grid: &SampleGrid,
+    ) -> Self {
+        (set.chain)(set, set.channels_of(rig), sensors, grid)
+    }
+
+    /// The keyphasors (dimensionless pulses, [`super::keyphasor`]): the
+    /// pulse former with `sensors.keyphasor`'s timing jitter, no stage.
+    pub fn keyphasors(
+        set: &'static SensorSet,
+        channels: Vec<ChannelSpec>,
+        sensors: &SensorsConfig,
+        _grid: &SampleGrid,
+    ) -> Self {
+        let pulse = KeyphasorPulse::new(&channels, sensors.keyphasor.timing_jitter_s, sensors.seed);
+        let mut chain = Self::ideal(set, channels);
+        chain.front = Some(Box::new(pulse));
+        chain
     }
 
     /// The housing accelerometers (output m/s²): at the step rate housing
     /// resonance → anti-alias; at the sample rate white noise → IEPE
     /// high-pass → ADC (through the sensitivity). Disabled stages are left
     /// out.
-    pub fn accelerometers(sensors: &SensorsConfig, grid: &SampleGrid) -> Self {
-        let quantity = Quantity::Acceleration;
-        let channels = quantity.channels();
+    pub fn accelerometers(
+        set: &'static SensorSet,
+        channels: Vec<ChannelSpec>,
+        sensors: &SensorsConfig,
+        grid: &SampleGrid,
+    ) -> Self {
         let n = channels.len();
         let a = &sensors.accelerometers;
         let mut stages = Vec::new();
+        push_boxed(
+            &mut stages,
+            housing_resonance(&a.housing_resonance, grid, n),
+        );
+        push_boxed(&mut stages, anti_alias(&sensors.anti_alias, grid, n));
         push_stage(
             &mut stages,
-            housing_resonance::<ACCELEROMETERS>(&a.housing_resonance, grid),
+            white_noise(&a.noise, grid, sensors.seed, &channels),
         );
-        push_stage(
-            &mut stages,
-            anti_alias::<ACCELEROMETERS>(&sensors.anti_alias, grid),
-        );
-        push_stage(
-            &mut stages,
-            white_noise(&a.noise, grid, sensors.seed, channels),
-        );
-        push_stage(
-            &mut stages,
-            iepe_high_pass::<ACCELEROMETERS>(&a.high_pass, grid),
-        );
+        push_boxed(&mut stages, iepe_high_pass(&a.high_pass, grid, n));
         push_stage(&mut stages, converter(&a.adc, a.sensitivity, n));
-        let mut chain = Self::ordered(quantity, stages);
-        chain.environment = sensors
+        let environment = sensors
             .environment
             .as_ref()
-            .map(|e| Environment::new(e, grid, sensors.seed));
+            .map(|e| Environment::new(e, grid, sensors.seed, &channels));
+        let mut chain = Self::ordered(set, channels, stages);
+        chain.front = environment.map(|e| Box::new(e) as Box<dyn Front>);
         chain
     }
 
-    /// Apply the signal environment (if the chain has one) to the physical
-    /// values of the step at `obs`, before [`Self::feed`].
+    /// The set's physical values at `obs` ([`SensorSet::read`]), through
+    /// the chain's front (if it has one), into `values`, before
+    /// [`Self::feed`].
     #[inline]
-    pub fn apply_environment(&mut self, obs: &Observation, values: &mut [f64]) {
-        if let Some(e) = &mut self.environment {
-            e.apply(obs, values);
+    pub fn read(&mut self, rig: &rotor_model::Rig, obs: &Observation, values: &mut [f64]) {
+        (self.set.read)(&self.channels, rig, obs, values);
+        if let Some(f) = &mut self.front {
+            f.apply(obs, &mut values[..self.channels.len()]);
         }
     }
 
     /// The displacement probes (output m, the gap): at the step rate
     /// anti-alias; at the sample rate + gap → white noise → clip to the
     /// linear range.
-    pub fn probes(sensors: &SensorsConfig, grid: &SampleGrid) -> Self {
-        let quantity = Quantity::Displacement;
-        let channels = quantity.channels();
+    pub fn probes(
+        set: &'static SensorSet,
+        channels: Vec<ChannelSpec>,
+        sensors: &SensorsConfig,
+        grid: &SampleGrid,
+    ) -> Self {
         let n = channels.len();
         let p = &sensors.probes;
         let mut stages = Vec::new();
-        push_stage(&mut stages, anti_alias::<PROBES>(&sensors.anti_alias, grid));
+        push_boxed(&mut stages, anti_alias(&sensors.anti_alias, grid, n));
         push_stage(&mut stages, Some(offset(p)));
         push_stage(
             &mut stages,
-            white_noise(&p.noise, grid, sensors.seed, channels),
+            white_noise(&p.noise, grid, sensors.seed, &channels),
         );
         push_stage(&mut stages, Some(range_clip(p, n)));
-        Self::ordered(quantity, stages)
+        Self::ordered(set, channels, stages)
     }
 
     /// A chain whose stages are in order by construction.
-    fn ordered(quantity: Quantity, stages: Vec<Box<dyn Stage>>) -> Self {
+    fn ordered(
+        set: &'static SensorSet,
+        channels: Vec<ChannelSpec>,
+        stages: Vec<Box<dyn Stage>>,
+    ) -> Self {
         let (step_stages, sample_stages): (Vec<_>, Vec<_>) =
             stages.into_iter().partition(|s| s.rate() == Rate::Step);
         Self {
-            quantity,
             step_stages,
             sample_stages,
-            step_primed: false,
-            sample_primed: false,
-            environment: None,
+            ..Self::ideal(set, channels)
         }
     }
 
     /// The set it serves.
-    pub fn quantity(&self) -> Quantity {
-        self.quantity
+    pub fn set(&self) -> &'static SensorSet {
+        self.set
+    }
+
+    /// Its channels, in data order.
+    pub fn channel_specs(&self) -> &Arc<[ChannelSpec]> {
+        &self.channels
     }
 
     /// Its channel count.
     pub fn channels(&self) -> usize {
-        self.quantity.channel_count()
+        self.channels.len()
     }
 
     /// The stages, in order.
@@ -285,8 +337,8 @@ impl SensorChain {
         for stage in self.step_stages.iter_mut().chain(&mut self.sample_stages) {
             stage.reset();
         }
-        if let Some(e) = &mut self.environment {
-            e.reset();
+        if let Some(f) = &mut self.front {
+            f.reset();
         }
         self.step_primed = false;
         self.sample_primed = false;

@@ -17,23 +17,37 @@
 //! paths differ per channel (seeded scatter of the modes); the hum has a
 //! phase per channel and harmonic, added at the cable.
 
+use super::chain::Front;
 use super::filter::Biquad;
 use super::noise::Xoshiro256PlusPlus;
 use super::transfer_path::{ChannelPath, Section};
-use crate::channels::Quantity;
+use crate::channels::{ChannelSpec, MAX_CHANNELS};
 use crate::config::{EnvironmentConfig, ModeConfig, RotorName};
 use crate::grid::SampleGrid;
 use rotor_model::sim::Observation;
 use std::f64::consts::TAU;
 
-const ACCELEROMETERS: usize = Quantity::Acceleration.channel_count();
+/// The environment's streams of `sensors.seed` shared by all channels:
+/// the bearing noise's and the tones' modulations (each channel's flow
+/// noise has the stream of its position, `PositionStreams::flow`).
+const BEARING_STREAM: u64 = 70;
+const TONE_STREAM: u64 = 71;
 
-/// Noise streams of the flow noise start here (the sensor noise uses the
-/// streams of the channel rows, 0…); then the bearing noise's and the
-/// tones' modulations.
-const FLOW_STREAM_BASE: u64 = 64;
-const BEARING_STREAM: u64 = FLOW_STREAM_BASE + ACCELEROMETERS as u64;
-const TONE_STREAM: u64 = BEARING_STREAM + 1;
+/// The key of the seeded constants shared by all channels (the tones'
+/// sideband phases, and the tone and hum phases of the first
+/// [`SHARED_KEYS`] keys, drawn in that order).
+const SHARED_KEY: u64 = 6;
+/// Channels of a key below this draw their tone and hum phases from the
+/// shared constants, in key order (the presets' six housing channels);
+/// others from their own key's stream, so that adding a position changes
+/// no other channel's constants.
+const SHARED_KEYS: usize = 6;
+/// Keys of a channel's own tone and hum constants start here (past every
+/// scatter key).
+const OWN_PHASE_KEY_BASE: u64 = 1000;
+/// A channel that is no housing of the position table (none is) keys its
+/// constants and flow noise past every position's.
+const UNPLACED_BASE: u64 = 2000;
 
 /// The contact load at which the bearing noise has its configured density, N.
 const BEARING_NOISE_LOAD: f64 = 1_000.0;
@@ -69,7 +83,7 @@ struct ToneState {
     phase_walk: f64,
     sideband_phase: f64,
     /// Per channel: (gain·cos ϑc, gain·sin ϑc).
-    reach: [(f64, f64); ACCELEROMETERS],
+    reach: Vec<(f64, f64)>,
 }
 
 /// The environment of one set of housing accelerometers.
@@ -85,7 +99,7 @@ pub struct Environment {
     bearing_sigma: f64,
     tones: Vec<ToneState>,
     /// Per harmonic and channel: (cos ϑ, sin ϑ) of the hum's phase.
-    hum_phase: Vec<[(f64, f64); ACCELEROMETERS]>,
+    hum_phase: Vec<Vec<(f64, f64)>>,
     dt: f64,
     flow_streams: Vec<Xoshiro256PlusPlus>,
     bearing_stream: Xoshiro256PlusPlus,
@@ -93,10 +107,11 @@ pub struct Environment {
     primed: bool,
 }
 
-/// Channel c's modes: the nominal ones scattered by 1 + s·U each.
-fn scattered_modes(config: &EnvironmentConfig, channel: usize) -> Vec<ModeConfig> {
+/// The modes of the channel of constants key `key`: the nominal ones
+/// scattered by 1 + s·U each.
+fn scattered_modes(config: &EnvironmentConfig, key: u64) -> Vec<ModeConfig> {
     let p = &config.path;
-    let mut draw = Constants::new(p.seed, channel as u64);
+    let mut draw = Constants::new(p.seed, key);
     p.modes
         .iter()
         .map(|m| ModeConfig {
@@ -107,13 +122,46 @@ fn scattered_modes(config: &EnvironmentConfig, channel: usize) -> Vec<ModeConfig
         .collect()
 }
 
+/// A channel's key of the seeded constants and its flow-noise stream:
+/// its position's (`PositionStreams::environment`, `flow`).
+fn keys(c: &ChannelSpec) -> (u64, u64) {
+    match (c.position, c.axis) {
+        (Some(p), Some(a)) => (p.streams.environment[a.index()], p.streams.flow[a.index()]),
+        _ => (
+            UNPLACED_BASE + c.noise_stream,
+            UNPLACED_BASE + c.noise_stream,
+        ),
+    }
+}
+
+/// A unit phasor at a uniform angle, times `gain`.
+fn phasor(gain: f64, draw: &mut Constants) -> (f64, f64) {
+    let angle = TAU * draw.uniform();
+    (gain * angle.cos(), gain * angle.sin())
+}
+
+/// How a channel hears a tone: 0.5 … 1.5 of its amplitude, at a phase of
+/// its own.
+fn tone_reach(draw: &mut Constants) -> (f64, f64) {
+    let gain = 1.0 + 0.5 * draw.symmetric();
+    phasor(gain, draw)
+}
+
 impl Environment {
     /// From its configuration (checked: [`EnvironmentConfig::check`]) on
-    /// `grid`, noise streams from `seed`.
-    pub fn new(config: &EnvironmentConfig, grid: &SampleGrid, seed: u64) -> Self {
+    /// `grid`, for the housing accelerometers `channels` (in data order),
+    /// noise streams from `seed`.
+    pub fn new(
+        config: &EnvironmentConfig,
+        grid: &SampleGrid,
+        seed: u64,
+        channels: &[ChannelSpec],
+    ) -> Self {
         let fs = grid.step_rate_hz();
-        let paths = (0..ACCELEROMETERS)
-            .map(|c| ChannelPath::new(scattered_modes(config, c), fs))
+        let keys: Vec<(u64, u64)> = channels.iter().map(keys).collect();
+        let paths = keys
+            .iter()
+            .map(|&(key, _)| ChannelPath::new(scattered_modes(config, key), fs))
             .collect();
         let colour = Biquad::bilinear(
             [1.0, 0.0, 0.0],
@@ -121,54 +169,81 @@ impl Environment {
             config.flow_noise.corner_hz,
             fs,
         );
-        // Seeded constants of the tones and the hum: one stream past the
-        // channels' scatter streams.
-        let mut draw = Constants::new(config.path.seed, ACCELEROMETERS as u64);
-        let phasor = |gain: f64, draw: &mut Constants| {
-            let angle = TAU * draw.uniform();
-            (gain * angle.cos(), gain * angle.sin())
-        };
-        let tones = config
+        // Seeded constants of the tones and the hum: the shared key's
+        // stream, past the channels' scatter streams, for the shared keys;
+        // a channel's own stream past them.
+        let mut draw = Constants::new(config.path.seed, SHARED_KEY);
+        let shared_tones: Vec<(f64, Vec<(f64, f64)>)> = config
             .tones
             .iter()
-            .map(|_| ToneState {
-                amplitude_walk: 0.0,
-                phase_walk: 0.0,
-                sideband_phase: TAU * draw.uniform(),
-                // Each housing and axis hears the source at 0.5 … 1.5 of
-                // its amplitude, at a phase of its own.
-                reach: std::array::from_fn(|_| {
-                    let gain = 1.0 + 0.5 * draw.symmetric();
-                    phasor(gain, &mut draw)
-                }),
+            .map(|_| {
+                let sideband_phase = TAU * draw.uniform();
+                let reach = (0..SHARED_KEYS).map(|_| tone_reach(&mut draw)).collect();
+                (sideband_phase, reach)
             })
             .collect();
-        let hum_phase = (0..config.hum.harmonics)
-            .map(|_| std::array::from_fn(|_| phasor(1.0, &mut draw)))
+        let shared_hum: Vec<Vec<(f64, f64)>> = (0..config.hum.harmonics)
+            .map(|_| (0..SHARED_KEYS).map(|_| phasor(1.0, &mut draw)).collect())
+            .collect();
+        let mut own: Vec<Option<Constants>> = keys
+            .iter()
+            .map(|&(key, _)| {
+                (key as usize >= SHARED_KEYS)
+                    .then(|| Constants::new(config.path.seed, OWN_PHASE_KEY_BASE + key))
+            })
+            .collect();
+        let mut tones: Vec<ToneState> = shared_tones
+            .iter()
+            .map(|(sideband_phase, shared)| ToneState {
+                amplitude_walk: 0.0,
+                phase_walk: 0.0,
+                sideband_phase: *sideband_phase,
+                reach: keys
+                    .iter()
+                    .zip(&mut own)
+                    .map(|(&(key, _), own)| match own {
+                        Some(draw) => tone_reach(draw),
+                        None => shared[key as usize],
+                    })
+                    .collect(),
+            })
+            .collect();
+        let hum_phase = shared_hum
+            .iter()
+            .map(|shared| {
+                keys.iter()
+                    .zip(&mut own)
+                    .map(|(&(key, _), own)| match own {
+                        Some(draw) => phasor(1.0, draw),
+                        None => shared[key as usize],
+                    })
+                    .collect()
+            })
             .collect();
         let half_band = (0.5 * fs).sqrt();
-        let mut environment = Self {
+        let mut tone_stream = Xoshiro256PlusPlus::stream(seed, TONE_STREAM);
+        // Start the modulations in their stationary law.
+        for t in &mut tones {
+            t.amplitude_walk = tone_stream.standard_normal();
+            t.phase_walk = tone_stream.standard_normal();
+        }
+        Self {
             config: config.clone(),
             paths,
-            flow_colour: vec![Section::new(colour); ACCELEROMETERS],
+            flow_colour: vec![Section::new(colour); channels.len()],
             flow_sigma: config.flow_noise.density * half_band,
             bearing_sigma: config.bearing_noise_density * half_band,
             tones,
             hum_phase,
             dt: grid.step_rate_hz().recip(),
-            flow_streams: (0..ACCELEROMETERS as u64)
-                .map(|c| Xoshiro256PlusPlus::stream(seed, FLOW_STREAM_BASE + c))
+            flow_streams: keys
+                .iter()
+                .map(|&(_, flow)| Xoshiro256PlusPlus::stream(seed, flow))
                 .collect(),
             bearing_stream: Xoshiro256PlusPlus::stream(seed, BEARING_STREAM),
-            tone_stream: Xoshiro256PlusPlus::stream(seed, TONE_STREAM),
+            tone_stream,
             primed: false,
-        };
-        // Start the modulations in their stationary law.
-        for t in &mut environment.tones {
-            t.amplitude_walk = environment.tone_stream.standard_normal();
-            t.phase_walk = environment.tone_stream.standard_normal();
         }
-        environment
     }
 
     /// Channel c's modes, after the scatter.
@@ -177,8 +252,8 @@ impl Environment {
     }
 
     /// The tones at `obs`, per channel, advancing their modulations by a step.
-    fn tones(&mut self, obs: &Observation) -> [f64; ACCELEROMETERS] {
-        let mut out = [0.0; ACCELEROMETERS];
+    fn tones(&mut self, obs: &Observation) -> [f64; MAX_CHANNELS] {
+        let mut out = [0.0; MAX_CHANNELS];
         for (tone, state) in self.config.tones.iter().zip(&mut self.tones) {
             let rotor = match tone.rotor {
                 RotorName::Lp => &obs.drive.lp,
@@ -207,8 +282,8 @@ impl Environment {
     }
 
     /// The hum at time `t`, per channel.
-    fn hum(&self, t: f64) -> [f64; ACCELEROMETERS] {
-        let mut out = [0.0; ACCELEROMETERS];
+    fn hum(&self, t: f64) -> [f64; MAX_CHANNELS] {
+        let mut out = [0.0; MAX_CHANNELS];
         let hum = &self.config.hum;
         for (k, phases) in self.hum_phase.iter().enumerate() {
             let k = (k + 1) as f64;
@@ -223,7 +298,8 @@ impl Environment {
     /// Turn the accelerometers' physical values at `obs` into what reaches
     /// the housings.
     pub fn apply(&mut self, obs: &Observation, values: &mut [f64]) {
-        let values = &mut values[..ACCELEROMETERS];
+        let n = self.paths.len();
+        let values = &mut values[..n];
         let load = obs.forces.bearing.fx.hypot(obs.forces.bearing.fy);
         let bearing_noise = if self.bearing_sigma > 0.0 {
             self.bearing_sigma * load / BEARING_NOISE_LOAD * self.bearing_stream.standard_normal()
@@ -259,12 +335,37 @@ impl Environment {
     }
 }
 
+impl Front for Environment {
+    fn apply(&mut self, obs: &Observation, values: &mut [f64]) {
+        Environment::apply(self, obs, values);
+    }
+
+    fn reset(&mut self) {
+        Environment::reset(self);
+    }
+
+    fn clone_box(&self) -> Box<dyn Front> {
+        Box::new(self.clone())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::config::{FlowNoiseConfig, HumConfig, PathConfig, ToneConfig};
     use rotor_model::drive::{DriveState, Kinematics};
     use rotor_model::rig::{DOF, STATE_LEN};
+
+    const ACCELEROMETERS: usize = 6;
+
+    /// The presets' six housing accelerometers.
+    fn housings() -> Vec<ChannelSpec> {
+        let three: Vec<_> = ["lp_front", "lp_rear", "hp_front"]
+            .iter()
+            .map(|n| rotor_model::positions::position(n).unwrap())
+            .collect();
+        crate::channels::acceleration_channels(&three)
+    }
 
     const DT: f64 = 1.0 / 51_200.0;
 
@@ -315,7 +416,7 @@ mod tests {
     /// Every channel's output over `n` steps of constant input `input`.
     fn run_all(config: &EnvironmentConfig, input: f64, n: u64, load: f64) -> Vec<[f64; 6]> {
         let grid = SampleGrid::new(DT, 25_600.0).unwrap();
-        let mut env = Environment::new(config, &grid, 3);
+        let mut env = Environment::new(config, &grid, 3, &housings());
         (0..n)
             .map(|k| {
                 let mut v = [input; ACCELEROMETERS];
@@ -363,7 +464,7 @@ mod tests {
             }
         }
         let grid = SampleGrid::new(DT, 25_600.0).unwrap();
-        let env = Environment::new(&c, &grid, 3);
+        let env = Environment::new(&c, &grid, 3, &housings());
         let fs: Vec<f64> = (0..6).map(|ch| env.modes(ch)[0].frequency_hz).collect();
         for (i, f) in fs.iter().enumerate() {
             assert!((f / 2_500.0 - 1.0).abs() <= 0.2, "{f}");

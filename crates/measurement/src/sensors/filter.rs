@@ -24,6 +24,7 @@
 //! independent recursions overlap instead of waiting on each other.
 
 use super::stage::{Rate, Stage};
+use crate::channels::MAX_CHANNELS;
 use crate::config::{AntiAliasConfig, HighPassConfig, ResonanceConfig};
 use crate::grid::SampleGrid;
 use num_complex::Complex;
@@ -242,32 +243,59 @@ impl<const N: usize> Stage for FilterBank<N> {
     }
 }
 
-/// The anti-alias low-pass of `config` on `grid` for `N` channels,
+/// `cascade` at rest on `channels` channels (0 … [`MAX_CHANNELS`]), run at
+/// `rate`: a [`FilterBank`] of exactly that many lanes, so that its loops
+/// keep a length known to the compiler.
+///
+/// # Panics
+/// For a count above [`MAX_CHANNELS`] (a set never has one).
+pub fn filter_bank(
+    kind: &'static str,
+    rate: Rate,
+    cascade: Cascade,
+    channels: usize,
+) -> Box<dyn Stage> {
+    macro_rules! sized {
+        ($($n:literal)*) => {
+            match channels {
+                $($n => Box::new(FilterBank::<$n>::new(kind, rate, cascade)),)*
+                n => panic!("a filter bank of {n} channels (at most {MAX_CHANNELS})"),
+            }
+        };
+    }
+    const _: () = assert!(MAX_CHANNELS == 16, "list every count up to MAX_CHANNELS");
+    sized!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+}
+
+/// The anti-alias low-pass of `config` on `grid` for `channels` channels,
 /// at the step rate: a Butterworth of `config.order` with its corner at
 /// `corner_fraction` × the sample rate ([`butterworth_lowpass`]). `None`
 /// when disabled.
-pub fn anti_alias<const N: usize>(
+pub fn anti_alias(
     config: &AntiAliasConfig,
     grid: &SampleGrid,
-) -> Option<FilterBank<N>> {
+    channels: usize,
+) -> Option<Box<dyn Stage>> {
     config.enabled.then(|| {
         let corner = config.corner_fraction * grid.sample_rate_hz();
-        FilterBank::new(
+        filter_bank(
             "anti_alias",
             Rate::Step,
             butterworth_lowpass(config.order, corner, grid.step_rate_hz()),
+            channels,
         )
     })
 }
 
 /// The housing resonance of `config` ([`housing_transmissibility`]) at the
-/// step rate of `grid`, for `N` channels. `None` when disabled.
-pub fn housing_resonance<const N: usize>(
+/// step rate of `grid`, for `channels` channels. `None` when disabled.
+pub fn housing_resonance(
     config: &ResonanceConfig,
     grid: &SampleGrid,
-) -> Option<FilterBank<N>> {
+    channels: usize,
+) -> Option<Box<dyn Stage>> {
     config.enabled.then(|| {
-        FilterBank::new(
+        filter_bank(
             "housing_resonance",
             Rate::Step,
             Cascade::new(vec![housing_transmissibility(
@@ -275,30 +303,33 @@ pub fn housing_resonance<const N: usize>(
                 config.damping_ratio,
                 grid.step_rate_hz(),
             )]),
+            channels,
         )
     })
 }
 
 /// The IEPE AC coupling of `config` ([`first_order_highpass`]) at the
-/// sample rate of `grid`, for `N` channels. `None` when disabled.
+/// sample rate of `grid`, for `channels` channels. `None` when disabled.
 ///
 /// It runs after the decimation: the anti-alias filter and the high-pass
 /// are linear and time-invariant, so their order does not matter, and the
 /// corner (below half the output rate, as checked) maps exactly at either
 /// rate by the prewarping; in the band kept the two responses differ by
 /// less than 10⁻⁹.
-pub fn iepe_high_pass<const N: usize>(
+pub fn iepe_high_pass(
     config: &HighPassConfig,
     grid: &SampleGrid,
-) -> Option<FilterBank<N>> {
+    channels: usize,
+) -> Option<Box<dyn Stage>> {
     config.enabled.then(|| {
-        FilterBank::new(
+        filter_bank(
             "iepe_high_pass",
             Rate::Sample,
             Cascade::new(vec![first_order_highpass(
                 config.corner_hz,
                 grid.sample_rate_hz(),
             )]),
+            channels,
         )
     })
 }

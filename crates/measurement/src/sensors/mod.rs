@@ -1,7 +1,8 @@
 //! The sensor chains (PHYSICS.md §5): one [`Stage`] interface for every
 //! filter, noise and converter stage, a factory per kind, and the chain of
 //! each channel set composed from them ([`SensorChain`]), run on all the
-//! set's channels at once. [`SensorBank`] reads both sets sample by sample
+//! set's channels at once; the keyphasors' pulses ([`keyphasor`]).
+//! [`SensorBank`] reads every set sample by sample
 //! for offline use (`rotor-rig envelope`); the node and the recorder use
 //! the same chains through [`crate::acquisition::Acquisition`].
 //!
@@ -50,6 +51,7 @@
 //!     config.solver.time_step,
 //!     &AcquisitionConfig::default(),
 //!     &SensorsConfig::default(),
+//!     &config,
 //! )
 //! .unwrap();
 //! let mut frames = Vec::new();
@@ -67,10 +69,11 @@ mod bank;
 mod chain;
 pub mod environment;
 pub mod filter;
+pub mod keyphasor;
 pub mod noise;
 mod stage;
 pub mod transfer_path;
 
 pub use bank::{ClipCounts, SensorBank, SensorFrame};
-pub use chain::{configured_chains, ChainError, SensorChain};
+pub use chain::{configured_chains, ChainError, Front, SensorChain};
 pub use stage::{Rate, Stage};

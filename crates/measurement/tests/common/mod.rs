@@ -2,8 +2,9 @@
 //! output has a closed form (the mean of the values since the last sample).
 #![allow(dead_code)] // each test file uses its own part
 
-use rotor_measurement::channels::Quantity;
 use rotor_measurement::sensors::{Rate, SensorChain, Stage};
+use rotor_measurement::SensorSet;
+use rotor_model::config::RigConfig;
 
 /// The running sum of every channel's values (at the step rate).
 #[derive(Debug, Clone)]
@@ -54,12 +55,20 @@ impl Stage for MeanSinceLast {
     }
 }
 
+/// Preset `defect`'s rig (three supports).
+pub fn preset_rig() -> RigConfig {
+    RigConfig::preset("defect", &[]).expect("preset")
+}
+
 /// The mean of every channel's values since the last sample: a running
-/// sum at the step rate, differenced at the sample rate.
-pub fn mean_chain(quantity: Quantity, decimation: f64) -> SensorChain {
-    let n = quantity.channel_count();
+/// sum at the step rate, differenced at the sample rate (`set` on preset
+/// `defect`'s rig).
+pub fn mean_chain(set: &'static SensorSet, decimation: f64) -> SensorChain {
+    let channels = set.channels_of(&preset_rig());
+    let n = channels.len();
     SensorChain::with_stages(
-        quantity,
+        set,
+        channels,
         vec![
             Box::new(Sum(vec![0.0; n])),
             Box::new(MeanSinceLast {
