@@ -171,7 +171,7 @@ impl ReportLog {
                     self.unreadable += 1;
                 }
                 // Every report counts: one the reader could not hold is lost.
-                Inbound::Superseded(n) => {
+                Inbound::ReplacedByNewer(n) => {
                     errln!("evaluate: {n} report(s) lost (the reader's history was full)");
                     self.unreadable += usize::try_from(n).unwrap_or(usize::MAX);
                 }

@@ -87,15 +87,27 @@ impl ScoreTable {
 
     /// The rows and the summary as a text table.
     pub fn text(&self) -> String {
+        // Each matrix column as wide as its key or its widest value.
+        let widths: Vec<usize> = self
+            .keys
+            .iter()
+            .enumerate()
+            .map(|(i, k)| {
+                self.rows
+                    .iter()
+                    .filter_map(|(_, values, _)| values.get(i).map(String::len))
+                    .fold(k.len(), usize::max)
+            })
+            .collect();
         let mut out = String::from("job");
-        for k in &self.keys {
-            let _ = write!(out, "  {k}");
+        for (k, w) in self.keys.iter().zip(&widths) {
+            let _ = write!(out, "  {k:>w$}");
         }
         out.push_str("  faulty  detected  delay_s  location  false_alarm  reports\n");
         for (job, values, s) in &self.rows {
             let _ = write!(out, "{job:>3}");
-            for (k, v) in self.keys.iter().zip(values) {
-                let _ = write!(out, "  {v:>w$}", w = k.len());
+            for (v, w) in values.iter().zip(&widths) {
+                let _ = write!(out, "  {v:>w$}");
             }
             let _ = writeln!(
                 out,

@@ -235,7 +235,9 @@ fn take_from<M: AsCommand + serde::de::DeserializeOwned>(
             Inbound::Unreadable(reason) => {
                 urgent |= refuse(rig, log, &mut topic_log.refused, &reason)
             }
-            Inbound::Superseded(n) => superseded += n,
+            // A command is the whole wanted state: the newest wins, and the
+            // older ones it replaced are superseded.
+            Inbound::ReplacedByNewer(n) => superseded += n,
         }
     }
     rig.counters.superseded += superseded;

@@ -41,7 +41,7 @@ impl NodeScore {
                 Inbound::Unreadable(why) => why,
                 // Every report counts for the score: one the reader could
                 // not hold is a loss, not a superseded command.
-                Inbound::Superseded(n) => {
+                Inbound::ReplacedByNewer(n) => {
                     format!("fault_reports: {n} report(s) lost (the reader's history was full)")
                 }
             };

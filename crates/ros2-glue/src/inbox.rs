@@ -17,14 +17,17 @@
 //! best-effort reader also gets what the reliable protocol recovered, but
 //! it never waits for a sample that will not come.
 //!
-//! Each message on a command topic is the whole wanted state of its kind
-//! (a speed, a switch setting, a set point), so **the newest command wins**: a
-//! sample older than one already delivered from the same publisher (a late
-//! repair) is reported as [`Inbound::Superseded`], not delivered, and so
-//! are samples that newer ones pushed out of the reader's history
-//! ([`READER_DEPTH`]) before a poll took them. Nothing valid is reported
-//! as unreadable: the reader is drained at every poll, and a poll that
-//! takes a full history's worth marks the gaps it finds as overflow.
+//! A poll delivers each publisher's samples in its order, never an older
+//! one after a newer: a sample older than one already delivered from the
+//! same publisher (a late repair) is not delivered but counted in
+//! [`Inbound::ReplacedByNewer`], and so are samples that newer ones pushed
+//! out of the reader's history ([`READER_DEPTH`]) before a poll took them.
+//! What that count means is the caller's: for a topic whose every message
+//! is the whole wanted state (a command), the newest wins and the count is
+//! what it superseded; for a topic where every message counts, a loss.
+//! Nothing valid is reported as unreadable: the reader is drained at every
+//! poll, and a poll that takes a full history's worth marks the gaps it
+//! finds as overflow.
 //!
 //! What cannot be read is reported, never dropped silently:
 //! - a payload that is not the message type (wrong size or content) comes
@@ -53,7 +56,7 @@ use serde::de::{DeserializeOwned, DeserializeSeed, Deserializer};
 pub const GAP_TIMEOUT: Duration = Duration::from_secs(5);
 
 /// History depth of the reader that is read: the samples a command topic
-/// holds between two polls before the oldest are pushed out (superseded).
+/// holds between two polls before newer ones push the oldest out.
 /// 0.2 s of a 10 kHz stream; about 250 bytes of cache each.
 pub const READER_DEPTH: usize = 2048;
 
@@ -110,9 +113,11 @@ pub enum Inbound<M> {
     /// Something that came (or should have come) and cannot be used; the
     /// text names the topic and the reason.
     Unreadable(String),
-    /// This many readable samples that a newer one of the same topic
-    /// replaced before they could be delivered (the newest wins).
-    Superseded(u64),
+    /// This many readable samples that a newer one replaced before they
+    /// could be delivered: older than a sample of the same publisher
+    /// already delivered, or pushed out of the reader's history by newer
+    /// ones. They are not delivered.
+    ReplacedByNewer(u64),
 }
 
 /// An open gap: its last missing sequence number, since when, and whether
@@ -281,8 +286,9 @@ impl<M: DeserializeOwned + 'static> Inbox<M> {
         &self.reliable
     }
 
-    /// Take every sample waiting (the newest of each publisher delivered,
-    /// older ones superseded), then report what never arrived readable.
+    /// Take every sample waiting (each publisher's in its order; one older
+    /// than a sample already delivered is counted as replaced by newer),
+    /// then report what never arrived readable.
     pub fn poll(&mut self) -> Vec<Inbound<M>> {
         let now = Instant::now();
         let mut taken = Vec::new();
@@ -324,7 +330,7 @@ impl<M: DeserializeOwned + 'static> Inbox<M> {
             )));
         }
         if late > 0 {
-            out.push(Inbound::Superseded(late));
+            out.push(Inbound::ReplacedByNewer(late));
         }
         self.confirm();
         self.report_missing(now, &mut out);
@@ -363,12 +369,12 @@ impl<M: DeserializeOwned + 'static> Inbox<M> {
         {
             self.unattributed.pop_front();
         }
-        let mut superseded = 0;
+        let mut pushed_out = 0;
         for (gid, t) in self.publishers.iter_mut() {
             let mut lost: Vec<(String, u64)> = Vec::new();
             for gap in t.expired(now, timeout) {
                 if gap.overflow {
-                    superseded += gap.count();
+                    pushed_out += gap.count();
                     continue;
                 }
                 let which = if gap.first == gap.last {
@@ -395,8 +401,8 @@ impl<M: DeserializeOwned + 'static> Inbox<M> {
                 }
             }
         }
-        if superseded > 0 {
-            out.push(Inbound::Superseded(superseded));
+        if pushed_out > 0 {
+            out.push(Inbound::ReplacedByNewer(pushed_out));
         }
         // Publishers long gone stay at a few bytes each; bound the table.
         if self.publishers.len() > MAX_PUBLISHERS {
