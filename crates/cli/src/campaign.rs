@@ -42,11 +42,12 @@ use ros2_glue::ros_args::checked_namespace;
 use rotor_model::config::PRESETS;
 use rotor_model::frequencies::CharacteristicFrequencies;
 use rotor_model::input_file::read_input_file;
-use rotor_scenario::{Scenario, MAX_DURATION_S};
+use rotor_scenario::{Degradation, GroundTruth, Scenario, MAX_DURATION_S};
 use rotor_session::RigSetup;
 use serde::{Deserialize, Serialize};
 use serde_yaml::Value;
 
+use crate::campaign_regimes::{self as regimes, SNAPSHOT_KEY, SPEED_CHANGE_KEY};
 use crate::output_folder::{self, Final, Partial};
 use crate::record::{record_bag, RecordError};
 
@@ -100,7 +101,10 @@ struct RawCampaign {
     #[serde(default)]
     rig: Option<String>,
     duration: f64,
+    #[serde(default)]
     matrix: serde_yaml::Mapping,
+    #[serde(default)]
+    degradation: Option<Degradation>,
 }
 
 /// A parsed campaign: the rig, the duration and the matrix.
@@ -116,6 +120,9 @@ pub struct Campaign {
     len: u64,
     /// What makes the bags: rig (with its file's text), duration, matrix.
     identity: String,
+    /// A run to failure whose snapshots are the jobs (matrix key
+    /// `snapshot`, first).
+    degradation: Option<Degradation>,
 }
 
 /// One job: its index and the value of each matrix key.
@@ -218,9 +225,10 @@ impl Campaign {
     pub fn from_file(path: &Path) -> Result<Self, String> {
         let file = path.display().to_string();
         let text = read_input_file(path).map_err(|e| format!("{file}: cannot read: {e}"))?;
-        let raw: RawCampaign = serde_yaml::from_str(&text).map_err(|e| format!("{file}: {e}"))?;
+        let mut raw: RawCampaign =
+            serde_yaml::from_str(&text).map_err(|e| format!("{file}: {e}"))?;
         let _ = raw.description;
-        let rig = match (raw.preset, raw.rig) {
+        let rig = match (raw.preset.take(), raw.rig.take()) {
             (Some(p), None) => p,
             (None, Some(r)) => {
                 let p = Path::new(&r);
@@ -250,6 +258,29 @@ impl Campaign {
                 "{file}: duration = {} s is over the limit of {MAX_DURATION_S} s (MAX_DURATION_S)",
                 raw.duration
             ));
+        }
+        if let Some(life) = &raw.degradation {
+            life.check()
+                .map_err(|e| format!("{file}: degradation: {e}"))?;
+            // The snapshots set the defect: a matrix key that sets it too
+            // would silently win over them.
+            for k in raw.matrix.keys().filter_map(Value::as_str) {
+                if k == SNAPSHOT_KEY || k == "defect" || k.starts_with("defect.") {
+                    return Err(format!(
+                        "{file}: `matrix.{k}` and `degradation:` both set the defect: keep one"
+                    ));
+                }
+            }
+            // The snapshots first: they vary slowest.
+            let mut matrix = serde_yaml::Mapping::new();
+            matrix.insert(
+                SNAPSHOT_KEY.into(),
+                (0..life.snapshots)
+                    .map(|i| Value::from(u64::from(i)))
+                    .collect(),
+            );
+            matrix.extend(std::mem::take(&mut raw.matrix));
+            raw.matrix = matrix;
         }
         if raw.matrix.is_empty() {
             return Err(format!("{file}: `matrix:` names no key"));
@@ -295,8 +326,13 @@ impl Campaign {
             read_input_file(Path::new(&rig))
                 .map_err(|e| format!("{file}: rig {rig}: cannot read: {e}"))?
         };
+        // A campaign without a degradation keeps its identity (and its
+        // folders' marker) as before.
+        let life = raw
+            .degradation
+            .map_or(String::new(), |d| format!("degradation {d:?}\n"));
         let identity = format!(
-            "rig {rig}\n{rig_text}\nduration {:?}\nmatrix {matrix:?}\n",
+            "rig {rig}\n{rig_text}\nduration {:?}\nmatrix {matrix:?}\n{life}",
             raw.duration
         );
         Ok(Self {
@@ -305,6 +341,7 @@ impl Campaign {
             matrix,
             len,
             identity,
+            degradation: raw.degradation,
         })
     }
 
@@ -335,23 +372,45 @@ impl Campaign {
 
     /// The whole rig file of a job: `speed` sets the LP speed the rig starts
     /// at and holds (`drive.initial_lp_speed`); every other key overrides.
+    /// A run to failure's snapshot sets the defect as it stands then;
+    /// `speed_change` is the job's scenario's.
     fn setup(&self, job: &Job) -> Result<RigSetup, String> {
-        let overrides: Vec<(String, String)> = job
-            .values
-            .iter()
-            .map(|(k, v)| (config_key(k).to_string(), v.clone()))
-            .collect();
+        let mut overrides: Vec<(String, String)> = Vec::new();
+        for (k, v) in &job.values {
+            match k.as_str() {
+                SPEED_CHANGE_KEY => drop(regimes::speed_change(v)?),
+                SNAPSHOT_KEY => {
+                    if let Some(life) = &self.degradation {
+                        let i = regimes::snapshot(life, v)?;
+                        overrides.extend(regimes::snapshot_overrides(life, i));
+                    }
+                }
+                _ => overrides.push((config_key(k).to_string(), v.clone())),
+            }
+        }
         RigSetup::load(&self.rig, &overrides).map_err(|e| e.to_string())
     }
 
-    /// The job's scenario: hold the start speed for the duration.
-    fn scenario(&self, job: &Job) -> Result<Scenario, String> {
-        let text = format!(
-            "description: campaign job {}\nduration: {:?}\n",
-            job.index, self.duration
+    /// The job's scenario: hold the start speed for the duration, or with
+    /// a `speed_change` ramp through it over the duration.
+    fn scenario(&self, job: &Job, setup: &RigSetup) -> Result<Scenario, String> {
+        let change = job
+            .values
+            .iter()
+            .find(|(k, _)| k == SPEED_CHANGE_KEY)
+            .map(|(_, v)| regimes::speed_change(v))
+            .transpose()?;
+        let text = regimes::job_scenario(
+            job.index,
+            self.duration,
+            setup.rig.drive.initial_lp_speed,
+            change,
         );
-        Scenario::from_yaml_str(&text, &format!("campaign job {}", job.index))
-            .map_err(|e| e.to_string())
+        let scenario = Scenario::from_yaml_str(&text, &format!("campaign job {}", job.index))
+            .map_err(|e| e.to_string())?;
+        // A ramp the rig cannot run is refused before any bag.
+        scenario.check(&setup.rig).map_err(|e| e.to_string())?;
+        Ok(scenario)
     }
 
     /// The first line of `index.csv`.
@@ -373,6 +432,8 @@ impl Campaign {
                 .job(i)
                 .ok_or_else(|| format!("job {i}: out of range"))?;
             let setup = self.setup(&job).map_err(|e| format!("job {i}: {e}"))?;
+            self.scenario(&job, &setup)
+                .map_err(|e| format!("job {i}: {e}"))?;
             let mut row = format!("{},{}", job.index, job.bag());
             for (_, value) in plant_values(&job, &setup) {
                 let _ = write!(row, ",{value}");
@@ -397,10 +458,18 @@ fn plant_values(job: &Job, setup: &RigSetup) -> Vec<(String, String)> {
         .collect()
 }
 
-/// `labels.yaml` of a job: its matrix values as the plant ran them and its
+/// `labels.yaml` of a job: its matrix values as the plant ran them, its
 /// fault's ground truth at the held speeds (the bag's `state` topic
-/// carries it per message).
-fn labels_yaml(job: &Job, setup: &RigSetup, duration: f64) -> String {
+/// carries it per message), the mean slip and the lines where it puts them
+/// as the truth at the job's end has them (they depend on the load the run
+/// found), and a run to failure's `life` lines.
+fn labels_yaml(
+    job: &Job,
+    setup: &RigSetup,
+    duration: f64,
+    end: &GroundTruth,
+    life: Option<String>,
+) -> String {
     let rig = &setup.rig;
     let lp = rig.drive.initial_lp_speed;
     let f = CharacteristicFrequencies::new(
@@ -444,6 +513,13 @@ fn labels_yaml(job: &Job, setup: &RigSetup, duration: f64) -> String {
         "  lines_hz: {{ lp: {:?}, hp: {:?}, cage: {:?}, inner: {:?}, outer: {:?}, roller_spin: {:?}, roller: {:?} }}",
         f.lp_hz, f.hp_hz, f.cage_hz, f.inner_defect_hz, f.outer_defect_hz, f.roller_spin_hz, f.roller_defect_hz
     );
+    let s = &end.slipping_frequencies;
+    let _ = writeln!(
+        out,
+        "  at_end: {{ time_s: {:?}, lp_speed_rad_s: {:?}, mean_slip: {:?}, slipping_lines_hz: {{ cage: {:?}, inner: {:?}, outer: {:?}, roller: {:?} }} }}",
+        end.time, end.lp_speed, end.mean_slip, s.cage_hz, s.inner_defect_hz, s.outer_defect_hz, s.roller_defect_hz
+    );
+    out.push_str(&life.unwrap_or_default());
     out
 }
 
@@ -553,7 +629,7 @@ fn run_job(
         Final::Absent => {}
     }
     let setup = campaign.setup(job).map_err(failed)?;
-    let scenario = campaign.scenario(job).map_err(failed)?;
+    let scenario = campaign.scenario(job, &setup).map_err(failed)?;
     let partial = Partial::begin(&target, &purpose).map_err(failed)?;
     let recorded = match record_bag(&setup, &scenario, &partial.dir, &job.bag(), ns, |_| {}) {
         Ok(r) => r,
@@ -574,7 +650,12 @@ fn run_job(
         )));
     }
     let labels = partial.dir.join("labels.yaml");
-    std::fs::write(&labels, labels_yaml(job, &setup, campaign.duration)).map_err(|e| {
+    let life = campaign.degradation.as_ref().and_then(|life| {
+        let (_, v) = job.values.iter().find(|(k, _)| k == SNAPSHOT_KEY)?;
+        Some(regimes::life_labels(life, regimes::snapshot(life, v).ok()?))
+    });
+    let text = labels_yaml(job, &setup, campaign.duration, &recorded.truth, life);
+    std::fs::write(&labels, text).map_err(|e| {
         if e.kind() == std::io::ErrorKind::StorageFull {
             RecordError::NoSpace(format!(
                 "{}: no space left on the device (ENOSPC)",

@@ -13,6 +13,7 @@
 #[macro_use]
 mod out;
 mod campaign;
+mod campaign_regimes;
 mod commands;
 mod evaluate;
 mod interrupt;

@@ -22,7 +22,7 @@ use ros2_glue::bag::{
 };
 use ros2_glue::ros_args::checked_namespace;
 use rotor_measurement::Quantity;
-use rotor_scenario::Scenario;
+use rotor_scenario::{GroundTruth, Scenario};
 use rotor_session::diagnosis::RigTruth;
 use rotor_session::interface::{Clock, RigState, SampleBlock, Topic, TopicQos};
 use rotor_session::session::{Outputs, RigSession};
@@ -170,6 +170,8 @@ pub struct Recorded {
     pub steps: u64,
     /// Simulated time (s) at which SIGINT or SIGTERM stopped it, if one did.
     pub interrupted_at_s: Option<f64>,
+    /// The ground truth after the last step.
+    pub truth: GroundTruth,
 }
 
 /// A recording that failed.
@@ -265,6 +267,7 @@ pub fn record_bag(
         summary,
         steps: done,
         interrupted_at_s,
+        truth: GroundTruth::of(session.sim()),
     })
 }
 

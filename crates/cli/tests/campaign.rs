@@ -117,3 +117,43 @@ fn a_two_by_two_campaign_is_labelled_and_reproducible_by_index() {
         index
     );
 }
+
+#[test]
+fn a_run_to_failure_campaign_is_a_job_per_snapshot_labelled_with_its_life() {
+    // 5 snapshots over 10 h, onset at 50 %: jobs 0–2 healthy (life 0, 2.5
+    // and 5 h: onset is the first snapshot after 5 h), 3 and 4 faulty, the
+    // last at failure (remaining useful life 0) with the failure size.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("life.yaml");
+    std::fs::write(
+        &file,
+        "preset: defect\nduration: 0.05\ndegradation: { life_h: 10.0, snapshots: 5, onset: 0.5, acceleration: 0.7, length: [0.3e-3, 2.0e-3], depth: [5.0e-6, 40.0e-6], seed: 3 }\nmatrix: { realism: [lab] }\n",
+    )
+    .unwrap();
+    let out = dir.path().join("ds");
+    let listed = rotor_rig(&["--list"], &file, &out);
+    assert_eq!(listed.lines().next(), Some("job,bag,snapshot,realism"));
+    assert_eq!(listed.lines().count(), 6);
+    for job in [2, 4] {
+        rotor_rig(&["--index", &job.to_string()], &file, &out);
+        let text = std::fs::read_to_string(out.join(format!("job_{job:04}/labels.yaml"))).unwrap();
+        let labels: serde_yaml::Value = serde_yaml::from_str(&text).unwrap();
+        let life = &labels["truth"]["life"];
+        assert_eq!(life["life_s"].as_f64(), Some(2.5 * 3600.0 * job as f64));
+        assert_eq!(life["onset_life_s"].as_f64(), Some(5.0 * 3600.0));
+        assert_eq!(
+            life["remaining_useful_life_s"].as_f64(),
+            Some(36_000.0 - 9000.0 * job as f64)
+        );
+        let faults = labels["truth"]["faults"].as_sequence().unwrap();
+        assert_eq!(faults.len(), usize::from(job == 4), "job {job}");
+        if job == 4 {
+            assert!((faults[0]["length_m"].as_f64().unwrap() - 2.0e-3).abs() < 1e-12);
+        }
+        // The truth the run found: lab's mean slip, 3 % unloaded, less
+        // under the load the run found (README "Realism levels": 1.5 % at
+        // 700 rad/s).
+        let slip = labels["truth"]["at_end"]["mean_slip"].as_f64().unwrap();
+        assert!((0.005..0.03).contains(&slip), "{slip}");
+    }
+}
