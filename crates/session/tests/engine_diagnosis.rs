@@ -13,6 +13,9 @@ use rotor_model::sim::Simulation;
 use rotor_scenario::GroundTruth;
 use rotor_session::RigSetup;
 
+mod common;
+use common::HOUSING_CHANNELS as CHANNELS;
+
 /// The six housing accelerometer signals of preset `defect` with
 /// `overrides`, their sample rate and the truth at the end.
 fn housing_signals(overrides: &[(&str, &str)]) -> ([Vec<f64>; 6], f64, GroundTruth) {
@@ -48,15 +51,6 @@ fn housing_signals(overrides: &[(&str, &str)]) -> ([Vec<f64>; 6], f64, GroundTru
     }
     (signals, fs, GroundTruth::of(&sim))
 }
-
-const CHANNELS: [&str; 6] = [
-    "lp_front x",
-    "lp_front y",
-    "lp_rear x",
-    "lp_rear y",
-    "hp_front x",
-    "hp_front y",
-];
 
 #[test]
 fn engine_hides_fi_from_the_plain_envelope_and_not_from_the_full_procedure() {

@@ -17,19 +17,10 @@
 use rotor_analysis::band::squared_envelope_spectrum;
 use rotor_analysis::order::{order_tracked_envelope_spectrum, pulses_from_angles, ShaftAngle};
 use rotor_analysis::procedure::{height_over_floor_db, FLOOR_EXCLUDE_HZ, FLOOR_SPAN_HZ};
-use rotor_measurement::sensors::SensorBank;
-use rotor_model::sim::Simulation;
-use rotor_scenario::{GroundTruth, Scenario, ScenarioRunner};
-use rotor_session::RigSetup;
+use rotor_scenario::GroundTruth;
 
-const CHANNELS: [&str; 6] = [
-    "lp_front x",
-    "lp_front y",
-    "lp_rear x",
-    "lp_rear y",
-    "hp_front x",
-    "hp_front y",
-];
+mod common;
+use common::{ScenarioRig, HOUSING_CHANNELS as CHANNELS};
 
 /// What a run of a scenario gives after `settle` seconds: the six housing
 /// accelerometer signals, their rate and first sample's time, the LP and
@@ -44,16 +35,12 @@ struct Run {
 }
 
 fn run(scenario: &str, settle: f64) -> Run {
-    let scenario = Scenario::load(scenario).unwrap();
-    let setup = scenario.rig_with("defect", &[], RigSetup::load).unwrap();
-    let mut sim = Simulation::new(&setup.rig);
-    let mut runner = ScenarioRunner::new(&scenario, &sim).unwrap();
-    let mut bank = SensorBank::new(
-        setup.rig.solver.time_step,
-        &setup.acquisition,
-        &setup.sensors,
-    )
-    .unwrap();
+    let ScenarioRig {
+        setup,
+        mut sim,
+        mut runner,
+        mut bank,
+    } = ScenarioRig::load(scenario);
     let settle_steps = sim.steps_for(settle);
     let truth_every = sim.steps_for(0.001);
     let mut out = Run {

@@ -10,10 +10,10 @@
 //! truth's remaining useful life falls to 0 at the last snapshot. Run with
 //! `-- --nocapture` for the series.
 
-use rotor_measurement::sensors::SensorBank;
-use rotor_model::sim::Simulation;
-use rotor_scenario::{LifeTruth, Scenario, ScenarioRunner};
-use rotor_session::RigSetup;
+use rotor_scenario::LifeTruth;
+
+mod common;
+use common::ScenarioRig;
 
 /// Per snapshot: the RMS and kurtosis of the LP-rear housing's y
 /// accelerometer over the snapshot's last 0.4 s (the first 0.1 s lets the
@@ -33,16 +33,12 @@ fn moments(x: &[f64]) -> (f64, f64) {
 }
 
 fn play() -> Vec<Snapshot> {
-    let scenario = Scenario::load("run_to_failure").unwrap();
-    let setup = scenario.rig_with("defect", &[], RigSetup::load).unwrap();
-    let mut sim = Simulation::new(&setup.rig);
-    let mut runner = ScenarioRunner::new(&scenario, &sim).unwrap();
-    let mut bank = SensorBank::new(
-        setup.rig.solver.time_step,
-        &setup.acquisition,
-        &setup.sensors,
-    )
-    .unwrap();
+    let ScenarioRig {
+        setup: _,
+        mut sim,
+        mut runner,
+        mut bank,
+    } = ScenarioRig::load("run_to_failure");
     let snapshot_steps = sim.steps_for(0.5);
     let skip_steps = sim.steps_for(0.1);
     let mut out = Vec::new();
