@@ -188,8 +188,12 @@ fn main() -> ExitCode {
             Err(e) => fail(&e),
         };
     }
-    let runtime = match tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
+    // One thread: the loop, ros2-client's spinner and the stop watch are
+    // all waiting on events or timers, and on a runtime of its own the
+    // main thread drives its timers itself. With two worker threads every
+    // tick woke a worker (the timer's driver) which then woke the main
+    // thread: 0.05 s of a worker's CPU per 8 s of an idle node.
+    let runtime = match tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
     {
