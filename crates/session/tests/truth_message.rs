@@ -2,7 +2,7 @@
 //! puts the defect's lines (PHYSICS.md §3, "Slip": fi' = (1 − s̄)·fi), and
 //! nothing of a defect on a healthy rig.
 
-use rotor_measurement::Quantity;
+use rotor_measurement::SensorSet;
 use rotor_session::diagnosis::RigTruth;
 use rotor_session::interface::{Clock, RigState, SampleBlock, Topic};
 use rotor_session::session::{Outputs, RigSession};
@@ -12,7 +12,7 @@ use rotor_session::RigSetup;
 struct Truths(Vec<RigTruth>);
 
 impl Outputs for Truths {
-    fn block(&mut self, _: &'static Topic, _: Quantity, _: SampleBlock) {}
+    fn block(&mut self, _: &'static Topic, _: &'static SensorSet, _: SampleBlock) {}
     fn state(&mut self, _: RigState) {}
     fn clock(&mut self, _: Clock) {}
     fn truth(&mut self, msg: RigTruth) {

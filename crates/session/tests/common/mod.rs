@@ -39,6 +39,7 @@ impl ScenarioRig {
             setup.rig.solver.time_step,
             &setup.acquisition,
             &setup.sensors,
+            &setup.rig,
         )
         .unwrap();
         Self {
