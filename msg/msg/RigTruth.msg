@@ -27,7 +27,6 @@ float64 roller_pass_freq_hz
 # Mean slip at the bearing's present load: the fraction by which the cage rolls slower over
 # the inner ring than rolling without slip (PHYSICS.md section 3, "Slip"; 0 without mean slip).
 float64 mean_slip
-# The first defect's lines where they sit with that mean slip [Hz], at most 3 (the kinematic
-# line of defects[0] is its line_hz; a waviness makes up to three lines, or none; empty when
-# healthy).
-float64[] slipping_defect_lines_hz
+# The first defect's lines where they sit with that mean slip [Hz] (the kinematic line of
+# defects[0] is its line_hz; a waviness makes up to three lines, or none; empty when healthy).
+float64[<=3] slipping_defect_lines_hz
