@@ -135,6 +135,22 @@ fn parse_type(src: &dyn MsgSource, pkg: &str, ty: &str) -> Result<Ty, LayoutErro
     if let Some(inner) = ty.strip_suffix("[]") {
         return Ok(Ty::Seq(Box::new(parse_type(src, pkg, inner)?)));
     }
+    // A bounded sequence (`T[<=N]`) is laid out in CDR as an unbounded one;
+    // a bounded string (`string<=N`) as a string.
+    if let Some((inner, bound)) = ty.split_once("[<=") {
+        if bound
+            .strip_suffix(']')
+            .is_some_and(|n| n.parse::<usize>().is_ok())
+        {
+            return Ok(Ty::Seq(Box::new(parse_type(src, pkg, inner)?)));
+        }
+    }
+    if ty
+        .strip_prefix("string<=")
+        .is_some_and(|n| n.parse::<usize>().is_ok())
+    {
+        return Ok(Ty::Prim("string".to_string()));
+    }
     if ty.contains('[') {
         return Err(LayoutError::FixedArray(ty.to_string()));
     }
@@ -160,8 +176,7 @@ fn parse_msg(src: &dyn MsgSource, pkg: &str, name: &str) -> Result<Ty, LayoutErr
     let mut fields = Vec::new();
     for line in text.lines() {
         let line = line.split('#').next().unwrap_or("").trim();
-        // Empty, or a constant (`byte OK=0`).
-        if line.is_empty() || line.contains('=') {
+        if line.is_empty() {
             continue;
         }
         let mut parts = line.split_whitespace();
@@ -171,6 +186,11 @@ fn parse_msg(src: &dyn MsgSource, pkg: &str, name: &str) -> Result<Ty, LayoutErr
                 line: line.to_string(),
             });
         };
+        // A constant (`byte OK=0`, `byte OK = 0`): the `=` follows the name.
+        // A bounded type (`float64[<=3]`, `string<=8`) has its `=` in the type.
+        if field.contains('=') || parts.next().is_some_and(|p| p.starts_with('=')) {
+            continue;
+        }
         fields.push((field.to_string(), parse_type(src, pkg, ty)?));
     }
     Ok(Ty::Struct(fields))
@@ -445,6 +465,21 @@ mod tests {
         let src =
             One("builtin_interfaces/Time stamp  # when\nfloat64 speed\nstring[] names\nint8 K=3\n");
         assert_eq!(check(&src, "p/Cmd", &cmd()).unwrap(), Vec::<String>::new());
+    }
+
+    #[test]
+    fn bounded_types_are_fields_and_constants_are_not() {
+        // `[<=N]` and `string<=N` hold an `=` too; they were once taken for
+        // constants, and a field behind them was then compared with the wrong one.
+        let src = One(
+            "builtin_interfaces/Time stamp\nfloat64 speed\nstring<=8[<=3] names\n\
+             int8 K = 3\nint8 L=4\n",
+        );
+        assert_eq!(check(&src, "p/Cmd", &cmd()).unwrap(), Vec::<String>::new());
+        let src = One("builtin_interfaces/Time stamp\nfloat64[<=2] speed\nstring[] names\n");
+        let out = check(&src, "p/Cmd", &cmd()).unwrap();
+        assert_eq!(out.len(), 1, "{out:?}");
+        assert!(out[0].contains("speed"), "{out:?}");
     }
 
     #[test]
