@@ -25,7 +25,7 @@ float64 roller_defect_freq_hz
 float64 roller_pass_freq_hz
 
 # Run to failure (a scenario's `degradation` event, docs/PHYSICS.md §3 "Run to failure"), in seconds of
-# the bearing's life, NaN without one: the life the snapshot being played stands for, when in that life
+# the bearing's life, -1 without one: the life the snapshot being played stands for, when in that life
 # the defect appeared (the onset), and the life left until failure (the remaining useful life).
 float64 life_s
 float64 degradation_onset_life_s

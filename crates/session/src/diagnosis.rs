@@ -32,6 +32,9 @@ pub struct DefectTruth {
     pub line_hz: f64,
 }
 
+/// `RigTruth`'s life fields without a degradation.
+pub const NO_LIFE: f64 = -1.0;
+
 /// rotor_rig_msgs/msg/RigTruth (see `msg/msg/RigTruth.msg`).
 #[allow(missing_docs)]
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -152,9 +155,11 @@ impl RigTruth {
             roller_spin_freq_hz: f.roller_spin_hz,
             roller_defect_freq_hz: f.roller_defect_hz,
             roller_pass_freq_hz: f.varying_compliance_hz,
-            life_s: truth.life.map_or(f64::NAN, |l| l.life_s),
-            degradation_onset_life_s: truth.life.map_or(f64::NAN, |l| l.onset_life_s),
-            remaining_useful_life_s: truth.life.map_or(f64::NAN, |l| l.remaining_useful_life_s),
+            // −1 without a degradation (a life is never negative; not NaN,
+            // so that a message equals itself).
+            life_s: truth.life.map_or(NO_LIFE, |l| l.life_s),
+            degradation_onset_life_s: truth.life.map_or(NO_LIFE, |l| l.onset_life_s),
+            remaining_useful_life_s: truth.life.map_or(NO_LIFE, |l| l.remaining_useful_life_s),
         }
     }
 }
