@@ -26,11 +26,12 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 
-SENSOR_TOPICS = ("displacement", "acceleration")
-DEFAULT_TOPICS = ("displacement", "acceleration", "state", "/diagnostics", "/clock", "/rosout")
+SENSOR_TOPICS = ("displacement", "acceleration", "keyphasor")
+DEFAULT_TOPICS = ("displacement", "acceleration", "keyphasor", "state", "/diagnostics", "/clock", "/rosout")
 TYPES = {
     "displacement": "rotor_rig_msgs/msg/SampleBlock",
     "acceleration": "rotor_rig_msgs/msg/SampleBlock",
+    "keyphasor": "rotor_rig_msgs/msg/SampleBlock",
     "state": "rotor_rig_msgs/msg/RigState",
     "speed_command": "rotor_rig_msgs/msg/SpeedCommand",
     "sfd_enable": "rotor_rig_msgs/msg/SfdEnable",
