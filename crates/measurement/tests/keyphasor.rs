@@ -134,6 +134,10 @@ fn pulses_sit_at_the_shaft_angle_closed_form_at_constant_speed() {
         let worst = errors(&times, w, 0.0)
             .iter()
             .fold(0.0_f64, |m, e| m.max(e.abs()));
+        println!(
+            "constant speed, channel {c}: {} pulses, largest error {worst:.2e} s",
+            times.len()
+        );
         assert!(worst < 1e-9, "channel {c}: {worst} s");
     }
 }
@@ -151,6 +155,14 @@ fn pulses_follow_the_angle_through_a_ramp() {
     for (c, scale) in [(0, 1.0), (1, RATIO)] {
         let times = pulse_times(&keyphasor(&blocks, c));
         assert!(times.len() > 100, "{}", times.len());
+        let worst = errors(&times, scale * w0, scale * alpha)
+            .iter()
+            .fold(0.0_f64, |m, e| m.max(e.abs()));
+        println!(
+            "ramp, channel {c}: {} pulses, largest error {:.1} ns",
+            times.len(),
+            worst * 1e9
+        );
         for (i, e) in errors(&times, scale * w0, scale * alpha).iter().enumerate() {
             let t = times[i];
             let w = scale * (w0 + alpha * t);
@@ -176,6 +188,11 @@ fn the_jitter_has_its_rms_zero_mean_and_moves_no_other_channel() {
         let n = e.len() as f64;
         let mean = e.iter().sum::<f64>() / n;
         let rms = (e.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        println!(
+            "jitter, channel {c}: {n} pulses, mean {:.1} ns, rms {:.3} us (sigma 3 us)",
+            mean * 1e9,
+            rms * 1e6
+        );
         assert!(
             mean.abs() < 3.0 * sigma / n.sqrt(),
             "channel {c}: mean {mean}"
