@@ -57,6 +57,16 @@ if ! command -v c++ >/dev/null 2>&1 || ! command -v cc >/dev/null 2>&1; then
   apt_install g++ gcc
 fi
 
+# --- 2b. a headless browser for the rig console's test (tests/ros/test_console_page.py)
+# (wanted, not needed: without root the venv is still made, and that test says what is missing)
+if ! command -v chromium >/dev/null 2>&1; then
+  if [[ "${ROTOR_RIG_NO_APT:-0}" != 1 ]] && command -v apt-get >/dev/null 2>&1 && [[ "$(id -u)" == 0 ]]; then
+    apt_install chromium
+  else
+    log "chromium is missing: the rig console's browser test needs it (apt-get install chromium)" >&2
+  fi
+fi
+
 # --- 3. the venv
 if [[ ! -x "$VENV/bin/python" ]]; then
   log "creating venv $VENV with $PYTHON"

@@ -41,10 +41,11 @@ def test_state_rate_clock_and_diagnostics(ros):
     assert all(b >= a for a, b in zip(c, c[1:]))
     assert c[-1] > 0
     assert len(clock_be) > 0
-    # /diagnostics: the six statuses, OK on a healthy run.
+    # /diagnostics: the seven statuses (the Foxglove endpoint's last), OK on a healthy run.
     names = [s.name for s in diag.msgs[-1].status]
     assert names == ["rig: rotor_rig: timing", "rig: rotor_rig: commands", "rig: rotor_rig: numerics",
-                     "rig: rotor_rig: dampers", "rig: rotor_rig: streams", "rig: rotor_rig: diagnosis"], names
+                     "rig: rotor_rig: dampers", "rig: rotor_rig: streams", "rig: rotor_rig: diagnosis",
+                     "rig: rotor_rig: foxglove"], names
     for s in diag.msgs[-1].status:
         assert s.hardware_id == "/rig/rotor_rig"
     numerics = diag.msgs[-1].status[2]

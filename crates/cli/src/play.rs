@@ -4,7 +4,10 @@
 //! the recorded time (R = 0: as fast as the subscribers allow, reliable
 //! topics never dropped); then it exits 0. A campaign folder (`index.csv`,
 //! `job_I/`) plays job after job, in index order. `ROS_DOMAIN_ID` and the
-//! discovery range come from the environment, as for the node.
+//! discovery range come from the environment, as for the node. What is
+//! played is shown on a Foxglove endpoint too (`--foxglove-address`,
+//! `--foxglove-port`, default 127.0.0.1:8765; `--no-foxglove`), with the
+//! schemas the bag recorded.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -12,7 +15,8 @@ use std::time::{Duration, Instant};
 use clap::Args;
 use ros2_client::{Context, Node, NodeName, NodeOptions};
 use ros2_glue::bag_read::Bag;
-use ros2_glue::replay::Player;
+use ros2_glue::foxglove::{Bridge, BridgeConfig};
+use ros2_glue::replay::{self, Player};
 use ros2_glue::ros_env::DiscoveryConfig;
 
 /// Arguments of `play`.
@@ -30,6 +34,15 @@ pub struct PlayArgs {
     /// Leave a topic out (full name). Repeatable.
     #[arg(long = "skip", value_name = "TOPIC")]
     pub skip: Vec<String>,
+    /// Address of the Foxglove endpoint that shows what is played.
+    #[arg(long, default_value = ros2_glue::foxglove::DEFAULT_ADDRESS)]
+    pub foxglove_address: String,
+    /// Its port (0: any free port).
+    #[arg(long, default_value_t = ros2_glue::foxglove::DEFAULT_PORT)]
+    pub foxglove_port: u16,
+    /// No Foxglove endpoint.
+    #[arg(long)]
+    pub no_foxglove: bool,
 }
 
 /// A ROS context and a node named `name` at the root, its spinner running
@@ -76,11 +89,47 @@ pub async fn wait_for_subscribers(node: &Node, player: &Player, limit: Duration)
     }
 }
 
+/// The Foxglove endpoint of a play, with the channels of its first bag
+/// (a campaign's jobs record the same topics).
+async fn start_bridge(args: &PlayArgs, first: &Bag) -> Result<Bridge, String> {
+    let config = BridgeConfig {
+        address: args.foxglove_address.clone(),
+        port: args.foxglove_port,
+    };
+    let bridge = Bridge::start(
+        &config,
+        "rotor-rig play",
+        &replay::channels(first),
+        &[],
+        None,
+    )
+    .await
+    .map_err(|e| e.to_string())?;
+    errln!(
+        "play: Foxglove endpoint on ws://{}:{} (foxglove.sdk.v1)",
+        config.address,
+        bridge.port()
+    );
+    Ok(bridge)
+}
+
 /// Play every bag of `args.bag` on `node`.
 async fn play_all(node: &mut Node, args: &PlayArgs) -> Result<(), String> {
+    let mut bridge = None;
+    let mut first = !args.no_foxglove;
     for dir in bag_folders(&args.bag)? {
         let bag = Bag::read(&dir).map_err(|e| e.to_string())?;
-        let player = Player::new(node, &bag, &args.skip).map_err(|e| e.to_string())?;
+        if std::mem::take(&mut first) {
+            // The bag plays without its viewer rather than not at all.
+            match start_bridge(args, &bag).await {
+                Ok(b) => bridge = Some(b),
+                Err(e) => errln!("play: no Foxglove endpoint: {e}"),
+            }
+        }
+        let mut player = Player::new(node, &bag, &args.skip).map_err(|e| e.to_string())?;
+        if let Some(b) = &bridge {
+            player.show_on(b);
+        }
         if args.wait_for_subscribers > 0.0 {
             let limit = Duration::from_secs_f64(args.wait_for_subscribers);
             wait_for_subscribers(node, &player, limit).await;
@@ -103,6 +152,9 @@ async fn play_all(node: &mut Node, args: &PlayArgs) -> Result<(), String> {
         // Let reliable readers take the last messages before the
         // publishers go.
         tokio::time::sleep(Duration::from_millis(300)).await;
+    }
+    if let Some(b) = bridge {
+        b.stop().await;
     }
     Ok(())
 }

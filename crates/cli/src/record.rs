@@ -24,7 +24,7 @@ use ros2_glue::ros_args::checked_namespace;
 use rotor_measurement::Quantity;
 use rotor_scenario::Scenario;
 use rotor_session::diagnosis::RigTruth;
-use rotor_session::interface::{Clock, RigState, SampleBlock, Topic, TopicQos};
+use rotor_session::interface::{Clock, MessageType, RigState, SampleBlock, Topic, TopicQos};
 use rotor_session::session::{Outputs, RigSession};
 use rotor_session::RigSetup;
 use serde::Serialize;
@@ -62,32 +62,17 @@ pub struct RecordArgs {
     pub quiet: bool,
 }
 
-const DEFECT_TRUTH_MSG: &str = include_str!("../../../msg/msg/DefectTruth.msg");
-
 /// The `ros2msg` schema of a topic's type: its definition, then each
 /// dependency under `MSG: pkg/Type`, separated as rosbag2 does.
 pub fn schema(topic: &Topic) -> Result<String, String> {
-    let definition = |name: &str| match name {
-        "builtin_interfaces/Time" => Ok(bag::BUILTIN_INTERFACES_TIME),
-        "std_msgs/Header" => Ok(bag::STD_MSGS_HEADER),
-        "rosgraph_msgs/Clock" => Ok(bag::ROSGRAPH_MSGS_CLOCK),
-        "rotor_rig_msgs/DefectTruth" => Ok(DEFECT_TRUTH_MSG),
-        other => Err(format!(
-            "topic {}: no definition of `{other}` for the bag's schema",
-            topic.name
-        )),
-    };
-    let message = topic.message;
-    let own = match message.definition {
-        Some(text) => text,
-        None => definition(&format!("{}/{}", message.package(), message.short_name()))?,
-    };
-    let dependencies = message
-        .dependencies
-        .iter()
-        .map(|&name| definition(name).map(|text| (name, text)))
-        .collect::<Result<Vec<_>, _>>()?;
-    Ok(bag::ros2msg_schema(own, &dependencies))
+    let m = topic.message;
+    bag::schema_of(
+        m.name,
+        m.definition,
+        m.dependencies,
+        MessageType::own_definition,
+    )
+    .map_err(|e| format!("topic {}: {e}", topic.name))
 }
 
 /// The QoS the node offers on `topic`.

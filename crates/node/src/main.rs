@@ -14,6 +14,7 @@
 mod bench;
 mod commands;
 mod diagnostics;
+mod foxglove;
 mod msgs;
 mod params;
 mod rig_loop;

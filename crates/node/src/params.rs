@@ -100,6 +100,8 @@ pub struct Startup {
     pub scenario: Option<(String, Scenario)>,
     /// Warnings (e.g. a file with no section for this node).
     pub warnings: Vec<String>,
+    /// The Foxglove endpoint's settings (`None`: switched off).
+    pub foxglove: Option<ros2_glue::foxglove::BridgeConfig>,
 }
 
 impl Startup {
@@ -213,6 +215,7 @@ pub fn startup(
     mut warnings: Vec<String>,
 ) -> Result<Startup, ParamError> {
     let meta = meta(assignments)?;
+    let foxglove = crate::foxglove::settings(assignments)?;
     // With a scenario, the base is the scenario's rig (its `rig:` or else
     // the preset) with its `set:` applied, as `rotor-rig record` builds it;
     // the parameters override that.
@@ -228,6 +231,7 @@ pub fn startup(
     for a in assignments {
         let name = match a.name.as_str() {
             PRESET | SCENARIO | ros2_glue::parameters::USE_SIM_TIME => continue,
+            n if crate::foxglove::NAMES.contains(&n) => continue,
             RTF_ALIAS => RTF,
             other => other,
         };
@@ -258,6 +262,7 @@ pub fn startup(
         use_sim_time: meta.use_sim_time,
         scenario,
         warnings,
+        foxglove,
     })
 }
 
@@ -312,6 +317,11 @@ fn node_range(name: &str) -> Option<Range> {
         STATUS_PERIOD => Range::floating(0.1, 86_400.0),
         "node.tick_period_s" => Range::floating(1e-3, 1.0),
         "node.state_rate_hz" => Range::floating(1e-3, 1000.0),
+        crate::foxglove::PORT => Range::Integer {
+            from: 0,
+            to: i64::from(u16::MAX),
+            step: 1,
+        },
         _ => return None,
     })
 }
@@ -351,6 +361,11 @@ fn description(name: &str) -> String {
         "sensors.kind" => "sensor chain: realistic (filters, noise, ADC) or ideal",
         "sensors.seed" => "seed of the sensor noise streams",
         ros2_glue::parameters::USE_SIM_TIME => "follow /clock instead of the system clock",
+        crate::foxglove::ENABLED => "Foxglove WebSocket endpoint (foxglove.sdk.v1) on or off",
+        crate::foxglove::ADDRESS => {
+            "address the Foxglove endpoint binds (127.0.0.1: this machine only)"
+        }
+        crate::foxglove::PORT => "port of the Foxglove endpoint (0: any free port, logged)",
         _ => "",
     };
     if !exact.is_empty() {
@@ -424,6 +439,7 @@ pub fn declarations(startup: &Startup) -> ParameterSet {
         ros2_glue::parameters::USE_SIM_TIME.into(),
         ParameterValue::Boolean(startup.use_sim_time.unwrap_or(false)),
     ));
+    values.extend(crate::foxglove::declared(startup.foxglove.as_ref()));
     for (name, value) in values {
         let d = descriptor(&name);
         set.declare(name, value, d);

@@ -363,6 +363,16 @@ impl RigLoop {
         (cfg.drive.initial_lp_speed, had_scenario)
     }
 
+    /// The node's name as its diagnostic statuses begin (`rig: rotor_rig`).
+    pub fn diagnostics_prefix(&self) -> String {
+        self.node_name.trim_start_matches('/').replace('/', ": ")
+    }
+
+    /// The node's fully qualified name (the statuses' hardware id).
+    pub fn node_name(&self) -> &str {
+        &self.node_name
+    }
+
     /// The diagnostics array now.
     pub fn diagnostics(&mut self, stamp: Time) -> msgs::DiagnosticArray {
         let stamp = interface::Time::from_nanos(stamp.to_nanos());
@@ -393,7 +403,7 @@ impl RigLoop {
             },
         };
         let mut arr = diagnostics::build(&self.counters, &snap, &mut self.marks, stamp);
-        let prefix = self.node_name.trim_start_matches('/').replace('/', ": ");
+        let prefix = self.diagnostics_prefix();
         arr.status.push(
             self.score
                 .status(format!("{prefix}: diagnosis"), &self.node_name),
@@ -433,6 +443,9 @@ impl Outputs for Sink<'_> {
             self.counters.max_abs_displacement = m;
         }
         let started = Instant::now();
+        if let Some(f) = &self.pubs.foxglove {
+            f.send(topic, &msg);
+        }
         match publisher.publish(Ros(msg)) {
             Ok(()) => {
                 if let Some(n) = self.counters.blocks.get_mut(idx) {
@@ -449,6 +462,9 @@ impl Outputs for Sink<'_> {
     }
 
     fn state(&mut self, msg: interface::RigState) {
+        if let Some(f) = &self.pubs.foxglove {
+            f.send(&Topic::STATE, &msg);
+        }
         match self.pubs.state.publish(Ros(msg)) {
             Ok(()) => self.counters.states += 1,
             Err(e) => {
@@ -461,6 +477,10 @@ impl Outputs for Sink<'_> {
     fn truth(&mut self, msg: msgs::RigTruth) {
         self.score.truth(&msg);
         let score = self.score.message();
+        if let Some(f) = &self.pubs.foxglove {
+            f.send(&Topic::TRUTH, &msg);
+            f.send(&Topic::SCORE, &score);
+        }
         let failures = [
             self.pubs
                 .truth
@@ -484,6 +504,9 @@ impl Outputs for Sink<'_> {
             return;
         }
         if let Some(p) = &self.pubs.clock {
+            if let Some(f) = &self.pubs.foxglove {
+                f.send(&Topic::CLOCK, &msg);
+            }
             if let Err(e) = p.publish(Ros(msg)) {
                 self.counters.publish_failures += 1;
                 self.counters.last_publish_failure = Some(diagnostics::write_failure("/clock", &e));

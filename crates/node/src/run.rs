@@ -20,11 +20,13 @@ use ros2_glue::ros_env::{DiscoveryConfig, EnvError};
 use tokio::sync::oneshot;
 
 use crate::commands::Commands;
+use crate::foxglove::Foxglove;
 use crate::msgs::Ros;
 use crate::params::{self, Startup, RTF_ALIAS};
 use crate::rig_loop::{PlantChanges, RigLoop};
 use crate::topics::{self, Inboxes, Publishers};
 use crate::Options;
+use rotor_session::interface::Topic;
 use rotor_session::NodeConfig;
 
 /// A tick that starts later than this is a stall: the ticks missed are
@@ -146,8 +148,23 @@ pub async fn run(
     log.attach(node.logging_handle());
     let time_base = time_base_for(&startup.setup.node);
     let sim_time = time_base == TimeBase::Sim;
-    let (pubs, inboxes, endpoints) = topics::create(&mut node, &ros, &id.name, &id.ns, sim_time)?;
+    let (mut pubs, inboxes, endpoints) =
+        topics::create(&mut node, &ros, &id.name, &id.ns, sim_time)?;
     let params = declarations.serve(&mut node)?;
+    if let Some(config) = &startup.foxglove {
+        // The rig runs without its viewer rather than not at all.
+        match Foxglove::start(config, &id, &ros, sim_time, &params, &mut log).await {
+            Ok(f) => {
+                log.info(&format!(
+                    "Foxglove endpoint on ws://{}:{} (foxglove.sdk.v1)",
+                    config.address,
+                    f.port()
+                ));
+                pubs.foxglove = Some(f);
+            }
+            Err(e) => log.warn(&format!("no Foxglove endpoint: {e}")),
+        }
+    }
     spawn_spinner(&mut node, &id)?;
     let scenario = startup.scenario.as_ref().map(|(_, s)| s);
     let rig = RigLoop::new(&startup.setup, scenario, time_base, &id.fq)?;
@@ -171,9 +188,12 @@ pub async fn run(
     let Runner {
         params,
         inboxes,
-        pubs,
+        mut pubs,
         ..
     } = runner;
+    if let Some(f) = pubs.foxglove.take() {
+        f.stop().await;
+    }
     params.shutdown();
     drop(inboxes);
     drop(pubs);
@@ -492,6 +512,9 @@ impl<'n> Runner<'n> {
     /// of simulated time.
     async fn tick(&mut self, seconds: f64, clock: bool) {
         self.rig.counters.ticks += 1;
+        if let Some(f) = &self.pubs.foxglove {
+            f.deliver(&mut self.inboxes, &self.log);
+        }
         self.urgent_pending |= self
             .commands
             .take(&mut self.rig, &mut self.inboxes, &self.log);
@@ -609,7 +632,12 @@ impl<'n> Runner<'n> {
         self.urgent_pending = false;
         self.urgent.mark();
         let stamp = self.rig.time_base().now_stamp(self.rig.sim_nanos());
-        let arr = self.rig.diagnostics(stamp);
+        let mut arr = self.rig.diagnostics(stamp);
+        if let Some(f) = &self.pubs.foxglove {
+            let prefix = self.rig.diagnostics_prefix();
+            arr.status.push(f.status(&prefix, self.rig.node_name()));
+            f.send(&Topic::DIAGNOSTICS, &arr);
+        }
         if let Err(e) = self.pubs.diagnostics.publish(Ros(arr)) {
             self.rig.counters.publish_failures += 1;
             self.rig.counters.last_publish_failure =

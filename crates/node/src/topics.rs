@@ -10,7 +10,7 @@
 
 use ros2_client::{Node, Publisher, QosProfile};
 use ros2_glue::endpoints::{Endpoint, Endpoints, TopicError};
-use ros2_glue::inbox::Inbox;
+use ros2_glue::inbox::{ForeignInbox, Inbox};
 use ros2_glue::qos;
 use ros2_glue::ros_args::RosArgs;
 use rotor_measurement::Quantity;
@@ -37,6 +37,8 @@ pub struct Publishers {
     pub clock: Option<Publisher<Ros<Clock>>>,
     /// Diagnostics.
     pub diagnostics: Publisher<Ros<DiagnosticArray>>,
+    /// The Foxglove endpoint, which gets what DDS gets.
+    pub foxglove: Option<crate::foxglove::Foxglove>,
 }
 
 impl Publishers {
@@ -68,6 +70,26 @@ pub struct Inboxes {
     pub defect: Inbox<DefectCommand>,
     /// Diagnosis nodes' verdicts (scored, never commands).
     pub reports: Inbox<FaultReport>,
+}
+
+impl Inboxes {
+    /// Run `f` on the command inbox of `topic` (its resolved name);
+    /// whether there is one.
+    pub fn with_topic(&mut self, topic: &str, f: impl FnOnce(&mut dyn ForeignInbox)) -> bool {
+        let all: [&mut dyn ForeignInbox; 4] = [
+            &mut self.speed,
+            &mut self.sfd,
+            &mut self.defect,
+            &mut self.reports,
+        ];
+        match all.into_iter().find(|i| i.topic() == topic) {
+            Some(inbox) => {
+                f(inbox);
+                true
+            }
+            None => false,
+        }
+    }
 }
 
 /// The QoS profile of a table row.
@@ -123,6 +145,7 @@ pub fn create(
             None
         },
         diagnostics: publisher(&mut e, &Topic::DIAGNOSTICS)?,
+        foxglove: None,
     };
     let inboxes = Inboxes {
         speed: inbox(&mut e, &Topic::SPEED_COMMAND)?,

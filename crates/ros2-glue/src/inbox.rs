@@ -74,6 +74,10 @@ pub const MAX_PUBLISHERS: usize = 4096;
 /// Most undecodable samples kept to be matched with the gaps they leave.
 pub const MAX_UNATTRIBUTED: usize = 4096;
 
+/// Most messages from other front ends ([`Inbox::push_cdr`]) waiting for
+/// a poll; beyond, the oldest is superseded (the newest command wins).
+pub const MAX_FOREIGN: usize = 256;
+
 /// A sample as the decoder left it: the message, or why it is not one.
 pub type Checked<M> = Result<M, String>;
 
@@ -242,6 +246,43 @@ impl Track {
     }
 }
 
+/// An inbox as another front end than DDS sees it, whatever its message
+/// type: a client of another protocol hands its messages here.
+pub trait ForeignInbox {
+    /// The topic's name.
+    fn topic(&self) -> &str;
+    /// A message of this topic that came by another way than DDS (named
+    /// by `source`), as ROS 2 CDR with its encapsulation header: decoded
+    /// as a DDS sample is and delivered by the next [`Inbox::poll`], after
+    /// that poll's DDS samples, so that it meets the same judgement as a
+    /// peer's.
+    fn push_cdr(&mut self, source: &str, payload: &[u8]);
+    /// A message of another front end that cannot be used (`reason` names
+    /// it), reported by the next poll.
+    fn push_unreadable(&mut self, reason: String);
+}
+
+impl<M: DeserializeOwned + 'static> ForeignInbox for Inbox<M> {
+    fn topic(&self) -> &str {
+        &self.topic
+    }
+
+    fn push_cdr(&mut self, source: &str, payload: &[u8]) {
+        let inbound = match crate::bag_read::from_cdr::<M>(payload) {
+            Ok(m) => Inbound::Message(m),
+            Err(e) => Inbound::Unreadable(format!(
+                "{} (from {source}): malformed message refused: {e}",
+                self.topic
+            )),
+        };
+        self.push_foreign(inbound);
+    }
+
+    fn push_unreadable(&mut self, reason: String) {
+        self.push_foreign(Inbound::Unreadable(reason));
+    }
+}
+
 /// A command topic read through a best-effort reader, with a reliable one
 /// beside it (see the module documentation).
 pub struct Inbox<M: 'static> {
@@ -251,6 +292,12 @@ pub struct Inbox<M: 'static> {
     publishers: BTreeMap<Gid, Track>,
     unattributed: VecDeque<Instant>,
     timeout: Duration,
+    /// Messages that came by another way than DDS, for the next poll.
+    foreign: VecDeque<Inbound<M>>,
+    /// Foreign messages pushed out of [`MAX_FOREIGN`] since the last poll.
+    foreign_superseded: u64,
+    /// Foreign refusals pushed out of [`MAX_FOREIGN`] since the last poll.
+    foreign_lost_refusals: u64,
 }
 
 impl<M: DeserializeOwned + 'static> Inbox<M> {
@@ -268,6 +315,9 @@ impl<M: DeserializeOwned + 'static> Inbox<M> {
             publishers: BTreeMap::new(),
             unattributed: VecDeque::new(),
             timeout: GAP_TIMEOUT,
+            foreign: VecDeque::new(),
+            foreign_superseded: 0,
+            foreign_lost_refusals: 0,
         }
     }
 
@@ -279,6 +329,17 @@ impl<M: DeserializeOwned + 'static> Inbox<M> {
     /// The reliable reader (for its matched publisher count).
     pub fn reliable(&self) -> &Subscription<Checked<M>> {
         &self.reliable
+    }
+
+    fn push_foreign(&mut self, inbound: Inbound<M>) {
+        if self.foreign.len() >= MAX_FOREIGN {
+            match self.foreign.pop_front() {
+                Some(Inbound::Message(_)) => self.foreign_superseded += 1,
+                Some(Inbound::Unreadable(_)) => self.foreign_lost_refusals += 1,
+                Some(Inbound::Superseded(_)) | None => {}
+            }
+        }
+        self.foreign.push_back(inbound);
     }
 
     /// Take every sample waiting (the newest of each publisher delivered,
@@ -328,6 +389,19 @@ impl<M: DeserializeOwned + 'static> Inbox<M> {
         }
         self.confirm();
         self.report_missing(now, &mut out);
+        out.extend(self.foreign.drain(..));
+        if self.foreign_lost_refusals > 0 {
+            out.push(Inbound::Unreadable(format!(
+                "{}: {} more unreadable message(s) from other front ends (beyond {MAX_FOREIGN} waiting)",
+                self.topic,
+                std::mem::take(&mut self.foreign_lost_refusals)
+            )));
+        }
+        if self.foreign_superseded > 0 {
+            out.push(Inbound::Superseded(std::mem::take(
+                &mut self.foreign_superseded,
+            )));
+        }
         out
     }
 

@@ -25,7 +25,9 @@
 //! - [`bag`] — a rosbag2 MCAP writer (CDR messages, ros2msg schemas,
 //!   `metadata.yaml`); [`bag_read`] — its reader (topics, QoS, messages
 //!   as recorded, CDR decoding); [`replay`] — a bag put back on the graph
-//!   under its recorded names and QoS, paced, with `/clock`.
+//!   under its recorded names and QoS, paced, with `/clock`;
+//! - [`foxglove`] — a Foxglove WebSocket endpoint beside the DDS one (the
+//!   same CDR, `ros2msg` schemas, client publishing, parameters).
 //!
 //! May import no crate of the rig.
 #![warn(missing_docs)]
@@ -34,6 +36,7 @@ pub mod bag;
 pub mod bag_read;
 pub mod console;
 pub mod endpoints;
+pub mod foxglove;
 pub mod inbox;
 pub mod layout;
 pub mod logging;

@@ -18,6 +18,8 @@ use crate::ros_args::Severity;
 /// [attached](Logger::attach).
 pub struct Logger {
     handle: Option<NodeLoggingHandle>,
+    /// A Foxglove endpoint's `/rosout` channel (its tap and index).
+    bridge: Option<(crate::foxglove::Tap, usize)>,
     name: String,
     min: Severity,
     stdout: bool,
@@ -29,6 +31,7 @@ impl Logger {
     pub fn console(name: &str, min: Severity, stdout: bool) -> Self {
         Self {
             handle: None,
+            bridge: None,
             name: name.to_string(),
             min,
             stdout,
@@ -38,6 +41,11 @@ impl Logger {
     /// Also publish on /rosout through `handle`.
     pub fn attach(&mut self, handle: NodeLoggingHandle) {
         self.handle = Some(handle);
+    }
+
+    /// Also publish on a Foxglove endpoint's `/rosout` channel `channel`.
+    pub fn attach_bridge(&mut self, tap: crate::foxglove::Tap, channel: usize) {
+        self.bridge = Some((tap, channel));
     }
 
     /// Whether a line at `sev` would be written anywhere (to skip
@@ -79,6 +87,28 @@ impl Logger {
                 "",
                 at.line(),
             );
+        }
+        if let Some((tap, channel)) = &self.bridge {
+            if tap.wants(*channel) {
+                let now = std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .unwrap_or_default();
+                tap.publish(
+                    *channel,
+                    &crate::foxglove::LogRecord {
+                        stamp: (
+                            i32::try_from(now.as_secs()).unwrap_or(i32::MAX),
+                            now.subsec_nanos(),
+                        ),
+                        level: level as u8,
+                        name: self.name.clone(),
+                        msg: msg.to_string(),
+                        file: at.file().to_string(),
+                        function: String::new(),
+                        line: at.line(),
+                    },
+                );
+            }
         }
     }
 

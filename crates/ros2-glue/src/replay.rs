@@ -21,6 +21,7 @@ use serde::{Serialize, Serializer};
 
 use crate::bag::{self, OfferedQos};
 use crate::bag_read::{Bag, BagTopic};
+use crate::foxglove::{Bridge, ChannelSpec, Tap};
 
 /// Bag time between two `/clock` messages the player adds, ns.
 pub const CLOCK_PERIOD_NS: u64 = 10_000_000;
@@ -144,6 +145,34 @@ pub struct Player {
     names: Vec<String>,
     /// `/clock`, when the bag has none.
     clock: Option<Publisher<RawCdr>>,
+    /// A Foxglove endpoint that is shown what is played: its tap, each
+    /// bag topic's channel, the added `/clock`'s channel.
+    foxglove: Option<(Tap, Vec<Option<usize>>, Option<usize>)>,
+}
+
+/// The Foxglove channels of `bag`: its topics with their recorded schemas,
+/// and the `/clock` a player adds when it has none.
+pub fn channels(bag: &Bag) -> Vec<ChannelSpec> {
+    let mut out: Vec<ChannelSpec> = bag
+        .topics
+        .iter()
+        .map(|t| ChannelSpec {
+            topic: t.name.clone(),
+            type_name: t.type_name.clone(),
+            schema: t.schema.clone(),
+        })
+        .collect();
+    if bag.topic("/clock").is_none() {
+        out.push(ChannelSpec {
+            topic: "/clock".into(),
+            type_name: "rosgraph_msgs/msg/Clock".into(),
+            schema: bag::ros2msg_schema(
+                bag::ROSGRAPH_MSGS_CLOCK,
+                &[("builtin_interfaces/Time", bag::BUILTIN_INTERFACES_TIME)],
+            ),
+        });
+    }
+    out
 }
 
 impl Player {
@@ -174,7 +203,17 @@ impl Player {
             publishers,
             names: bag.topics.iter().map(|t| t.name.clone()).collect(),
             clock,
+            foxglove: None,
         })
+    }
+
+    /// Also show every played message (and the added `/clock`) on
+    /// `bridge`'s channels of the same names ([`channels`]); topics it has
+    /// no channel for are only played.
+    pub fn show_on(&mut self, bridge: &Bridge) {
+        let per_topic = self.names.iter().map(|n| bridge.channel(n)).collect();
+        let clock = self.clock.as_ref().and_then(|_| bridge.channel("/clock"));
+        self.foxglove = Some((bridge.tap(), per_topic, clock));
     }
 
     /// The played topics' names (the bag's, without those left out; not
@@ -216,6 +255,11 @@ impl Player {
             if let Some(clock) = &self.clock {
                 if m.log_time_ns >= next_clock {
                     let c = clock_cdr(m.log_time_ns);
+                    if let Some((tap, _, Some(channel))) = &self.foxglove {
+                        if tap.wants(*channel) {
+                            tap.publish_cdr(*channel, [&[0, 1, 0, 0][..], &c.0].concat());
+                        }
+                    }
                     publish(clock, "/clock", c).await?;
                     stats.clock_added += 1;
                     next_clock = m.log_time_ns + CLOCK_PERIOD_NS;
@@ -230,6 +274,13 @@ impl Player {
                 continue;
             }
             let name = &self.names[m.topic];
+            if let Some((tap, per_topic, _)) = &self.foxglove {
+                if let Some(&Some(channel)) = per_topic.get(m.topic) {
+                    if tap.wants(channel) {
+                        tap.publish_cdr(channel, m.data.clone());
+                    }
+                }
+            }
             publish(publisher, name, RawCdr(m.data[4..].to_vec())).await?;
             *stats.published.entry(name.clone()).or_default() += 1;
             stats.duration_ns = bag_ns;

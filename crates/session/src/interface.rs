@@ -295,6 +295,15 @@ impl MessageType {
         }
     }
 
+    /// The `.msg` text of a `rotor_rig_msgs` type used inside another, by
+    /// `package/Type` (what a schema lists under `MSG:`).
+    pub fn own_definition(name: &str) -> Option<&'static str> {
+        match name {
+            "rotor_rig_msgs/DefectTruth" => Some(include_str!("../../../msg/msg/DefectTruth.msg")),
+            _ => None,
+        }
+    }
+
     /// The package (`rotor_rig_msgs`).
     pub fn package(&self) -> &'static str {
         self.name.split('/').next().unwrap_or(self.name)

@@ -17,6 +17,8 @@ pub(super) const SET_QUEUE: usize = 64;
 pub struct ParameterServer {
     pub(super) store: Arc<Mutex<Store>>,
     pub(super) sets: mpsc::Receiver<SetRequest>,
+    /// The queue's entry, for [`RemoteParameters`].
+    pub(super) sets_in: mpsc::Sender<SetRequest>,
     pub(super) stop: Option<oneshot::Sender<()>>,
     pub(super) thread: Option<std::thread::JoinHandle<()>>,
 }
@@ -36,6 +38,16 @@ impl ParameterServer {
     /// The value of `name` now.
     pub fn get(&self, name: &str) -> Option<ParameterValue> {
         lock(&self.store).entries.get(name).map(|e| e.value.clone())
+    }
+
+    /// A handle that reads and sets these parameters from elsewhere (another
+    /// protocol than the ROS services): its sets go through the same checks
+    /// and the same owner as the services' sets.
+    pub fn remote(&self) -> RemoteParameters {
+        RemoteParameters {
+            store: Arc::clone(&self.store),
+            sets: self.sets_in.clone(),
+        }
     }
 
     /// The owner's own change of a parameter (one that mirrors state which
@@ -90,6 +102,86 @@ impl Drop for ParameterServer {
             let _ = stop.send(());
         }
     }
+}
+
+/// The parameters of a [`ParameterServer`] for another front end than the
+/// ROS services: reads from the store, sets through the descriptors' checks
+/// and then the owner ([`ParameterServer::next_set`]), like a
+/// `set_parameters` call.
+#[derive(Clone)]
+pub struct RemoteParameters {
+    store: Arc<Mutex<Store>>,
+    sets: mpsc::Sender<SetRequest>,
+}
+
+impl RemoteParameters {
+    /// The values of `names` that are declared (every parameter, in name
+    /// order, when `names` is empty).
+    pub fn get(&self, names: &[String]) -> Vec<(String, ParameterValue)> {
+        let s = lock(&self.store);
+        if names.is_empty() {
+            return s
+                .entries
+                .iter()
+                .map(|(n, e)| (n.clone(), e.value.clone()))
+                .collect();
+        }
+        names
+            .iter()
+            .filter_map(|n| s.entries.get(n).map(|e| (n.clone(), e.value.clone())))
+            .collect()
+    }
+
+    /// The declared type of `name` (its value's), if declared.
+    pub fn value_of(&self, name: &str) -> Option<ParameterValue> {
+        lock(&self.store).entries.get(name).map(|e| e.value.clone())
+    }
+
+    /// Set `items` as one `set_parameters` call (each on its own, in
+    /// order); a result per item, once the owner has judged them.
+    pub async fn set(&self, items: Vec<(String, ParameterValue)>) -> Vec<Result<(), String>> {
+        submit_sets(&self.store, &self.sets, items, false).await
+    }
+}
+
+/// Check `items` against the descriptors and hand what passed to the owner;
+/// a result per item, in order (an atomic call with a refusal applies
+/// nothing and reports only the refusal).
+pub(super) async fn submit_sets(
+    store: &Arc<Mutex<Store>>,
+    sets: &mpsc::Sender<SetRequest>,
+    items: Vec<(String, ParameterValue)>,
+    atomic: bool,
+) -> Vec<Result<(), String>> {
+    let n = items.len();
+    let mut results: Vec<Option<Result<(), String>>> = vec![None; n];
+    let mut passed = Vec::new();
+    {
+        let s = lock(store);
+        for (i, (name, value)) in items.into_iter().enumerate() {
+            match s.precheck(&name, &value) {
+                Some(reason) => results[i] = Some(Err(reason)),
+                None => passed.push((i, name, value)),
+            }
+        }
+    }
+    let refused_here = results.iter().any(Option::is_some);
+    if passed.is_empty() || (atomic && refused_here) {
+        return results.into_iter().map(|r| r.unwrap_or(Ok(()))).collect();
+    }
+    let (tx, rx) = oneshot::channel();
+    let request = SetRequest {
+        items: passed,
+        results,
+        atomic,
+        store: Arc::clone(store),
+        reply: tx,
+    };
+    let gone = vec![Err("the node is shutting down".to_string()); n];
+    if sets.send(request).await.is_err() {
+        return gone;
+    }
+    rx.await.unwrap_or(gone)
 }
 
 /// Keep ros2-client's store equal to ours: it publishes the event.

@@ -17,7 +17,7 @@ use ros2_client::{Name, Node, ParameterValue, Server, ServiceMapping, ServiceTyp
 use tokio::sync::{mpsc, oneshot};
 
 use super::replies::{Replies, MAX_WAITING};
-use super::server::SetRequest;
+use super::server::{submit_sets, SetRequest};
 use super::store::{lock, Store};
 use super::ParameterError;
 use crate::logging::LogLimit;
@@ -245,45 +245,12 @@ async fn forward(
     req: SetParametersRequest,
     atomic: bool,
 ) -> (bool, ros2_client::RmwRequestId, Vec<Result<(), String>>) {
-    let n = req.parameter.len();
-    let mut results: Vec<Option<Result<(), String>>> = vec![None; n];
-    let mut items = Vec::new();
-    {
-        let s = lock(store);
-        for (i, p) in req.parameter.into_iter().enumerate() {
-            let value = ParameterValue::from(p.value);
-            match s.precheck(&p.name, &value) {
-                Some(reason) => results[i] = Some(Err(reason)),
-                None => items.push((i, p.name, value)),
-            }
-        }
-    }
-    let refused_here = results.iter().any(Option::is_some);
-    if items.is_empty() || (atomic && refused_here) {
-        let results = results
-            .into_iter()
-            .map(|r| r.unwrap_or(Ok(())))
-            .collect::<Vec<_>>();
-        // An atomic call with a refusal applies nothing: only the refusal
-        // is reported.
-        return (atomic, id, results);
-    }
-    let (tx, rx) = oneshot::channel();
-    let request = SetRequest {
-        items,
-        results,
-        atomic,
-        store: Arc::clone(store),
-        reply: tx,
-    };
-    let gone = vec![Err("the node is shutting down".to_string()); n];
-    if sets.send(request).await.is_err() {
-        return (atomic, id, gone);
-    }
-    match rx.await {
-        Ok(results) => (atomic, id, results),
-        Err(_) => (atomic, id, gone),
-    }
+    let items = req
+        .parameter
+        .into_iter()
+        .map(|p| (p.name, ParameterValue::from(p.value)))
+        .collect();
+    (atomic, id, submit_sets(store, sets, items, atomic).await)
 }
 
 #[cfg(test)]

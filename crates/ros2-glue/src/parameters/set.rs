@@ -108,6 +108,7 @@ impl ParameterSet {
         }));
         let servers = Servers::create(node)?;
         let (set_tx, set_rx) = mpsc::channel(SET_QUEUE);
+        let set_tx_owner = set_tx.clone();
         let (stop_tx, stop_rx) = oneshot::channel();
         // A thread of its own: the endpoints are Send but not Sync, and the
         // reading services then answer even while the owner's runtime is
@@ -124,6 +125,7 @@ impl ParameterSet {
         Ok(ParameterServer {
             store,
             sets: set_rx,
+            sets_in: set_tx_owner,
             stop: Some(stop_tx),
             thread: Some(thread),
         })
