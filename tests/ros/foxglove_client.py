@@ -25,7 +25,8 @@ class FoxgloveClient:
         deadline = time.monotonic() + timeout
         while True:
             try:
-                self.ws = connect(url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=5)
+                # legacy=True: a connection held beyond one block (websockets >= 17 asks to say so).
+                self.ws = connect(url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=5, legacy=True)
                 break
             except OSError:
                 if time.monotonic() > deadline:

@@ -37,7 +37,7 @@ class DevTools:
     """One page over the DevTools protocol."""
 
     def __init__(self, ws_url: str):
-        self.ws = connect(ws_url, max_size=None, open_timeout=10)
+        self.ws = connect(ws_url, max_size=None, open_timeout=10, legacy=True)
         self.next = 0
 
     def call(self, method: str, **params):
