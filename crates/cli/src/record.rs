@@ -18,11 +18,11 @@ use std::time::Instant;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use ros2_glue::bag::{
-    self, BagError, BagOptions, BagSummary, BagWriter, OfferedQos, TopicId, TopicSpec,
+    self, BagError, BagOptions, BagSummary, BagWriter, Durability, OfferedQos, TopicId, TopicSpec,
 };
 use ros2_glue::ros_args::checked_namespace;
-use rotor_measurement::Quantity;
-use rotor_scenario::Scenario;
+use rotor_measurement::SensorSet;
+use rotor_scenario::{GroundTruth, Scenario};
 use rotor_session::diagnosis::RigTruth;
 use rotor_session::interface::{Clock, MessageType, RigState, SampleBlock, Topic, TopicQos};
 use rotor_session::session::{Outputs, RigSession};
@@ -79,6 +79,10 @@ pub fn schema(topic: &Topic) -> Result<String, String> {
 pub fn qos(topic: &Topic) -> OfferedQos {
     match topic.qos {
         TopicQos::Reliable(depth) => OfferedQos::reliable(depth),
+        TopicQos::ReliableTransientLocal(depth) => OfferedQos {
+            durability: Durability::TransientLocal,
+            ..OfferedQos::reliable(depth)
+        },
         TopicQos::SensorData => OfferedQos::best_effort(TopicQos::SensorData.depth()),
     }
 }
@@ -113,7 +117,7 @@ impl BagSink {
 }
 
 impl Outputs for BagSink {
-    fn block(&mut self, topic: &'static Topic, _quantity: Quantity, msg: SampleBlock) {
+    fn block(&mut self, topic: &'static Topic, _set: &'static SensorSet, msg: SampleBlock) {
         self.write(topic, msg.header.stamp.to_nanos(), &msg);
     }
     fn state(&mut self, msg: RigState) {
@@ -155,6 +159,8 @@ pub struct Recorded {
     pub steps: u64,
     /// Simulated time (s) at which SIGINT or SIGTERM stopped it, if one did.
     pub interrupted_at_s: Option<f64>,
+    /// The ground truth after the last step.
+    pub truth: GroundTruth,
 }
 
 /// A recording that failed.
@@ -250,6 +256,7 @@ pub fn record_bag(
         summary,
         steps: done,
         interrupted_at_s,
+        truth: GroundTruth::of(session.sim()),
     })
 }
 
