@@ -423,6 +423,32 @@ pub fn order_tracked_envelope_spectrum(
     Ok(tracked.order_spectrum()?)
 }
 
+/// The pulse times of a keyphasor channel: `samples` at `sample_rate_hz`,
+/// the first at `start_s`, each pulse rising through `level` and falling
+/// back through it; a pulse's time is the mean of its two crossings, each
+/// interpolated linearly between the samples around it (exact for a pulse
+/// with straight, symmetric flanks, such as the rig's triangle at half its
+/// height, 0.5). A pulse cut by the start or the end of the record is left out.
+pub fn pulse_times(samples: &[f64], sample_rate_hz: f64, start_s: f64, level: f64) -> Vec<f64> {
+    let crossing = |k: usize| {
+        let (a, b) = (samples[k - 1], samples[k]);
+        start_s + (k as f64 - 1.0 + (level - a) / (b - a)) / sample_rate_hz
+    };
+    let mut times = Vec::new();
+    let mut rising = None;
+    for k in 1..samples.len() {
+        let (before, now) = (samples[k - 1] >= level, samples[k] >= level);
+        if !before && now {
+            rising = Some(crossing(k));
+        } else if before && !now {
+            if let Some(r) = rising.take() {
+                times.push(0.5 * (r + crossing(k)));
+            }
+        }
+    }
+    times
+}
+
 /// The instants a shaft turning by `angle_at` (rad, unwrapped, increasing)
 /// passes each multiple of 2π, from samples of it every `dt_s` from
 /// `start_s`, linearly between samples: what a keyphasor with a mark at
@@ -444,6 +470,27 @@ pub fn pulses_from_angles(angles: &[f64], start_s: f64, dt_s: f64) -> Vec<f64> {
 mod tests {
     use super::*;
     use std::f64::consts::TAU;
+
+    #[test]
+    fn a_symmetric_pulse_is_timed_at_its_peak_between_samples() {
+        // Triangles of half-width 7.3 samples peaking at 20.4, 61.9 and
+        // 103.15 samples (not on a sample), sampled at 1 kHz from 2 s; one
+        // cut by the record's end is not a pulse.
+        let peaks = [20.4, 61.9, 103.15, 139.0];
+        let v: Vec<f64> = (0..140)
+            .map(|k| {
+                peaks
+                    .iter()
+                    .map(|p| (1.0 - (k as f64 - p).abs() / 7.3).max(0.0))
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        let t = pulse_times(&v, 1_000.0, 2.0, 0.5);
+        assert_eq!(t.len(), 3, "{t:?}");
+        for (got, p) in t.iter().zip(peaks) {
+            assert!((got - (2.0 + p / 1_000.0)).abs() < 1e-12, "{got} vs {p}");
+        }
+    }
 
     /// A run-up at constant acceleration: revolutions(t) = f0·t + a·t²/2.
     fn runup(f0: f64, a: f64, t: f64) -> f64 {

@@ -10,12 +10,16 @@
 //! LP, from both keyphasors): the rollers pass the inner ring's defect
 //! Nb·ro/(ri + ro) times a turn of it, whereas over the LP shaft alone the
 //! order wanders with the HP speed's own fluctuation, amplified by
-//! λ/(λ − 1) = 4.6 (printed, not held). The pulses are what a keyphasor
-//! measures: the instants a shaft's angle passes each turn. Run with
+//! λ/(λ − 1) = 4.6 (printed, not held). The pulses are read from the
+//! rig's keyphasor channels (`/rig/keyphasor`, with `lab`'s timing
+//! jitter), checked against the instants the shafts' angles pass each
+//! turn. Run with
 //! `-- --nocapture` for the figures per channel (README "Varying speed").
 
 use rotor_analysis::band::squared_envelope_spectrum;
-use rotor_analysis::order::{order_tracked_envelope_spectrum, pulses_from_angles, ShaftAngle};
+use rotor_analysis::order::{
+    order_tracked_envelope_spectrum, pulse_times, pulses_from_angles, ShaftAngle,
+};
 use rotor_analysis::procedure::{height_over_floor_db, FLOOR_EXCLUDE_HZ, FLOOR_SPAN_HZ};
 use rotor_scenario::GroundTruth;
 
@@ -52,6 +56,7 @@ fn run(scenario: &str, settle: f64) -> Run {
         rollers: setup.rig.bearing.rollers,
     };
     let (mut angles, mut angles_from) = ([Vec::new(), Vec::new()], f64::NAN);
+    let mut keyphasor: [Vec<f64>; 2] = Default::default();
     while !runner.finished(&sim) {
         runner.step(&mut sim).unwrap();
         let frame = bank.push(sim.last_step_start(), sim.rig());
@@ -76,9 +81,30 @@ fn run(scenario: &str, settle: f64) -> Run {
                     out.signals[2 * housing + axis].push(*v);
                 }
             }
+            for (rotor, v) in frame.keyphasor.iter().enumerate() {
+                keyphasor[rotor].push(*v);
+            }
         }
     }
-    out.pulses = angles.map(|a| pulses_from_angles(&a, angles_from, sim.dt()));
+    // The pulses as a diagnosis method gets them: read from the keyphasor
+    // channels (with `lab`'s timing jitter). They must be the shaft's own
+    // turns to within that jitter.
+    let rate = out.sample_rate_hz;
+    out.pulses = keyphasor.map(|v| pulse_times(&v, rate, out.start_s, 0.5));
+    let exact = angles.map(|a| pulses_from_angles(&a, angles_from, sim.dt()));
+    for (read, exact) in out.pulses.iter().zip(&exact) {
+        let first = exact.partition_point(|t| *t < read[0] - 1e-3);
+        let worst = read
+            .iter()
+            .zip(&exact[first..])
+            .map(|(r, e)| (r - e).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            read.len() > 100 && worst < 20e-6,
+            "{} pulses, worst {worst} s",
+            read.len()
+        );
+    }
     out
 }
 
