@@ -133,6 +133,18 @@ class FoxgloveClient:
         assert self.pump(timeout, lambda: rid in self.parameters), "no parameterValues"
         return {p["name"]: p.get("value") for p in self.parameters.pop(rid)}
 
+    def subscribe_parameters(self, names: list[str]) -> None:
+        self.ws.send(json.dumps({"op": "subscribeParameterUpdates", "parameterNames": names}))
+
+    def pushed_parameters(self, name: str, timeout: float = 10.0):
+        """The value of `name` in the next update the server pushes unasked
+        (a parameterValues without a request id), or None if none comes."""
+        def pushed():
+            return any(p["name"] == name for p in self.parameters.get("", []))
+        if not self.pump(timeout, pushed):
+            return None
+        return {p["name"]: p.get("value") for p in self.parameters.pop("")}[name]
+
     def set_parameters(self, values: dict, timeout: float = 10.0) -> dict:
         rid = f"set{next(self._ids)}"
         params = [{"name": k, "value": v} for k, v in values.items()]

@@ -128,9 +128,13 @@ def test_every_topic_decodes_from_its_schema_and_a_client_command_moves_the_rig(
         # A read-only one stays, with the node's reason as a status.
         assert fox.set_parameters({"bearing.rollers": 9}) == {"bearing.rollers": 8}
         assert fox.pump(5, lambda: any("read-only while running" in s["message"] for s in fox.statuses))
-        # A damper switch is the same command as sfd_enable.
+        # A damper switch is the same command as sfd_enable; a client
+        # subscribed to it is sent the change unasked.
+        fox.subscribe_parameters(["dampers.lp_front.enabled"])
+        time.sleep(0.2)
         assert fox.set_parameters({"dampers.lp_front.enabled": True}) == {"dampers.lp_front.enabled": True}
         latest_state(ros, st, lambda s: list(s.sfd_enabled) == [True, False, False])
+        assert fox.pushed_parameters("dampers.lp_front.enabled") is True
     finally:
         fox.close()
 

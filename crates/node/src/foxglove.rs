@@ -167,6 +167,9 @@ impl Foxglove {
     /// next take, as a DDS peer's); a message for a topic without inbox is
     /// logged.
     pub fn deliver(&self, inboxes: &mut Inboxes, log: &Logger) {
+        // The other way: what changed since the last tick, to the
+        // clients subscribed to it.
+        self.bridge.push_parameter_changes();
         for m in self.bridge.take_client_messages() {
             let delivered = inboxes.with_topic(&m.topic, |inbox| match &m.payload {
                 Ok(cdr) => inbox.push_cdr(&m.source, cdr),

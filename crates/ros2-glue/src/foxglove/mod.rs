@@ -206,6 +206,8 @@ pub struct Bridge {
     topics: Vec<String>,
     tap: Tap,
     inbox: Receiver<ClientMessage>,
+    /// The parameter store's changes, for the clients subscribed to them.
+    parameter_changes: Option<Receiver<(String, ros2_client::ParameterValue)>>,
     counters: Arc<Counters>,
     feeder: Option<std::thread::JoinHandle<()>>,
     port: u16,
@@ -262,6 +264,7 @@ impl Bridge {
             port: config.port,
             reason,
         };
+        let parameter_changes = parameters.as_ref().map(|remote| remote.watch());
         if let Some(remote) = parameters {
             // Sets are answered by tasks on the caller's runtime.
             let runtime = tokio::runtime::Handle::try_current()
@@ -303,6 +306,7 @@ impl Bridge {
                 counters: Arc::clone(&counters),
             },
             inbox,
+            parameter_changes,
             counters,
             feeder: Some(feeder),
             port,
@@ -328,6 +332,23 @@ impl Bridge {
     /// Every client message waiting, in arrival order.
     pub fn take_client_messages(&self) -> Vec<ClientMessage> {
         self.inbox.try_iter().take(CLIENT_INBOX).collect()
+    }
+
+    /// Send the parameter changes made since the last call (by any front
+    /// end, or by the node itself) to the clients subscribed to them; the
+    /// server filters by subscription.
+    pub fn push_parameter_changes(&self) {
+        let (Some(changes), Some(handle)) = (&self.parameter_changes, &self.handle) else {
+            return;
+        };
+        let changed: Vec<_> = changes
+            .try_iter()
+            .take(crate::parameters::WATCH_QUEUE)
+            .map(|(name, value)| parameters::to_protocol(name, value))
+            .collect();
+        if !changed.is_empty() {
+            handle.publish_parameter_values(changed);
+        }
     }
 
     /// The counters now.

@@ -36,7 +36,7 @@ pub mod set;
 mod store;
 
 pub use descriptor::{Declaration, Descriptor, Range};
-pub use server::{ParameterServer, RemoteParameters, SetRequest};
+pub use server::{ParameterServer, RemoteParameters, SetRequest, WATCH_QUEUE};
 pub use set::ParameterSet;
 pub use store::ReadOnlyReason;
 

@@ -1,6 +1,7 @@
 //! The owner's side of the services: the sets to judge and answer, and its
 //! own updates of the values it shows.
 
+use std::sync::mpsc::{sync_channel, Receiver};
 use std::sync::{Arc, Mutex};
 
 use ros2_client::{Node, ParameterValue};
@@ -8,6 +9,9 @@ use tokio::sync::{mpsc, oneshot};
 
 use super::store::{lock, same_type, type_name, Store};
 use super::{ParameterError, ParameterOwner};
+
+/// Changes waiting for one [`RemoteParameters::watch`]er.
+pub const WATCH_QUEUE: usize = 256;
 
 /// Sets waiting for the owner; beyond this the service task waits (it
 /// keeps reading, so nothing is lost, only delayed).
@@ -77,6 +81,7 @@ impl ParameterServer {
                 return Ok(false);
             }
             e.value = value.clone();
+            s.changed(name, &value);
         }
         mirror(node, name, value);
         Ok(true)
@@ -135,6 +140,15 @@ impl RemoteParameters {
     /// The declared type of `name` (its value's), if declared.
     pub fn value_of(&self, name: &str) -> Option<ParameterValue> {
         lock(&self.store).entries.get(name).map(|e| e.value.clone())
+    }
+
+    /// Every change of a value from now on, by a set or by the owner's
+    /// [update](ParameterServer::update), as (name, new value); at most
+    /// [`WATCH_QUEUE`] waiting (further changes are missed until it is read).
+    pub fn watch(&self) -> Receiver<(String, ParameterValue)> {
+        let (tx, rx) = sync_channel(WATCH_QUEUE);
+        lock(&self.store).watchers.push(tx);
+        rx
     }
 
     /// Set `items` as one `set_parameters` call (each on its own, in
@@ -268,8 +282,12 @@ impl SetRequest {
     }
 
     fn store_value(&self, node: &Node, name: &str, value: ParameterValue) {
-        if let Some(e) = lock(&self.store).entries.get_mut(name) {
-            e.value = value.clone();
+        {
+            let mut s = lock(&self.store);
+            if let Some(e) = s.entries.get_mut(name) {
+                e.value = value.clone();
+                s.changed(name, &value);
+            }
         }
         mirror(node, name, value);
     }

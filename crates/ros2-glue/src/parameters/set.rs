@@ -105,6 +105,7 @@ impl ParameterSet {
         let store = Arc::new(Mutex::new(Store {
             entries,
             read_only_reason: self.read_only_reason,
+            watchers: Vec::new(),
         }));
         let servers = Servers::create(node)?;
         let (set_tx, set_rx) = mpsc::channel(SET_QUEUE);

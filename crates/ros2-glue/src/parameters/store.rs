@@ -3,6 +3,7 @@
 //! set.
 
 use std::collections::BTreeMap;
+use std::sync::mpsc::{SyncSender, TrySendError};
 use std::sync::{Mutex, MutexGuard};
 
 use ros2_client::parameters::raw;
@@ -41,9 +42,23 @@ pub type ReadOnlyReason = dyn Fn(&str, &ParameterValue) -> String + Send + Sync;
 pub(super) struct Store {
     pub(super) entries: BTreeMap<String, Entry>,
     pub(super) read_only_reason: Box<ReadOnlyReason>,
+    /// Who is told of each change ([`super::RemoteParameters::watch`]).
+    pub(super) watchers: Vec<SyncSender<(String, ParameterValue)>>,
 }
 
 impl Store {
+    /// Tell the watchers that `name` is now `value`. A watcher that is
+    /// gone is forgotten; one whose queue is full misses this change (a
+    /// viewer reads the value again), so a slow watcher never holds a set.
+    pub(super) fn changed(&mut self, name: &str, value: &ParameterValue) {
+        self.watchers.retain(|w| {
+            !matches!(
+                w.try_send((name.to_string(), value.clone())),
+                Err(TrySendError::Disconnected(_))
+            )
+        });
+    }
+
     /// The descriptors' verdict on one set: `None` when it may go to the
     /// owner.
     pub(super) fn precheck(&self, name: &str, value: &ParameterValue) -> Option<String> {
@@ -182,6 +197,7 @@ mod tests {
         Store {
             entries,
             read_only_reason: Box::new(|n, _| format!("{n} is read-only")),
+            watchers: Vec::new(),
         }
     }
 
