@@ -8,50 +8,9 @@
 //! `-- --nocapture` for the figures per channel.
 
 use rotor_analysis::procedure::{full_procedure, plain_height_db};
-use rotor_measurement::sensors::SensorBank;
-use rotor_model::sim::Simulation;
-use rotor_scenario::GroundTruth;
-use rotor_session::RigSetup;
 
 mod common;
-use common::HOUSING_CHANNELS as CHANNELS;
-
-/// The six housing accelerometer signals of preset `defect` with
-/// `overrides`, their sample rate and the truth at the end.
-fn housing_signals(overrides: &[(&str, &str)]) -> ([Vec<f64>; 6], f64, GroundTruth) {
-    let over: Vec<(String, String)> = overrides
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect();
-    let setup = RigSetup::preset("defect", &over).unwrap();
-    let mut sim = Simulation::new(&setup.rig);
-    let mut bank = SensorBank::new(
-        setup.rig.solver.time_step,
-        &setup.acquisition,
-        &setup.sensors,
-        &setup.rig,
-    )
-    .unwrap();
-    let fs = bank.sample_rate_hz();
-    let settle = sim.steps_for(1.0);
-    let samples = (4.0 * fs).round() as usize;
-    let mut signals: [Vec<f64>; 6] = Default::default();
-    let mut step = 0;
-    while signals[0].len() < samples {
-        sim.step().unwrap();
-        step += 1;
-        if let Some(frame) = bank.push(sim.last_step_start(), sim.rig()) {
-            if step > settle {
-                for (housing, axes) in frame.accel.iter().enumerate() {
-                    for (axis, v) in axes.iter().enumerate() {
-                        signals[2 * housing + axis].push(*v);
-                    }
-                }
-            }
-        }
-    }
-    (signals, fs, GroundTruth::of(&sim))
-}
+use common::{housing_signals, HOUSING_CHANNELS as CHANNELS};
 
 #[test]
 fn engine_hides_fi_from_the_plain_envelope_and_not_from_the_full_procedure() {

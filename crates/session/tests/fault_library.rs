@@ -8,42 +8,22 @@
 
 use rotor_analysis::envelope::envelope_spectrum;
 use rotor_analysis::spectrum::Spectrum;
-use rotor_measurement::sensors::SensorBank;
 use rotor_model::sim::Simulation;
 use rotor_session::RigSetup;
 use std::f64::consts::TAU;
 
+mod common;
+use common::{housing_signals, HOUSING_CHANNELS};
+
 /// The envelope spectrum of preset `defect` with `overrides` (dotted keys,
 /// as `--set` gives them), as `rotor-rig envelope --duration 4` computes it.
 pub fn housing_envelope(overrides: &[(&str, &str)]) -> Spectrum {
-    let over: Vec<(String, String)> = overrides
+    let (signals, fs, _) = housing_signals(overrides);
+    let lp_rear_y = HOUSING_CHANNELS
         .iter()
-        .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect();
-    let setup = RigSetup::preset("defect", &over).unwrap();
-    let mut sim = Simulation::new(&setup.rig);
-    let mut bank = SensorBank::new(
-        setup.rig.solver.time_step,
-        &setup.acquisition,
-        &setup.sensors,
-        &setup.rig,
-    )
-    .unwrap();
-    let fs = bank.sample_rate_hz();
-    let settle = sim.steps_for(1.0);
-    let samples = (4.0 * fs).round() as usize;
-    let mut signal = Vec::with_capacity(samples);
-    let mut step = 0;
-    while signal.len() < samples {
-        sim.step().unwrap();
-        step += 1;
-        if let Some(frame) = bank.push(sim.last_step_start(), sim.rig()) {
-            if step > settle {
-                signal.push(frame.accel[1][1]);
-            }
-        }
-    }
-    envelope_spectrum(&signal, fs, (4_000.0, 6_000.0)).unwrap()
+        .position(|c| *c == "lp_rear y")
+        .unwrap();
+    envelope_spectrum(&signals[lp_rear_y], fs, (4_000.0, 6_000.0)).unwrap()
 }
 
 /// A line's height over its local floor, dB: its amplitude over the median
