@@ -76,26 +76,11 @@ fn keyphasor(blocks: &[Block], c: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The pulse times of samples `v` (sample k at k/FS): the mean of each
-/// pulse's rising and falling half-height crossings, each interpolated
-/// linearly between the two samples around it.
+/// The pulse times of a keyphasor record `v` (sample k at k/FS): the
+/// analysis' own reading (`rotor_analysis::order::pulse_times`), at the
+/// triangle's half height.
 fn pulse_times(v: &[f64]) -> Vec<f64> {
-    let crossing = |k: usize| {
-        let (a, b) = (v[k - 1], v[k]);
-        (k as f64 - 1.0 + (0.5 - a) / (b - a)) / FS
-    };
-    let mut times = Vec::new();
-    let mut rising = None;
-    for k in 1..v.len() {
-        if v[k - 1] < 0.5 && v[k] >= 0.5 {
-            rising = Some(crossing(k));
-        } else if v[k - 1] >= 0.5 && v[k] < 0.5 {
-            if let Some(r) = rising.take() {
-                times.push(0.5 * (r + crossing(k)));
-            }
-        }
-    }
-    times
+    rotor_analysis::order::pulse_times(v, FS, 0.0, 0.5)
 }
 
 /// Revolution n's instant of the closed form: ½·α·t² + ω0·t = 2πn.

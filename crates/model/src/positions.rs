@@ -8,7 +8,9 @@
 //! node's parameters, diagnostics and the CLI's `--sfd` names) derives from
 //! that list, in table order.
 //!
-//! Adding a position is a row here and its sections in a preset.
+//! Adding a position is a row here (its name, rotor, axial place, the next
+//! unused stream slot) and its sections in a preset (ARCHITECTURE.md,
+//! "Adding a support position").
 
 use std::fmt;
 use std::ops::{Deref, DerefMut};
@@ -26,8 +28,9 @@ use crate::rig::Rotor;
 pub const MAX_SUPPORTS: usize = 6;
 
 /// The noise streams (of `sensors.seed`) of the sensors on a position's
-/// housing, x then y. Fixed per row, so that adding a row renumbers no
-/// other channel's stream.
+/// housing, x then y: [`PositionStreams::slot`] of the row's own slot
+/// number, so that adding, removing or moving a row renumbers no other
+/// channel's stream.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PositionStreams {
     /// The displacement probe pair at the support point.
@@ -43,6 +46,57 @@ pub struct PositionStreams {
     pub environment: [u64; 2],
 }
 
+/// The first four slots' streams, numbered before the rule of
+/// [`PositionStreams::slot`] (every recorded bag has them): the three
+/// supports of the presets interleaved, `hp_rear` at the next free numbers.
+const NUMBERED_SLOTS: [PositionStreams; 4] = [
+    PositionStreams::pairs(4, 10, 64, 0),
+    PositionStreams::pairs(6, 12, 66, 2),
+    PositionStreams::pairs(8, 14, 68, 4),
+    PositionStreams::pairs(16, 18, 72, 7),
+];
+
+/// Slots from [`NUMBERED_SLOTS`]'s end on take a block of
+/// [`STREAMS_PER_SLOT`] streams each from here (past every stream numbered
+/// before: disc probes 0–3, keyphasors 20 and 21, the slots' 4–19 and
+/// 64–73), and their environment keys two by two from
+/// [`FIRST_FREE_ENVIRONMENT_KEY`] (key 6 is the constants shared by all
+/// channels).
+const FIRST_FREE_STREAM: u64 = 100;
+const STREAMS_PER_SLOT: u64 = 6;
+const FIRST_FREE_ENVIRONMENT_KEY: u64 = 9;
+
+/// Most slots: the streams stay below the environment's unplaced channels'
+/// (2000 on) and its keys below its own-phase keys (1000 on).
+pub const MAX_SLOTS: u8 = 64;
+
+impl PositionStreams {
+    /// The x/y pairs starting at these streams and environment key.
+    const fn pairs(probe: u64, accelerometer: u64, flow: u64, environment: u64) -> Self {
+        Self {
+            probe: [probe, probe + 1],
+            accelerometer: [accelerometer, accelerometer + 1],
+            flow: [flow, flow + 1],
+            environment: [environment, environment + 1],
+        }
+    }
+
+    /// The streams of stream slot `slot` (a row's own number, unique in
+    /// the table, below [`MAX_SLOTS`]; a const table checks the bound at
+    /// compile time): slots 0–3 keep their numbers of before the rule
+    /// (bags stay byte-identical), later slots a block each.
+    pub const fn slot(slot: u8) -> Self {
+        assert!(slot < MAX_SLOTS, "a stream slot at or past MAX_SLOTS");
+        let s = slot as usize;
+        if s < NUMBERED_SLOTS.len() {
+            return NUMBERED_SLOTS[s];
+        }
+        let n = (s - NUMBERED_SLOTS.len()) as u64;
+        let base = FIRST_FREE_STREAM + STREAMS_PER_SLOT * n;
+        Self::pairs(base, base + 2, base + 4, FIRST_FREE_ENVIRONMENT_KEY + 2 * n)
+    }
+}
+
 /// One row of the position table.
 #[derive(Debug, Clone, Copy)]
 pub struct SupportPosition {
@@ -56,7 +110,9 @@ pub struct SupportPosition {
     /// rig file's geometry (PHYSICS.md §1); `None`: the support's own
     /// `axial` key gives it.
     pub axial_from_geometry: Option<fn(&Geometry) -> f64>,
-    /// Its sensors' noise streams.
+    /// Its sensors' noise streams: `PositionStreams::slot(N)`, N the row's
+    /// own stream slot (a new row takes the next unused one; a slot is
+    /// never reused nor changed, or the bags recorded with it change).
     pub streams: PositionStreams,
     /// What the docs call it.
     pub description: &'static str,
@@ -78,54 +134,35 @@ impl SupportPosition {
 
 /// Every support position a rig file may use, in support order. The disc
 /// probes take noise streams 0–3, the environment's shared streams 70 and
-/// 71, the keyphasors 20 and 21; the streams of a row are its own.
+/// 71, the keyphasors 20 and 21; the streams of a row derive from its
+/// stream slot alone, so a row may be added anywhere.
 pub const POSITIONS: [SupportPosition; 4] = [
     SupportPosition {
         name: "lp_front",
         rotor: Rotor::Lp,
         axial_from_geometry: Some(|g| g.l1),
-        streams: PositionStreams {
-            probe: [4, 5],
-            accelerometer: [10, 11],
-            flow: [64, 65],
-            environment: [0, 1],
-        },
+        streams: PositionStreams::slot(0),
         description: "support 1, LP front",
     },
     SupportPosition {
         name: "lp_rear",
         rotor: Rotor::Lp,
         axial_from_geometry: Some(|g| -g.l2),
-        streams: PositionStreams {
-            probe: [6, 7],
-            accelerometer: [12, 13],
-            flow: [66, 67],
-            environment: [2, 3],
-        },
+        streams: PositionStreams::slot(1),
         description: "support 2, LP rear",
     },
     SupportPosition {
         name: "hp_front",
         rotor: Rotor::Hp,
         axial_from_geometry: Some(|g| g.l3),
-        streams: PositionStreams {
-            probe: [8, 9],
-            accelerometer: [14, 15],
-            flow: [68, 69],
-            environment: [4, 5],
-        },
+        streams: PositionStreams::slot(2),
         description: "support 3, HP front",
     },
     SupportPosition {
         name: "hp_rear",
         rotor: Rotor::Hp,
         axial_from_geometry: None,
-        streams: PositionStreams {
-            probe: [16, 17],
-            accelerometer: [18, 19],
-            flow: [72, 73],
-            environment: [7, 8],
-        },
+        streams: PositionStreams::slot(3),
         description: "an HP rear support (its `axial` in the rig file)",
     },
 ];
@@ -459,6 +496,60 @@ mod tests {
         sorted.sort_unstable();
         sorted.dedup();
         assert_eq!(sorted.len(), streams.len(), "a noise stream twice");
+    }
+
+    /// The streams every recorded bag has (docs/ROS.md, "Sensors"): the
+    /// presets' three supports interleaved, `hp_rear` at 16–19 (the
+    /// four-support bags), each environment key pair its own.
+    #[test]
+    fn the_numbered_rows_keep_their_streams() {
+        let streams = |name: &str| position(name).unwrap().streams;
+        let expect = |probe, accelerometer, flow, environment| PositionStreams {
+            probe,
+            accelerometer,
+            flow,
+            environment,
+        };
+        assert_eq!(
+            streams("lp_front"),
+            expect([4, 5], [10, 11], [64, 65], [0, 1])
+        );
+        assert_eq!(
+            streams("lp_rear"),
+            expect([6, 7], [12, 13], [66, 67], [2, 3])
+        );
+        assert_eq!(
+            streams("hp_front"),
+            expect([8, 9], [14, 15], [68, 69], [4, 5])
+        );
+        assert_eq!(
+            streams("hp_rear"),
+            expect([16, 17], [18, 19], [72, 73], [7, 8])
+        );
+    }
+
+    /// Every slot a row may take draws streams and keys of its own, none
+    /// of the disc probes', keyphasors' or the environment's shared ones.
+    #[test]
+    fn every_slot_has_streams_of_its_own() {
+        let mut streams: Vec<u64> = vec![0, 1, 2, 3, 20, 21, 70, 71];
+        let mut keys = vec![6];
+        for slot in 0..MAX_SLOTS {
+            let p = PositionStreams::slot(slot);
+            streams.extend(p.probe.iter().chain(&p.accelerometer).chain(&p.flow));
+            keys.extend(p.environment);
+        }
+        let n = (streams.len(), keys.len());
+        streams.sort_unstable();
+        streams.dedup();
+        keys.sort_unstable();
+        keys.dedup();
+        assert_eq!((streams.len(), keys.len()), n, "a stream or key twice");
+        assert!(
+            *streams.last().unwrap() < 2000,
+            "into the unplaced channels' streams"
+        );
+        assert!(*keys.last().unwrap() < 1000, "into the own-phase keys");
     }
 
     #[test]
