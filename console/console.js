@@ -1,5 +1,6 @@
-// The rig console: live orbits, spectra, a waterfall, the state and the
-// detector's score from the rig's Foxglove endpoint, and its commands
+// The rig console: live orbits, spectra, a waterfall, the state, the ground
+// truth (/rig/truth: the fault and its lines) and the detector's score from
+// the rig's Foxglove endpoint, and its commands
 // (speed, dampers, a fault) sent back through it. Everything is decoded from
 // the advertised ros2msg schemas (ros2msg.js); plots are plain canvas.
 "use strict";
@@ -14,6 +15,7 @@ const LOCATIONS = ["inner ring", "outer ring", "roller"];
 
 const rig = {
   state: null,
+  truth: null, // the latest RigTruth: the defects and the bearing's lines
   score: null,
   rate: 0,
   names: { displacement: [], acceleration: [] },
@@ -22,7 +24,7 @@ const rig = {
   pendingDampers: 0, // wall ms until which the switches show the user's choice
 };
 // What the browser test reads (and a curious user in the devtools).
-globalThis.consoleStatus = { blocks: 0, states: 0, frames: 0, orbitPoints: 0, markers: [], sent: [], errors: [] };
+globalThis.consoleStatus = { blocks: 0, states: 0, truths: 0, frames: 0, orbitPoints: 0, markers: [], sent: [], errors: [] };
 
 const $ = (id) => document.getElementById(id);
 
@@ -35,7 +37,7 @@ const client = new FoxgloveClient(URL_WS, {
   open: () => { $("link").textContent = `connected to ${URL_WS}`; $("link").className = "up"; },
   close: () => { $("link").textContent = `not connected (${URL_WS})`; $("link").className = "down"; },
   serverInfo: (info) => { $("server").textContent = info.name; },
-  wants: (topic) => /\/(displacement|acceleration|state|score)$/.test(topic),
+  wants: (topic) => /\/(displacement|acceleration|state|truth|score)$/.test(topic),
   status: (text) => { log(text); consoleStatus.errors.push(text); },
   message: onMessage,
 });
@@ -44,6 +46,7 @@ function onMessage(topic, msg) {
   const kind = topic.split("/").pop();
   if (kind === "displacement" || kind === "acceleration") onBlock(kind, msg);
   else if (kind === "state") onState(msg);
+  else if (kind === "truth") { consoleStatus.truths++; rig.truth = msg; }
   else if (kind === "score") rig.score = msg;
 }
 
@@ -183,17 +186,22 @@ function drawOrbit(id, prefix) {
   return x.length;
 }
 
+/** The first defect of the latest truth, or null (healthy, or no truth yet). */
+function firstDefect() {
+  return rig.truth && rig.truth.defects.length > 0 ? rig.truth.defects[0] : null;
+}
+
 /** The characteristic lines to mark: [frequency, label, color]. */
 function lines(envelopeSpectrum) {
-  const s = rig.state;
+  const s = rig.state, defect = firstDefect();
   if (!s) return [];
   const out = [];
   if (!envelopeSpectrum) {
     out.push([s.lp_freq_hz, "LP 1×", COLORS.lp], [s.hp_freq_hz, "HP 1×", COLORS.hp]);
   }
-  if (s.defect_present && s.defect_freq_hz > 0) {
-    const name = LOCATIONS[s.defect_location] || "defect";
-    for (let k = 1; k <= 3; k++) out.push([k * s.defect_freq_hz, `${name} ${k}×`, COLORS.fault]);
+  if (defect && defect.line_hz > 0) {
+    const name = LOCATIONS[defect.location] || "defect";
+    for (let k = 1; k <= 3; k++) out.push([k * defect.line_hz, `${name} ${k}×`, COLORS.fault]);
   }
   return out.filter(([f]) => f > 0 && f < F_MAX);
 }
@@ -274,11 +282,11 @@ function showTable(id, rows) {
 }
 
 function showState() {
-  const s = rig.state;
+  const s = rig.state, t = rig.truth, defect = firstDefect();
   if (!s) return;
-  const fault = s.defect_present
-    ? `${LOCATIONS[s.defect_location]}, ${(s.defect_depth_m * 1e6).toFixed(1)} µm × ${(s.defect_length_m * 1e3).toFixed(2)} mm`
-    : "none";
+  const fault = defect
+    ? `${LOCATIONS[defect.location]}, ${(defect.depth_m * 1e6).toFixed(1)} µm × ${(defect.length_m * 1e3).toFixed(2)} mm`
+    : t ? "none" : "-";
   showTable("state", [
     ["LP target", `${s.target_lp_speed_rad_s.toFixed(1)} rad/s`],
     ["LP / HP", `${s.lp_freq_hz.toFixed(2)} / ${s.hp_freq_hz.toFixed(2)} Hz`],
@@ -286,8 +294,8 @@ function showState() {
     ["dampers on", s.support_names.filter((_, i) => s.sfd_enabled[i]).join(", ") || "none"],
     ["max eccentricity", s.sfd_max_eccentricity.map((e) => e.toFixed(2)).join(" ")],
     ["fault", fault],
-    ["fault line", s.defect_present ? `${s.defect_freq_hz.toFixed(2)} Hz` : "-"],
-    ["cage", `${s.cage_freq_hz.toFixed(2)} Hz`],
+    ["fault line", defect ? `${defect.line_hz.toFixed(2)} Hz` : "-"],
+    ["cage", t ? `${t.cage_freq_hz.toFixed(2)} Hz` : "-"],
     ["overruns / refused", `${s.overruns} / ${s.refused_commands}`],
   ]);
   const sc = rig.score;

@@ -13,6 +13,10 @@ latest /clock time with --use-sim-time. The bag is a normal rosbag2 folder
 tools read it. The rotor_rig_msgs definitions are read from msg/ of this
 repository (or --msg-dir), so the MCAP carries their schemas.
 
+The topics, their types and QoS come from the rig's topic table, as
+`rotor-rig interface --json` prints it (launch-scripts/rig_interface.py
+finds the built tool; without it, record says so and exits 2).
+
 Stops after --duration seconds, or on Ctrl-C / SIGTERM; prints the counts.
 """
 
@@ -25,21 +29,36 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import rig_interface  # noqa: E402  (beside this file)
 
-SENSOR_TOPICS = ("displacement", "acceleration", "keyphasor")
-DEFAULT_TOPICS = ("displacement", "acceleration", "keyphasor", "state", "/diagnostics", "/clock", "/rosout")
-TYPES = {
-    "displacement": "rotor_rig_msgs/msg/SampleBlock",
-    "acceleration": "rotor_rig_msgs/msg/SampleBlock",
-    "keyphasor": "rotor_rig_msgs/msg/SampleBlock",
-    "state": "rotor_rig_msgs/msg/RigState",
-    "speed_command": "rotor_rig_msgs/msg/SpeedCommand",
-    "sfd_enable": "rotor_rig_msgs/msg/SfdEnable",
-    "defect_command": "rotor_rig_msgs/msg/DefectCommand",
-    "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
-    "/clock": "rosgraph_msgs/msg/Clock",
-    "/rosout": "rcl_interfaces/msg/Log",
-}
+# Not the rig's topic but ros2-client's log, recorded by default as well.
+ROSOUT = {"name": "/rosout", "full_name": "/rosout", "type": "rcl_interfaces/msg/Log",
+          "qos": {"reliability": "reliable", "durability": "transient_local", "history": "keep_last",
+                  "depth": 10}}
+DEFAULT_HELP = "every topic the node publishes (`rotor-rig interface`), and /rosout"
+
+
+def known_topics(ns: str) -> list[dict]:
+    """The rows of the rig's topic table (`rotor-rig interface --json`,
+    names in `ns`), and /rosout."""
+    return rig_interface.topics(namespace=ns) + [ROSOUT]
+
+
+def default_topics(ns: str) -> list[str]:
+    """What a recording holds without --topic: every topic the node
+    publishes, and /rosout."""
+    return [t["full_name"] for t in rig_interface.topics(namespace=ns, node="publisher")] + ["/rosout"]
+
+
+def row_for(rows: list[dict], topic: str) -> dict | None:
+    """The table's row of the full name `topic`: by full name, else by its
+    last name (a remapped topic, `/other/state`)."""
+    for t in rows:
+        if t["full_name"] == topic:
+            return t
+    base = topic.rsplit("/", 1)[-1]
+    return next((t for t in rows if t["name"].rsplit("/", 1)[-1] == base), None)
 
 
 def parse_args(argv):
@@ -47,8 +66,7 @@ def parse_args(argv):
     p.add_argument("--out", required=True, type=Path, help="bag folder to create (must not exist)")
     p.add_argument("--ns", default="/rig", help="the node's namespace (default /rig)")
     p.add_argument("--topic", action="append", default=None,
-                   help="topic to record, relative to --ns or absolute; repeatable "
-                        f"(default: {' '.join(DEFAULT_TOPICS)})")
+                   help=f"topic to record, relative to --ns or absolute; repeatable (default: {DEFAULT_HELP})")
     p.add_argument("--duration", type=float, default=None, help="stop after this many seconds")
     p.add_argument("--use-sim-time", action="store_true", help="stamp with the latest /clock time")
     p.add_argument("--msg-dir", type=Path, default=REPO / "msg" / "msg", help="rotor_rig_msgs .msg files")
@@ -90,24 +108,29 @@ def typestore_with_rig_msgs(msg_dir: Path):
     return store
 
 
-def qos_for(topic_key: str):
+def qos_for(row: dict):
+    """The recorder's subscription: the publisher's reliability and
+    durability (a transient-local one gives its history to a late
+    recorder), a deep queue."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-    if topic_key in SENSOR_TOPICS:
-        return QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST)
-    if topic_key == "/rosout":
-        return QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL, history=HistoryPolicy.KEEP_LAST)
-    return QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+    q = row["qos"]
+    return QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST,
+                      reliability=(ReliabilityPolicy.BEST_EFFORT if q["reliability"] == "best_effort"
+                                   else ReliabilityPolicy.RELIABLE),
+                      durability=(DurabilityPolicy.TRANSIENT_LOCAL if q["durability"] == "transient_local"
+                                  else DurabilityPolicy.VOLATILE))
 
 
-def bag_qos(topic_key: str):
-    """The QoS the publisher offers, for the bag's metadata."""
+def bag_qos(row: dict):
+    """The QoS the publisher offers (the table's), for the bag's metadata."""
     from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
     never = QosTime(sec=9223372036, nsec=854775807)
-    best_effort = topic_key in SENSOR_TOPICS
-    return [Qos(history=QosHistory.KEEP_LAST, depth=10 if best_effort else (1 if topic_key == "/clock" else 10),
-                reliability=QosReliability.BEST_EFFORT if best_effort else QosReliability.RELIABLE,
-                durability=QosDurability.TRANSIENT_LOCAL if topic_key == "/rosout" else QosDurability.VOLATILE,
+    q = row["qos"]
+    return [Qos(history=QosHistory.KEEP_LAST, depth=q["depth"],
+                reliability=(QosReliability.BEST_EFFORT if q["reliability"] == "best_effort"
+                             else QosReliability.RELIABLE),
+                durability=(QosDurability.TRANSIENT_LOCAL if q["durability"] == "transient_local"
+                            else QosDurability.VOLATILE),
                 deadline=never, lifespan=never, liveliness=QosLiveliness.AUTOMATIC,
                 liveliness_lease_duration=never, avoid_ros_namespace_conventions=False)]
 
@@ -120,20 +143,20 @@ def main(argv=None) -> int:
     from rclpy.executors import SingleThreadedExecutor
     from rosbags.rosbag2 import StoragePlugin, Writer
 
-    keys = args.topic or list(DEFAULT_TOPICS)
+    try:
+        rows = known_topics(args.ns)
+        wanted = [resolve(args.ns, t) for t in args.topic] if args.topic else default_topics(args.ns)
+    except rig_interface.InterfaceError as e:
+        print(f"record: cannot read the rig's topic table: {e}", file=sys.stderr)
+        return 2
     plan = []
-    for key in keys:
-        base = key.rsplit("/", 1)[-1]
-        if key in TYPES:
-            type_key = key
-        elif base in TYPES:
-            type_key = base
-        elif f"/{base}" in TYPES:
-            type_key = f"/{base}"
-        else:
-            print(f"record: no known type for topic {key!r} (known: {', '.join(TYPES)})", file=sys.stderr)
+    for topic in wanted:
+        row = row_for(rows, topic)
+        if row is None:
+            known = ", ".join(t["full_name"] for t in rows)
+            print(f"record: no known type for topic {topic!r} (known: {known})", file=sys.stderr)
             return 2
-        plan.append((resolve(args.ns, key), TYPES[type_key], type_key))
+        plan.append((topic, row["type"], row))
 
     store = typestore_with_rig_msgs(args.msg_dir)
     writer = Writer(args.out, version=9, storage_plugin=StoragePlugin.MCAP)
@@ -150,14 +173,14 @@ def main(argv=None) -> int:
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     try:
-        for topic, msgtype, type_key in plan:
-            conn = writer.add_connection(topic, msgtype, typestore=store, offered_qos_profiles=bag_qos(type_key))
+        for topic, msgtype, row in plan:
+            conn = writer.add_connection(topic, msgtype, typestore=store, offered_qos_profiles=bag_qos(row))
             pkg, _, name = msgtype.split("/")
             cls = getattr(importlib.import_module(f"{pkg}.msg"), name)
             counts[topic] = 0
 
-            def callback(data, conn=conn, topic=topic, type_key=type_key):
-                if type_key == "/clock" and args.use_sim_time:
+            def callback(data, conn=conn, topic=topic, is_clock=row["name"] == "/clock"):
+                if is_clock and args.use_sim_time:
                     # builtin_interfaces/Time right after the 4-byte CDR header
                     sec = int.from_bytes(data[4:8], "little", signed=True)
                     nsec = int.from_bytes(data[8:12], "little")
@@ -166,7 +189,7 @@ def main(argv=None) -> int:
                 writer.write(conn, stamp, bytes(data))
                 counts[topic] += 1
 
-            node.create_subscription(cls, topic, callback, qos_for(type_key), raw=True)
+            node.create_subscription(cls, topic, callback, qos_for(row), raw=True)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         t_end = None if args.duration is None else time.monotonic() + args.duration

@@ -40,51 +40,12 @@ float64[] sfd_max_eccentricity
 # the simulation started (all dampers; see docs/PHYSICS.md 8.2).
 uint64 sfd_wall_contacts
 
-# The (first) local defect of the inter-shaft bearing.
-# Whether a defect is present.
-bool defect_present
-# Defect depth [m].
-float64 defect_depth_m
-# Defect length along the raceway [m].
-float64 defect_length_m
-# Angular span of the defect on the surface that carries it [rad].
-float64 defect_span_rad
-# Current angle of the defect's leading edge [rad]: on its ring, in the fixed frame; for a
-# roller defect, the spot's angle on roller 1 from the outward radial direction.
-float64 defect_angle_rad
-
-# Characteristic frequencies at the current speeds [Hz].
-# Cage (roller set) rotation frequency.
-float64 cage_freq_hz
+# Shaft rotation frequencies at the current speeds [Hz] (what a tachometer shows).
+# The ground truth (defects, bearing lines, cage) is on /rig/truth (RigTruth), not here.
 # LP shaft rotation frequency.
 float64 lp_freq_hz
 # HP shaft rotation frequency.
 float64 hp_freq_hz
-# Inner-ring defect frequency.
-float64 inner_defect_freq_hz
-# Outer-ring defect frequency.
-float64 outer_defect_freq_hz
-# Roller pass frequency.
-float64 roller_pass_freq_hz
-
-# Fault ground truth (docs/PHYSICS.md section 3).
-# Location of the (first) defect, a DefectCommand LOCATION_* constant (0 without a defect).
-uint8 defect_location
-# Number of defects present: the first and the rig file's further ones.
-uint32 defect_count
-# Simulation time at which the (first) defect appeared [s] (0 without a defect; a change of
-# size or place keeps it).
-float64 defect_onset_s
-# The first defect's characteristic line (fi, fo or 2*fs) at the current speeds [Hz], 0 without.
-float64 defect_freq_hz
-# A roller's spin relative to the cage, fs [Hz].
-float64 roller_spin_freq_hz
-# Roller-defect line 2*fs [Hz].
-float64 roller_defect_freq_hz
-# Actual cage angle, with slip, wrapped to [0, 2*pi) [rad].
-float64 cage_angle_rad
-# Actual slip: relative deviation of the cage's speed over the inner ring from rolling without slip.
-float64 cage_slip
 
 # Simulated seconds per wall-clock second over the last reporting interval.
 float64 real_time_factor

@@ -3,21 +3,30 @@
 from __future__ import annotations
 
 import math
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from rotor_rig_msgs.msg import RigState, SampleBlock
+from rotor_rig_msgs.msg import RigState, RigTruth, SampleBlock
 
 NS = "/rig"
 NODE = "rotor_rig"
 RATE = 25_600.0
 BLOCK = 512
-DISPLACEMENT_CHANNELS = ["lp_disc_x", "lp_disc_y", "hp_disc_x", "hp_disc_y", "lp_front_x", "lp_front_y",
-                         "lp_rear_x", "lp_rear_y", "hp_front_x", "hp_front_y"]
-ACCELERATION_CHANNELS = ["lp_front_x", "lp_front_y", "lp_rear_x", "lp_rear_y", "hp_front_x", "hp_front_y"]
-DISC_CHANNELS = ["lp_disc_x", "lp_disc_y", "hp_disc_x", "hp_disc_y"]
+
+# The topic table and the channels of the default rig, from the built tool
+# (`rotor-rig interface --json`, launch-scripts/rig_interface.py): the tests
+# keep no list of their own.
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "launch-scripts"))
+import rig_interface  # noqa: E402
+
+DISPLACEMENT_CHANNELS = rig_interface.channels("displacement")
+ACCELERATION_CHANNELS = rig_interface.channels("acceleration")
+_SUPPORT_CHANNELS = {f"{s}_{axis}" for s in rig_interface.table()["supports"] for axis in "xy"}
+DISC_CHANNELS = [c for c in DISPLACEMENT_CHANNELS if c not in _SUPPORT_CHANNELS]
 
 # Best effort like SensorDataQoS, with a deeper queue so that a busy test
 # process loses fewer blocks while it analyses.
@@ -53,6 +62,17 @@ def blocks(ros, topic: str = "displacement", ns: str = NS, qos=DEEP_SENSOR_QOS) 
 
 def states(ros, ns: str = NS) -> Collector:
     return Collector(ros, RigState, f"{ns}/state", RELIABLE10)
+
+
+def truths(ros, ns: str = NS) -> Collector:
+    """The ground truth (RigTruth; volatile reliable, which a transient-local
+    publisher matches)."""
+    return Collector(ros, RigTruth, f"{ns}/truth", RELIABLE10)
+
+
+def first_defect(truth):
+    """The truth's first defect, or None (a healthy bearing)."""
+    return truth.defects[0] if len(truth.defects) else None
 
 
 def block_period_ns(b) -> int:

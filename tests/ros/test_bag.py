@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO
+from rig_helpers import rig_interface
 
 SCENARIO = Path(__file__).resolve().parent / "data" / "short_scenario.yaml"
 TOOL = REPO / "target" / "release" / "rotor-rig"
@@ -30,17 +31,14 @@ SAMPLE_RATE, BLOCK, STATE_HZ, TICK_S = 25_600, 512, 20.0, 0.01
 N_BLOCKS = int(DURATION_S * SAMPLE_RATE) // BLOCK
 N_STATES = int(round(DURATION_S * STATE_HZ)) + 1
 N_CLOCKS = int(round(DURATION_S / TICK_S))
-TYPES = {
-    "/rig/displacement": "rotor_rig_msgs/msg/SampleBlock",
-    "/rig/acceleration": "rotor_rig_msgs/msg/SampleBlock",
-    "/rig/keyphasor": "rotor_rig_msgs/msg/SampleBlock",
-    "/rig/state": "rotor_rig_msgs/msg/RigState",
-    "/clock": "rosgraph_msgs/msg/Clock",
-    "/rig/truth": "rotor_rig_msgs/msg/RigTruth",
-}
-COUNTS = {"/rig/displacement": N_BLOCKS, "/rig/acceleration": N_BLOCKS, "/rig/keyphasor": N_BLOCKS,
-          "/rig/state": N_STATES,
-          "/clock": N_CLOCKS, "/rig/truth": N_STATES}
+# What every bag holds: the table's session topics (`rotor-rig interface`).
+SESSION = rig_interface.topics(writers=("session",))
+TYPES = {t["full_name"]: t["type"] for t in SESSION}
+SENSOR_TOPICS = [t["full_name"] for t in SESSION if t["sensor_set"] is not None]
+# Per topic: a block per 20 ms of each sensor set, a state and a truth per
+# state instant, a /clock per tick.
+COUNTS = {**{t: N_BLOCKS for t in SENSOR_TOPICS}, "/rig/state": N_STATES, "/rig/truth": N_STATES,
+          "/clock": N_CLOCKS}
 # RigState fields only the live node knows (0 in an offline recording).
 NODE_ONLY = {"real_time_factor", "overruns", "refused_commands"}
 
@@ -59,6 +57,17 @@ def _record(out: Path, *extra: str) -> None:
     r = subprocess.run([str(TOOL), "record", "--scenario", str(SCENARIO), "--out", str(out), *extra],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+def _same(x, y) -> bool:
+    """Field by field: arrays (per-support fields, the truth's defects) item
+    by item, nested messages (rosbags dataclasses, compared by identity
+    otherwise) by their fields."""
+    if hasattr(y, "__dataclass_fields__"):
+        return all(_same(getattr(x, f), getattr(y, f)) for f in y.__dataclass_fields__)
+    if isinstance(y, (list, np.ndarray)):
+        return len(x) == len(y) and all(_same(a, b) for a, b in zip(x, y))
+    return x == y
 
 
 def _stamp(h) -> int:
@@ -98,7 +107,7 @@ def test_offline_bag_reads_back_with_rosbags(offline_bag):
         assert qos["/rig/state"].reliability.name == "RELIABLE"
         assert qos["/clock"].depth == 1
     msgs = _read(offline_bag, store)
-    for topic in ("/rig/displacement", "/rig/acceleration", "/rig/keyphasor"):
+    for topic in SENSOR_TOPICS:
         stamps = [_stamp(m.header) for _, m in msgs[topic]]
         # Contiguous: block b starts at exactly b x 20 ms; log time = stamp.
         assert stamps == [b * 20_000_000 for b in range(N_BLOCKS)]
@@ -109,9 +118,12 @@ def test_offline_bag_reads_back_with_rosbags(offline_bag):
             assert np.all(np.isfinite(m.data))
     states = [m for _, m in msgs["/rig/state"]]
     assert [_stamp(s.header) for s in states] == [j * 50_000_000 for j in range(N_STATES)]
-    # Ground truth: the scenario removes the defect at 0.5 s.
-    assert [s.defect_present for s in states] == [j * 0.05 <= 0.5 + 1e-9 for j in range(N_STATES)]
-    assert all(s.defect_depth_m > 0 and s.inner_defect_freq_hz > 0 for s in states if s.defect_present)
+    # Ground truth, stamped as the states: the scenario removes the defect at 0.5 s.
+    truths = [m for _, m in msgs["/rig/truth"]]
+    assert [_stamp(t.header) for t in truths] == [_stamp(s.header) for s in states]
+    assert [len(t.defects) for t in truths] == [int(j * 0.05 <= 0.5 + 1e-9) for j in range(N_STATES)]
+    assert all(t.defects[0].depth_m > 0 and t.defects[0].line_hz == t.inner_defect_freq_hz > 0
+               for t in truths if len(t.defects))
     clocks = [_stamp(type("H", (), {"stamp": m.clock})) for _, m in msgs["/clock"]]
     assert clocks == [(k + 1) * 10_000_000 for k in range(N_CLOCKS)]
 
@@ -131,7 +143,7 @@ def test_offline_bag_reads_back_with_mcap_ros2(offline_bag):
                    for c in summary.channels.values())
         for schema, channel, message, decoded in reader.iter_decoded_messages(log_time_order=True):
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
-            if channel.topic.startswith("/rig/") and channel.topic not in ("/rig/state", "/rig/truth"):
+            if channel.topic in SENSOR_TOPICS:
                 s = decoded.header.stamp.sec * 10**9 + decoded.header.stamp.nanosec
                 assert s == message.log_time
                 if channel.topic in last:
@@ -154,10 +166,9 @@ def test_live_recording_matches_the_offline_bag(ros, tmp_path, offline_bag):
     # data topic (each sensor set's, state, /clock), then runs the scenario
     # at 2x (sim time base, /clock on) and stops at its end.
     live = tmp_path / "live"
+    topics = [arg for t in TYPES for arg in ("--topic", t)]
     rec = subprocess.Popen([sys.executable, str(REPO / "launch-scripts" / "record.py"), "--out", str(live),
-                            "--use-sim-time", "--topic", "displacement", "--topic", "acceleration",
-                            "--topic", "keyphasor", "--topic", "state", "--topic", "/clock",
-                            "--duration", "120"],
+                            "--use-sim-time", *topics, "--duration", "120"],
                            env=ros.env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         rig = ros.start_rig("-p", f"scenario:={SCENARIO}", "-p", "real_time_factor:=2.0",
@@ -170,20 +181,16 @@ def test_live_recording_matches_the_offline_bag(ros, tmp_path, offline_bag):
     assert rec.returncode == 0, rec_out
     store = _typestore()
     a, b = _read(live, store), _read(offline_bag, store)
-    for topic in ("/rig/displacement", "/rig/acceleration", "/rig/keyphasor", "/rig/state"):
+    for topic in [t for t in TYPES if t != "/clock"]:
         got, want = [m for _, m in a.get(topic, [])], [m for _, m in b[topic]]
         assert len(got) == len(want) == COUNTS[topic], (topic, len(got), len(want), rec_out)
         for x, y in zip(got, want):
             assert _stamp(x.header) == _stamp(y.header), topic
-            if topic == "/rig/state":
+            if topic not in SENSOR_TOPICS:
                 for f in y.__dataclass_fields__:
                     if f in NODE_ONLY or f == "header":
                         continue
-                    # Per-support fields are arrays (support_names, sfd_enabled, ...).
-                    gx, gy = getattr(x, f), getattr(y, f)
-                    same = (np.array_equal(np.asarray(gx), np.asarray(gy))
-                            if isinstance(gy, (list, np.ndarray)) else gx == gy)
-                    assert same, (topic, f, _stamp(y.header))
+                    assert _same(getattr(x, f), getattr(y, f)), (topic, f, _stamp(y.header))
             else:
                 assert list(x.channel_names) == list(y.channel_names)
                 # Same seed, same ticks, same code (rotor_rig::session): bit for bit.

@@ -11,8 +11,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from rotor_rig_msgs.msg import DefectCommand, SfdEnable, SpeedCommand
 
-from rig_helpers import (RELIABLE10, Collector, blocks, channel, latest_state, publish_when_matched,
-                         stamp_ns, states, wait_contiguous)
+from rig_helpers import (RELIABLE10, Collector, blocks, channel, first_defect, latest_state,
+                         publish_when_matched, stamp_ns, states, truths, wait_contiguous)
 
 ROSOUT_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.TRANSIENT_LOCAL, history=HistoryPolicy.KEEP_LAST)
@@ -151,38 +151,43 @@ def test_sfds_switched_on_at_the_resonance_take_the_orbit_down(ros):
 
 def test_defect_command(ros):
     ros.start_rig("-p", "preset:=sfd", *FAST)
-    st = states(ros)
+    st, tr = states(ros), truths(ros)
     pub = ros.node.create_publisher(DefectCommand, "/rig/defect_command", RELIABLE10)
-    s0 = latest_state(ros, st, lambda s: s.sim_time_s > 0.1)
-    assert not s0.defect_present
+    t0 = latest_state(ros, tr, lambda t: t.sim_time_s > 0.1)
+    assert first_defect(t0) is None
     publish_when_matched(ros, pub, DefectCommand(present=True, depth_m=10e-6, length_m=5e-3, initial_angle_rad=0.0))
-    s1 = latest_state(ros, st, lambda s: s.defect_present)
-    assert s1.defect_depth_m == 10e-6 and s1.defect_length_m == 5e-3
-    assert abs(s1.defect_span_rad - 5e-3 / 0.058) < 1e-12
+    t1 = latest_state(ros, tr, lambda t: first_defect(t) is not None)
+    d1 = first_defect(t1)
+    assert d1.depth_m == 10e-6 and d1.length_m == 5e-3
+    assert abs(d1.span_rad - 5e-3 / 0.058) < 1e-12
     # Longer than the ring: refused, defect unchanged.
     pub.publish(DefectCommand(present=True, depth_m=10e-6, length_m=1.0, initial_angle_rad=0.0))
     s2 = latest_state(ros, st, lambda s: s.refused_commands >= 1)
-    assert s2.defect_present and s2.defect_length_m == 5e-3
+    t2 = latest_state(ros, tr, lambda t: t.sim_time_s >= s2.sim_time_s)
+    assert first_defect(t2) is not None and first_defect(t2).length_m == 5e-3
 
 
 def test_defect_command_moves_the_defect_to_another_location(ros):
     ros.start_rig("-p", "preset:=defect", *FAST)
-    st = states(ros)
+    st, tr = states(ros), truths(ros)
     pub = ros.node.create_publisher(DefectCommand, "/rig/defect_command", RELIABLE10)
-    s0 = latest_state(ros, st, lambda s: s.sim_time_s > 0.1 and s.defect_present)
-    assert s0.defect_location == DefectCommand.LOCATION_INNER
-    assert s0.defect_freq_hz == s0.inner_defect_freq_hz
+    t0 = latest_state(ros, tr, lambda t: t.sim_time_s > 0.1 and first_defect(t) is not None)
+    assert first_defect(t0).location == DefectCommand.LOCATION_INNER
+    assert first_defect(t0).line_hz == t0.inner_defect_freq_hz
     publish_when_matched(ros, pub, DefectCommand(present=True, depth_m=10e-6, length_m=2e-3,
                                                  initial_angle_rad=0.0, location=DefectCommand.LOCATION_ROLLER))
-    s1 = latest_state(ros, st, lambda s: s.defect_location == DefectCommand.LOCATION_ROLLER)
+    t1 = latest_state(ros, tr, lambda t: first_defect(t) is not None
+                      and first_defect(t).location == DefectCommand.LOCATION_ROLLER)
     # Span on the roller's radius rr = (ro - ri)/2 = 4 mm; the line is 2*fs.
-    assert abs(s1.defect_span_rad - 2e-3 / 0.004) < 1e-12
-    assert s1.defect_freq_hz == s1.roller_defect_freq_hz
-    assert abs(s1.roller_defect_freq_hz - 2 * s1.roller_spin_freq_hz) < 1e-9
+    assert abs(first_defect(t1).span_rad - 2e-3 / 0.004) < 1e-12
+    assert first_defect(t1).line_hz == t1.roller_defect_freq_hz
+    assert abs(t1.roller_defect_freq_hz - 2 * t1.roller_spin_freq_hz) < 1e-9
     # No such location: refused, the defect stays on the roller.
+    s1 = latest_state(ros, st, lambda s: s.sim_time_s >= t1.sim_time_s)
     pub.publish(DefectCommand(present=True, depth_m=10e-6, length_m=2e-3, initial_angle_rad=0.0, location=7))
     s2 = latest_state(ros, st, lambda s: s.refused_commands > s1.refused_commands)
-    assert s2.defect_location == DefectCommand.LOCATION_ROLLER
+    t2 = latest_state(ros, tr, lambda t: t.sim_time_s >= s2.sim_time_s)
+    assert first_defect(t2).location == DefectCommand.LOCATION_ROLLER
 
 
 def test_a_blow_up_never_reaches_a_topic(ros):

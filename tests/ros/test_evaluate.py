@@ -23,6 +23,7 @@ from rosgraph_msgs.msg import Clock
 from rotor_rig_msgs.msg import RigState, RigTruth, SampleBlock
 
 from conftest import REPO
+from rig_helpers import rig_interface
 
 CLI = Path(os.environ.get("ROTOR_RIG_CLI", REPO / "target" / "release" / "rotor-rig"))
 SCRIPTED = [sys.executable, str(REPO / "tests" / "ros" / "scripted_detector.py")]
@@ -113,8 +114,10 @@ def test_a_played_bag_is_received_as_recorded(tmp_path, ros):
             recorded.setdefault(conn.topic, []).append(bytes(raw))
             types[conn.topic] = conn.msgtype
     got: dict[str, list[bytes]] = {t: [] for t in recorded}
+    # The sensor sets' topics are best effort (the table's QoS).
+    best_effort = {t["full_name"] for t in rig_interface.sensor_topics()}
     for topic, ty in types.items():
-        reliable = not topic.endswith(("displacement", "acceleration", "keyphasor"))
+        reliable = topic not in best_effort
         qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE if reliable
                          else ReliabilityPolicy.BEST_EFFORT)
         ros.node.create_subscription(get_message(ty), topic, lambda m, t=topic: got[t].append(m), qos, raw=True)

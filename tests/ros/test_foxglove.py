@@ -104,7 +104,7 @@ def test_every_topic_decodes_from_its_schema_and_a_client_command_moves_the_rig(
         # The schema-only decoder reads them as rclpy's generated code does.
         ours = Schema("rotor_rig_msgs/msg/RigState", advertised[f"{NS}/state"]["schema"])
         mine, theirs = ours.decode(same[-1]), deserialize_message(same[-1], RigState)
-        for field in ("sim_time_s", "lp_speed_rad_s", "defect_freq_hz", "support_names", "overruns"):
+        for field in ("sim_time_s", "lp_speed_rad_s", "lp_freq_hz", "support_names", "overruns"):
             assert mine[field] == (list(getattr(theirs, field)) if field == "support_names" else getattr(theirs, field)), field
         assert mine["header"]["stamp"]["nanosec"] == theirs.header.stamp.nanosec
 
@@ -143,7 +143,7 @@ def _layout_uses_only(advertised: dict) -> None:
     """Every topic and field the shipped Foxglove layout names exists."""
     layout = json.loads((REPO / "foxglove" / "rotor_rig_layout.json").read_text())
     text = json.dumps(layout["configById"])
-    paths = set(re.findall(r'"(/(?:rig/\w+|diagnostics|rosout)(?:\.[\w\[\]:]+)?)"', text))
+    paths = set(re.findall(r'"(/(?:rig/\w+|diagnostics|rosout)(?:\.[\w\[\]:.]+)?)"', text))
     assert paths, "the layout names no topic"
     for p in paths:
         topic, _, field = p.partition(".")

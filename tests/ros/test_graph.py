@@ -1,24 +1,19 @@
 """The node on the ROS graph as rclpy sees it: name, namespace, topics,
 types, QoS, services; namespace remapping and the discovery environment."""
 
-from rclpy.qos import ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 
-from rig_helpers import NS, NODE
+from rig_helpers import NS, NODE, rig_interface
 
-PUBLISHED = {
-    "/rig/displacement": "rotor_rig_msgs/msg/SampleBlock",
-    "/rig/acceleration": "rotor_rig_msgs/msg/SampleBlock",
-    "/rig/keyphasor": "rotor_rig_msgs/msg/SampleBlock",
-    "/rig/state": "rotor_rig_msgs/msg/RigState",
-    "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
+# ros2-client's own topics beside the rig's table.
+CLIENT_PUBLISHED = {
     "/rosout": "rcl_interfaces/msg/Log",
     "/parameter_events": "rcl_interfaces/msg/ParameterEvent",
 }
-SUBSCRIBED = {
-    "/rig/speed_command": "rotor_rig_msgs/msg/SpeedCommand",
-    "/rig/sfd_enable": "rotor_rig_msgs/msg/SfdEnable",
-    "/rig/defect_command": "rotor_rig_msgs/msg/DefectCommand",
-}
+# The rig's table (`rotor-rig interface --json`), by the node's side.
+TABLE = rig_interface.topics(namespace=NS)
+PUBLISHED = {t["full_name"]: t["type"] for t in TABLE if t["node"] == "publisher"}
+SUBSCRIBED = {t["full_name"]: t["type"] for t in TABLE if t["node"] == "subscriber"}
 PARAMETER_SERVICES = ["get_parameters", "set_parameters", "set_parameters_atomically", "list_parameters",
                       "describe_parameters", "get_parameter_types"]
 
@@ -41,17 +36,25 @@ def test_node_topics_types_and_services(ros):
     ros.start_rig("-p", "real_time_factor:=4.0")
     assert ros.spin_until(lambda: (NODE, NS) in ros.node.get_node_names_and_namespaces(), 30), \
         ros.node.get_node_names_and_namespaces()
-    want_pub = dict(PUBLISHED, **{"/clock": "rosgraph_msgs/msg/Clock"})
+    want_pub = dict(PUBLISHED, **CLIENT_PUBLISHED)
     assert ros.spin_until(lambda: _has_all(_by_node(ros, "pub", NODE, NS), want_pub), 30), \
         _by_node(ros, "pub", NODE, NS)
     assert ros.spin_until(lambda: _has_all(_by_node(ros, "sub", NODE, NS), SUBSCRIBED), 30), \
         _by_node(ros, "sub", NODE, NS)
+    # Every topic the node advertises is a row of the table (or
+    # ros2-client's), with the table's type: nothing beside the table.
+    for t, types in _by_node(ros, "pub", NODE, NS).items():
+        assert t in want_pub and want_pub[t] in types, (t, types, sorted(want_pub))
+    # ros2-client's own readers (/clock as builtin_interfaces/msg/Time) aside.
+    for t, types in _by_node(ros, "sub", NODE, NS).items():
+        if t != "/clock" and t not in CLIENT_PUBLISHED:
+            assert t in SUBSCRIBED and SUBSCRIBED[t] in types, (t, types, sorted(SUBSCRIBED))
     want_srv = {f"/rig/rotor_rig/{s}" for s in PARAMETER_SERVICES}
     assert ros.spin_until(lambda: want_srv <= set(_by_node(ros, "srv", NODE, NS)), 30), \
         sorted(_by_node(ros, "srv", NODE, NS))
     # The graph-wide listing agrees.
     topics = dict(ros.node.get_topic_names_and_types())
-    for t, ty in {**PUBLISHED, **SUBSCRIBED}.items():
+    for t, ty in {**PUBLISHED, **CLIENT_PUBLISHED, **SUBSCRIBED}.items():
         assert ty in topics.get(t, []), (t, topics.get(t))
     # ros2-client's own /clock reader adds builtin_interfaces/msg/Time there.
     assert "rosgraph_msgs/msg/Clock" in topics.get("/clock", [])
@@ -63,14 +66,16 @@ def test_qos_as_discovered(ros):
     def infos(topic):
         return [i for i in ros.node.get_publishers_info_by_topic(topic) if i.node_name == NODE]
 
-    for topic, reliability in [("/rig/displacement", ReliabilityPolicy.BEST_EFFORT),
-                               ("/rig/acceleration", ReliabilityPolicy.BEST_EFFORT),
-                               ("/rig/keyphasor", ReliabilityPolicy.BEST_EFFORT),
-                               ("/rig/state", ReliabilityPolicy.RELIABLE),
-                               ("/diagnostics", ReliabilityPolicy.RELIABLE),
-                               ("/clock", ReliabilityPolicy.RELIABLE)]:
+    reliability = {"best_effort": ReliabilityPolicy.BEST_EFFORT, "reliable": ReliabilityPolicy.RELIABLE}
+    durability = {"volatile": DurabilityPolicy.VOLATILE, "transient_local": DurabilityPolicy.TRANSIENT_LOCAL}
+    for row in TABLE:
+        if row["node"] != "publisher":
+            continue
+        topic, qos = row["full_name"], row["qos"]
         assert ros.spin_until(lambda: infos(topic), 30), topic
-        assert infos(topic)[0].qos_profile.reliability == reliability, (topic, infos(topic)[0].qos_profile)
+        got = infos(topic)[0].qos_profile
+        assert got.reliability == reliability[qos["reliability"]], (topic, got)
+        assert got.durability == durability[qos["durability"]], (topic, got)
     for topic in SUBSCRIBED:
         # The reliable subscription peers match, and the best-effort reader
         # beside it that the node reads (docs/ROS.md, "Topics").

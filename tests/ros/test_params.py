@@ -11,7 +11,7 @@ from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters, SetParametersAtomically
 
 from conftest import NODE_BINARY
-from rig_helpers import latest_state, states
+from rig_helpers import latest_state, states, truths
 
 FQ = "/rig/rotor_rig"
 
@@ -159,8 +159,8 @@ def test_parameters_follow_the_scenarios_events(ros):
     scenario = str(Path(__file__).resolve().parent / "data" / "short_scenario.yaml")
     assert _config("-p", f"scenario:={scenario}")["defect.present"] is True
     ros.start_rig("-p", f"scenario:={scenario}", "-p", "real_time_factor:=4.0")
-    st = states(ros)
-    latest_state(ros, st, lambda s: s.sim_time_s > 0.6 and not s.defect_present)
+    tr = truths(ros)
+    latest_state(ros, tr, lambda t: t.sim_time_s > 0.6 and len(t.defects) == 0)
     deadline = time.monotonic() + 10.0
     while _get(ros, ["defect.present"]) != [False]:
         assert time.monotonic() < deadline, "defect.present still true after the scenario removed it"

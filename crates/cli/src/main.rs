@@ -8,7 +8,8 @@
 //! scenario into a rosbag2 bag, see docs/ROS.md), `campaign` (a matrix of
 //! recorded runs, docs/CAMPAIGNS.md), `score` (fault reports against the
 //! truth), `play` (a bag back on the ROS 2 graph), `evaluate` (a detector
-//! scored on a campaign).
+//! scored on a campaign), `interface` (the topic table for a rig, for the
+//! Python side).
 
 #[macro_use]
 mod out;
@@ -16,6 +17,7 @@ mod campaign;
 mod campaign_regimes;
 mod commands;
 mod evaluate;
+mod interface;
 mod interrupt;
 mod output_folder;
 mod play;
@@ -123,6 +125,8 @@ enum Command {
     Play(play::PlayArgs),
     /// Score a diagnosis node on a campaign: record, play, listen, score (README, "Scoring a detector").
     Evaluate(evaluate::EvaluateArgs),
+    /// The rig's topic table for a rig: names, types, QoS, sensor sets' channels (docs/ROS.md).
+    Interface(interface::InterfaceArgs),
 }
 
 /// Arguments of `sweep`.
@@ -293,6 +297,7 @@ fn main() -> ExitCode {
         Command::Score(args) => score::score(&args),
         Command::Play(args) => play::play(&args),
         Command::Evaluate(args) => evaluate::evaluate(&args),
+        Command::Interface(args) => interface::interface(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,11 +1,12 @@
 //! `rotor-rig campaign`: the 2 × 2 campaign of issue 9 (speed 600/700 rad/s
 //! × defect present/absent, 1 s each): four bags and an index whose labels
-//! match each bag's own ground truth (its `state` messages, read back with
+//! match each bag's own ground truth (its `truth` messages, read back with
 //! the mcap crate), and a job run alone by `--index` gives the same bytes.
 
 use std::path::Path;
 use std::process::Command;
 
+use rotor_session::diagnosis::RigTruth;
 use rotor_session::interface::RigState;
 
 const CAMPAIGN: &str = r"preset: defect
@@ -32,16 +33,16 @@ fn rotor_rig(args: &[&str], file: &Path, out: &Path) -> String {
     String::from_utf8(output.stdout).unwrap()
 }
 
-/// Every `/rig/state` message of a bag.
-fn states(mcap_path: &Path) -> Vec<RigState> {
+/// Every message of `topic` in a bag.
+fn messages<T: serde::de::DeserializeOwned>(mcap_path: &Path, topic: &str) -> Vec<T> {
     let bytes = std::fs::read(mcap_path).unwrap();
     mcap::MessageStream::new(&bytes)
         .unwrap()
         .map(|m| m.unwrap())
-        .filter(|m| m.channel.topic == "/rig/state")
+        .filter(|m| m.channel.topic == topic)
         .map(|m| {
             assert_eq!(&m.data[..4], &[0, 1, 0, 0]);
-            cdr_encoding::from_bytes::<RigState, byteorder::LittleEndian>(&m.data[4..])
+            cdr_encoding::from_bytes::<T, byteorder::LittleEndian>(&m.data[4..])
                 .unwrap()
                 .0
         })
@@ -72,22 +73,23 @@ fn a_two_by_two_campaign_is_labelled_and_reproducible_by_index() {
         assert_eq!(row[0], job.to_string());
         assert_eq!((row[2], row[3]), (speed, present), "job {job}");
         let bag = full.join(row[1]);
-        let states = states(&bag.join(format!("{}_0.mcap", row[1])));
+        let mcap_path = bag.join(format!("{}_0.mcap", row[1]));
+        let states: Vec<RigState> = messages(&mcap_path, "/rig/state");
+        let truths: Vec<RigTruth> = messages(&mcap_path, "/rig/truth");
         // 1 s at 20 Hz, both ends.
         assert_eq!(states.len(), 21, "job {job}");
+        assert_eq!(truths.len(), 21, "job {job}");
         let speed: f64 = speed.parse().unwrap();
         let present: bool = present.parse().unwrap();
-        for s in &states {
+        for (s, t) in states.iter().zip(&truths) {
             assert!((s.lp_speed_rad_s - speed).abs() < 1e-9, "job {job}: {s:?}");
-            assert_eq!(s.defect_present, present, "job {job}");
-            assert_eq!(s.defect_count, u32::from(present));
+            assert_eq!(t.defects.len(), usize::from(present), "job {job}");
             // fi = Nb·ro·|fH − fL|/(ri + ro) at the held speeds.
             let fi = 8.0 * 0.066 * (0.28 * speed / std::f64::consts::TAU) / 0.124;
-            assert!((s.inner_defect_freq_hz - fi).abs() < 1e-9 * fi);
-            assert_eq!(
-                s.defect_freq_hz,
-                if present { s.inner_defect_freq_hz } else { 0.0 }
-            );
+            assert!((t.inner_defect_freq_hz - fi).abs() < 1e-9 * fi);
+            if let Some(d) = t.defects.first() {
+                assert_eq!(d.line_hz, t.inner_defect_freq_hz);
+            }
         }
         let labels = std::fs::read_to_string(bag.join("labels.yaml")).unwrap();
         let labels: serde_yaml::Value = serde_yaml::from_str(&labels).unwrap();

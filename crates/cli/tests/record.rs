@@ -9,6 +9,7 @@ use std::process::Command;
 
 use rotor_measurement::SensorSet;
 use rotor_scenario::Scenario;
+use rotor_session::diagnosis::RigTruth;
 use rotor_session::interface::{Clock, RigState, SampleBlock, Topic};
 use rotor_session::session::{Outputs, RigSession};
 use rotor_session::RigSetup;
@@ -146,17 +147,25 @@ fn a_recorded_bag_holds_the_node_topics_with_exact_counts_and_stamps() {
             assert_eq!(msg.data.len(), 512 * msg.channel_names.len());
         }
     }
-    // States every 50 ms from 0 to 0.5 s; the ground truth follows the
-    // scenario: the defect is there up to 0.25 s, then gone.
+    // States every 50 ms from 0 to 0.5 s, each with its truth at the same
+    // stamp; the truth follows the scenario: the defect is there up to
+    // 0.25 s, then gone.
     let states: Vec<RigState> = by_topic["/rig/state"].iter().map(|(_, d)| cdr(d)).collect();
-    for (j, s) in states.iter().enumerate() {
+    let truths: Vec<RigTruth> = by_topic["/rig/truth"].iter().map(|(_, d)| cdr(d)).collect();
+    assert_eq!(truths.len(), states.len());
+    for (j, (s, t)) in states.iter().zip(&truths).enumerate() {
         assert_eq!(s.header.stamp.to_nanos(), j as i64 * 50_000_000);
-        assert_eq!(s.defect_present, j <= 5, "state {j} at {} s", s.sim_time_s);
-        if s.defect_present {
-            assert!(s.defect_depth_m > 0.0 && s.defect_span_rad > 0.0);
-            assert!(s.inner_defect_freq_hz > 0.0);
-        } else {
-            assert_eq!(s.defect_depth_m, 0.0);
+        assert_eq!(t.header.stamp, s.header.stamp);
+        assert_eq!(
+            t.defects.len(),
+            usize::from(j <= 5),
+            "truth {j} at {} s",
+            t.sim_time_s
+        );
+        if let Some(d) = t.defects.first() {
+            assert!(d.depth_m > 0.0 && d.span_rad > 0.0);
+            assert!(t.inner_defect_freq_hz > 0.0);
+            assert_eq!(d.line_hz, t.inner_defect_freq_hz);
         }
     }
     assert_eq!(states[0].lp_speed_rad_s, 700.0);
