@@ -66,6 +66,6 @@ def test_another_rate_and_block_size(ros):
     for b in run:
         assert b.sample_rate_hz == 10240.0
         assert b.samples_per_channel == 256
-        assert len(b.data) == 6 * 256
+        assert len(b.data) == len(ACCELERATION_CHANNELS) * 256
         assert stamp_ns(b.header.stamp) % 25_000_000 == 0
     assert len(contiguous_runs(run)) == 1

@@ -10,7 +10,8 @@ from rcl_interfaces.srv import SetParameters
 
 from rotor_rig_msgs.msg import SfdEnable
 
-from rig_helpers import RATE, blocks, channel, latest_state, publish_when_matched, states, wait_contiguous, RELIABLE10
+from rig_helpers import (RATE, RELIABLE10, blocks, channel, latest_state, publish_when_matched, rig_interface,
+                         states, wait_contiguous)
 
 FOUR = str(Path(__file__).resolve().parents[2] / "config" / "four_supports.yaml")
 NAMES = ["lp_front", "lp_rear", "hp_front", "hp_rear"]
@@ -41,6 +42,8 @@ def test_a_four_support_rig_file_runs_and_switches_its_fourth_damper(ros):
     # rate (314.159 rad/s: one pulse per 20 ms, 10 in 0.2 s).
     run = wait_contiguous(ros, acc, 2)
     assert list(run[0].channel_names)[6:] == ["hp_rear_x", "hp_rear_y"]
+    # ... as the interface table has them for this rig file.
+    assert list(run[0].channel_names) == rig_interface.channels("acceleration", FOUR)
     pulses = channel(wait_contiguous(ros, keys, 10), "lp_keyphasor")
     rising = ((pulses[1:] >= 0.5) & (pulses[:-1] < 0.5)).sum()
     expected = 314.159 / (2 * 3.141592653589793) * len(pulses) / RATE
