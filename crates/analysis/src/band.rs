@@ -14,7 +14,7 @@ use realfft::RealFftPlanner;
 use rustfft::FftPlanner;
 
 use super::spectrum::{
-    amplitude_spectrum, check_finite, check_rate, AnalysisError, Spectrum, Window, MIN_SIGNAL_LEN,
+    amplitude_spectrum, check_finite, check_length, check_rate, AnalysisError, Spectrum, Window,
 };
 
 /// The half spectrum of one mean-removed signal, to cut bands out of.
@@ -46,12 +46,7 @@ impl BandAnalyzer {
     /// [`AnalysisError::NonFinite`] as [`amplitude_spectrum`].
     pub fn new(signal: &[f64], sample_rate_hz: f64) -> Result<Self, AnalysisError> {
         let len = signal.len();
-        if len < MIN_SIGNAL_LEN {
-            return Err(AnalysisError::TooShort {
-                len,
-                min: MIN_SIGNAL_LEN,
-            });
-        }
+        check_length(len)?;
         check_rate(sample_rate_hz)?;
         check_finite(signal)?;
         let mean = signal.iter().sum::<f64>() / len as f64;

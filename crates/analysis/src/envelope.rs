@@ -12,7 +12,7 @@ use realfft::num_complex::Complex;
 use realfft::RealFftPlanner;
 
 use super::spectrum::{
-    amplitude_spectrum, check_finite, check_rate, AnalysisError, Spectrum, Window, MIN_SIGNAL_LEN,
+    amplitude_spectrum, check_finite, check_length, check_rate, AnalysisError, Spectrum, Window,
 };
 
 /// Envelope spectrum of `signal` sampled at `sample_rate_hz`, demodulating
@@ -36,7 +36,7 @@ use super::spectrum::{
 ///
 /// # Errors
 ///
-/// [`AnalysisError::TooShort`] for fewer than [`MIN_SIGNAL_LEN`] samples,
+/// [`AnalysisError::TooShort`] for fewer than [`MIN_SIGNAL_LEN`](crate::spectrum::MIN_SIGNAL_LEN) samples,
 /// [`AnalysisError::NonPositiveRate`] for a sample rate that is not a finite
 /// positive number, [`AnalysisError::InvalidBand`] unless
 /// `0 <= low_hz < high_hz` with `low_hz` finite, or when no bin other than
@@ -48,12 +48,7 @@ pub fn envelope_spectrum(
     band_hz: (f64, f64),
 ) -> Result<Spectrum, AnalysisError> {
     let len = signal.len();
-    if len < MIN_SIGNAL_LEN {
-        return Err(AnalysisError::TooShort {
-            len,
-            min: MIN_SIGNAL_LEN,
-        });
-    }
+    check_length(len)?;
     check_rate(sample_rate_hz)?;
     let (low_hz, high_hz) = band_hz;
     let band_error = AnalysisError::InvalidBand { low_hz, high_hz };

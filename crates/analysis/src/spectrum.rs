@@ -210,6 +210,19 @@ pub fn amplitude_spectrum(
     Ok(analyzer.into_spectrum())
 }
 
+/// Checks that a signal of `len` samples is long enough for a spectrum
+/// ([`MIN_SIGNAL_LEN`]).
+pub(crate) fn check_length(len: usize) -> Result<(), AnalysisError> {
+    if len < MIN_SIGNAL_LEN {
+        Err(AnalysisError::TooShort {
+            len,
+            min: MIN_SIGNAL_LEN,
+        })
+    } else {
+        Ok(())
+    }
+}
+
 /// Checks that a sample rate is a finite positive number.
 pub(crate) fn check_rate(sample_rate_hz: f64) -> Result<(), AnalysisError> {
     if sample_rate_hz.is_finite() && sample_rate_hz > 0.0 {
@@ -266,12 +279,7 @@ impl SpectrumAnalyzer {
     /// [`AnalysisError::NonPositiveRate`] for a sample rate that is not a
     /// finite positive number.
     pub fn new(len: usize, sample_rate_hz: f64, window: Window) -> Result<Self, AnalysisError> {
-        if len < MIN_SIGNAL_LEN {
-            return Err(AnalysisError::TooShort {
-                len,
-                min: MIN_SIGNAL_LEN,
-            });
-        }
+        check_length(len)?;
         check_rate(sample_rate_hz)?;
 
         let mut planner = RealFftPlanner::<f64>::new();

@@ -10,7 +10,7 @@
 use realfft::num_complex::Complex;
 use realfft::RealFftPlanner;
 
-use super::spectrum::{check_finite, AnalysisError, MIN_SIGNAL_LEN};
+use super::spectrum::{check_finite, check_length, AnalysisError};
 
 /// Bins whose magnitude is below this fraction of the largest are set to
 /// zero instead of being raised to unit magnitude (they hold no phase
@@ -23,16 +23,11 @@ const SILENT_BIN: f64 = 1e-12;
 ///
 /// # Errors
 ///
-/// [`AnalysisError::TooShort`] for fewer than [`MIN_SIGNAL_LEN`] samples,
+/// [`AnalysisError::TooShort`] for fewer than [`MIN_SIGNAL_LEN`](crate::spectrum::MIN_SIGNAL_LEN) samples,
 /// [`AnalysisError::NonFinite`] for a NaN or infinite sample.
 pub fn cepstral_prewhitening(signal: &[f64]) -> Result<Vec<f64>, AnalysisError> {
     let len = signal.len();
-    if len < MIN_SIGNAL_LEN {
-        return Err(AnalysisError::TooShort {
-            len,
-            min: MIN_SIGNAL_LEN,
-        });
-    }
+    check_length(len)?;
     check_finite(signal)?;
     let fft_error = |e: realfft::FftError| AnalysisError::Fft {
         message: e.to_string(),

@@ -218,7 +218,7 @@ fn dampers_switch(at: Option<f64>, dt: f64, total_steps: u64) -> Result<Option<u
             "--dampers-on-at {t}: must lie within the run, 0 to {end} s (settle + duration)"
         ));
     }
-    Ok(Some((t / dt).round() as u64))
+    Ok(Some(rotor_model::steps_in(t, dt)))
 }
 
 /// Advances a step loop, submitting the all-dampers-on command when the

@@ -27,8 +27,12 @@ fn right_hand_side(c: &mut Criterion) {
         let mut ds = [0.0; STATE_LEN];
         c.bench_function(&format!("rhs/{preset}"), |b| {
             b.iter(|| {
-                sim.rig()
-                    .derivatives(black_box(&state), black_box(&drive), on, &mut ds);
+                sim.rig().derivatives(
+                    black_box(&state),
+                    &sim.rig().phases(black_box(&drive)),
+                    on,
+                    &mut ds,
+                );
                 black_box(&ds);
             })
         });
@@ -46,7 +50,7 @@ fn right_hand_side_at_known_phases(c: &mut Criterion) {
         c.bench_function(&format!("rhs_at/{preset}"), |b| {
             b.iter(|| {
                 sim.rig()
-                    .derivatives_at(black_box(&state), black_box(&phases), on, &mut ds);
+                    .derivatives(black_box(&state), black_box(&phases), on, &mut ds);
                 black_box(&ds);
             })
         });

@@ -7,7 +7,7 @@ fn main() {
     let config = RigConfig::preset(&preset, &[]).expect("preset");
     let mut sim = Simulation::new(&config);
     sim.advance(0.5).expect("stable");
-    let drive = sim.drive.at(sim.time());
+    let phases = sim.rig().phases(&sim.drive.at(sim.time()));
     let on = sim.dampers_on();
     let s = *sim.state();
     let mut ds = [0.0; 16];
@@ -16,9 +16,9 @@ fn main() {
         let mut st = s;
         st[0] += (i & 7) as f64 * 1e-9;
         sim.rig()
-            .derivatives(std::hint::black_box(&st), &drive, on, &mut ds);
+            .derivatives(std::hint::black_box(&st), &phases, on, &mut ds);
         acc += ds[9];
     }
-    let (_, f) = sim.rig().accelerations(&s, &drive, on);
+    let (_, f) = sim.rig().accelerations(&s, &phases, on);
     println!("{acc} loaded={}", f.bearing.rollers_loaded);
 }

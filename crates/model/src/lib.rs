@@ -42,3 +42,4 @@ pub mod solver;
 
 pub use positions::{PerSupport, SupportPosition, MAX_SUPPORTS, POSITIONS};
 pub use rig::{coord, DrivePhases, Forces, Rig, Rotor, ShaftPoint, State, Support, DOF, STATE_LEN};
+pub use sim::steps_in;

@@ -96,7 +96,7 @@ fn static_residual(rig: &Rig, q: &[f64; DOF], lp_angle: f64, hp_angle: f64) -> [
     drive.lp.angle = lp_angle;
     drive.hp.angle = hp_angle;
     let off = crate::PerSupport::filled(rig.supports.len(), false);
-    let (acc, _) = rig.accelerations(&s, &drive, off);
+    let (acc, _) = rig.accelerations(&s, &rig.phases(&drive), off);
     let mut r = [0.0; DOF];
     for i in 0..DOF {
         r[i] = acc[i] * rig.mass[i];

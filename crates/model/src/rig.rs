@@ -7,7 +7,7 @@
 //! keeps the linear part passive.
 
 use crate::bearing::{BearingForce, CagePhase, DefectProfile, InterShaftBearing};
-use crate::config::RigConfig;
+use crate::config::{DefectParams, RigConfig};
 use crate::damper::{DamperForce, SqueezeFilmDamper};
 use crate::drive::{DriveState, Kinematics};
 use crate::fastmath::Phasor;
@@ -209,9 +209,14 @@ impl DrivePhases {
 /// command changes (the defect).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rig {
-    /// The configuration it was built from (`defect` kept in sync; the
-    /// dampers' `enabled` flags are the plant's initial switch state).
+    /// The configuration it was built from, never changed: what commands
+    /// change is held once, where it acts (the defect here, [`Rig::defect`];
+    /// the damper switches and the speed program in the plant,
+    /// [`crate::sim::Simulation::config_now`] gathers them).
     pub config: RigConfig,
+    /// The bearing's first defect now, as configured or last commanded
+    /// (the equations use its profile, `bearing.defect`).
+    defect: DefectParams,
     /// Diagonal of M: m1, m1, Jd1, Jd1, m2, m2, Jd2, Jd2.
     pub mass: [f64; DOF],
     /// 1 / each entry of `mass` (multiplying is cheaper than dividing).
@@ -278,6 +283,7 @@ impl Rig {
         }
         Self {
             config: config.clone(),
+            defect: config.defect,
             mass,
             inv_mass: mass.map(|m| 1.0 / m),
             polar: [r.lp.polar_inertia, r.hp.polar_inertia],
@@ -327,17 +333,23 @@ impl Rig {
     }
 
     /// Insert, change or remove the bearing's first defect; it acts from
-    /// the next evaluation on. `config.defect` is kept in sync (its length
-    /// is span × the radius of the surface that carries it). A profile
-    /// without depth or span counts as no defect, as in
+    /// the next evaluation on, and [`Self::defect`] describes it (its
+    /// length is span × the radius of the surface that carries it). A
+    /// profile without depth or span counts as no defect, as in
     /// [`DefectProfile::from_params`].
     pub(crate) fn set_defect(&mut self, defect: Option<DefectProfile>) {
         let defect = defect.filter(DefectProfile::is_sized);
         self.bearing.defect = defect;
         match defect {
-            Some(d) => self.config.defect = d.params(&self.config.bearing),
-            None => self.config.defect.present = false,
+            Some(d) => self.defect = d.params(&self.config.bearing),
+            None => self.defect.present = false,
         }
+    }
+
+    /// The bearing's first defect now: as configured, or as the last
+    /// defect command left it.
+    pub fn defect(&self) -> DefectParams {
+        self.defect
     }
 
     /// The dampers switched on in a fresh plant (the configuration's
@@ -379,7 +391,7 @@ impl Rig {
             Phasor::of_angle(drive.lp.angle),
             Phasor::of_angle(drive.hp.angle),
         );
-        self.slipped_phases_with(drive, lp, hp, Phasor::of_angle(cage), lag)
+        self.phases_of(drive, lp, hp, Phasor::of_angle(cage), lag)
     }
 
     /// The phases at kinematics `drive` when (cos, sin) of the LP, HP and
@@ -392,13 +404,13 @@ impl Rig {
         hp: Phasor,
         cage: Phasor,
     ) -> DrivePhases {
-        self.slipped_phases_with(drive, lp, hp, cage, 0.0)
+        self.phases_of(drive, lp, hp, cage, 0.0)
     }
 
     /// [`Self::phases_with`] for a cage lagging rolling without slip by
     /// `lag` rad, `cage` the phasor of the slipped cage angle.
     #[inline]
-    pub fn slipped_phases_with(
+    fn phases_of(
         &self,
         drive: &DriveState,
         lp: Phasor,
@@ -429,37 +441,12 @@ impl Rig {
         }
     }
 
-    /// Accelerations q̈ for state `s`, rotor kinematics `drive` and the
-    /// dampers switched on (`dampers_on`, in support order), with the
-    /// forces that produced them. Allocates nothing.
+    /// Accelerations q̈ for state `s` at the phases `phases` of the rotor
+    /// kinematics ([`Self::phases`]) with the dampers switched on
+    /// (`dampers_on`, in support order) against their nominal walls, with
+    /// the forces that produced them. Allocates nothing.
     #[inline]
     pub fn accelerations(
-        &self,
-        s: &State,
-        drive: &DriveState,
-        dampers_on: PerSupport<bool>,
-    ) -> ([f64; DOF], Forces) {
-        self.accelerations_at(s, &self.phases(drive), dampers_on)
-    }
-
-    /// [`Self::accelerations`] with the damper walls at radii `walls`
-    /// instead of their nominal ones (the plant's seated walls, §8.2).
-    #[inline]
-    pub fn accelerations_with_walls(
-        &self,
-        s: &State,
-        drive: &DriveState,
-        dampers_on: PerSupport<bool>,
-        walls: &PerSupport<f64>,
-    ) -> ([f64; DOF], Forces) {
-        let (acc, forces, _) = self.evaluate(s, &self.phases(drive), dampers_on, walls, usize::MAX);
-        (acc, forces)
-    }
-
-    /// [`Self::accelerations`] with the angles' trigonometry given, so an
-    /// evaluation costs no `sin_cos`.
-    #[inline]
-    pub fn accelerations_at(
         &self,
         s: &State,
         phases: &DrivePhases,
@@ -472,7 +459,7 @@ impl Rig {
 
     /// The equations of motion, with the bearing's roller hint passed in and
     /// out (see [`InterShaftBearing::force_near`]; the result does not
-    /// depend on it). Always inlined: [`Self::derivatives_at`] drops the
+    /// depend on it). Always inlined: [`Self::derivatives`] drops the
     /// forces, and inlined their stores go too.
     #[inline(always)]
     pub(crate) fn evaluate(
@@ -533,21 +520,10 @@ impl Rig {
         (acc, forces, first_roller)
     }
 
-    /// ds/dt = [q̇, q̈].
+    /// ds/dt = [q̇, q̈] at the phases `phases` ([`Self::phases`]), the
+    /// walls nominal (as [`Self::accelerations`]).
     #[inline]
     pub fn derivatives(
-        &self,
-        s: &State,
-        drive: &DriveState,
-        dampers_on: PerSupport<bool>,
-        ds: &mut State,
-    ) {
-        self.derivatives_at(s, &self.phases(drive), dampers_on, ds);
-    }
-
-    /// [`Self::derivatives`] with the angles' trigonometry given.
-    #[inline]
-    pub fn derivatives_at(
         &self,
         s: &State,
         phases: &DrivePhases,
@@ -558,8 +534,8 @@ impl Rig {
         self.derivatives_near(s, phases, dampers_on, &walls, usize::MAX, ds);
     }
 
-    /// [`Self::derivatives_at`] with the roller hint of [`Self::evaluate`];
-    /// returns the next hint.
+    /// [`Self::derivatives`] with the walls at `walls` and the roller hint
+    /// of [`Self::evaluate`]; returns the next hint.
     #[inline]
     pub(crate) fn derivatives_near(
         &self,
@@ -576,9 +552,17 @@ impl Rig {
         hint
     }
 
-    /// Kinetic energy ½q̇ᵀMq̇ plus the elastic energy of supports and bearing
-    /// at fixed rotor angles (J): the energy the unforced system must not gain.
-    pub fn mechanical_energy(&self, s: &State, drive: &DriveState) -> f64 {
+    /// Kinetic energy ½q̇ᵀMq̇ plus the elastic energy of supports, bearing
+    /// (at fixed rotor angles) and the wall contacts of the dampers
+    /// switched on, their walls at `walls` (J): the energy the unforced
+    /// system must not gain.
+    pub fn mechanical_energy(
+        &self,
+        s: &State,
+        drive: &DriveState,
+        dampers_on: PerSupport<bool>,
+        walls: &PerSupport<f64>,
+    ) -> f64 {
         let (q, v) = s.split_at(DOF);
         let kinetic: f64 = (0..DOF).map(|i| 0.5 * self.mass[i] * v[i] * v[i]).sum();
         let springs: f64 = self
@@ -593,23 +577,11 @@ impl Rig {
         let rollers = self
             .bearing
             .potential_energy(dx, dy, drive.lp.angle, drive.hp.angle);
-        kinetic + springs + rollers
-    }
-
-    /// [`Self::mechanical_energy`] plus the elastic energy of the wall
-    /// contacts of the dampers switched on, with their walls at `walls`.
-    pub fn mechanical_energy_with_walls(
-        &self,
-        s: &State,
-        drive: &DriveState,
-        dampers_on: PerSupport<bool>,
-        walls: &PerSupport<f64>,
-    ) -> f64 {
-        let offsets = self.journal_offsets(&s[..DOF]);
+        let offsets = self.journal_offsets(q);
         let wall: f64 = (0..self.dampers.len())
             .filter(|&i| dampers_on[i])
             .map(|i| self.dampers[i].wall_energy(offsets[i], walls[i]))
             .sum();
-        self.mechanical_energy(s, drive) + wall
+        kinetic + springs + rollers + wall
     }
 }

@@ -115,7 +115,7 @@ fn defect_changes_follow_the_configuration_rules() {
     let d = sim.rig().bearing.defect.expect("inserted");
     assert_eq!(d.depth, 10e-6);
     assert!((d.span - 5e-3 / 0.058).abs() < 1e-15);
-    assert!(sim.rig().config.defect.present);
+    assert!(sim.rig().defect().present);
     let e = Command::defect(true, 10e-6, 1.0, 0.0, &cfg.defect)
         .check(&cfg)
         .unwrap_err()
@@ -132,7 +132,7 @@ fn defect_changes_follow_the_configuration_rules() {
     // The command is named once, as the source of the rule's message.
     assert!(e.starts_with("defect command: field `defect.depth`"), "{e}");
     assert_eq!(e.matches("defect command").count(), 1, "{e}");
-    let current = sim.rig().config.defect;
+    let current = sim.rig().defect();
     Command::defect(false, f64::NAN, f64::NAN, f64::NAN, &current)
         .apply_to(&mut sim)
         .unwrap();

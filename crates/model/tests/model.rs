@@ -111,7 +111,7 @@ fn right_hand_side_matches_physics_md_term_by_term() {
     for _ in 0..200 {
         let s = random_state(&mut rng, 40e-6, 5e-3);
         let d = drive.at(0.1 + rng.gen::<f64>());
-        let (acc, _) = rig.accelerations(&s, &d, rig.initial_dampers_on());
+        let (acc, _) = rig.accelerations(&s, &rig.phases(&d), rig.initial_dampers_on());
         let expected = physics_md_linear(&c, &s, &d);
         for i in 0..DOF {
             let tol = 1e-12 * expected[i].abs().max(1e-3);
@@ -142,7 +142,7 @@ fn bearing_moments_are_the_virtual_work_of_the_bearing_force() {
         for v in &mut s[DOF..] {
             *v = 0.0;
         }
-        let (acc, f) = rig.accelerations(&s, &d, rig.initial_dampers_on());
+        let (acc, f) = rig.accelerations(&s, &rig.phases(&d), rig.initial_dampers_on());
         let (fx, fy) = (f.bearing.fx, f.bearing.fy);
         let g = &c.geometry;
         let gen = [
@@ -175,11 +175,11 @@ fn assert_energy_never_grows(config: &RigConfig, speed: f64, seed: u64, steps: u
         // At rest the rollers stand still and the bearing is conservative;
         // spinning, only the bearing-free linear part is (gyroscopic moments
         // do no work), so spinning runs take Kb = 0.
-        let mut e_prev = rig.mechanical_energy(sim.state(), &sim.drive.at(0.0));
+        let mut e_prev = sim.mechanical_energy();
         let e0 = e_prev;
         for _ in 0..steps {
             sim.step().unwrap();
-            let e = rig.mechanical_energy(sim.state(), &sim.drive.at(sim.time()));
+            let e = sim.mechanical_energy();
             assert!(
                 e <= e_prev * (1.0 + 1e-12),
                 "energy grew from {e_prev:e} to {e:e}"
@@ -235,7 +235,10 @@ fn rk4_converges_at_fourth_order_to_the_matrix_exponential() {
         let mut rk = Rk4::<16>::default();
         for i in 0..n {
             rk.step(
-                |t, s, ds| rig.derivatives(s, &drive.at(t), rig.initial_dampers_on(), ds),
+                |t, s, ds| {
+                    let phases = rig.phases(&drive.at(t));
+                    rig.derivatives(s, &phases, rig.initial_dampers_on(), ds)
+                },
                 i as f64 * h,
                 h,
                 &mut y,
@@ -279,7 +282,7 @@ fn static_equilibrium_balances_forces() {
         let mut d = DriveState::default();
         d.lp.angle = 0.3;
         d.hp.angle = 0.7;
-        let (acc, f) = rig.accelerations(&s, &d, rig.initial_dampers_on());
+        let (acc, f) = rig.accelerations(&s, &rig.phases(&d), rig.initial_dampers_on());
         for i in 0..DOF {
             assert!(
                 (acc[i] * rig.mass[i]).abs() <= 1e-9 * weight,

@@ -134,12 +134,7 @@ impl RigLoop {
 
     /// Integration steps in `seconds` of simulated time (at least 1).
     pub fn steps_in(&self, seconds: f64) -> u64 {
-        let n = (seconds * self.session.acquisition().step_clock().rate_hz()).ceil();
-        if n.is_finite() && n >= 1.0 {
-            n as u64
-        } else {
-            1
-        }
+        self.session.sim().steps_for(seconds).max(1)
     }
 
     /// Simulated time since the start of the run, ns.
@@ -176,7 +171,7 @@ impl RigLoop {
 
     /// The defect now.
     pub fn defect(&self) -> DefectParams {
-        self.session.sim().rig().config.defect
+        self.session.sim().rig().defect()
     }
 
     /// Amplitudes since the last status line.
@@ -343,17 +338,7 @@ impl RigLoop {
     /// dampers and defect as they are now; (that speed, whether a scenario
     /// was dropped).
     fn reset(&mut self) -> (f64, bool) {
-        let sim = self.session.sim();
-        let mut cfg = sim.rig().config.clone();
-        let target = sim.drive.lp.target();
-        if target.is_finite() {
-            cfg.drive.initial_lp_speed = target.clamp(0.0, cfg.drive.max_lp_speed);
-        }
-        cfg.drive.speed_ratio = sim.drive.ratio();
-        let on = sim.dampers_on();
-        for (d, on) in cfg.dampers.by_support_mut().zip(on.iter().copied()) {
-            d.enabled = on;
-        }
+        let cfg = self.session.sim().config_now();
         let had_scenario = self
             .session
             .scenario_remaining_steps()

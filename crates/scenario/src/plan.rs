@@ -29,50 +29,46 @@ impl Scenario {
         let (mut t, mut speed) = (0.0, start_speed);
         for (i, seg) in self.speed.iter().enumerate() {
             let n = i + 1;
-            match seg.kind {
+            // A hold or a ramp: its ramp, the speed it reaches, its ratio,
+            // its name and how long it lasts; a dwell commands nothing.
+            let step = match seg.kind {
                 SpeedSegment::Hold {
                     speed: s,
                     duration,
                     ratio,
-                } => {
-                    let command = Command::Speed {
-                        target_lp_speed: s,
-                        ramp: Ramp::Step,
-                        speed_ratio: ratio,
-                    };
-                    command.check(config).map_err(|e| {
-                        errors.invalid(seg.line, format!("speed segment {n} (`hold`): {e}"))
-                    })?;
-                    commands.push(TimedCommand {
-                        time: t,
-                        command: Planned::Command(command),
-                        line: seg.line,
-                    });
-                    t += duration;
-                    speed = s;
-                }
+                } => Some((Ramp::Step, s, ratio, "hold", duration)),
                 SpeedSegment::Ramp {
                     target,
                     rate,
                     ratio,
-                } => {
-                    let command = Command::Speed {
-                        target_lp_speed: target,
-                        ramp: Ramp::Rate(rate),
-                        speed_ratio: ratio,
-                    };
-                    command.check(config).map_err(|e| {
-                        errors.invalid(seg.line, format!("speed segment {n} (`ramp`): {e}"))
-                    })?;
-                    commands.push(TimedCommand {
-                        time: t,
-                        command: Planned::Command(command),
-                        line: seg.line,
-                    });
-                    t += (target - speed).abs() / rate;
-                    speed = target;
+                } => Some((
+                    Ramp::Rate(rate),
+                    target,
+                    ratio,
+                    "ramp",
+                    (target - speed).abs() / rate,
+                )),
+                SpeedSegment::Dwell { duration } => {
+                    t += duration;
+                    None
                 }
-                SpeedSegment::Dwell { duration } => t += duration,
+            };
+            if let Some((ramp, target, ratio, kind, lasts)) = step {
+                let command = Command::Speed {
+                    target_lp_speed: target,
+                    ramp,
+                    speed_ratio: ratio,
+                };
+                command.check(config).map_err(|e| {
+                    errors.invalid(seg.line, format!("speed segment {n} (`{kind}`): {e}"))
+                })?;
+                commands.push(TimedCommand {
+                    time: t,
+                    command: Planned::Command(command),
+                    line: seg.line,
+                });
+                t += lasts;
+                speed = target;
             }
             if t > self.duration * (1.0 + 1e-12) {
                 return Err(errors.invalid(

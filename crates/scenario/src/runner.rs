@@ -87,7 +87,7 @@ impl ScenarioRunner {
     /// Whatever [`Scenario::plan`] refuses, naming the line.
     pub fn new(scenario: &Scenario, sim: &Simulation) -> Result<Self, ScenarioError> {
         let speed = sim.drive.at(sim.time()).lp.speed;
-        let plan = scenario.plan(&sim.rig().config, speed)?;
+        let plan = scenario.plan(&sim.config_now(), speed)?;
         let start_step = sim.steps();
         let commands = plan
             .into_iter()
@@ -180,7 +180,7 @@ impl ScenarioRunner {
                 Planned::DefectGrowth(law) => {
                     // A defect removed from outside in the meantime has
                     // nothing to grow.
-                    let base = sim.rig().config.defect;
+                    let base = sim.rig().defect();
                     self.growth = base.present.then_some(ActiveGrowth {
                         start_step: now,
                         law,
@@ -194,7 +194,7 @@ impl ScenarioRunner {
                 refused(&timed, e);
             }
         }
-        if self.growth.is_some() && !sim.rig().config.defect.present {
+        if self.growth.is_some() && !sim.rig().defect().present {
             // Removed from outside (a command of the node): nothing to grow.
             self.growth = None;
         }
@@ -206,7 +206,7 @@ impl ScenarioRunner {
                 length,
                 ..g.base
             });
-            if grown != Command::Defect(sim.rig().config.defect) {
+            if grown != Command::Defect(sim.rig().defect()) {
                 if let Err(e) = grown.apply_to(sim) {
                     // Checked before the run: only a rig changed from
                     // outside can refuse it. The growth ends there.

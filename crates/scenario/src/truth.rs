@@ -97,22 +97,14 @@ impl GroundTruth {
         let b = &sim.rig().bearing;
         let params = &sim.rig().config.bearing;
         let defect = b.defect;
-        let frequencies = CharacteristicFrequencies::new(
-            k.lp.speed,
-            k.hp.speed,
-            b.rollers() as u32,
-            b.inner_radius,
-            b.outer_radius,
-        );
+        // The kinematic lines (no slip) and those the cage's mean slip moves.
+        let lines_at_slip = |slip| {
+            let (rollers, ri, ro) = (b.rollers() as u32, b.inner_radius, b.outer_radius);
+            CharacteristicFrequencies::slipping(k.lp.speed, k.hp.speed, rollers, ri, ro, slip)
+        };
+        let frequencies = lines_at_slip(0.0);
         let mean_slip = sim.mean_slip();
-        let slipping_frequencies = CharacteristicFrequencies::slipping(
-            k.lp.speed,
-            k.hp.speed,
-            b.rollers() as u32,
-            b.inner_radius,
-            b.outer_radius,
-            mean_slip,
-        );
+        let slipping_frequencies = lines_at_slip(mean_slip);
         let lines_of = |f: &CharacteristicFrequencies| {
             defect.map_or(DefectLines::default(), |d| {
                 f.defect_lines(d.location, d.waves)

@@ -40,8 +40,12 @@ fn rhs(c: &mut Criterion) {
         let mut ds = [0.0; 16];
         group.bench_function(preset, |b| {
             b.iter(|| {
-                sim.rig()
-                    .derivatives(black_box(&state), black_box(&drive), on, &mut ds)
+                sim.rig().derivatives(
+                    black_box(&state),
+                    &sim.rig().phases(black_box(&drive)),
+                    on,
+                    &mut ds,
+                )
             })
         });
     }
@@ -58,7 +62,14 @@ fn rhs(c: &mut Criterion) {
     let drive = Drive::constant(314.0, 1.3).at(0.1);
     let mut ds = [0.0; 16];
     group.bench_function("sfd_three_dampers", |b| {
-        b.iter(|| rig.derivatives(black_box(&state), black_box(&drive), on, &mut ds))
+        b.iter(|| {
+            rig.derivatives(
+                black_box(&state),
+                &rig.phases(black_box(&drive)),
+                on,
+                &mut ds,
+            )
+        })
     });
     group.finish();
 }

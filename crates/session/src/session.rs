@@ -16,6 +16,7 @@ use rotor_measurement::{Acquisition, AcquisitionError, Block, SensorSet};
 use rotor_model::command::{Command, CommandError};
 use rotor_model::sim::SimError;
 use rotor_model::sim::Simulation;
+use rotor_model::steps_in;
 use rotor_model::PerSupport;
 use rotor_scenario::{GroundTruth, Scenario, ScenarioError, ScenarioRunner, TimedCommand};
 
@@ -80,12 +81,10 @@ pub struct RigSession {
     stamp_offset_ns: i128,
     state_rate_hz: f64,
     next_state_step: u64,
-    step_carry: f64,
+    /// Simulated time asked for but not yet given as a step, s.
+    carry_s: f64,
     /// Each set's message without its stamp and data, in set order.
     templates: Vec<SampleBlock>,
-    /// Each journal's largest eccentricity ratio over the state periods
-    /// since [`Self::take_journal_peaks`].
-    journal_peaks: PerSupport<f64>,
 }
 
 impl RigSession {
@@ -97,12 +96,7 @@ impl RigSession {
         scenario: Option<&Scenario>,
         stamp_offset_ns: i128,
     ) -> Result<Self, SessionError> {
-        let acq = Acquisition::from_config(
-            setup.rig.solver.time_step,
-            &setup.acquisition,
-            &setup.sensors,
-            &setup.rig,
-        )?;
+        let acq = setup.acquisition()?;
         let sim = Simulation::new(&setup.rig);
         let runner = scenario.map(|s| ScenarioRunner::new(s, &sim)).transpose()?;
         let rate = setup.acquisition.sample_rate_hz;
@@ -133,9 +127,8 @@ impl RigSession {
             stamp_offset_ns,
             state_rate_hz: setup.node.state_rate_hz,
             next_state_step: 0,
-            step_carry: 0.0,
+            carry_s: 0.0,
             templates,
-            journal_peaks: PerSupport::filled(setup.rig.supports.len(), 0.0),
         })
     }
 
@@ -166,10 +159,7 @@ impl RigSession {
     /// Each journal's largest eccentricity ratio e/cl since the last call
     /// (for a diagnostics period), in support order.
     pub fn take_journal_peaks(&mut self) -> PerSupport<f64> {
-        let now = self.steps.sim().journal_peaks();
-        let peaks = PerSupport::from_fn(now.len(), |i| self.journal_peaks[i].max(now[i]));
-        self.journal_peaks = PerSupport::filled(now.len(), 0.0);
-        peaks
+        self.steps.take_journal_peaks()
     }
 
     /// The stamp of simulated time `sim_ns`.
@@ -198,20 +188,21 @@ impl RigSession {
             .map(|r| r.remaining_steps(self.steps.sim()))
     }
 
-    /// Steps for `seconds` of simulated time (the fraction of a step is
-    /// carried to the next call, so no time is lost).
+    /// Steps for `seconds` of simulated time by the plant's rule
+    /// ([`steps_in`]), the time the whole steps leave over (at most half a
+    /// step either way) carried to the next call, so no time is lost.
     /// Not finite or ≤ 0 gives 0 steps (and no carry); a count beyond
     /// `u64` saturates, so the caller must advance in bounded chunks.
     pub fn steps_for(&mut self, seconds: f64) -> u64 {
-        let exact = seconds * self.acq.step_clock().rate_hz() + self.step_carry;
-        if !exact.is_finite() || exact <= 0.0 {
-            self.step_carry = 0.0;
-            return 0;
-        }
-        let n = exact.floor();
-        self.step_carry = (exact - n).clamp(0.0, 1.0);
-        // `as` saturates at u64::MAX.
-        n as u64
+        let dt = self.steps.sim().dt();
+        let wanted = seconds + self.carry_s;
+        let steps = steps_in(wanted, dt);
+        self.carry_s = if wanted.is_finite() && wanted > 0.0 {
+            (wanted - steps as f64 * dt).clamp(-0.5 * dt, 0.5 * dt)
+        } else {
+            0.0
+        };
+        steps
     }
 
     /// One tick: advance `steps` steps ([`Self::advance`]), then the clock.
@@ -280,10 +271,6 @@ impl RigSession {
                 out.state(self.state());
                 out.truth(self.truth());
                 // Each state message carries the peaks of its own period.
-                let peaks = self.steps.sim().journal_peaks();
-                for (kept, new) in self.journal_peaks.iter_mut().zip(peaks.iter().copied()) {
-                    *kept = kept.max(new);
-                }
                 self.steps.restart_journal_peaks();
                 self.next_state_step = self.state_step_at_or_after(self.acq.step() + 1);
             }

@@ -5,6 +5,8 @@
 //! that no layer owns is an error.
 
 use rotor_measurement::config::{AcquisitionConfig, Realism, SensorsConfig};
+use rotor_measurement::sensors::SensorBank;
+use rotor_measurement::{Acquisition, AcquisitionError};
 use rotor_model::config::{deserialize_section, parse_document, ConfigError, RigConfig, RigSource};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -201,6 +203,21 @@ impl RigSetup {
     /// built-in preset wins, anything else is read as a file.
     pub fn load(preset_or_path: &str, overrides: &[(String, String)]) -> Result<Self, ConfigError> {
         RigSource::named(preset_or_path).read(overrides, Self::from_yaml_str)
+    }
+
+    /// The acquisition of this set-up: its sensors on its rig, on the grid
+    /// of the rig's time step and the acquisition section
+    /// ([`Acquisition::from_config`]).
+    pub fn acquisition(&self) -> Result<Acquisition, AcquisitionError> {
+        let (acquisition, sensors) = (&self.acquisition, &self.sensors);
+        Acquisition::from_config(self.rig.solver.time_step, acquisition, sensors, &self.rig)
+    }
+
+    /// The same sensors sample by sample, without blocks
+    /// ([`SensorBank::new`]).
+    pub fn sensor_bank(&self) -> Result<SensorBank, AcquisitionError> {
+        let (acquisition, sensors) = (&self.acquisition, &self.sensors);
+        SensorBank::new(self.rig.solver.time_step, acquisition, sensors, &self.rig)
     }
 
     /// The whole set-up as a YAML tree, in file layout (for listing

@@ -15,7 +15,7 @@
 
 use rotor_model::command::{Command, CommandError};
 use rotor_model::sim::{Observation, SimError, Simulation};
-use rotor_model::Rig;
+use rotor_model::{PerSupport, Rig};
 use rotor_scenario::{Planned, ScenarioRunner, TimedCommand};
 
 /// A step of the loop failed.
@@ -76,6 +76,12 @@ impl StepLoop {
     /// ([`Simulation::restart_journal_peaks`]).
     pub fn restart_journal_peaks(&mut self) {
         self.sim.restart_journal_peaks();
+    }
+
+    /// The plant's journal peaks since the last call
+    /// ([`Simulation::take_journal_peaks`]).
+    pub fn take_journal_peaks(&mut self) -> PerSupport<f64> {
+        self.sim.take_journal_peaks()
     }
 
     /// The commands the plant refused when they came due, since the last

@@ -7,7 +7,7 @@ use rotor_measurement::acquisition::{Acquisition, AcquisitionError, Block};
 use rotor_measurement::clock::NANOS_PER_SEC;
 use rotor_measurement::grid::GridError;
 use rotor_measurement::sensors::noise::noise_sigma;
-use rotor_measurement::SensorSet;
+use rotor_measurement::{channels, SensorSet};
 use rotor_model::sim::Simulation;
 use rotor_model::{coord, DOF};
 use rotor_session::RigSetup;
@@ -57,76 +57,54 @@ fn run(setup: &RigSetup, steps: u64) -> (Vec<Block>, Acquisition, Simulation) {
     (blocks, acq, sim)
 }
 
+/// The blocks of set `set`, in order.
+fn of<'a>(blocks: &'a [Block], set: &SensorSet) -> Vec<&'a Block> {
+    blocks.iter().filter(|b| b.set == set).collect()
+}
+
+/// Integration steps per sample of `setup`.
+fn decimation(setup: &RigSetup) -> u64 {
+    let grid = setup.acquisition.grid(setup.rig.solver.time_step);
+    grid.unwrap().decimation()
+}
+
 #[test]
 fn blocks_are_contiguous_with_exact_stamps() {
+    // The block, stamp and channel logic is the acquisition's own
+    // (crates/measurement/tests/acquisition.rs, crates/measurement/src/
+    // channels.rs); here: a rig file's run cut in the uneven pieces of the
+    // node's ticks gives exactly the blocks of one uncut run, each set's
+    // channels those of the table for the rig's supports.
     let cfg = preset("defect", &[("acquisition.block_size", "64")]);
-    let d = cfg
-        .acquisition
-        .grid(cfg.rig.solver.time_step)
-        .unwrap()
-        .decimation();
+    let d = decimation(&cfg);
     assert_eq!(d, 2, "25.6 kHz from a 51.2 kHz step");
     let steps = 20 * 64 * d + 37;
     let (blocks, acq, _) = run(&cfg, steps);
-    let disp: Vec<&Block> = blocks
-        .iter()
-        .filter(|b| b.set == SensorSet::DISPLACEMENT)
-        .collect();
-    let acc: Vec<&Block> = blocks
-        .iter()
-        .filter(|b| b.set == SensorSet::ACCELERATION)
-        .collect();
-    // Samples 0..=steps/d were taken; 20 full blocks of 64 of each set.
-    assert_eq!(disp.len(), 20);
-    assert_eq!(acc.len(), 20);
-    for set in [&disp, &acc] {
-        for (i, b) in set.iter().enumerate() {
-            assert_eq!(b.first_sample, 64 * i as u64);
-            assert_eq!(b.samples_per_channel, 64);
-            assert_eq!(b.data.len(), 64 * b.channel_names().len());
-            // Exactly first_sample / 25600 s: 2.5 ms per block.
-            assert_eq!(b.start_nanos(), 2_500_000 * i as u128);
-            if i > 0 {
-                assert_eq!(set[i - 1].end_sample(), b.first_sample, "gap or overlap");
-            }
-            assert!(b.data.iter().all(|v| v.is_finite()));
-        }
-    }
+    let mut sim = Simulation::new(&cfg.rig);
+    let mut uncut = ideal_acquisition(&cfg);
+    let mut whole = Vec::new();
+    advance(&mut uncut, &mut sim, steps, &mut |b| whole.push(b)).unwrap();
+    assert_eq!(blocks, whole);
     assert_eq!(acq.step(), steps);
-    assert_eq!(
-        acq.set(SensorSet::DISPLACEMENT).unwrap().next_sample(),
-        steps / d + 1
+    let supports: Vec<_> = cfg.rig.supports.positions().collect();
+    let table = |channels: Vec<rotor_measurement::ChannelSpec>| -> Vec<String> {
+        channels.into_iter().map(|c| c.name).collect()
+    };
+    let (disp, acc) = (
+        of(&blocks, SensorSet::DISPLACEMENT),
+        of(&blocks, SensorSet::ACCELERATION),
     );
-    assert_eq!(
-        acq.set(SensorSet::DISPLACEMENT).unwrap().pending(),
-        ((steps / d + 1) % 64) as usize
-    );
+    // Samples 0..=steps/d were taken; 20 full blocks of 64 of each set.
+    assert_eq!((disp.len(), acc.len()), (20, 20));
+    assert_eq!(disp[19].start_nanos(), 19 * 2_500_000, "2.5 ms per block");
     assert_eq!(
         disp[0].channel_names(),
-        [
-            "lp_disc_x",
-            "lp_disc_y",
-            "hp_disc_x",
-            "hp_disc_y",
-            "lp_front_x",
-            "lp_front_y",
-            "lp_rear_x",
-            "lp_rear_y",
-            "hp_front_x",
-            "hp_front_y",
-        ]
+        table(channels::displacement_channels(&supports))
     );
     assert_eq!(disp[0].unit(), "m");
     assert_eq!(
         acc[0].channel_names(),
-        [
-            "lp_front_x",
-            "lp_front_y",
-            "lp_rear_x",
-            "lp_rear_y",
-            "hp_front_x",
-            "hp_front_y",
-        ]
+        table(channels::acceleration_channels(&supports))
     );
     assert_eq!(acc[0].unit(), "m/s^2");
 }
@@ -134,16 +112,9 @@ fn blocks_are_contiguous_with_exact_stamps() {
 #[test]
 fn displacement_samples_are_the_model_at_the_sample_instants() {
     let cfg = preset("sfd", &[("acquisition.block_size", "32")]);
-    let d = cfg
-        .acquisition
-        .grid(cfg.rig.solver.time_step)
-        .unwrap()
-        .decimation();
+    let d = decimation(&cfg);
     let (blocks, _, _) = run(&cfg, 32 * d * 3);
-    let disp: Vec<&Block> = blocks
-        .iter()
-        .filter(|b| b.set == SensorSet::DISPLACEMENT)
-        .collect();
+    let disp = of(&blocks, SensorSet::DISPLACEMENT);
     let mut sim = Simulation::new(&cfg.rig);
     for k in 0..96_u64 {
         if k > 0 {
@@ -168,16 +139,9 @@ fn displacement_samples_are_the_model_at_the_sample_instants() {
 #[test]
 fn accelerations_are_the_equations_of_motion_and_the_velocities_agree() {
     let cfg = preset("defect", &[("acquisition.block_size", "16")]);
-    let d = cfg
-        .acquisition
-        .grid(cfg.rig.solver.time_step)
-        .unwrap()
-        .decimation();
+    let d = decimation(&cfg);
     let (blocks, _, _) = run(&cfg, 16 * d * 4);
-    let acc: Vec<&Block> = blocks
-        .iter()
-        .filter(|b| b.set == SensorSet::ACCELERATION)
-        .collect();
+    let acc = of(&blocks, SensorSet::ACCELERATION);
     // Every step's state, to check the samples against q̈ exactly and
     // against the central difference of the support velocities.
     let mut sim = Simulation::new(&cfg.rig);
@@ -232,21 +196,14 @@ fn a_reset_drops_the_unfinished_block_and_resumes_at_the_next_boundary() {
     let mut blocks = Vec::new();
     advance(&mut acq, &mut sim, 45, &mut |b| blocks.push(b)).unwrap();
     // Samples 0..=22 taken (steps 0..=44): blocks 0–9 and 10–19 published.
-    assert_eq!(
-        blocks
-            .iter()
-            .filter(|b| b.set == SensorSet::DISPLACEMENT)
-            .count(),
-        2
-    );
+    assert_eq!(of(&blocks, SensorSet::DISPLACEMENT).len(), 2);
     let at = acq.restart();
     assert_eq!(at, 60, "next boundary: sample 30 = step 60");
     let mut sim = Simulation::new(&cfg.rig);
     let mut after = Vec::new();
     advance(&mut acq, &mut sim, 20, &mut |b| after.push(b)).unwrap();
-    let firsts: Vec<u64> = after
+    let firsts: Vec<u64> = of(&after, SensorSet::DISPLACEMENT)
         .iter()
-        .filter(|b| b.set == SensorSet::DISPLACEMENT)
         .map(|b| b.first_sample)
         .collect();
     assert_eq!(firsts, vec![30]);
@@ -261,11 +218,9 @@ fn a_reset_on_a_block_boundary_drops_nothing_and_leaves_no_gap() {
     let mut blocks = Vec::new();
     // 60 steps = samples 0..=29: blocks 0–9, 10–19, 20–29 all complete.
     advance(&mut acq, &mut sim, 60, &mut |b| blocks.push(b)).unwrap();
-    let disp = |v: &[rotor_measurement::acquisition::Block]| -> Vec<u64> {
-        v.iter()
-            .filter(|b| b.set == SensorSet::DISPLACEMENT)
-            .map(|b| b.first_sample)
-            .collect()
+    let disp = |v: &[Block]| -> Vec<u64> {
+        let blocks = of(v, SensorSet::DISPLACEMENT);
+        blocks.iter().map(|b| b.first_sample).collect()
     };
     assert_eq!(disp(&blocks), vec![0, 10, 20]);
     let at = acq.restart();
@@ -311,13 +266,7 @@ fn the_sample_rate_must_divide_the_step_rate() {
 fn the_configured_sensor_chain_is_reproducible_and_ideal_matches_the_ideal_sensor() {
     let collect = |cfg: &RigSetup| -> Vec<Block> {
         let mut sim = Simulation::new(&cfg.rig);
-        let mut acq = Acquisition::from_config(
-            cfg.rig.solver.time_step,
-            &cfg.acquisition,
-            &cfg.sensors,
-            &cfg.rig,
-        )
-        .unwrap();
+        let mut acq = cfg.acquisition().unwrap();
         let mut blocks = Vec::new();
         advance(&mut acq, &mut sim, 4 * 64 * 2 + 3, &mut |b| blocks.push(b)).unwrap();
         blocks
@@ -354,11 +303,8 @@ fn the_configured_sensor_chain_is_reproducible_and_ideal_matches_the_ideal_senso
     // difference is the white noise, added per sample with σ = ρ·√(fs/2)
     // (noise_sigma): every sample within 6σ, and without noise exactly.
     let displacements = |blocks: &[Block]| -> Vec<Block> {
-        blocks
-            .iter()
-            .filter(|b| b.set == SensorSet::DISPLACEMENT)
-            .cloned()
-            .collect()
+        let blocks = of(blocks, SensorSet::DISPLACEMENT);
+        blocks.into_iter().cloned().collect()
     };
     let ideal_disp = displacements(&b);
     let probe = |noise: &str| {
@@ -416,4 +362,15 @@ fn steps_for_never_panics_and_saturates() {
     // The carry is not poisoned: a normal tick is exact again.
     let rate = s.acquisition().step_clock().rate_hz();
     assert_eq!(s.steps_for(100.0 / rate), 100);
+    // Ticks of one and a half steps give 1 or 2 each (the nearest step,
+    // the remainder carried), and ten of them the fifteen they ask for.
+    let ticks: Vec<u64> = (0..10).map(|_| s.steps_for(1.5 / rate)).collect();
+    assert!(ticks.iter().all(|&n| n == 1 || n == 2), "{ticks:?}");
+    assert_eq!(ticks.iter().sum::<u64>(), 15, "{ticks:?}");
+    // A tick that is a whole number of steps in decimal but not in binary
+    // (0.145 s at 1/51200 s) counts exactly, tick after tick.
+    assert_eq!(rate, 51200.0);
+    for _ in 0..5 {
+        assert_eq!(s.steps_for(0.145), 7424);
+    }
 }

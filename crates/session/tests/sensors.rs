@@ -9,7 +9,7 @@ use rotor_analysis::envelope::envelope_spectrum;
 use rotor_analysis::peaks::largest_peaks;
 use rotor_analysis::spectrum::Spectrum;
 use rotor_measurement::config::{SensorKind, SensorsConfig, STANDARD_GRAVITY};
-use rotor_measurement::sensors::{SensorBank, SensorFrame};
+use rotor_measurement::sensors::SensorFrame;
 use rotor_model::sim::{Observation, Simulation};
 use rotor_scenario::GroundTruth;
 use rotor_session::RigSetup;
@@ -32,13 +32,7 @@ fn observations(steps: usize) -> (RigSetup, Simulation, Vec<Observation>) {
 }
 
 fn frames(config: &RigSetup, sim: &Simulation, obs: &[Observation]) -> Vec<SensorFrame> {
-    let mut bank = SensorBank::new(
-        config.rig.solver.time_step,
-        &config.acquisition,
-        &config.sensors,
-        &config.rig,
-    )
-    .unwrap();
+    let mut bank = config.sensor_bank().unwrap();
     obs.iter().filter_map(|o| bank.push(o, sim.rig())).collect()
 }
 
@@ -183,13 +177,7 @@ fn housing_envelope(defect: bool) -> (Spectrum, f64) {
     config.rig.defect.present = defect;
     let mut sim = Simulation::new(&config.rig);
     sim.advance(0.2).unwrap();
-    let mut bank = SensorBank::new(
-        config.rig.solver.time_step,
-        &config.acquisition,
-        &config.sensors,
-        &config.rig,
-    )
-    .unwrap();
+    let mut bank = config.sensor_bank().unwrap();
     let mut x = Vec::new();
     while x.len() < 16_384 {
         sim.step().unwrap();

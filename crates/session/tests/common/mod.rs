@@ -35,13 +35,7 @@ impl ScenarioRig {
         let setup = scenario.rig_with("defect", &[], RigSetup::load).unwrap();
         let sim = Simulation::new(&setup.rig);
         let runner = ScenarioRunner::new(&scenario, &sim).unwrap();
-        let bank = SensorBank::new(
-            setup.rig.solver.time_step,
-            &setup.acquisition,
-            &setup.sensors,
-            &setup.rig,
-        )
-        .unwrap();
+        let bank = setup.sensor_bank().unwrap();
         Self {
             setup,
             sim,
@@ -62,13 +56,7 @@ pub fn housing_signals(overrides: &[(&str, &str)]) -> ([Vec<f64>; 6], f64, Groun
         .collect();
     let setup = RigSetup::preset("defect", &over).unwrap();
     let mut sim = Simulation::new(&setup.rig);
-    let mut bank = SensorBank::new(
-        setup.rig.solver.time_step,
-        &setup.acquisition,
-        &setup.sensors,
-        &setup.rig,
-    )
-    .unwrap();
+    let mut bank = setup.sensor_bank().unwrap();
     let fs = bank.sample_rate_hz();
     let settle = sim.steps_for(1.0);
     let samples = (4.0 * fs).round() as usize;

@@ -6,12 +6,16 @@
 use crate::bearing::DefectProfile;
 use crate::config::RigConfig;
 use crate::drive::{Drive, DriveState};
-use crate::fastmath::Phasor;
 use crate::linear::static_equilibrium;
 use crate::positions::{PerSupport, MAX_SUPPORTS};
 use crate::rig::{DrivePhases, Forces, Rig, State, DOF, STATE_LEN};
 use crate::slip::CageSlip;
 use crate::solver::{Rk4, Stage};
+use stage_clock::StageClock;
+
+mod stage_clock;
+#[cfg(test)]
+mod tests;
 
 /// Displacements larger than this (m) are taken as a numerical blow-up: the
 /// rig's clearances are tenths of a millimetre.
@@ -51,12 +55,6 @@ pub struct Observation {
     pub drive: DriveState,
 }
 
-/// Steps between resynchronisations of the rotating phasors with the
-/// closed form: each rotation adds about an ulp to an angle, so 512
-/// half-step rotations stay within about 1e-13 rad, and a resync costs
-/// three `sin_cos` per 256 steps.
-const RESYNC_STEPS: u32 = 256;
-
 /// The largest rate bound × step a step is taken with: inside RK4's
 /// stability region on the negative real axis (to 2.785) and the
 /// imaginary axis (to 2.828), with a margin for the bound's first-order
@@ -68,112 +66,6 @@ pub const STABLE_RATE_STEP: f64 = 2.0;
 /// (PHYSICS.md §8.2); the cap only guards against a configuration that
 /// would.
 pub const MAX_SUBSTEPS: u32 = 256;
-
-/// The rotor kinematics and phases at the end of the last step (the start
-/// of the next one), and how to advance them while both rotors hold speed.
-/// RK4's stage times lie on a grid of spacing h/2 (k2 and k3 share the
-/// midpoint, a step's k4 and the next step's k1 its end), so each step
-/// needs the phases at two new instants; at constant speed ω each angle
-/// grows by ω·h/2 between them, a fixed rotation.
-#[derive(Debug, Clone, Copy)]
-struct StageClock {
-    /// The speed program the phases are computed for.
-    drive: Drive,
-    /// The step count at which `now` is the current instant
-    /// ([`StageClock::INVALID`] after a change that invalidates it).
-    step: u64,
-    /// The kinematics then.
-    now_drive: DriveState,
-    /// The phases then: the next step's first stage uses exactly these.
-    now: DrivePhases,
-    /// e^{iω·h/2} of the LP rotor, the HP rotor and the cage, while both
-    /// rotors hold speed.
-    half_step: Option<[Phasor; 3]>,
-    /// Steps since the phasors were last taken from the closed form.
-    since_sync: u32,
-}
-
-impl StageClock {
-    /// A step count no simulation reaches.
-    const INVALID: u64 = u64::MAX;
-
-    /// The clock at step `step` of program `drive`, from the closed form,
-    /// the cage lagging rolling without slip by `cage_lag`.
-    fn synchronised(rig: &Rig, drive: &Drive, step: u64, dt: f64, cage_lag: f64) -> Self {
-        let now_drive = drive.at(step as f64 * dt);
-        Self {
-            drive: *drive,
-            step,
-            now_drive,
-            now: rig.slipped_phases(&now_drive, cage_lag),
-            half_step: None,
-            since_sync: 0,
-        }
-    }
-
-    /// Whether the clock holds step `step` of program `drive`.
-    fn is_at(&self, step: u64, drive: &Drive) -> bool {
-        self.step == step && self.drive == *drive
-    }
-
-    /// Advance by one step of `dt`: returns the phases at the step's
-    /// midpoint, and `now` becomes its end. While both rotors hold speed the
-    /// phasors are rotated (and every [`RESYNC_STEPS`] steps the end is
-    /// taken from the closed form); during a ramp, the closed form at both
-    /// instants.
-    fn advance(&mut self, rig: &Rig, dt: f64, slip: Option<&mut CageSlip>) -> DrivePhases {
-        let t = self.step as f64 * dt;
-        let mid_drive = self.drive.at(t + 0.5 * dt);
-        let end_drive = self.drive.at((self.step + 1) as f64 * dt);
-        if let Some(slip) = slip {
-            // A slipping cage turns at no constant speed: the closed form
-            // at both instants, with the lag the slip process reaches there.
-            let rolling =
-                |d: &DriveState| rig.bearing.cage_speed(d.lp.speed, d.hp.speed) - d.lp.speed;
-            let lag_mid = slip.advance(0.5 * dt, rolling(&self.now_drive), rolling(&mid_drive));
-            let lag_end = slip.advance(0.5 * dt, rolling(&mid_drive), rolling(&end_drive));
-            self.half_step = None;
-            self.step += 1;
-            self.now_drive = end_drive;
-            self.now = rig.slipped_phases(&end_drive, lag_end);
-            return rig.slipped_phases(&mid_drive, lag_mid);
-        }
-        let rotation = if !self.drive.holds_from(t) {
-            None
-        } else if let Some(rotation) = self.half_step {
-            self.since_sync += 1;
-            Some(rotation)
-        } else {
-            let (lp, hp) = (self.now_drive.lp.speed, self.now_drive.hp.speed);
-            let cage = rig.bearing.cage_speed(lp, hp);
-            self.since_sync = 0;
-            Some([lp, hp, cage].map(|w| Phasor::of_angle(w * (0.5 * dt))))
-        };
-        self.half_step = rotation;
-        self.step += 1;
-        self.now_drive = end_drive;
-        let Some([lp, hp, cage]) = rotation else {
-            self.now = rig.phases(&end_drive);
-            return rig.phases(&mid_drive);
-        };
-        let rotate = |p: &DrivePhases, drive: &DriveState| {
-            rig.phases_with(
-                drive,
-                p.lp.rotated(lp),
-                p.hp.rotated(hp),
-                p.cage.cage.rotated(cage),
-            )
-        };
-        let mid = rotate(&self.now, &mid_drive);
-        self.now = if self.since_sync + 1 >= RESYNC_STEPS {
-            self.since_sync = 0;
-            rig.phases(&end_drive)
-        } else {
-            rotate(&mid, &end_drive)
-        };
-        mid
-    }
-}
 
 /// The simulation.
 #[derive(Debug, Clone)]
@@ -194,6 +86,10 @@ pub struct Simulation {
     wall_contacts: PerSupport<u64>,
     /// Each journal's largest e² since [`Self::restart_journal_peaks`], m².
     journal_peak_sq: PerSupport<f64>,
+    /// Each journal's largest e² over the records that
+    /// [`Self::restart_journal_peaks`] closed since
+    /// [`Self::take_journal_peaks`], m².
+    closed_peak_sq: PerSupport<f64>,
     /// Steps that needed sub-steps (the film or wall was stiff).
     substepped_steps: u64,
     /// The instant at the start of the last step, from RK4's first stage.
@@ -246,7 +142,8 @@ impl Simulation {
         let dampers_on = rig.initial_dampers_on();
         let defect_onset = rig.bearing.defect.map(|_| 0.0);
         let walls = seated_walls(&rig, &state, dampers_on, rig.nominal_walls());
-        let (accel, forces) = rig.accelerations_with_walls(&state, &d0, dampers_on, &walls);
+        let (accel, forces, _) =
+            rig.evaluate(&state, &rig.phases(&d0), dampers_on, &walls, usize::MAX);
         if let Some(slip) = &mut slip {
             slip.carry(forces.bearing.fx.hypot(forces.bearing.fy), true);
         }
@@ -268,6 +165,7 @@ impl Simulation {
             walls,
             wall_contacts: PerSupport::filled(dampers_on.len(), 0),
             journal_peak_sq: PerSupport::filled(dampers_on.len(), 0.0),
+            closed_peak_sq: PerSupport::filled(dampers_on.len(), 0.0),
             substepped_steps: 0,
             step_start,
             clock,
@@ -275,6 +173,27 @@ impl Simulation {
             defect_onset,
             slip,
         }
+    }
+
+    /// The configuration of a fresh plant ([`Self::new`]) in this plant's
+    /// present condition: the rig's configuration with its defect now
+    /// ([`Rig::defect`]), the dampers switched as now, the speed ratio now,
+    /// and the commanded LP speed (within its bound) as the initial speed:
+    /// what a reset after a blow-up restarts from and a scenario started
+    /// now is planned on.
+    pub fn config_now(&self) -> RigConfig {
+        let mut config = self.rig.config.clone();
+        config.defect = self.rig.defect();
+        let target = self.drive.lp.target();
+        if target.is_finite() {
+            config.drive.initial_lp_speed = target.clamp(0.0, config.drive.max_lp_speed);
+        }
+        config.drive.speed_ratio = self.drive.ratio();
+        let on = self.dampers_on.iter().copied();
+        for (damper, on) in config.dampers.by_support_mut().zip(on) {
+            damper.enabled = on;
+        }
+        config
     }
 
     /// When the present (first) defect appeared, s of simulated time (0 for
@@ -417,23 +336,42 @@ impl Simulation {
     /// [`Self::restart_journal_peaks`] (or the start), in support order,
     /// whether its damper is on or off (above 1: beyond the clearance).
     pub fn journal_peaks(&self) -> PerSupport<f64> {
-        let clearances = self.rig.dampers.map(|d| d.clearance);
-        PerSupport::from_fn(clearances.len(), |i| {
-            self.journal_peak_sq[i].sqrt() / clearances[i]
-        })
+        self.eccentricity_ratios(&self.journal_peak_sq)
     }
 
-    /// Start the record of [`Self::journal_peaks`] again from now.
+    /// Start the record of [`Self::journal_peaks`] again from now (a state
+    /// message's period); the closed record still counts for
+    /// [`Self::take_journal_peaks`].
     pub fn restart_journal_peaks(&mut self) {
+        let (closed, peak) = (&mut self.closed_peak_sq, &self.journal_peak_sq);
+        for (closed, peak) in closed.iter_mut().zip(peak.iter()) {
+            *closed = closed.max(*peak);
+        }
         let now = self.rig.journal_offsets(&self.state[..DOF]);
         self.journal_peak_sq = now.map(|e| e * e);
+    }
+
+    /// Each journal's largest eccentricity ratio since the last call (a
+    /// diagnostics period, spanning any number of
+    /// [`Self::restart_journal_peaks`]), in support order.
+    pub fn take_journal_peaks(&mut self) -> PerSupport<f64> {
+        let (closed, peak) = (&self.closed_peak_sq, &self.journal_peak_sq);
+        let all = PerSupport::from_fn(peak.len(), |i| closed[i].max(peak[i]));
+        self.closed_peak_sq = PerSupport::filled(peak.len(), 0.0);
+        self.eccentricity_ratios(&all)
+    }
+
+    /// e/cl of each journal from its e², m².
+    fn eccentricity_ratios(&self, offsets_sq: &PerSupport<f64>) -> PerSupport<f64> {
+        let clearances = self.rig.dampers.map(|d| d.clearance);
+        PerSupport::from_fn(clearances.len(), |i| offsets_sq[i].sqrt() / clearances[i])
     }
 
     /// Kinetic plus elastic energy (supports, bearing, damper walls), J.
     pub fn mechanical_energy(&self) -> f64 {
         let drive = self.drive.at(self.time());
         self.rig
-            .mechanical_energy_with_walls(&self.state, &drive, self.dampers_on, &self.walls)
+            .mechanical_energy(&self.state, &drive, self.dampers_on, &self.walls)
     }
 
     /// One RK4 step; the state is checked for blow-up. Its first stage is
@@ -618,9 +556,9 @@ impl Simulation {
         self.advance_steps(self.steps_for(duration))
     }
 
-    /// Steps in `duration` seconds, rounded to the nearest whole step.
+    /// Steps in `duration` seconds at this plant's step ([`steps_in`]).
     pub fn steps_for(&self, duration: f64) -> u64 {
-        (duration / self.dt).round().max(0.0) as u64
+        steps_in(duration, self.dt)
     }
 
     /// The instant at the start of the last step (time, state, q̈, forces,
@@ -680,6 +618,23 @@ impl Simulation {
     }
 }
 
+/// Whole steps of `dt` in `duration` seconds: the one rule by which every
+/// front end turns simulated time into a step count. `duration / dt` is
+/// rounded to the nearest whole number (halves away from zero), so a
+/// duration that is a whole number of steps in decimal but not in binary
+/// counts exactly (0.145 s at 1/51200 s is 7423.999999999999 steps in
+/// floating point: 7424). Not finite or ≤ 0 (also an unusable `dt`): 0;
+/// a count beyond `u64` saturates at `u64::MAX`.
+pub fn steps_in(duration: f64, dt: f64) -> u64 {
+    let steps = (duration / dt).round();
+    if steps.is_finite() && steps > 0.0 {
+        // `as` saturates at u64::MAX.
+        steps as u64
+    } else {
+        0
+    }
+}
+
 /// The walls `walls` of the dampers `on`, each moved out to its journal
 /// where the journal lies beyond it: the radius at which a damper switched
 /// on (or a state set) finds its wall without compressing it.
@@ -697,195 +652,4 @@ fn seated_walls(
             walls[i]
         }
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn last_step_start_is_the_instant_before_the_step() {
-        let config = RigConfig::preset("defect", &[]).unwrap();
-        let mut sim = Simulation::new(&config);
-        sim.advance_steps(10).unwrap();
-        sim.drive.command(sim.time(), 900.0, 500.0, None);
-        let before = sim.observe();
-        sim.step().unwrap();
-        assert_eq!(sim.last_step_start(), &before);
-        assert_eq!(sim.last_step_start().time, 10.0 * sim.dt());
-    }
-
-    #[test]
-    fn blow_up_names_the_first_bad_component() {
-        let config = RigConfig::preset("sfd", &[]).unwrap();
-        let mut sim = Simulation::new(&config);
-        assert_eq!(sim.check(), Ok(()));
-        let cases = [
-            (3, BLOW_UP_LIMIT_M, 3),
-            (5, -0.2, 5),
-            (2, f64::NAN, 2),
-            (DOF + 1, f64::INFINITY, DOF + 1),
-            (DOF + 7, f64::NAN, DOF + 7),
-        ];
-        for (index, value, reported) in cases {
-            let mut state = [0.0; STATE_LEN];
-            state[index] = value;
-            state[DOF + 7] = if index < DOF {
-                f64::NAN
-            } else {
-                state[DOF + 7]
-            };
-            sim.state = state;
-            match sim.check() {
-                Err(SimError::BlowUp { index: i, .. }) => assert_eq!(i, reported),
-                other => panic!("{other:?}"),
-            }
-        }
-        // Large but finite velocities are fine.
-        sim.state = [0.0; STATE_LEN];
-        sim.state[DOF] = 1e300;
-        assert_eq!(sim.check(), Ok(()));
-    }
-
-    /// The largest difference between two phases' numbers: absolute for
-    /// the phasors and the defect angle, relative for the disc forces
-    /// (gravity makes them about 1 kN).
-    fn phase_difference(a: &DrivePhases, b: &DrivePhases) -> f64 {
-        let angles = |p: &DrivePhases| {
-            [
-                p.lp.cos,
-                p.lp.sin,
-                p.hp.cos,
-                p.hp.sin,
-                p.cage.cage.cos,
-                p.cage.cage.sin,
-                p.cage.past_inner,
-            ]
-        };
-        let (fa, fb) = (a.disc_forces_for_tests(), b.disc_forces_for_tests());
-        let scale = fb.iter().fold(0.0_f64, |m, f| m.max(f.abs()));
-        let forces = fa.iter().zip(&fb).map(|(x, y)| (x - y).abs() / scale);
-        angles(a)
-            .iter()
-            .zip(&angles(b))
-            .map(|(x, y)| (x - y).abs())
-            .chain(forces)
-            .fold(0.0, f64::max)
-    }
-
-    #[test]
-    fn rotated_phases_stay_on_the_closed_form() {
-        // Holding speed, the clock rotates its phasors; over several resyncs
-        // they stay within 1e-13 of the closed form.
-        let config = RigConfig::preset("defect", &[]).unwrap();
-        let mut sim = Simulation::new(&config);
-        let mut worst = 0.0_f64;
-        for _ in 0..3 * RESYNC_STEPS {
-            sim.step().unwrap();
-            assert!(sim.clock.is_at(sim.steps(), &sim.drive));
-            let exact = sim.rig.phases(&sim.drive.at(sim.time()));
-            worst = worst.max(phase_difference(&sim.clock.now, &exact));
-        }
-        println!("rotated phases: worst difference from the closed form {worst:.2e}");
-        assert!(worst < 1e-13, "{worst:e}");
-        assert!(sim.clock.half_step.is_some());
-    }
-
-    #[test]
-    fn a_growing_defect_keeps_the_phases_exact() {
-        // Growth changes depth and span at every step and keeps the
-        // rotating phasors; removing and re-inserting the defect between
-        // the same steps forces the closed form. The two runs agree to the
-        // recurrence's own error.
-        let config = RigConfig::preset("defect", &[]).unwrap();
-        let mut kept = Simulation::new(&config);
-        let mut resynced = kept.clone();
-        let base = kept.rig().bearing.defect.unwrap();
-        for k in 0..2000 {
-            let grown = DefectProfile {
-                depth: base.depth * (1.0 + 1e-4 * k as f64),
-                ..base
-            };
-            kept.set_defect(Some(grown));
-            resynced.set_defect(None);
-            resynced.set_defect(Some(grown));
-            kept.step().unwrap();
-            resynced.step().unwrap();
-        }
-        let scale = resynced.state()[..DOF]
-            .iter()
-            .fold(0.0_f64, |m, v| m.max(v.abs()));
-        for (a, b) in kept.state()[..DOF].iter().zip(&resynced.state()[..DOF]) {
-            assert!((a - b).abs() <= 1e-10 * scale, "{a} vs {b}");
-        }
-    }
-
-    #[test]
-    fn ramps_use_the_closed_form_and_a_new_program_resynchronises() {
-        let config = RigConfig::preset("sfd", &[]).unwrap();
-        let mut sim = Simulation::new(&config);
-        sim.advance_steps(100).unwrap();
-        sim.drive.command(sim.time(), 400.0, 2000.0, None); // about 43 ms of ramp
-        for _ in 0..200 {
-            let before = sim.observe();
-            sim.step().unwrap();
-            assert_eq!(sim.last_step_start(), &before);
-            assert!(sim.clock.half_step.is_none(), "ramping: no rotation");
-            let exact = sim.rig.phases(&sim.drive.at(sim.time()));
-            assert_eq!(sim.clock.now, exact);
-        }
-        sim.advance(0.05).unwrap(); // the ramp is over: rotations again
-        assert!(sim.drive.holds_from(sim.time()));
-        assert!(sim.clock.half_step.is_some());
-        let exact = sim.rig.phases(&sim.drive.at(sim.time()));
-        assert!(phase_difference(&sim.clock.now, &exact) < 1e-13);
-    }
-
-    #[test]
-    fn a_new_defect_invalidates_the_clock() {
-        let config = RigConfig::preset("defect", &[]).unwrap();
-        let mut sim = Simulation::new(&config);
-        sim.advance_steps(50).unwrap();
-        let mut defect = sim.rig().bearing.defect.unwrap();
-        defect.initial_angle = 1.0;
-        sim.set_defect(Some(defect));
-        let drive = sim.drive.at(sim.time());
-        let (accel, forces) = sim
-            .rig()
-            .accelerations(sim.state(), &drive, sim.dampers_on());
-        let now = sim.observe();
-        assert_eq!((now.accel, now.forces), (accel, forces));
-        sim.step().unwrap();
-        assert_eq!(sim.last_step_start(), &now);
-    }
-
-    #[test]
-    fn shared_stages_are_textbook_rk4() {
-        // The same steps as RK4 over Rig::derivatives with the closed form
-        // at every stage time, but for rounding.
-        for preset in ["defect", "sfd"] {
-            let config = RigConfig::preset(preset, &[]).unwrap();
-            let mut sim = Simulation::new(&config);
-            sim.advance_steps(200).unwrap();
-            let (rig, drive, on) = (sim.rig().clone(), sim.drive, sim.dampers_on());
-            let (mut y, mut rk4, t0) = (*sim.state(), Rk4::<STATE_LEN>::default(), sim.time());
-            for i in 0..1000 {
-                let t = t0 + i as f64 * sim.dt();
-                rk4.step(
-                    |t, s, ds| rig.derivatives(s, &drive.at(t), on, ds),
-                    t,
-                    sim.dt(),
-                    &mut y,
-                );
-            }
-            sim.advance_steps(1000).unwrap();
-            for (i, (a, b)) in sim.state().iter().zip(&y).enumerate() {
-                let scale = if i < DOF { 1e-4 } else { 1e-1 };
-                assert!(
-                    (a - b).abs() < 1e-11 * scale,
-                    "{preset} [{i}]: {a:e} vs {b:e}"
-                );
-            }
-        }
-    }
 }

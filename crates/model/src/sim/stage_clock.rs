@@ -1,0 +1,130 @@
+//! The rotor kinematics and phases carried from step to step (the stage
+//! clock of [`super::Simulation`]).
+
+use crate::drive::{Drive, DriveState};
+use crate::fastmath::Phasor;
+use crate::rig::{DrivePhases, Rig};
+use crate::slip::CageSlip;
+
+/// Steps between resynchronisations of the rotating phasors with the
+/// closed form: each rotation adds about an ulp to an angle, so 512
+/// half-step rotations stay within about 1e-13 rad, and a resync costs
+/// three `sin_cos` per 256 steps.
+pub(super) const RESYNC_STEPS: u32 = 256;
+
+/// The rotor kinematics and phases at the end of the last step (the start
+/// of the next one), and how to advance them while both rotors hold speed.
+/// RK4's stage times lie on a grid of spacing h/2 (k2 and k3 share the
+/// midpoint, a step's k4 and the next step's k1 its end), so each step
+/// needs the phases at two new instants; at constant speed ω each angle
+/// grows by ω·h/2 between them, a fixed rotation.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct StageClock {
+    /// The speed program the phases are computed for.
+    pub(super) drive: Drive,
+    /// The step count at which `now` is the current instant
+    /// ([`StageClock::INVALID`] after a change that invalidates it).
+    pub(super) step: u64,
+    /// The kinematics then.
+    pub(super) now_drive: DriveState,
+    /// The phases then: the next step's first stage uses exactly these.
+    pub(super) now: DrivePhases,
+    /// e^{iω·h/2} of the LP rotor, the HP rotor and the cage, while both
+    /// rotors hold speed.
+    pub(super) half_step: Option<[Phasor; 3]>,
+    /// Steps since the phasors were last taken from the closed form.
+    pub(super) since_sync: u32,
+}
+
+impl StageClock {
+    /// A step count no simulation reaches.
+    pub(super) const INVALID: u64 = u64::MAX;
+
+    /// The clock at step `step` of program `drive`, from the closed form,
+    /// the cage lagging rolling without slip by `cage_lag`.
+    pub(super) fn synchronised(
+        rig: &Rig,
+        drive: &Drive,
+        step: u64,
+        dt: f64,
+        cage_lag: f64,
+    ) -> Self {
+        let now_drive = drive.at(step as f64 * dt);
+        Self {
+            drive: *drive,
+            step,
+            now_drive,
+            now: rig.slipped_phases(&now_drive, cage_lag),
+            half_step: None,
+            since_sync: 0,
+        }
+    }
+
+    /// Whether the clock holds step `step` of program `drive`.
+    pub(super) fn is_at(&self, step: u64, drive: &Drive) -> bool {
+        self.step == step && self.drive == *drive
+    }
+
+    /// Advance by one step of `dt`: returns the phases at the step's
+    /// midpoint, and `now` becomes its end. While both rotors hold speed the
+    /// phasors are rotated (and every [`RESYNC_STEPS`] steps the end is
+    /// taken from the closed form); during a ramp, the closed form at both
+    /// instants.
+    pub(super) fn advance(
+        &mut self,
+        rig: &Rig,
+        dt: f64,
+        slip: Option<&mut CageSlip>,
+    ) -> DrivePhases {
+        let t = self.step as f64 * dt;
+        let mid_drive = self.drive.at(t + 0.5 * dt);
+        let end_drive = self.drive.at((self.step + 1) as f64 * dt);
+        if let Some(slip) = slip {
+            // A slipping cage turns at no constant speed: the closed form
+            // at both instants, with the lag the slip process reaches there.
+            let rolling =
+                |d: &DriveState| rig.bearing.cage_speed(d.lp.speed, d.hp.speed) - d.lp.speed;
+            let lag_mid = slip.advance(0.5 * dt, rolling(&self.now_drive), rolling(&mid_drive));
+            let lag_end = slip.advance(0.5 * dt, rolling(&mid_drive), rolling(&end_drive));
+            self.half_step = None;
+            self.step += 1;
+            self.now_drive = end_drive;
+            self.now = rig.slipped_phases(&end_drive, lag_end);
+            return rig.slipped_phases(&mid_drive, lag_mid);
+        }
+        let rotation = if !self.drive.holds_from(t) {
+            None
+        } else if let Some(rotation) = self.half_step {
+            self.since_sync += 1;
+            Some(rotation)
+        } else {
+            let (lp, hp) = (self.now_drive.lp.speed, self.now_drive.hp.speed);
+            let cage = rig.bearing.cage_speed(lp, hp);
+            self.since_sync = 0;
+            Some([lp, hp, cage].map(|w| Phasor::of_angle(w * (0.5 * dt))))
+        };
+        self.half_step = rotation;
+        self.step += 1;
+        self.now_drive = end_drive;
+        let Some([lp, hp, cage]) = rotation else {
+            self.now = rig.phases(&end_drive);
+            return rig.phases(&mid_drive);
+        };
+        let rotate = |p: &DrivePhases, drive: &DriveState| {
+            rig.phases_with(
+                drive,
+                p.lp.rotated(lp),
+                p.hp.rotated(hp),
+                p.cage.cage.rotated(cage),
+            )
+        };
+        let mid = rotate(&self.now, &mid_drive);
+        self.now = if self.since_sync + 1 >= RESYNC_STEPS {
+            self.since_sync = 0;
+            rig.phases(&end_drive)
+        } else {
+            rotate(&mid, &end_drive)
+        };
+        mid
+    }
+}

@@ -1,0 +1,219 @@
+//! The plant's unit tests: the step-start observation, blow-up reports,
+//! the stage clock against the closed form, and RK4 over the shared stages.
+
+use super::stage_clock::RESYNC_STEPS;
+use super::*;
+
+#[test]
+fn last_step_start_is_the_instant_before_the_step() {
+    let config = RigConfig::preset("defect", &[]).unwrap();
+    let mut sim = Simulation::new(&config);
+    sim.advance_steps(10).unwrap();
+    sim.drive.command(sim.time(), 900.0, 500.0, None);
+    let before = sim.observe();
+    sim.step().unwrap();
+    assert_eq!(sim.last_step_start(), &before);
+    assert_eq!(sim.last_step_start().time, 10.0 * sim.dt());
+}
+
+#[test]
+fn blow_up_names_the_first_bad_component() {
+    let config = RigConfig::preset("sfd", &[]).unwrap();
+    let mut sim = Simulation::new(&config);
+    assert_eq!(sim.check(), Ok(()));
+    let cases = [
+        (3, BLOW_UP_LIMIT_M, 3),
+        (5, -0.2, 5),
+        (2, f64::NAN, 2),
+        (DOF + 1, f64::INFINITY, DOF + 1),
+        (DOF + 7, f64::NAN, DOF + 7),
+    ];
+    for (index, value, reported) in cases {
+        let mut state = [0.0; STATE_LEN];
+        state[index] = value;
+        state[DOF + 7] = if index < DOF {
+            f64::NAN
+        } else {
+            state[DOF + 7]
+        };
+        sim.state = state;
+        match sim.check() {
+            Err(SimError::BlowUp { index: i, .. }) => assert_eq!(i, reported),
+            other => panic!("{other:?}"),
+        }
+    }
+    // Large but finite velocities are fine.
+    sim.state = [0.0; STATE_LEN];
+    sim.state[DOF] = 1e300;
+    assert_eq!(sim.check(), Ok(()));
+}
+
+/// The largest difference between two phases' numbers: absolute for
+/// the phasors and the defect angle, relative for the disc forces
+/// (gravity makes them about 1 kN).
+fn phase_difference(a: &DrivePhases, b: &DrivePhases) -> f64 {
+    let angles = |p: &DrivePhases| {
+        [
+            p.lp.cos,
+            p.lp.sin,
+            p.hp.cos,
+            p.hp.sin,
+            p.cage.cage.cos,
+            p.cage.cage.sin,
+            p.cage.past_inner,
+        ]
+    };
+    let (fa, fb) = (a.disc_forces_for_tests(), b.disc_forces_for_tests());
+    let scale = fb.iter().fold(0.0_f64, |m, f| m.max(f.abs()));
+    let forces = fa.iter().zip(&fb).map(|(x, y)| (x - y).abs() / scale);
+    angles(a)
+        .iter()
+        .zip(&angles(b))
+        .map(|(x, y)| (x - y).abs())
+        .chain(forces)
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn rotated_phases_stay_on_the_closed_form() {
+    // Holding speed, the clock rotates its phasors; over several resyncs
+    // they stay within 1e-13 of the closed form.
+    let config = RigConfig::preset("defect", &[]).unwrap();
+    let mut sim = Simulation::new(&config);
+    let mut worst = 0.0_f64;
+    for _ in 0..3 * RESYNC_STEPS {
+        sim.step().unwrap();
+        assert!(sim.clock.is_at(sim.steps(), &sim.drive));
+        let exact = sim.rig.phases(&sim.drive.at(sim.time()));
+        worst = worst.max(phase_difference(&sim.clock.now, &exact));
+    }
+    println!("rotated phases: worst difference from the closed form {worst:.2e}");
+    assert!(worst < 1e-13, "{worst:e}");
+    assert!(sim.clock.half_step.is_some());
+}
+
+#[test]
+fn a_growing_defect_keeps_the_phases_exact() {
+    // Growth changes depth and span at every step and keeps the
+    // rotating phasors; removing and re-inserting the defect between
+    // the same steps forces the closed form. The two runs agree to the
+    // recurrence's own error.
+    let config = RigConfig::preset("defect", &[]).unwrap();
+    let mut kept = Simulation::new(&config);
+    let mut resynced = kept.clone();
+    let base = kept.rig().bearing.defect.unwrap();
+    for k in 0..2000 {
+        let grown = DefectProfile {
+            depth: base.depth * (1.0 + 1e-4 * k as f64),
+            ..base
+        };
+        kept.set_defect(Some(grown));
+        resynced.set_defect(None);
+        resynced.set_defect(Some(grown));
+        kept.step().unwrap();
+        resynced.step().unwrap();
+    }
+    let scale = resynced.state()[..DOF]
+        .iter()
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
+    for (a, b) in kept.state()[..DOF].iter().zip(&resynced.state()[..DOF]) {
+        assert!((a - b).abs() <= 1e-10 * scale, "{a} vs {b}");
+    }
+}
+
+#[test]
+fn ramps_use_the_closed_form_and_a_new_program_resynchronises() {
+    let config = RigConfig::preset("sfd", &[]).unwrap();
+    let mut sim = Simulation::new(&config);
+    sim.advance_steps(100).unwrap();
+    sim.drive.command(sim.time(), 400.0, 2000.0, None); // about 43 ms of ramp
+    for _ in 0..200 {
+        let before = sim.observe();
+        sim.step().unwrap();
+        assert_eq!(sim.last_step_start(), &before);
+        assert!(sim.clock.half_step.is_none(), "ramping: no rotation");
+        let exact = sim.rig.phases(&sim.drive.at(sim.time()));
+        assert_eq!(sim.clock.now, exact);
+    }
+    sim.advance(0.05).unwrap(); // the ramp is over: rotations again
+    assert!(sim.drive.holds_from(sim.time()));
+    assert!(sim.clock.half_step.is_some());
+    let exact = sim.rig.phases(&sim.drive.at(sim.time()));
+    assert!(phase_difference(&sim.clock.now, &exact) < 1e-13);
+}
+
+#[test]
+fn a_new_defect_invalidates_the_clock() {
+    let config = RigConfig::preset("defect", &[]).unwrap();
+    let mut sim = Simulation::new(&config);
+    sim.advance_steps(50).unwrap();
+    let mut defect = sim.rig().bearing.defect.unwrap();
+    defect.initial_angle = 1.0;
+    sim.set_defect(Some(defect));
+    let drive = sim.drive.at(sim.time());
+    let phases = sim.rig().phases(&drive);
+    let (accel, forces) = sim
+        .rig()
+        .accelerations(sim.state(), &phases, sim.dampers_on());
+    let now = sim.observe();
+    assert_eq!((now.accel, now.forces), (accel, forces));
+    sim.step().unwrap();
+    assert_eq!(sim.last_step_start(), &now);
+}
+
+#[test]
+fn shared_stages_are_textbook_rk4() {
+    // The same steps as RK4 over Rig::derivatives with the closed form
+    // at every stage time, but for rounding.
+    for preset in ["defect", "sfd"] {
+        let config = RigConfig::preset(preset, &[]).unwrap();
+        let mut sim = Simulation::new(&config);
+        sim.advance_steps(200).unwrap();
+        let (rig, drive, on) = (sim.rig().clone(), sim.drive, sim.dampers_on());
+        let (mut y, mut rk4, t0) = (*sim.state(), Rk4::<STATE_LEN>::default(), sim.time());
+        for i in 0..1000 {
+            let t = t0 + i as f64 * sim.dt();
+            rk4.step(
+                |t, s, ds| rig.derivatives(s, &rig.phases(&drive.at(t)), on, ds),
+                t,
+                sim.dt(),
+                &mut y,
+            );
+        }
+        sim.advance_steps(1000).unwrap();
+        for (i, (a, b)) in sim.state().iter().zip(&y).enumerate() {
+            let scale = if i < DOF { 1e-4 } else { 1e-1 };
+            assert!(
+                (a - b).abs() < 1e-11 * scale,
+                "{preset} [{i}]: {a:e} vs {b:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn steps_are_counted_to_the_nearest_whole_step() {
+    let dt = 1.0 / 51200.0;
+    // Whole numbers of steps in decimal that division misses in binary,
+    // both ways (checked: 7423.999999999999 and 1792.0000000000002).
+    assert!(0.145 / dt < 7424.0 && 0.035 / dt > 1792.0);
+    assert_eq!(steps_in(0.145, dt), 7424);
+    assert_eq!(steps_in(0.035, dt), 1792);
+    assert_eq!(steps_in(0.3, dt), 15360);
+    // A fraction rounds to the nearest step, a half away from zero.
+    assert_eq!(steps_in(10.4 * dt, dt), 10);
+    assert_eq!(steps_in(10.6 * dt, dt), 11);
+    assert_eq!(steps_in(2.5 * 0.25, 0.25), 3);
+    // Nothing for what is not a positive finite duration or step.
+    for (duration, dt) in [
+        (0.0, dt),
+        (-1.0, dt),
+        (f64::NAN, dt),
+        (f64::INFINITY, dt),
+        (1.0, 0.0),
+        (1.0, f64::NAN),
+    ] {
+        assert_eq!(steps_in(duration, dt), 0, "{duration} s at {dt} s");
+    }
+    assert_eq!(steps_in(1e300, dt), u64::MAX, "saturates");
+}
