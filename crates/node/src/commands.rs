@@ -24,11 +24,13 @@ use std::time::Duration;
 use ros2_client::{Node, ParameterValue};
 use ros2_glue::inbox::{Inbound, Inbox};
 use ros2_glue::logging::{LogLimit, Logger};
+use ros2_glue::pacing::TimeBase;
 use ros2_glue::parameters::{ParameterOwner, ParameterServer};
+use ros2_glue::params_file::value_text;
 use ros2_glue::ros_args::Severity;
 use rotor_model::command::{Command, CommandError};
 use rotor_model::config::{DefectLocation, DefectParams};
-use rotor_model::{PerSupport, MAX_SUPPORTS};
+use rotor_model::MAX_SUPPORTS;
 
 use crate::msgs::{DefectCommand, SfdEnable, SpeedCommand};
 use crate::params::{self, LiveChange};
@@ -114,13 +116,19 @@ impl AsCommand for SfdEnable {
 
 impl AsCommand for DefectCommand {
     fn command(&self, rig: &RigLoop) -> Result<Command, CommandError> {
-        let location =
-            DefectLocation::from_code(self.location).ok_or_else(|| CommandError::Defect {
+        let location = DefectLocation::from_code(self.location).ok_or_else(|| {
+            let codes: Vec<String> = DefectLocation::ALL
+                .iter()
+                .map(|l| format!("{} ({})", l.code(), l.name()))
+                .collect();
+            CommandError::Defect {
                 message: format!(
-                    "defect command: location = {}: must be 0 (inner), 1 (outer) or 2 (roller)",
-                    self.location
+                    "defect command: location = {}: must be one of {}",
+                    self.location,
+                    codes.join(", ")
                 ),
-            })?;
+            }
+        })?;
         let wanted = DefectParams {
             present: self.present,
             depth: self.depth_m,
@@ -199,12 +207,14 @@ impl Commands {
         node: &'a Node,
         log: &'a Logger,
     ) -> LiveSets<'a> {
+        let wall_clock = rig.time_base() != TimeBase::Sim;
         LiveSets {
             rig,
             params,
             node,
             log,
             limit: &mut self.sets,
+            wall_clock,
             refused: false,
         }
     }
@@ -265,103 +275,73 @@ fn take_from<M: AsCommand + serde::de::DeserializeOwned>(
     urgent
 }
 
-/// The node as the owner of its live parameters: the node's settings
-/// change here, damper switches go through [`submit`] like `sfd_enable`.
+/// The node as the owner of its live parameters: each set is judged and
+/// applied by its row of `params::LIVE`; damper switches go through
+/// [`submit`] like `sfd_enable`.
 pub struct LiveSets<'a> {
     rig: &'a mut RigLoop,
     params: &'a ParameterServer,
     node: &'a Node,
     log: &'a Logger,
     limit: &'a mut LogLimit,
-    /// A damper set was refused (count it like a command's refusal).
+    /// Stamps follow the wall clock (see `params::LIVE`).
+    wall_clock: bool,
+    /// A set was refused by a rule (counted like a command's refusal).
     pub refused: bool,
 }
 
-/// An accepted live set.
-#[derive(Debug, Clone, Copy)]
-pub enum LiveApply {
-    /// A setting of the node.
-    Setting(LiveChange),
-    /// A command for the rig.
-    Rig(Command),
-}
-
-impl LiveApply {
-    /// The value set, for the log.
-    fn shown(&self) -> String {
-        match self {
-            LiveApply::Setting(LiveChange::RealTimeFactor(v) | LiveChange::StatusPeriod(v)) => {
-                v.to_string()
-            }
-            LiveApply::Setting(LiveChange::OnBlowUp(a)) => format!("{a:?}").to_lowercase(),
-            LiveApply::Setting(LiveChange::Damper(_, on)) => on.to_string(),
-            LiveApply::Rig(c) => accepted_line(c),
-        }
-    }
-}
-
 impl ParameterOwner for LiveSets<'_> {
-    type Change = LiveApply;
+    type Change = LiveChange;
 
-    fn check(&mut self, name: &str, value: &ParameterValue) -> Result<LiveApply, String> {
-        match params::live_change(self.rig.live(), name, value)? {
-            LiveChange::Damper(position, on) => {
-                let supports = &self.rig.sim().rig().config.supports;
-                let i = supports
-                    .index_of(position.name)
-                    .ok_or_else(|| format!("`{name}`: this rig has no damper there"))?;
-                let mut wanted = PerSupport::filled(supports.len(), None);
-                wanted[i] = Some(on);
-                let c = Command::Dampers(wanted);
-                // The plant's rules now, so that a set
-                // answered successful is one the rig takes.
-                c.validate(self.rig.sim()).map_err(|e| {
-                    let reason = e.to_string();
-                    self.log
-                        .warn(&format!("refused: parameter {name}: {reason}"));
-                    self.rig.count_refusal(&reason);
-                    self.refused = true;
-                    reason
-                })?;
-                Ok(LiveApply::Rig(c))
-            }
-            other => Ok(LiveApply::Setting(other)),
-        }
+    fn check(&mut self, name: &str, value: &ParameterValue) -> Result<LiveChange, String> {
+        let judge = params::Judge {
+            rig: self.rig,
+            wall_clock: self.wall_clock,
+        };
+        params::judge(&judge, name, value).map_err(|reason| {
+            self.log
+                .warn(&format!("refused: parameter {name}: {reason}"));
+            self.rig.count_refusal(&reason);
+            self.refused = true;
+            reason
+        })
     }
 
-    fn apply(&mut self, name: &str, change: LiveApply) -> Result<(), String> {
-        match change {
-            LiveApply::Rig(c) => {
+    fn apply(&mut self, name: &str, change: LiveChange) -> Result<(), String> {
+        let shown = match change {
+            LiveChange::Rig(c) => {
                 submit(self.rig, c).map_err(|e| e.to_string())?;
                 self.rig.counters.accepted += 1;
+                accepted_line(&c)
             }
-            LiveApply::Setting(s) => {
-                let live = self.rig.live_mut();
-                match s {
-                    LiveChange::RealTimeFactor(v) => {
-                        live.real_time_factor = v;
-                        // The two names of the factor stay equal.
-                        let other = if name == params::RTF_ALIAS {
-                            params::RTF
-                        } else {
-                            params::RTF_ALIAS
-                        };
-                        if let Err(e) =
-                            self.params
-                                .update(self.node, other, ParameterValue::Double(v))
-                        {
-                            self.log
-                                .warn(&format!("parameter {other} not updated: {e}"));
-                        }
+            setting => {
+                setting.apply_to(self.rig.live_mut());
+                let value = setting.setting_value();
+                // The names of one row hold one value.
+                if let Some(v) = &value {
+                    for other in params::aliases(name) {
+                        update_parameter(self.params, self.node, self.log, other, v.clone());
                     }
-                    LiveChange::StatusPeriod(v) => live.status_period_s = v,
-                    LiveChange::OnBlowUp(a) => live.on_blow_up = a,
-                    LiveChange::Damper(..) => {}
                 }
+                value.as_ref().and_then(value_text).unwrap_or_default()
             }
-        }
-        let line = format!("parameter {name} = {}", change.shown());
+        };
+        let line = format!("parameter {name} = {shown}");
         self.log.throttled(self.limit, Severity::Info, &line);
         Ok(())
+    }
+}
+
+/// Set a parameter the node shows to `value` (one that follows another or
+/// the plant); a failure is logged, never fatal.
+pub fn update_parameter(
+    params: &ParameterServer,
+    node: &Node,
+    log: &Logger,
+    name: &str,
+    value: ParameterValue,
+) {
+    if let Err(e) = params.update(node, name, value) {
+        log.warn(&format!("parameter {name} not updated: {e}"));
     }
 }

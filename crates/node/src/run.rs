@@ -14,15 +14,15 @@ use ros2_glue::console::{self, StdoutError};
 use ros2_glue::endpoints::{Endpoint, Role};
 use ros2_glue::logging::Logger;
 use ros2_glue::pacing::{self, Periodic, RateMeter, Throttle, Ticker, TimeBase};
-use ros2_glue::parameters::{ParameterOwner, ParameterServer, SetRequest};
+use ros2_glue::parameters::{ParameterServer, SetRequest};
 use ros2_glue::ros_args::RosArgs;
 use ros2_glue::ros_env::{DiscoveryConfig, EnvError};
 use tokio::sync::oneshot;
 
-use crate::commands::Commands;
+use crate::commands::{update_parameter, Commands};
 use crate::foxglove::Foxglove;
 use crate::msgs::Ros;
-use crate::params::{self, Startup, RTF_ALIAS};
+use crate::params::{self, Startup};
 use crate::rig_loop::{PlantChanges, RigLoop};
 use crate::topics::{self, Inboxes, Publishers};
 use crate::Options;
@@ -337,48 +337,6 @@ fn spawn_stop_watch(wall_limit: Option<Duration>) -> oneshot::Receiver<&'static 
     rx
 }
 
-/// On the wall-clock time base (the node started at real time) stamps are
-/// the wall clock's; a rig running faster than it would stamp the future
-/// (measured before this rule: 40 s ahead after a while at 1000). So there
-/// a live `real_time_factor` may slow the rig (0 < f <= 1: stamps fall
-/// behind, never ahead) but not speed it up; to run faster, start with
-/// `-p real_time_factor:=N.0` (sim time, with /clock).
-fn wall_clock_rule(value: &ParameterValue) -> Result<(), String> {
-    match value {
-        ParameterValue::Double(f) if *f > 1.0 || *f == 0.0 => Err(format!(
-            "{f} would run ahead of the wall clock, which stamps this run (the node started at \
-             real_time_factor 1): live values lie in (0, 1] here; restart with \
-             -p real_time_factor:={f:?} for a faster run on sim time"
-        )),
-        _ => Ok(()),
-    }
-}
-
-/// The node's live sets with [`wall_clock_rule`] checked first.
-struct WallClockGuard<'o, O> {
-    inner: &'o mut O,
-    wall: bool,
-    refusal: &'o mut Option<String>,
-}
-
-impl<O: ParameterOwner> ParameterOwner for WallClockGuard<'_, O> {
-    type Change = O::Change;
-
-    fn check(&mut self, name: &str, value: &ParameterValue) -> Result<O::Change, String> {
-        if self.wall && params::canonical(name) == params::RTF {
-            if let Err(reason) = wall_clock_rule(value) {
-                *self.refusal = Some(reason.clone());
-                return Err(reason);
-            }
-        }
-        self.inner.check(name, value)
-    }
-
-    fn apply(&mut self, name: &str, change: O::Change) -> Result<(), String> {
-        self.inner.apply(name, change)
-    }
-}
-
 /// What woke the loop.
 enum Event {
     Stop(&'static str),
@@ -556,54 +514,20 @@ impl<'n> Runner<'n> {
         }
     }
 
-    /// The parameters that show the plant follow it (dampers switched by a
-    /// command, a parameter or the scenario; the defect).
+    /// The parameters that show the plant follow it (`params::followed`).
     fn mirror(&self, changes: &PlantChanges) {
-        let mut updates: Vec<(String, ParameterValue)> = Vec::new();
-        if let Some(on) = changes.dampers {
-            let positions = self.rig.sim().rig().config.supports.positions();
-            for (p, on) in positions.zip(on.iter().copied()) {
-                updates.push((params::damper_switch_name(p), ParameterValue::Boolean(on)));
-            }
-        }
-        if let Some(d) = changes.defect {
-            let values = [
-                ParameterValue::Boolean(d.present),
-                ParameterValue::Double(d.depth),
-                ParameterValue::Double(d.length),
-                ParameterValue::Double(d.initial_angle),
-            ];
-            for (name, v) in params::DEFECT.iter().zip(values) {
-                updates.push((name.to_string(), v));
-            }
-        }
-        for (name, value) in updates {
-            if let Err(e) = self.params.update(self.node, &name, value) {
-                self.log.warn(&format!("parameter {name} not updated: {e}"));
-            }
+        for (name, value) in params::followed(changes, &self.rig) {
+            update_parameter(&self.params, self.node, &self.log, &name, value);
         }
     }
 
-    /// Judge and apply a parameter set, and answer it.
+    /// Judge and apply a parameter set (`params::LIVE`), and answer it.
     fn answer(&mut self, req: SetRequest) {
-        let wall = self.rig.time_base() != TimeBase::Sim;
-        let mut refusal = None;
         let mut owner = self
             .commands
             .live_sets(&mut self.rig, &self.params, self.node, &self.log);
-        let mut guarded = WallClockGuard {
-            inner: &mut owner,
-            wall,
-            refusal: &mut refusal,
-        };
-        req.answer(self.node, &mut guarded);
+        req.answer(self.node, &mut owner);
         self.urgent_pending |= owner.refused;
-        if let Some(reason) = refusal {
-            self.log
-                .warn(&format!("refused: parameter {RTF_ALIAS}: {reason}"));
-            self.rig.count_refusal(&reason);
-            self.urgent_pending = true;
-        }
     }
 
     /// A changed `node.status_period_s` restarts the status timer.

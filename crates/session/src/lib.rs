@@ -27,5 +27,5 @@ pub mod sweep;
 
 pub use amplitude::{AmplitudeMeter, Amplitudes};
 pub use session::{Outputs, RigSession, SessionError, StateExtras};
-pub use setup::{BlowUpAction, NodeConfig, RigSetup};
+pub use setup::{BlowUpAction, NodeBound, NodeConfig, RigSetup};
 pub use step_loop::{LoopError, StepLoop};

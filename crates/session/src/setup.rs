@@ -54,29 +54,70 @@ impl Default for NodeConfig {
 /// (field, value, rule) of a broken rule.
 type Broken = (&'static str, f64, String);
 
+/// The bounds of one setting of the `node` section (both ends allowed):
+/// the rule [`NodeConfig::check`] applies, published so that the node's
+/// parameter descriptors show the same bounds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NodeBound {
+    /// The field of the `node` section.
+    pub field: &'static str,
+    /// Least value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+}
+
 impl NodeConfig {
     /// Largest real-time factor: a tick then advances at most 1000 × 1 s.
     pub const MAX_REAL_TIME_FACTOR: f64 = 1000.0;
 
-    /// Check the bounds that keep every setting servable: a tick of at
-    /// most 1 s, at most 1000× real time, …
-    pub fn check(&self) -> Result<(), Broken> {
-        let within = |field, v: f64, lo: f64, hi: f64| {
-            if v.is_finite() && (lo..=hi).contains(&v) {
-                Ok(())
-            } else {
-                Err((field, v, format!("must lie in [{lo}, {hi}]")))
-            }
-        };
-        within(
-            "real_time_factor",
+    /// The bounds that keep every setting servable: a tick of at most 1 s,
+    /// at most 1000× real time, … (in the order of [`Self::bounded_values`]).
+    pub const BOUNDS: [NodeBound; 4] = [
+        NodeBound {
+            field: "real_time_factor",
+            min: 0.0,
+            max: Self::MAX_REAL_TIME_FACTOR,
+        },
+        NodeBound {
+            field: "tick_period_s",
+            min: 1e-3,
+            max: 1.0,
+        },
+        NodeBound {
+            field: "state_rate_hz",
+            min: 1e-3,
+            max: 1000.0,
+        },
+        NodeBound {
+            field: "status_period_s",
+            min: 0.1,
+            max: 86_400.0,
+        },
+    ];
+
+    /// The bounds of a field, if it has any.
+    pub fn bound(field: &str) -> Option<NodeBound> {
+        Self::BOUNDS.into_iter().find(|b| b.field == field)
+    }
+
+    /// The bounded fields' values, in the order of [`Self::BOUNDS`].
+    fn bounded_values(&self) -> [f64; 4] {
+        [
             self.real_time_factor,
-            0.0,
-            Self::MAX_REAL_TIME_FACTOR,
-        )?;
-        within("tick_period_s", self.tick_period_s, 1e-3, 1.0)?;
-        within("state_rate_hz", self.state_rate_hz, 1e-3, 1000.0)?;
-        within("status_period_s", self.status_period_s, 0.1, 86_400.0)?;
+            self.tick_period_s,
+            self.state_rate_hz,
+            self.status_period_s,
+        ]
+    }
+
+    /// Check [`Self::BOUNDS`].
+    pub fn check(&self) -> Result<(), Broken> {
+        for (b, v) in Self::BOUNDS.iter().zip(self.bounded_values()) {
+            if !(v.is_finite() && (b.min..=b.max).contains(&v)) {
+                return Err((b.field, v, format!("must lie in [{}, {}]", b.min, b.max)));
+            }
+        }
         Ok(())
     }
 }
@@ -220,6 +261,30 @@ mod tests {
         let over = [(key.to_string(), value.to_string())];
         let msg = RigSetup::preset("defect", &over).unwrap_err().to_string();
         assert!(msg.contains(field), "{key}={value}: {msg}");
+    }
+
+    /// Each published bound is the one `check` applies to its own field:
+    /// both ends taken, just outside refused naming that field.
+    #[test]
+    fn node_bounds_are_the_rules_of_their_fields() {
+        let try_value = |field: &str, v: f64| {
+            let over = [(format!("node.{field}"), format!("{v:?}"))];
+            RigSetup::preset("defect", &over).map(|_| ())
+        };
+        for b in NodeConfig::BOUNDS {
+            assert!(try_value(b.field, b.min).is_ok(), "{b:?}");
+            assert!(try_value(b.field, b.max).is_ok(), "{b:?}");
+            let below = if b.min > 0.0 { b.min * 0.999 } else { -1e-9 };
+            for outside in [below, b.max * 1.001 + 1e-9] {
+                let e = try_value(b.field, outside).unwrap_err().to_string();
+                assert!(e.contains(&format!("node.{}", b.field)), "{outside}: {e}");
+            }
+        }
+        assert_eq!(
+            NodeConfig::bound("state_rate_hz").map(|b| b.max),
+            Some(1000.0)
+        );
+        assert_eq!(NodeConfig::bound("on_blow_up"), None);
     }
 
     #[test]

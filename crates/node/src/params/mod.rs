@@ -14,14 +14,21 @@
 //! Every value is checked by the library (`apply_override`, then
 //! `RigSetup`'s readers and checks), so a bad value is refused with the
 //! library's message naming the field and the rule.
+//!
+//! What the node declares is in `declared`; the parameters that may change
+//! while it runs, and how, in `live` (one table).
+
+mod declared;
+mod live;
+
+pub use declared::declarations;
+pub use live::{aliases, followed, judge, Judge, LiveChange};
 
 use ros2_client::ParameterValue;
-use ros2_glue::parameters::{Descriptor, ParameterSet, Range};
-use ros2_glue::params_file::{flatten, to_parameter, value_text, Assignment, ParamsFileError};
+use ros2_glue::params_file::{flatten, to_parameter, Assignment, ParamsFileError};
 use rotor_model::config::{apply_override, ConfigError, PRESETS};
-use rotor_model::SupportPosition;
 use rotor_scenario::Scenario;
-use rotor_session::{BlowUpAction, NodeConfig, RigSetup};
+use rotor_session::RigSetup;
 use serde_yaml::Value;
 
 /// Parameter naming the built-in preset or the rig file to start from.
@@ -39,25 +46,6 @@ pub const RTF: &str = "node.real_time_factor";
 pub const STATUS_PERIOD: &str = "node.status_period_s";
 /// The set-up path of the reaction to a blow-up.
 pub const ON_BLOW_UP: &str = "node.on_blow_up";
-/// The support position of a damper switch `dampers.NAME.enabled` (any
-/// row of `rotor_model::positions`; the node declares those of its rig).
-pub fn damper_switch(name: &str) -> Option<&'static SupportPosition> {
-    let place = name.strip_prefix("dampers.")?.strip_suffix(".enabled")?;
-    rotor_model::positions::position(place)
-}
-
-/// The damper switch parameter of a support position.
-pub fn damper_switch_name(p: &SupportPosition) -> String {
-    format!("dampers.{}.enabled", p.name)
-}
-/// The defect parameters, which follow the rig's defect.
-pub const DEFECT: [&str; 4] = [
-    "defect.present",
-    "defect.depth",
-    "defect.length",
-    "defect.initial_angle",
-];
-
 /// Most wall time the node lets pass between two blocks of a stream (at
 /// real time): a peer subscribing to a sensor stream expects data within a
 /// second, and a larger block is only a longer wait and a larger message.
@@ -317,224 +305,14 @@ pub fn setup_values(setup: &RigSetup) -> Vec<(String, ParameterValue)> {
         .collect()
 }
 
-/// The configuration path a parameter name stands for.
-pub fn canonical(name: &str) -> &str {
-    if name == RTF_ALIAS {
-        RTF
-    } else {
-        name
-    }
-}
-
-/// Whether a parameter may be set while the node runs.
-pub fn is_live(name: &str) -> bool {
-    let n = canonical(name);
-    n == RTF || n == STATUS_PERIOD || n == ON_BLOW_UP || damper_switch(n).is_some()
-}
-
-/// Bounds of the node's own settings, as `NodeConfig::check` has them
-/// (a unit test keeps the two equal).
-fn node_range(name: &str) -> Option<Range> {
-    Some(match canonical(name) {
-        RTF => Range::floating(0.0, NodeConfig::MAX_REAL_TIME_FACTOR),
-        STATUS_PERIOD => Range::floating(0.1, 86_400.0),
-        "node.tick_period_s" => Range::floating(1e-3, 1.0),
-        "node.state_rate_hz" => Range::floating(1e-3, 1000.0),
-        crate::foxglove::PORT => Range::Integer {
-            from: 0,
-            to: i64::from(u16::MAX),
-            step: 1,
-        },
-        _ => return None,
-    })
-}
-
-/// What a parameter is for, in a few words (shown by `ros2 param
-/// describe`); the rig file's documentation has the details.
-fn description(name: &str) -> String {
-    let exact = match canonical(name) {
-        PRESET => "built-in preset (defect, sfd) or rig file the set-up starts from",
-        SCENARIO => "scenario run from the start: a built-in name or a YAML file (empty: none)",
-        RTF => "pacing: 1 follows the wall clock, N runs N times faster, 0 as fast as possible",
-        STATUS_PERIOD => "period of the console status line, s of wall time",
-        ON_BLOW_UP => {
-            "what a numerical blow-up does: reset (restart at the commanded speed) or hold"
-        }
-        "node.tick_period_s" => {
-            "timer period, s of wall time; each tick advances real_time_factor times it"
-        }
-        "node.state_rate_hz" => "rate of the state topic, Hz of simulated time",
-        "defect.present" => {
-            "the inner ring carries a local defect (follows defect_command and the scenario)"
-        }
-        "defect.depth" => "defect depth, m (follows defect_command and the scenario)",
-        "defect.length" => "defect arc length, m (follows defect_command and the scenario)",
-        "defect.initial_angle" => "defect leading edge relative to the LP rotor's zero, rad",
-        "drive.initial_lp_speed" => "LP speed held from the start until commanded, rad/s",
-        "drive.speed_ratio" => "HP/LP speed ratio",
-        "drive.max_lp_speed" => "largest LP speed a command may ask, rad/s",
-        "drive.max_ramp_rate" => "largest LP ramp rate a command may ask, rad/s^2",
-        "drive.max_speed_ratio" => "largest HP/LP speed ratio a command may ask",
-        "acquisition.sample_rate_hz" => {
-            "sample rate of both sensor streams, Hz (divides the step rate)"
-        }
-        "acquisition.block_size" => "samples per channel in one SampleBlock",
-        "solver.time_step" => "RK4 step, s",
-        "gravity" => "gravitational acceleration along -y, m/s^2",
-        "sensors.kind" => "sensor chain: realistic (filters, noise, ADC) or ideal",
-        "sensors.seed" => "seed of the sensor noise streams",
-        ros2_glue::parameters::USE_SIM_TIME => "follow /clock instead of the system clock",
-        crate::foxglove::ENABLED => "Foxglove WebSocket endpoint (foxglove.sdk.v1) on or off",
-        crate::foxglove::ADDRESS => {
-            "address the Foxglove endpoint binds (127.0.0.1: this machine only)"
-        }
-        crate::foxglove::PORT => "port of the Foxglove endpoint (0: any free port, logged)",
-        _ => "",
-    };
-    if !exact.is_empty() {
-        return exact.to_string();
-    }
-    if let Some(p) = damper_switch(name) {
-        return format!("squeeze film damper at {} switched on", p.description);
-    }
-    let section = name.split('.').next().unwrap_or(name);
-    let what = match section {
-        "rotors" => "rotor mass properties (kg, kg m^2)",
-        "geometry" => "axial distances, m",
-        "supports" => "elastic supports (N/m, N s/m)",
-        "unbalance" => "mass unbalance eccentricity, m",
-        "drive" => "speed program",
-        "bearing" => "inter-shaft roller bearing",
-        "defect" => "inner-ring defect",
-        "dampers" => "squeeze film dampers (m, Pa s)",
-        "solver" => "integrator",
-        "acquisition" => "published sample grid",
-        "node" => "live run",
-        "sensors" => "sensor chains",
-        _ => "rig set-up",
-    };
-    format!("{what}: rig file value `{name}`")
-}
-
-/// The descriptor of a parameter: live ones are settable (with the node's
-/// bounds), every other one is read-only (set it at start with `-p`).
-pub fn descriptor(name: &str) -> Descriptor {
-    let mut d = Descriptor::new(description(name));
-    if !is_live(name) {
-        d = d
-            .read_only()
-            .constraints("read-only while running: restart with -p NAME:=VALUE");
-    } else if canonical(name) == ON_BLOW_UP {
-        d = d.constraints("reset or hold");
-    } else if damper_switch(name).is_some() {
-        d = d.constraints(
-            "switches at any orbit: a journal beyond the wall finds it where it is (docs/PHYSICS.md 8.2)",
-        );
-    }
-    if let Some(r) = node_range(name) {
-        d = d.range(r);
-    }
-    d
-}
-
-/// Every parameter the node declares: the set-up's values, `preset`, the
-/// `real_time_factor` alias, `scenario` and `use_sim_time`, each with its
-/// descriptor; read-only refusals say how to set the value instead.
-pub fn declarations(startup: &Startup) -> ParameterSet {
-    let mut set = ParameterSet::new().read_only_reason(|name, value| {
-        let text = value_text(value).unwrap_or_else(|| "VALUE".into());
-        format!("read-only while running: restart with -p {name}:={text}")
-    });
-    let mut values = setup_values(&startup.setup);
-    values.push((
-        PRESET.into(),
-        ParameterValue::String(startup.preset.clone()),
-    ));
-    values.push((
-        RTF_ALIAS.into(),
-        ParameterValue::Double(startup.setup.node.real_time_factor),
-    ));
-    values.push((
-        SCENARIO.into(),
-        ParameterValue::String(startup.scenario_name().to_string()),
-    ));
-    values.push((
-        ros2_glue::parameters::USE_SIM_TIME.into(),
-        ParameterValue::Boolean(startup.use_sim_time.unwrap_or(false)),
-    ));
-    values.extend(crate::foxglove::declared(startup.foxglove.as_ref()));
-    for (name, value) in values {
-        let d = descriptor(&name);
-        set.declare(name, value, d);
-    }
-    set
-}
-
-/// A live set the node takes.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum LiveChange {
-    /// `real_time_factor` / `node.real_time_factor`.
-    RealTimeFactor(f64),
-    /// `node.status_period_s`.
-    StatusPeriod(f64),
-    /// `node.on_blow_up`.
-    OnBlowUp(BlowUpAction),
-    /// `dampers.<support>.enabled`: (its position, on).
-    Damper(&'static SupportPosition, bool),
-}
-
-/// Judge a live set of the node's own settings (`node` as they are now):
-/// the library's bounds apply; the error is the reason the peer gets.
-/// Dampers are judged by the rig (see `commands`); here only their shape.
-pub fn live_change(
-    node: &NodeConfig,
-    name: &str,
-    value: &ParameterValue,
-) -> Result<LiveChange, String> {
-    let key = canonical(name);
-    let mut trial = *node;
-    let change = match (key, value) {
-        (RTF, ParameterValue::Double(v)) => {
-            trial.real_time_factor = *v;
-            LiveChange::RealTimeFactor(*v)
-        }
-        (STATUS_PERIOD, ParameterValue::Double(v)) => {
-            trial.status_period_s = *v;
-            LiveChange::StatusPeriod(*v)
-        }
-        (ON_BLOW_UP, ParameterValue::String(s)) => {
-            let a: BlowUpAction = serde_yaml::from_str(s)
-                .map_err(|_| format!("`{ON_BLOW_UP}` = {s:?}: must be reset or hold"))?;
-            LiveChange::OnBlowUp(a)
-        }
-        (_, ParameterValue::Boolean(on)) if damper_switch(key).is_some() => {
-            match damper_switch(key) {
-                Some(p) => LiveChange::Damper(p, *on),
-                None => return Err(format!("`{name}`: no such damper")),
-            }
-        }
-        _ if !is_live(name) => {
-            let text = value_text(value).unwrap_or_else(|| "VALUE".into());
-            return Err(format!(
-                "read-only while running: restart with -p {name}:={text}"
-            ));
-        }
-        _ => return Err(format!("`{name}`: wrong type {value:?}")),
-    };
-    trial
-        .check()
-        .map_err(|(field, v, rule)| format!("field `node.{field}` = {v}: {rule}"))?;
-    Ok(change)
-}
-
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use ros2_glue::params_file::collect;
     use ros2_glue::ros_args::ParamItem;
     use std::io::Write;
 
-    fn over(name: &str, value: &str) -> ParamItem {
+    pub(crate) fn over(name: &str, value: &str) -> ParamItem {
         ParamItem::Override {
             node: None,
             name: name.into(),
@@ -542,7 +320,7 @@ mod tests {
         }
     }
 
-    fn load(items: &[ParamItem]) -> Result<Startup, ParamError> {
+    pub(crate) fn load(items: &[ParamItem]) -> Result<Startup, ParamError> {
         let mut w = Vec::new();
         let a = collect(items, "rotor_rig", "/rig/rotor_rig", &mut w)?;
         startup(&a, w)
@@ -672,116 +450,5 @@ mod tests {
         assert!(e.contains("list"), "{e}");
         let e = load(&[over("gravity", "-1.0")]).unwrap_err().to_string();
         assert!(e.contains("gravity") && e.contains(">= 0"), "{e}");
-    }
-
-    #[test]
-    fn declared_parameters_cover_the_setup_and_read_back() {
-        let s = load(&[]).unwrap();
-        let set = declarations(&s);
-        let get = |n: &str| {
-            set.declarations()
-                .iter()
-                .find(|d| d.name == n)
-                .map(|d| d.value.clone())
-        };
-        assert_eq!(
-            get("supports.lp_front.damping"),
-            Some(ParameterValue::Double(655.0))
-        );
-        assert_eq!(get("bearing.rollers"), Some(ParameterValue::Integer(8)));
-        assert_eq!(get("defect.present"), Some(ParameterValue::Boolean(true)));
-        assert_eq!(
-            get(ON_BLOW_UP),
-            Some(ParameterValue::String("reset".into()))
-        );
-        assert_eq!(
-            get("acquisition.block_size"),
-            Some(ParameterValue::Integer(512))
-        );
-        assert_eq!(
-            get("sensors.kind"),
-            Some(ParameterValue::String("realistic".into()))
-        );
-        assert_eq!(get(RTF_ALIAS), Some(ParameterValue::Double(1.0)));
-        assert_eq!(get(PRESET), Some(ParameterValue::String("defect".into())));
-        assert_eq!(get(SCENARIO), Some(ParameterValue::String(String::new())));
-        // Every declared set-up value reads back into the same set-up.
-        let items: Vec<ParamItem> = setup_values(&s.setup)
-            .iter()
-            .map(|(k, v)| over(k, &value_text(v).unwrap()))
-            .collect();
-        assert_eq!(load(&items).unwrap().setup, s.setup);
-    }
-
-    #[test]
-    fn descriptors_say_what_may_change() {
-        assert!(descriptor("gravity").read_only);
-        assert!(descriptor("preset").read_only);
-        assert!(!descriptor(RTF_ALIAS).read_only);
-        assert!(!descriptor("dampers.hp_front.enabled").read_only);
-        assert_eq!(
-            descriptor(RTF).range,
-            Some(Range::floating(0.0, NodeConfig::MAX_REAL_TIME_FACTOR))
-        );
-        assert!(descriptor("supports.lp_front.damping")
-            .description
-            .contains("supports"));
-    }
-
-    #[test]
-    fn node_ranges_agree_with_the_library() {
-        // The descriptors' bounds are NodeConfig::check's: edges accepted,
-        // just outside refused.
-        for name in [
-            RTF,
-            STATUS_PERIOD,
-            "node.tick_period_s",
-            "node.state_rate_hz",
-        ] {
-            let Some(Range::Floating { from, to, .. }) = node_range(name) else {
-                panic!("{name} has no range");
-            };
-            let field = name.trim_start_matches("node.");
-            let try_value = |v: f64| {
-                let over = [(name.to_string(), format!("{v:?}"))];
-                RigSetup::preset("defect", &over).map(|_| ())
-            };
-            assert!(try_value(from).is_ok(), "{field} {from}");
-            assert!(try_value(to).is_ok(), "{field} {to}");
-            assert!(try_value(to * 1.001 + 1e-9).is_err(), "{field} above {to}");
-            if from > 0.0 {
-                assert!(try_value(from * 0.999).is_err(), "{field} below {from}");
-            } else {
-                assert!(try_value(-1e-9).is_err(), "{field} below 0");
-            }
-        }
-    }
-
-    #[test]
-    fn live_sets_are_judged_and_the_rest_is_read_only() {
-        let node = NodeConfig::default();
-        assert_eq!(
-            live_change(&node, RTF_ALIAS, &ParameterValue::Double(5.0)),
-            Ok(LiveChange::RealTimeFactor(5.0))
-        );
-        let e = live_change(&node, RTF, &ParameterValue::Double(-1.0)).unwrap_err();
-        assert!(e.contains("node.real_time_factor"), "{e}");
-        let e = live_change(&node, "gravity", &ParameterValue::Double(1.0)).unwrap_err();
-        assert_eq!(e, "read-only while running: restart with -p gravity:=1.0");
-        let e =
-            live_change(&node, ON_BLOW_UP, &ParameterValue::String("explode".into())).unwrap_err();
-        assert!(e.contains("on_blow_up"), "{e}");
-        assert_eq!(
-            live_change(&node, ON_BLOW_UP, &ParameterValue::String("hold".into())),
-            Ok(LiveChange::OnBlowUp(BlowUpAction::Hold))
-        );
-        assert_eq!(
-            live_change(
-                &node,
-                "dampers.lp_rear.enabled",
-                &ParameterValue::Boolean(true)
-            ),
-            Ok(LiveChange::Damper(&rotor_model::POSITIONS[1], true))
-        );
     }
 }
