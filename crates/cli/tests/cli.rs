@@ -52,11 +52,7 @@ fn sweep_writes_the_documented_csv() {
         "--plot",
         png.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_succeeded(&out);
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     assert_eq!(
@@ -79,6 +75,13 @@ fn sweep_writes_the_documented_csv() {
     }
     // A PNG file, by its signature.
     assert_eq!(&std::fs::read(&png).unwrap()[..4], b"\x89PNG");
+}
+
+/// The run succeeded (else its stderr says why); its stderr.
+fn assert_succeeded(out: &std::process::Output) -> String {
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{err}");
+    err
 }
 
 fn assert_refused(out: &std::process::Output, needles: &[&str]) {
@@ -272,8 +275,7 @@ fn simulate_csv_header_has_units_and_outputs_go_into_new_folders() {
         "--out",
         csv.to_str().unwrap(),
     ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{err}");
+    let err = assert_succeeded(&out);
     assert!(
         err.contains("created folder") && err.contains(&format!("to {}", csv.display())),
         "{err}"
@@ -316,11 +318,7 @@ fn record_force_replaces_a_bag_and_nothing_else() {
     assert_refused(&record(&["--force"]), &["metadata.yaml", "changed since"]);
     std::fs::write(bag.join("metadata.yaml"), &before).unwrap();
     let out = record(&["--force"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_succeeded(&out);
     assert!(bag.join("bag_runup_0.mcap").exists() && bag.join("metadata.yaml").exists());
     // a folder that holds anything but a bag is not removed
     let parent = dir.path().join("runs");
@@ -361,8 +359,7 @@ fn simulate_switches_the_dampers_at_the_given_time_and_not_before() {
     let run = |name: &str, extra: &[&str]| {
         let csv = dir.path().join(name);
         let out = simulate(&csv, extra);
-        let err = String::from_utf8_lossy(&out.stderr).into_owned();
-        assert!(out.status.success(), "{err}");
+        let err = assert_succeeded(&out);
         (std::fs::read_to_string(csv).unwrap(), err)
     };
     let (plain, _) = run("plain.csv", &[]);
@@ -426,11 +423,7 @@ fn a_four_support_rig_runs_with_its_fourth_damper_on() {
         args.push(csv.to_str().unwrap());
         args.extend_from_slice(extra);
         let out = rotor_rig(&args);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        assert_succeeded(&out);
         std::fs::read_to_string(csv).unwrap()
     };
     let off = run("off.csv", &[]);
