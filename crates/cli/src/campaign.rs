@@ -427,19 +427,26 @@ impl Campaign {
     }
 
     /// The job's scenario: hold the start speed for the duration, or with
-    /// a `speed_change` ramp through it over the duration.
+    /// a `speed_change` ramp through it over the duration; a run to
+    /// failure's snapshot sets the surfaces' roughness then.
     fn scenario(&self, job: &Job, setup: &RigSetup) -> Result<Scenario, String> {
-        let change = job
-            .values
-            .iter()
-            .find(|(k, _)| k == SPEED_CHANGE_KEY)
-            .map(|(_, v)| regimes::speed_change(v))
+        let value = |key: &str| job.values.iter().find(|(k, _)| k == key).map(|(_, v)| v);
+        let change = value(SPEED_CHANGE_KEY)
+            .map(|v| regimes::speed_change(v))
             .transpose()?;
+        let roughness = match (&self.degradation, value(SNAPSHOT_KEY)) {
+            (Some(life), Some(v)) => Some(regimes::snapshot_roughness(
+                life,
+                regimes::snapshot(life, v)?,
+            )),
+            _ => None,
+        };
         let text = regimes::job_scenario(
             job.index,
             self.duration,
             setup.rig.drive.initial_lp_speed,
             change,
+            roughness,
         );
         let scenario = Scenario::from_yaml_str(&text, &format!("campaign job {}", job.index))
             .map_err(|e| e.to_string())?;

@@ -8,7 +8,8 @@
 //! - top-level `degradation:` (a scenario's `degradation` event without
 //!   `snapshot_s`): a run to failure as IMS and FEMTO/PRONOSTIA were made,
 //!   one job per snapshot of the life (matrix key `snapshot`, added first,
-//!   so it varies slowest), each with the defect as it stands then.
+//!   so it varies slowest), each with the defect and the surfaces'
+//!   roughness as they stand then.
 
 use std::fmt::Write as _;
 
@@ -33,9 +34,19 @@ pub(crate) fn speed_change(value: &str) -> Result<f64, String> {
 }
 
 /// The scenario text of a job of `duration` s centred on LP speed
-/// `centre` (rad/s) with speed change `change` (none: hold).
-pub(crate) fn job_scenario(index: u64, duration: f64, centre: f64, change: Option<f64>) -> String {
+/// `centre` (rad/s) with speed change `change` (none: hold), the bearing's
+/// surfaces at `roughness` × new from the start (none: as new).
+pub(crate) fn job_scenario(
+    index: u64,
+    duration: f64,
+    centre: f64,
+    change: Option<f64>,
+    roughness: Option<f64>,
+) -> String {
     let mut text = format!("description: campaign job {index}\nduration: {duration:?}\n");
+    if let Some(r) = roughness.filter(|&r| r != 1.0) {
+        let _ = writeln!(text, "events:\n  - {{ at: 0.0, roughness: {r:?} }}");
+    }
     if let Some(c) = change.filter(|&c| c != 0.0) {
         let (from, to) = (centre * (1.0 - c), centre * (1.0 + c));
         let _ = write!(
@@ -72,12 +83,17 @@ pub(crate) fn snapshot_overrides(life: &Degradation, i: u32) -> Vec<(String, Str
     out
 }
 
+/// The surfaces' roughness relative to new at snapshot `i`.
+pub(crate) fn snapshot_roughness(life: &Degradation, i: u32) -> f64 {
+    life.snapshots()[i as usize].roughness
+}
+
 /// The `labels.yaml` lines of snapshot `i` (under `truth:`).
 pub(crate) fn life_labels(life: &Degradation, i: u32) -> String {
     let t = life.truth_at(i);
     format!(
-        "  life: {{ snapshot: {i}, life_s: {:?}, onset_life_s: {:?}, remaining_useful_life_s: {:?} }}\n",
-        t.life_s, t.onset_life_s, t.remaining_useful_life_s
+        "  life: {{ snapshot: {i}, life_s: {:?}, onset_life_s: {:?}, remaining_useful_life_s: {:?}, roughness: {:?} }}\n",
+        t.life_s, t.onset_life_s, t.remaining_useful_life_s, t.roughness
     )
 }
 
@@ -90,7 +106,7 @@ mod tests {
     #[test]
     fn a_speed_change_ramps_over_the_whole_job_through_its_centre() {
         // 700 rad/s ± 15 % over 4 s: 595 → 805 at 52.5 rad/s².
-        let text = job_scenario(3, 4.0, 700.0, Some(0.15));
+        let text = job_scenario(3, 4.0, 700.0, Some(0.15), None);
         let s = Scenario::from_yaml_str(&text, "job").unwrap();
         let config = rotor_model::config::RigConfig::preset("defect", &[]).unwrap();
         let speeds = |text: &str| -> Vec<(f64, f64, f64)> {
@@ -125,12 +141,12 @@ mod tests {
         );
         assert!(s.duration == 4.0);
         // A coast-down the other way; no change, no segment.
-        let down = speeds(&job_scenario(3, 4.0, 700.0, Some(-0.15)));
+        let down = speeds(&job_scenario(3, 4.0, 700.0, Some(-0.15), None));
         assert!(
             close(down[0], (0.0, 805.0, 0.0)) && close(down[1], (0.0, 595.0, 52.5)),
             "{down:?}"
         );
-        assert!(speeds(&job_scenario(3, 4.0, 700.0, Some(0.0))).is_empty());
+        assert!(speeds(&job_scenario(3, 4.0, 700.0, Some(0.0), None)).is_empty());
         assert!(speed_change("0.6").is_err() && speed_change("x").is_err());
         assert_eq!(speed_change("-0.15"), Ok(-0.15));
     }

@@ -171,12 +171,13 @@ fn a_fault_list_names_the_healthy_rig_beside_the_faulty() {
 fn a_run_to_failure_campaign_is_a_job_per_snapshot_labelled_with_its_life() {
     // 5 snapshots over 10 h, onset at 50 %: jobs 0–2 healthy (life 0, 2.5
     // and 5 h: onset is the first snapshot after 5 h), 3 and 4 faulty, the
-    // last at failure (remaining useful life 0) with the failure size.
+    // last at failure (remaining useful life 0) with the failure size and
+    // roughness.
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("life.yaml");
     std::fs::write(
         &file,
-        "preset: defect\nduration: 0.05\ndegradation: { life_h: 10.0, snapshots: 5, onset: 0.5, acceleration: 0.7, length: [0.3e-3, 2.0e-3], depth: [5.0e-6, 40.0e-6], seed: 3 }\nmatrix: { realism: [lab] }\n",
+        "preset: defect\nduration: 0.05\ndegradation: { life_h: 10.0, snapshots: 5, onset: 0.5, acceleration: 0.7, length: [0.3e-3, 2.0e-3], depth: [5.0e-6, 40.0e-6], roughness: 4.0, seed: 3 }\nmatrix: { realism: [lab] }\n",
     )
     .unwrap();
     let out = dir.path().join("ds");
@@ -194,6 +195,9 @@ fn a_run_to_failure_campaign_is_a_job_per_snapshot_labelled_with_its_life() {
             life["remaining_useful_life_s"].as_f64(),
             Some(36_000.0 - 9000.0 * job as f64)
         );
+        // The surfaces as new before onset, at the life's 4 × at failure.
+        let roughness = if job == 4 { 4.0 } else { 1.0 };
+        assert_eq!(life["roughness"].as_f64(), Some(roughness), "job {job}");
         let faults = labels["truth"]["faults"].as_sequence().unwrap();
         assert_eq!(faults.len(), usize::from(job == 4), "job {job}");
         if job == 4 {

@@ -1,4 +1,5 @@
-//! The one command type of the rig ([`Command`]: speed, dampers, defect)
+//! The one command type of the rig ([`Command`]: speed, dampers, defect,
+//! bearing roughness)
 //! and its one validation. A peer's message, a parameter set and a
 //! scenario's event all become a `Command`, are judged by the same rules
 //! ([`Command::check`] against the rig, [`Command::validate`] against the
@@ -87,6 +88,12 @@ pub enum CommandError {
         /// The rig's supports.
         supports: usize,
     },
+    /// A roughness outside (0, [`MAX_BEARING_ROUGHNESS`]].
+    #[error("roughness command: roughness = {value} (relative to new) must be finite, > 0 and <= {MAX_BEARING_ROUGHNESS}")]
+    RoughnessOutOfRange {
+        /// The roughness asked for.
+        value: f64,
+    },
     /// A message that could not be read as its type (wrong shape).
     #[error("{topic}: malformed message refused: {message}")]
     Malformed {
@@ -96,6 +103,10 @@ pub enum CommandError {
         message: String,
     },
 }
+
+/// The largest bearing roughness relative to new a command may set: a
+/// raceway worn from Ra 0.05 µm to 5 µm, past any bearing still running.
+pub const MAX_BEARING_ROUGHNESS: f64 = 100.0;
 
 /// How a speed command reaches its target.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -126,6 +137,9 @@ pub enum Command {
     /// Set the bearing's first defect, at any location (`present: false`
     /// removes it).
     Defect(DefectParams),
+    /// Set the bearing surfaces' RMS roughness relative to new (1 new),
+    /// which scales the healthy bearing's own broadband noise.
+    Roughness(f64),
 }
 
 impl Command {
@@ -183,6 +197,7 @@ impl Command {
             Command::Speed { .. } => "speed command",
             Command::Dampers(_) => "SFD enable",
             Command::Defect(_) => "defect command",
+            Command::Roughness(_) => "roughness command",
         }
     }
 
@@ -213,6 +228,13 @@ impl Command {
                     .map_err(|e| CommandError::Defect {
                         message: e.to_string(),
                     })
+            }
+            Command::Roughness(value) => {
+                if value.is_finite() && value > 0.0 && value <= MAX_BEARING_ROUGHNESS {
+                    Ok(())
+                } else {
+                    Err(CommandError::RoughnessOutOfRange { value })
+                }
             }
         }
     }
@@ -251,6 +273,7 @@ impl Command {
                 let bearing = sim.rig().config.bearing;
                 sim.set_defect(DefectProfile::from_params(&params, &bearing));
             }
+            Command::Roughness(value) => sim.set_bearing_roughness(value),
         }
         Ok(())
     }

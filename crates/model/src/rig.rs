@@ -236,6 +236,12 @@ pub struct Rig {
     pub unbalance: [f64; 2],
     /// g, m/s².
     pub gravity: f64,
+    /// The bearing surfaces' RMS roughness relative to new (1 new; a
+    /// `Command::Roughness` changes it): it scales the healthy bearing's
+    /// own broadband noise where a signal environment adds it
+    /// (PHYSICS.md §3, "Run to failure"); the equations of motion do not
+    /// see it.
+    pub bearing_roughness: f64,
     /// The LP and HP rotors' supports summed once from `supports`.
     support_moments: [SupportMoments; 2],
 }
@@ -299,6 +305,7 @@ impl Rig {
                 r.hp.mass * config.unbalance.hp_eccentricity,
             ],
             gravity: config.gravity,
+            bearing_roughness: 1.0,
             support_moments,
         }
     }

@@ -343,6 +343,12 @@ impl Simulation {
         self.walls
     }
 
+    /// Set the bearing surfaces' roughness relative to new (between steps;
+    /// checked by `Command::Roughness`): no state of the equations changes.
+    pub fn set_bearing_roughness(&mut self, roughness: f64) {
+        self.rig.bearing_roughness = roughness;
+    }
+
     /// Insert, change or remove the bearing's first defect (between steps): the
     /// model rebuilds what depends on it. A profile without depth or span
     /// counts as no defect.

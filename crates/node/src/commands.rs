@@ -164,6 +164,7 @@ fn accepted_line(c: &Command) -> String {
             d.length,
             d.initial_angle
         ),
+        Command::Roughness(r) => format!("roughness command: bearing roughness {r} x new"),
     }
 }
 

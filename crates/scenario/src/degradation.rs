@@ -16,8 +16,25 @@
 //! at 1, so the growth is random, never shrinks and reaches the failure
 //! size exactly when the life ends; its spread about the mean is about
 //! `scatter`·√(m(1 − m)) (c = 1/scatter²).
+//!
+//! The surfaces roughen with the wear (debris of the spall dents and
+//! scores the raceways): their RMS roughness relative to new grows in the
+//! logarithm from 1 to `roughness` at failure along a progress
+//! Y = w·X + (1 − w)·Z, Z a gamma bridge of its own (the same mean and
+//! scatter, another seeded stream), w = [`ROUGHNESS_WEAR_CORRELATION`]:
+//! flat in the stable phase, slow in the onset phase, fast in the
+//! accelerating one, never smoothing, correlated with the spall's growth
+//! but not locked to it. The roughness scales the healthy bearing's own
+//! broadband noise (`Command::Roughness`).
 
+use rotor_model::command::MAX_BEARING_ROUGHNESS;
 use serde::Deserialize;
+
+/// The weight w of the spall's growth in the roughness's (the rest is
+/// its own randomness; PHYSICS.md §3, "Run to failure").
+pub const ROUGHNESS_WEAR_CORRELATION: f64 = 0.7;
+/// The stream of the roughness's own gamma bridge, mixed into `seed`.
+const ROUGHNESS_STREAM: u64 = 0x5eed_0f40_0600;
 
 /// The most snapshots a life is cut into.
 pub const MAX_SNAPSHOTS: u32 = 4096;
@@ -48,6 +65,10 @@ pub struct Degradation {
     pub length: [f64; 2],
     /// Spall depth at onset and at failure, m.
     pub depth: [f64; 2],
+    /// The surfaces' RMS roughness at failure relative to new (1 …
+    /// `MAX_BEARING_ROUGHNESS`; 1, the default, keeps them as new).
+    #[serde(default = "default_roughness")]
+    pub roughness: f64,
     /// Spread of the growth about its mean (0 … 1; 0 follows the mean).
     #[serde(default = "default_scatter")]
     pub scatter: f64,
@@ -58,6 +79,10 @@ pub struct Degradation {
 
 fn default_scatter() -> f64 {
     0.15
+}
+
+fn default_roughness() -> f64 {
+    1.0
 }
 
 /// The defect at one snapshot.
@@ -71,6 +96,8 @@ pub struct Snapshot {
     pub length: f64,
     /// Its depth, m (0 without).
     pub depth: f64,
+    /// The surfaces' RMS roughness relative to new.
+    pub roughness: f64,
 }
 
 /// Where a snapshot stands in the life, for the ground truth.
@@ -82,6 +109,8 @@ pub struct LifeTruth {
     pub onset_life_s: f64,
     /// Life left until failure, s.
     pub remaining_useful_life_s: f64,
+    /// The surfaces' RMS roughness relative to new then.
+    pub roughness: f64,
 }
 
 impl Degradation {
@@ -112,6 +141,13 @@ impl Degradation {
                     "`{name}` = [{a}, {b}] m: at onset and at failure, finite, > 0, not shrinking"
                 ));
             }
+        }
+        if !(self.roughness.is_finite() && (1.0..=MAX_BEARING_ROUGHNESS).contains(&self.roughness))
+        {
+            return Err(format!(
+                "`roughness` = {} (at failure, relative to new) must be 1 to {MAX_BEARING_ROUGHNESS}",
+                self.roughness
+            ));
         }
         if !(self.scatter.is_finite() && (0.0..=1.0).contains(&self.scatter)) {
             return Err(format!("`scatter` = {} must be 0 to 1", self.scatter));
@@ -149,14 +185,10 @@ impl Degradation {
         }
     }
 
-    /// Every snapshot, from the new bearing to failure (checked numbers:
-    /// [`Self::check`]).
-    pub fn snapshots(&self) -> Vec<Snapshot> {
-        let n = self.snapshots;
-        let shares: Vec<f64> = (0..n).map(|i| self.life_at(i) / self.life_s()).collect();
+    /// A gamma bridge over the snapshots from `rng`: the progress at each
+    /// (0 up to onset, 1 at failure).
+    fn bridge(&self, shares: &[f64], rng: &mut SplitMix64) -> Vec<f64> {
         let means: Vec<f64> = shares.iter().map(|&s| self.mean_progress(s)).collect();
-        // The gamma bridge over the snapshots after onset.
-        let mut rng = SplitMix64(self.seed);
         let concentration = if self.scatter > 0.0 {
             1.0 / (self.scatter * self.scatter)
         } else {
@@ -177,15 +209,30 @@ impl Degradation {
             .collect();
         let total: f64 = steps.iter().sum();
         let mut progress = 0.0;
+        std::iter::once(0.0)
+            .chain(steps.iter().map(|s| {
+                progress += s / total;
+                progress.min(1.0)
+            }))
+            .collect()
+    }
+
+    /// Every snapshot, from the new bearing to failure (checked numbers:
+    /// [`Self::check`]).
+    pub fn snapshots(&self) -> Vec<Snapshot> {
+        let n = self.snapshots;
+        let shares: Vec<f64> = (0..n).map(|i| self.life_at(i) / self.life_s()).collect();
+        let wear = self.bridge(&shares, &mut SplitMix64(self.seed));
+        let own = self.bridge(&shares, &mut SplitMix64(self.seed ^ ROUGHNESS_STREAM));
         (0..n)
             .map(|i| {
-                if i > 0 {
-                    progress += steps[i as usize - 1] / total;
-                }
+                let progress = wear[i as usize];
+                let w = ROUGHNESS_WEAR_CORRELATION;
+                let rough = w * progress + (1.0 - w) * own[i as usize];
                 let present = shares[i as usize] > self.onset;
                 let grow = |[a, b]: [f64; 2]| {
                     if present {
-                        a * (b / a).powf(progress.min(1.0))
+                        a * (b / a).powf(progress)
                     } else {
                         0.0
                     }
@@ -195,6 +242,7 @@ impl Degradation {
                     present,
                     length: grow(self.length),
                     depth: grow(self.depth),
+                    roughness: self.roughness.powf(rough),
                 }
             })
             .collect()
@@ -202,11 +250,18 @@ impl Degradation {
 
     /// The truth at snapshot `i` (clamped to the last).
     pub fn truth_at(&self, i: u32) -> LifeTruth {
+        let i = i.min(self.snapshots - 1);
+        self.truth_of(i, &self.snapshots()[i as usize])
+    }
+
+    /// The truth of snapshot `i`, `snapshot` (of [`Self::snapshots`]).
+    pub fn truth_of(&self, i: u32, snapshot: &Snapshot) -> LifeTruth {
         let life_s = self.life_at(i.min(self.snapshots - 1));
         LifeTruth {
             life_s,
             onset_life_s: self.onset * self.life_s(),
             remaining_useful_life_s: self.life_s() - life_s,
+            roughness: snapshot.roughness,
         }
     }
 }
@@ -266,6 +321,7 @@ mod tests {
             acceleration: 0.8,
             length: [0.2e-3, 3.2e-3],
             depth: [10e-6, 40e-6],
+            roughness: 9.0,
             scatter,
             seed,
         }
@@ -290,6 +346,46 @@ mod tests {
             (t.life_s, t.onset_life_s, t.remaining_useful_life_s),
             (216_000.0, 180_000.0, 144_000.0)
         );
+        // The roughness follows the same mean in the logarithm: as new to
+        // onset, 9^0.2 at 80 %, 9^0.4 at 90 %, 9 at failure.
+        assert!(s[..=50].iter().all(|s| s.roughness == 1.0));
+        assert!((s[80].roughness - 9f64.powf(0.2)).abs() < 1e-9);
+        assert!((s[90].roughness - 9f64.powf(0.4)).abs() < 1e-9);
+        assert!((s[100].roughness - 9.0).abs() < 1e-12);
+        assert_eq!(life(0.0, 1).truth_at(90).roughness, s[90].roughness);
+    }
+
+    #[test]
+    fn the_roughness_grows_at_random_with_the_wear_but_not_locked_to_it() {
+        // Y = w·X + (1 − w)·Z, X and Z independent bridges of the same law:
+        // never smoother, 1 to onset and `roughness` at failure; at 90 %
+        // its spread is √(w² + (1 − w)²) of X's, and the correlation of Y
+        // with X over seeds is w/√(w² + (1 − w)²) = 0.92 for w = 0.7.
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        for seed in 0..400 {
+            let s = life(0.15, seed).snapshots();
+            assert!(s.windows(2).all(|w| w[1].roughness >= w[0].roughness));
+            assert!(s[..=50].iter().all(|s| s.roughness == 1.0));
+            assert!((s[100].roughness - 9.0).abs() < 1e-9);
+            x.push((s[90].length / 0.2e-3).ln() / 16f64.ln());
+            y.push(s[90].roughness.ln() / 9f64.ln());
+        }
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let (mx, my) = (mean(&x), mean(&y));
+        let cov = |a: &[f64], ma: f64, b: &[f64], mb: f64| {
+            a.iter()
+                .zip(b)
+                .map(|(a, b)| (a - ma) * (b - mb))
+                .sum::<f64>()
+                / 399.0
+        };
+        let (sx, sy) = (cov(&x, mx, &x, mx).sqrt(), cov(&y, my, &y, my).sqrt());
+        let w = ROUGHNESS_WEAR_CORRELATION;
+        let norm = (w * w + (1.0 - w) * (1.0 - w)).sqrt();
+        assert!((my - 0.4).abs() < 0.01, "{my}");
+        assert!((sy / sx / norm - 1.0).abs() < 0.15, "{sy} {sx}");
+        let r = cov(&x, mx, &y, my) / (sx * sy);
+        assert!((r - w / norm).abs() < 0.05, "{r}");
     }
 
     #[test]
@@ -322,5 +418,8 @@ mod tests {
         let mut d = life(0.1, 0);
         d.snapshots = 1;
         assert!(d.check().unwrap_err().contains("`snapshots`"));
+        let mut d = life(0.1, 0);
+        d.roughness = 0.5;
+        assert!(d.check().unwrap_err().contains("`roughness`"));
     }
 }

@@ -174,6 +174,8 @@ pub enum Action {
     DefectGrowth(DefectGrowth),
     /// Play a life to failure as snapshots of the defect.
     Degradation(Degradation),
+    /// Set the bearing surfaces' RMS roughness relative to new.
+    Roughness(f64),
 }
 
 /// An action at a simulated time.

@@ -27,11 +27,15 @@
 //! PHYSICS.md §3): fields left out keep their values. A
 //! `defect_growth` makes the depth (`depth_rate`, m/s, up to `until_depth`)
 //! and/or the length (`length_rate`, `until_length`) grow linearly from
-//! then on; a later `defect` event ends it. A `degradation` plays a life
+//! then on; a later `defect` event ends it. A `roughness` event sets the
+//! bearing surfaces' RMS roughness relative to new (0 < ρ ≤
+//! `MAX_BEARING_ROUGHNESS`; it scales the healthy bearing's broadband
+//! noise). A `degradation` plays a life
 //! to failure from then on as `snapshots` snapshots of `snapshot_s` s each
 //! (the defect absent, then appearing and growing at random through the
-//! stable, onset and accelerating phases: [`Degradation`]); the truth then
-//! carries where each snapshot stands in the life ([`LifeTruth`]).
+//! stable, onset and accelerating phases, the surfaces roughening with
+//! it: [`Degradation`]); the truth then carries where each snapshot
+//! stands in the life and the roughness then ([`LifeTruth`]).
 //!
 //! [`Scenario::from_yaml_str`] refuses a malformed file, and
 //! [`Scenario::check`] (and [`ScenarioRunner::new`], which runs the same

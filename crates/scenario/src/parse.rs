@@ -47,6 +47,7 @@ struct RawEvent {
     defect: Option<DefectChange>,
     defect_growth: Option<DefectGrowth>,
     degradation: Option<Degradation>,
+    roughness: Option<f64>,
 }
 
 /// Builds errors for one source text.
@@ -226,12 +227,13 @@ impl Scenario {
                 e.defect.map(Action::Defect),
                 e.defect_growth.map(Action::DefectGrowth),
                 e.degradation.map(Action::Degradation),
+                e.roughness.map(Action::Roughness),
             ];
             let mut given = actions.iter().flatten();
             let (Some(&action), None) = (given.next(), given.next()) else {
                 return Err(errors.invalid(
                     at_line,
-                    format!("event {n}: needs exactly one of `sfd`, `defect`, `defect_growth`, `degradation`"),
+                    format!("event {n}: needs exactly one of `sfd`, `defect`, `defect_growth`, `degradation`, `roughness`"),
                 ));
             };
             events.push(Event {

@@ -154,6 +154,13 @@ impl Scenario {
                     };
                     Planned::DefectGrowth(g)
                 }
+                Action::Roughness(r) => {
+                    let command = Command::Roughness(r);
+                    command
+                        .check(config)
+                        .map_err(|err| errors.invalid(e.line, format!("event {n}: {err}")))?;
+                    Planned::Command(command)
+                }
                 Action::Degradation(life) => {
                     let invalid =
                         |reason: String| errors.invalid(e.line, format!("event {n}: {reason}"));
@@ -170,7 +177,19 @@ impl Scenario {
                         )));
                     }
                     degradation_until = Some(end);
-                    let mut timed = snapshots.into_iter().map(|(time, p)| TimedCommand {
+                    // The surfaces' roughness where it changes (from new).
+                    let mut roughness = 1.0;
+                    for &(time, _, r) in &snapshots {
+                        if r != roughness {
+                            roughness = r;
+                            commands.push(TimedCommand {
+                                time,
+                                command: Planned::Command(Command::Roughness(r)),
+                                line: e.line,
+                            });
+                        }
+                    }
+                    let mut timed = snapshots.into_iter().map(|(time, p, _)| TimedCommand {
                         time,
                         command: Planned::Command(Command::Defect(p)),
                         line: e.line,
@@ -205,15 +224,17 @@ impl Scenario {
     }
 }
 
-/// The defect commands of a degradation that starts at `at` on the
-/// defect `base` (its place and edge; the snapshots set presence, length
-/// and depth), each at its snapshot's start, and when the last ends.
+/// The defect of each snapshot of a degradation that starts at `at` on
+/// the defect `base` (its place and edge; the snapshots set presence,
+/// length and depth) with the surfaces' roughness then, each at its
+/// snapshot's start, and when the last ends.
+#[allow(clippy::type_complexity)]
 fn degradation_snapshots(
     life: &Degradation,
     at: f64,
     base: DefectParams,
     config: &RigConfig,
-) -> Result<(Vec<(f64, DefectParams)>, f64), String> {
+) -> Result<(Vec<(f64, DefectParams, f64)>, f64), String> {
     life.check()?;
     if life.snapshot_s <= 0.0 {
         return Err(
@@ -231,7 +252,7 @@ fn degradation_snapshots(
         Command::Defect(p)
             .check(config)
             .map_err(|err| format!("snapshot {i}: {err}"))?;
-        out.push((at + i as f64 * life.snapshot_s, p));
+        out.push((at + i as f64 * life.snapshot_s, p, s.roughness));
     }
     Ok((out, at + f64::from(life.snapshots) * life.snapshot_s))
 }

@@ -1,6 +1,6 @@
 //! Turns a checked scenario into the commands due at each step.
 
-use super::{grown, Action, DefectGrowth, Degradation, LifeTruth, Scenario, ScenarioError};
+use super::{grown, Action, DefectGrowth, LifeTruth, Scenario, ScenarioError};
 use rotor_model::command::{Command, CommandError};
 use rotor_model::config::DefectParams;
 use rotor_model::sim::{SimError, Simulation};
@@ -74,8 +74,9 @@ pub struct ScenarioRunner {
 /// snapshot starts.
 #[derive(Debug, Clone)]
 struct PlayedLife {
-    model: Degradation,
     starts: Vec<u64>,
+    /// The truth of each snapshot.
+    truths: Vec<LifeTruth>,
 }
 
 impl ScenarioRunner {
@@ -99,9 +100,12 @@ impl ScenarioRunner {
             .iter()
             .filter_map(|e| match e.action {
                 Action::Degradation(model) => Some(PlayedLife {
-                    model,
                     starts: (0..model.snapshots)
                         .map(|i| start_step + sim.steps_for(e.at + f64::from(i) * model.snapshot_s))
+                        .collect(),
+                    truths: (0..)
+                        .zip(model.snapshots())
+                        .map(|(i, s)| model.truth_of(i, &s))
                         .collect(),
                 }),
                 _ => None,
@@ -124,7 +128,7 @@ impl ScenarioRunner {
         let last_step = sim.steps().checked_sub(1)?;
         let played = life.starts.partition_point(|&s| s <= last_step);
         let index = played.checked_sub(1)?;
-        Some(life.model.truth_at(index as u32))
+        life.truths.get(index).copied()
     }
 
     /// The step count at which the scenario started.

@@ -239,3 +239,58 @@ fn a_degradation_plans_one_defect_command_a_snapshot_and_owns_the_defect() {
         assert!(e.contains(says), "{e}");
     }
 }
+
+#[test]
+fn a_degradation_roughens_the_surfaces_and_a_roughness_event_is_checked() {
+    // Without scatter the roughness follows its mean in the logarithm:
+    // 1 to onset (no command), then 9^0.2·(t − 0.5)/0.2 in the onset
+    // phase: 9^0.1 at 60 % of the life (snapshot 3 of 0 … 5, 6 h of 10);
+    // 9^(0.2 + 0.8·(1/3)²) at 80 %, 9 at failure.
+    let life = "{ life_h: 10.0, snapshots: 6, snapshot_s: 0.5, onset: 0.5, acceleration: 0.7, length: [0.3e-3, 2.0e-3], depth: [5.0e-6, 40.0e-6], roughness: 9.0, scatter: 0.0 }";
+    let config = rotor_model::config::RigConfig::preset("defect", &[]).unwrap();
+    let plan = Scenario::from_yaml_str(
+        &format!("duration: 3.5\nevents:\n  - {{ at: 0.5, degradation: {life} }}\n"),
+        "ok.yaml",
+    )
+    .unwrap()
+    .check(&config)
+    .unwrap();
+    let rough: Vec<(f64, f64)> = plan
+        .iter()
+        .filter_map(|c| match c.command {
+            Planned::Command(Command::Roughness(r)) => Some((c.time, r)),
+            _ => None,
+        })
+        .collect();
+    let expected = [
+        (2.0, 9f64.powf(0.1)),
+        (2.5, 9f64.powf(0.2 + 0.8 / 9.0)),
+        (3.0, 9.0),
+    ];
+    assert_eq!(rough.len(), 3, "{rough:?}");
+    for ((t, r), (te, re)) in rough.iter().zip(expected) {
+        assert!((t - te).abs() < 1e-12 && (r - re).abs() < 1e-9, "{t} {r}");
+    }
+    // A roughness event: set as given; out of (0, 100] refused by line.
+    let ok = Scenario::from_yaml_str(
+        "duration: 1.0\nevents:\n  - { at: 0.2, roughness: 3.0 }\n",
+        "ok.yaml",
+    )
+    .unwrap()
+    .check(&config)
+    .unwrap();
+    assert!(ok
+        .iter()
+        .any(|c| c.command == Planned::Command(Command::Roughness(3.0))));
+    for bad in ["0.0", "-1.0", "101.0", ".nan"] {
+        let e = Scenario::from_yaml_str(
+            &format!("duration: 1.0\nevents:\n  - {{ at: 0.2, roughness: {bad} }}\n"),
+            "bad.yaml",
+        )
+        .unwrap()
+        .check(&config)
+        .unwrap_err();
+        assert_eq!(line(&e), 3, "{e}");
+        assert!(e.to_string().contains("roughness"), "{e}");
+    }
+}

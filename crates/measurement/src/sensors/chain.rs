@@ -18,11 +18,11 @@ use rotor_model::config::RigConfig;
 use rotor_model::sim::Observation;
 
 /// What a chain does to one step's physical values before its stages,
-/// knowing the whole observation: the signal environment of the housing
-/// accelerometers, the keyphasors' pulse former.
+/// knowing the whole observation and the plant's condition: the signal
+/// environment of the housing accelerometers, the keyphasors' pulse former.
 pub trait Front: std::fmt::Debug + Send + Sync {
-    /// Turn the physical values of the step at `obs` (in place).
-    fn apply(&mut self, obs: &Observation, values: &mut [f64]);
+    /// Turn the physical values of the step at `obs` on `rig` (in place).
+    fn apply(&mut self, rig: &rotor_model::Rig, obs: &Observation, values: &mut [f64]);
     /// Back to rest (after a simulation reset); noise streams go on.
     fn reset(&mut self);
     /// A boxed copy (for `Clone` of the chains).
@@ -215,7 +215,7 @@ impl SensorChain {
     pub fn read(&mut self, rig: &rotor_model::Rig, obs: &Observation, values: &mut [f64]) {
         (self.set.read)(&self.channels, rig, obs, values);
         if let Some(f) = &mut self.front {
-            f.apply(obs, &mut values[..self.channels.len()]);
+            f.apply(rig, obs, &mut values[..self.channels.len()]);
         }
     }
 

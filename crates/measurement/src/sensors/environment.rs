@@ -8,7 +8,8 @@
 //! ```
 //!
 //! a_c the bearing's acceleration there; n_b the healthy bearing's own
-//! broadband noise (one source, in proportion to the contact load); the
+//! broadband noise (one source, in proportion to the contact load and to
+//! the surfaces' roughness relative to new, `Rig::bearing_roughness`); the
 //! tones, at orders of the rotor angles with shaft-rate sidebands and a
 //! random amplitude and phase modulation shared by all channels, reach
 //! each channel with a gain and a phase of its own; the flow noise
@@ -296,13 +297,15 @@ impl Environment {
     }
 
     /// Turn the accelerometers' physical values at `obs` into what reaches
-    /// the housings.
-    pub fn apply(&mut self, obs: &Observation, values: &mut [f64]) {
+    /// the housings, the bearing's surfaces at `roughness` relative to new.
+    pub fn apply(&mut self, obs: &Observation, roughness: f64, values: &mut [f64]) {
         let n = self.paths.len();
         let values = &mut values[..n];
         let load = obs.forces.bearing.fx.hypot(obs.forces.bearing.fy);
         let bearing_noise = if self.bearing_sigma > 0.0 {
-            self.bearing_sigma * load / BEARING_NOISE_LOAD * self.bearing_stream.standard_normal()
+            // Asperity heights ∝ roughness excite the contact linearly.
+            self.bearing_sigma * roughness * load / BEARING_NOISE_LOAD
+                * self.bearing_stream.standard_normal()
         } else {
             0.0
         };
@@ -336,8 +339,8 @@ impl Environment {
 }
 
 impl Front for Environment {
-    fn apply(&mut self, obs: &Observation, values: &mut [f64]) {
-        Environment::apply(self, obs, values);
+    fn apply(&mut self, rig: &rotor_model::Rig, obs: &Observation, values: &mut [f64]) {
+        Environment::apply(self, obs, rig.bearing_roughness, values);
     }
 
     fn reset(&mut self) {
@@ -415,12 +418,23 @@ mod tests {
 
     /// Every channel's output over `n` steps of constant input `input`.
     fn run_all(config: &EnvironmentConfig, input: f64, n: u64, load: f64) -> Vec<[f64; 6]> {
+        run_rough(config, input, n, load, 1.0)
+    }
+
+    /// [`run_all`] with the bearing's surfaces at `roughness` × new.
+    fn run_rough(
+        config: &EnvironmentConfig,
+        input: f64,
+        n: u64,
+        load: f64,
+        roughness: f64,
+    ) -> Vec<[f64; 6]> {
         let grid = SampleGrid::new(DT, 25_600.0).unwrap();
         let mut env = Environment::new(config, &grid, 3, &housings());
         (0..n)
             .map(|k| {
                 let mut v = [input; ACCELEROMETERS];
-                env.apply(&obs(k, load), &mut v);
+                env.apply(&obs(k, load), roughness, &mut v);
                 v
             })
             .collect()
@@ -579,5 +593,14 @@ mod tests {
         let r = rms(&channel(&y, 0));
         assert!((r / expected - 1.0).abs() < 0.01, "{r} vs {expected}");
         assert!(y.iter().all(|v| v[0] == v[5]));
+        // Surfaces 3.5 × as rough as new: 3.5 × the RMS, the same draws
+        // (the noise of the same stream, scaled).
+        let rough = run_rough(&c, 0.0, 200_000, 2_000.0, 3.5);
+        assert!(rough
+            .iter()
+            .zip(&y)
+            .all(|(a, b)| (a[0] - 3.5 * b[0]).abs() <= 1e-12 * a[0].abs().max(1e-9)));
+        let r = rms(&channel(&rough, 0));
+        assert!((r / (3.5 * expected) - 1.0).abs() < 0.01, "{r}");
     }
 }

@@ -76,7 +76,7 @@ impl KeyphasorPulse {
 }
 
 impl Front for KeyphasorPulse {
-    fn apply(&mut self, obs: &Observation, values: &mut [f64]) {
+    fn apply(&mut self, _rig: &rotor_model::Rig, obs: &Observation, values: &mut [f64]) {
         for (c, v) in values.iter_mut().enumerate().take(self.rotors.len()) {
             let angle = *v;
             let speed = match self.rotors[c] {
