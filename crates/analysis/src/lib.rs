@@ -6,8 +6,9 @@
 //! Post-processing: vibration amplitude, spectra, peaks, envelope analysis
 //! (plain, and the diagnosis procedure of an engine: cepstral
 //! pre-whitening, the kurtogram and the squared envelope), computed order
-//! tracking and synchronous averaging from a keyphasor's pulses, and the
-//! linearised modes of the rig.
+//! tracking and synchronous averaging from a keyphasor's pulses (and the
+//! engine's procedure at a varying speed on them), and the linearised
+//! modes of the rig.
 #![warn(missing_docs)]
 
 pub mod band;
@@ -20,4 +21,5 @@ pub mod peaks;
 pub mod procedure;
 pub mod rms;
 pub mod spectrum;
+pub mod tracked;
 pub mod whitening;

@@ -313,6 +313,38 @@ impl AngularSignal {
             .collect();
         Self { samples, ..*self }
     }
+
+    /// Read back at the instants `start_s + k/sample_rate_hz` (k < `len`)
+    /// that fall inside the revolutions held, by four-point cubic
+    /// interpolation over the angle `angle` it was taken on: the time of
+    /// the first such instant and the samples from there.
+    pub fn to_time(
+        &self,
+        angle: &ShaftAngle,
+        sample_rate_hz: f64,
+        start_s: f64,
+        len: usize,
+    ) -> (f64, Vec<f64>) {
+        let n = self.samples_per_rev as f64;
+        let last = self.samples.len().saturating_sub(3) as f64;
+        let (first_pulse, last_pulse) = (angle.first_pulse_s(), angle.last_pulse_s());
+        let mut first = None;
+        let mut out = Vec::new();
+        for k in 0..len {
+            let t = start_s + k as f64 / sample_rate_hz;
+            if t < first_pulse || t > last_pulse {
+                continue;
+            }
+            let at = (angle.revolutions_at(t) - self.first_revolution as f64) * n;
+            if (1.0..=last).contains(&at) {
+                first.get_or_insert(t);
+                out.push(catmull_rom(&self.samples, at));
+            } else if first.is_some() {
+                break;
+            }
+        }
+        (first.unwrap_or(start_s), out)
+    }
 }
 
 /// `signal`, sampled at `sample_rate_hz` from `start_s`, read at

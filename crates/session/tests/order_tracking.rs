@@ -21,6 +21,8 @@ use rotor_analysis::order::{
     order_tracked_envelope_spectrum, pulse_times, pulses_from_angles, ShaftAngle,
 };
 use rotor_analysis::procedure::{height_over_floor_db, FLOOR_EXCLUDE_HZ, FLOOR_SPAN_HZ};
+use rotor_analysis::spectrum::Spectrum;
+use rotor_analysis::tracked::{line_centre, order_tracked_full_procedure};
 use rotor_scenario::GroundTruth;
 
 mod common;
@@ -38,13 +40,13 @@ struct Run {
     rollers: u32,
 }
 
-fn run(scenario: &str, settle: f64) -> Run {
+fn run(scenario: &str, settle: f64, overrides: &[(&str, &str)]) -> Run {
     let ScenarioRig {
         setup,
         mut sim,
         mut runner,
         mut bank,
-    } = ScenarioRig::load(scenario);
+    } = ScenarioRig::load_with(scenario, overrides);
     let settle_steps = sim.steps_for(settle);
     let truth_every = sim.steps_for(0.001);
     let mut out = Run {
@@ -108,86 +110,136 @@ fn run(scenario: &str, settle: f64) -> Run {
     out
 }
 
-#[test]
-fn order_tracking_gives_back_the_line_a_runup_spreads() {
-    let r = run("runup_15pct", 1.0);
-    let fs = r.sample_rate_hz;
-    let duration = r.signals[0].len() as f64 / fs;
-    assert!((duration - 4.0).abs() < 0.01, "{duration} s recorded");
-    // fi where the slipping cage puts it at the start and the end of the
-    // ramp: the plain spectrum's spread.
-    let (first, last) = (r.truths[0], r.truths[r.truths.len() - 1]);
-    let fi = |t: &GroundTruth| t.slipping_defect_lines.as_slice()[0];
-    let bin_hz = fs / r.signals[0].len() as f64;
-    let spread_bins = (fi(&last) - fi(&first)) / bin_hz;
-    eprintln!(
-        "fi {:.2} → {:.2} Hz: over {spread_bins:.0} bins of {bin_hz:.3} Hz",
-        fi(&first),
-        fi(&last)
-    );
-    assert!(spread_bins > 20.0, "fi spreads over {spread_bins:.1} bins");
-    // fi's order as the model's kinematics make it, random slip and all:
-    // the rollers that pass the inner ring's defect, Nb·|Δ(φ1 − θc)|, over
-    // the turns of the reference angle, from the truth's angles (1 ms
-    // apart, well under a turn of any of them).
-    let turns = |angle: &dyn Fn(&GroundTruth) -> f64| {
+/// fi in an order spectrum: the largest bin within 5 % of its order and
+/// its offset, the line's centre between bins (`line_centre`) and its
+/// offset, in bins; its height over the bins 1–10 Hz away (the plain
+/// procedure's floor, in orders of the reference's mean rate `mean_hz`);
+/// the amplitudes of the five bins around the largest.
+struct Line {
+    largest_bin_off: f64,
+    centre_off: f64,
+    height_db: f64,
+    around: Vec<f64>,
+}
+
+fn read_line(s: &Spectrum, order: f64, mean_hz: f64) -> Line {
+    let (exclude, span) = (FLOOR_EXCLUDE_HZ / mean_hz, FLOOR_SPAN_HZ / mean_hz);
+    let peak = (1..s.amplitude.len())
+        .filter(|&i| (s.freqs_hz[i] - order).abs() < 0.05 * order)
+        .max_by(|&i, &j| s.amplitude[i].total_cmp(&s.amplitude[j]))
+        .unwrap();
+    let (centre, _) = line_centre(s, s.freqs_hz[peak], 0.5 * s.bin_hz).unwrap();
+    let height = s
+        .line_over_background(s.freqs_hz[peak], exclude, span)
+        .unwrap();
+    Line {
+        largest_bin_off: (s.freqs_hz[peak] - order) / s.bin_hz,
+        centre_off: (centre - order) / s.bin_hz,
+        height_db: 20.0 * height.log10(),
+        around: s.amplitude[peak - 2..=peak + 2].to_vec(),
+    }
+}
+
+impl Run {
+    /// fi where the slipping cage puts it at the truth `t`.
+    fn fi(t: &GroundTruth) -> f64 {
+        t.slipping_defect_lines.as_slice()[0]
+    }
+
+    /// The bins of the plain (time) spectrum that fi sweeps over the ramp,
+    /// from the truth at its start and its end, and their width, Hz.
+    fn spread_bins(&self) -> (f64, f64) {
+        let (first, last) = (self.truths[0], self.truths[self.truths.len() - 1]);
+        let bin_hz = self.sample_rate_hz / self.signals[0].len() as f64;
+        eprintln!(
+            "fi {:.2} → {:.2} Hz: over {:.0} bins of {bin_hz:.3} Hz",
+            Self::fi(&first),
+            Self::fi(&last),
+            (Self::fi(&last) - Self::fi(&first)) / bin_hz
+        );
+        ((Self::fi(&last) - Self::fi(&first)) / bin_hz, bin_hz)
+    }
+
+    /// The mid-ramp fi, Hz.
+    fn mid_fi(&self) -> f64 {
+        0.5 * (Self::fi(&self.truths[0]) + Self::fi(&self.truths[self.truths.len() - 1]))
+    }
+
+    /// Turns of `angle` (rad) over the truths (1 ms apart, well under a
+    /// turn of any angle here), either way round.
+    fn turns(&self, angle: &dyn Fn(&GroundTruth) -> f64) -> f64 {
         let tau = std::f64::consts::TAU;
         let mut turns = 0.0;
-        for w in r.truths.windows(2) {
-            // The step wrapped to (−π, π]: either way round.
+        for w in self.truths.windows(2) {
+            // The step wrapped to (−π, π].
             turns += ((angle(&w[1]) - angle(&w[0]) + 0.5 * tau).rem_euclid(tau) - 0.5 * tau) / tau;
         }
         turns.abs()
-    };
-    let passes = r.rollers as f64 * turns(&|t| t.lp_angle - t.cage_angle);
-    let lp = ShaftAngle::from_pulses(&r.pulses[0]).unwrap();
-    let hp = ShaftAngle::from_pulses(&r.pulses[1]).unwrap();
-    let between = ShaftAngle::difference(&hp, &lp).unwrap();
-    let mean = |rate: &dyn Fn(&GroundTruth) -> f64| {
-        r.truths.iter().map(rate).sum::<f64>() / r.truths.len() as f64
-    };
+    }
+
+    /// fi's order over the turns of `angle` as the model's kinematics make
+    /// it, random slip and all: the rollers that pass the inner ring's
+    /// defect, Nb·|Δ(φ1 − θc)|, over those turns.
+    fn fi_order(&self, angle: &dyn Fn(&GroundTruth) -> f64) -> f64 {
+        self.rollers as f64 * self.turns(&|t| t.lp_angle - t.cage_angle) / self.turns(angle)
+    }
+
+    /// The mean of `rate` over the truths.
+    fn mean(&self, rate: &dyn Fn(&GroundTruth) -> f64) -> f64 {
+        self.truths.iter().map(rate).sum::<f64>() / self.truths.len() as f64
+    }
+
+    /// The LP and HP shafts' angles from their keyphasors, and the angle
+    /// between them (HP − LP).
+    fn angles(&self) -> [ShaftAngle; 3] {
+        let lp = ShaftAngle::from_pulses(&self.pulses[0]).unwrap();
+        let hp = ShaftAngle::from_pulses(&self.pulses[1]).unwrap();
+        let between = ShaftAngle::difference(&hp, &lp).unwrap();
+        [lp, hp, between]
+    }
+}
+
+#[test]
+fn order_tracking_gives_back_the_line_a_runup_spreads() {
+    let r = run("runup_15pct", 1.0, &[]);
+    let fs = r.sample_rate_hz;
+    let duration = r.signals[0].len() as f64 / fs;
+    assert!((duration - 4.0).abs() < 0.01, "{duration} s recorded");
+    // The plain spectrum's spread.
+    let (spread_bins, _) = r.spread_bins();
+    assert!(spread_bins > 20.0, "fi spreads over {spread_bins:.1} bins");
+    let [lp, _, between] = r.angles();
     // Each reference: its angle, fi's order over it, its mean rate (Hz).
     let references = [
         (
             "LP",
             &lp,
-            passes / turns(&|t| t.lp_angle),
-            mean(&|t| t.frequencies.lp_hz),
+            r.fi_order(&|t| t.lp_angle),
+            r.mean(&|t| t.frequencies.lp_hz),
         ),
         (
             "HP − LP",
             &between,
-            passes / turns(&|t| t.hp_angle - t.lp_angle),
-            mean(&|t| t.frequencies.hp_hz - t.frequencies.lp_hz),
+            r.fi_order(&|t| t.hp_angle - t.lp_angle),
+            r.mean(&|t| t.frequencies.hp_hz - t.frequencies.lp_hz),
         ),
     ];
     for (name, x) in CHANNELS.iter().zip(&r.signals) {
         let band = (4_000.0, 6_000.0);
         let plain = squared_envelope_spectrum(x, fs, band).unwrap();
-        let plain_db = height_over_floor_db(&plain, 0.5 * (fi(&first) + fi(&last))).unwrap();
+        let plain_db = height_over_floor_db(&plain, r.mid_fi()).unwrap();
         eprintln!("{name}: plain, at the mean fi: {plain_db:.1} dB");
         for (reference, angle, order, mean_hz) in &references {
             // 128 samples a turn: 128 × 26.6 Hz (the slowest turn, of HP −
             // LP) is above the band's envelope rate, 4 kHz: nothing aliases.
             let tracked =
                 order_tracked_envelope_spectrum(x, fs, r.start_s, angle, band, 128).unwrap();
-            // The floor as the plain procedure's (1 … 10 Hz from the line),
-            // in orders of the reference's mean rate.
-            let (exclude, span) = (FLOOR_EXCLUDE_HZ / mean_hz, FLOOR_SPAN_HZ / mean_hz);
-            let peak = (1..tracked.amplitude.len())
-                .filter(|&i| (tracked.freqs_hz[i] - order).abs() < 0.05 * order)
-                .max_by(|&i, &j| tracked.amplitude[i].total_cmp(&tracked.amplitude[j]))
-                .unwrap();
-            let peak_order = tracked.freqs_hz[peak];
-            let height = tracked
-                .line_over_background(peak_order, exclude, span)
-                .map(|h| 20.0 * h.log10())
-                .unwrap();
-            let off_bins = (peak_order - order) / tracked.bin_hz;
+            let line = read_line(&tracked, *order, *mean_hz);
             eprintln!(
-                "  order-tracked over {reference}: fi at order {order:.4}, peak at {peak_order:.4} ({off_bins:+.2} bins of {:.5}), {height:.1} dB over its floor",
-                tracked.bin_hz
+                "  order-tracked over {reference}: fi at order {order:.4}; largest bin {:+.2} bins off, the line's centre {:+.2} bins off (bin {:.5}); {:.1} dB over its floor; bins around: {:.3?}",
+                line.largest_bin_off, line.centre_off, tracked.bin_hz, line.height_db, line.around
             );
+            let (off_bins, height) = (line.centre_off, line.height_db);
             if *reference == "HP − LP" {
                 assert!(
                     off_bins.abs() <= 1.0,
@@ -197,4 +249,67 @@ fn order_tracking_gives_back_the_line_a_runup_spreads() {
             }
         }
     }
+}
+
+/// At `engine` (the same run-up with `realism=engine`) the tones of the
+/// blades and the gear sit in 4–6 kHz and flow noise passes the casing
+/// modes, so the order-tracked envelope of the fixed band is not enough.
+/// The full procedure in the angle domain (`rotor_analysis::tracked`):
+/// each shaft's synchronous average taken out over its own keyphasor's
+/// angle (the 29 LP blades and the 41-tooth gear on LP, the 37 HP blades
+/// on HP, with their shaft-rate sidebands), the rest read back in time,
+/// pre-whitened, the kurtogram's band (800 Hz … 11.52 kHz), and that
+/// band's squared envelope tracked over HP − LP.
+///
+/// The bar, the for varying speed and the constant-speed
+/// engine's for the procedure: fi's line within one order bin of fi's
+/// order and ≥ 10 dB over its floor on at least one channel. What the
+/// tones' random modulation (jitter 0.1–0.2, correlated over 3 turns)
+/// leaves after the average, and the flow noise through the modes, set
+/// how far it gets; the plain tracked figures are printed beside it.
+#[test]
+fn at_engine_the_full_procedure_in_the_angle_domain_gives_back_the_line() {
+    let r = run("runup_15pct", 1.0, &[("realism", "engine")]);
+    let fs = r.sample_rate_hz;
+    let (spread_bins, _) = r.spread_bins();
+    assert!(spread_bins > 20.0, "fi spreads over {spread_bins:.1} bins");
+    let [lp, hp, between] = r.angles();
+    let order = r.fi_order(&|t| t.hp_angle - t.lp_angle);
+    let mean_hz = r.mean(&|t| t.frequencies.hp_hz - t.frequencies.lp_hz);
+    let mut found = Vec::new();
+    for (name, x) in CHANNELS.iter().zip(&r.signals) {
+        let plain =
+            order_tracked_envelope_spectrum(x, fs, r.start_s, &between, (4_000.0, 6_000.0), 128)
+                .unwrap();
+        let plain = read_line(&plain, order, mean_hz);
+        // 1024 samples a turn of either shaft: ≥ 97 kHz at the slowest LP
+        // speed, so the angle domain holds the whole 11.52 kHz band.
+        let full = order_tracked_full_procedure(
+            x,
+            fs,
+            r.start_s,
+            &[&lp, &hp],
+            &between,
+            1024,
+            128,
+            (800.0, 0.45 * fs),
+        )
+        .unwrap();
+        let line = read_line(&full.spectrum, order, mean_hz);
+        eprintln!(
+            "| {name} | {:+.2} bins, {:.1} dB | {:+.2} bins, {:.1} dB ({:.0}–{:.0} Hz) |",
+            plain.centre_off,
+            plain.height_db,
+            line.centre_off,
+            line.height_db,
+            full.band.low_hz,
+            full.band.high_hz
+        );
+        found.push(line.centre_off.abs() <= 1.0 && line.height_db >= 10.0);
+    }
+    eprintln!("fi at order {order:.4} of HP − LP (mean {mean_hz:.2} Hz)");
+    assert!(
+        found.iter().any(|&f| f),
+        "no channel within one order bin at 10 dB"
+    );
 }

@@ -31,8 +31,18 @@ pub struct ScenarioRig {
 impl ScenarioRig {
     /// The built-in scenario `name` on its rig (`defect` if it names none).
     pub fn load(name: &str) -> Self {
+        Self::load_with(name, &[])
+    }
+
+    /// [`Self::load`] with `overrides` (dotted keys, as `--set` gives
+    /// them) after the scenario's own `set:`.
+    pub fn load_with(name: &str, overrides: &[(&str, &str)]) -> Self {
         let scenario = Scenario::load(name).unwrap();
-        let setup = scenario.rig_with("defect", &[], RigSetup::load).unwrap();
+        let extra: Vec<(String, String)> = overrides
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect();
+        let setup = scenario.rig_with("defect", &extra, RigSetup::load).unwrap();
         let sim = Simulation::new(&setup.rig);
         let runner = ScenarioRunner::new(&scenario, &sim).unwrap();
         let bank = SensorBank::new(
