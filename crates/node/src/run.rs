@@ -2,9 +2,10 @@
 //! events (ticks, timers, parameter sets, signals) until it stops.
 //!
 //! Each tick takes the commands received since the last one, advances the
-//! rig by exactly `real_time_factor × node.tick_period_s` of simulated time
-//! (running free: one tick period, as fast as possible) and publishes what
-//! fell inside it. Parameter sets are judged and applied between ticks, as
+//! rig by exactly `real_time_factor ×` the tick period of simulated time
+//! (running free: `node.tick_period_s`, as fast as possible) and publishes
+//! what fell inside it. The period is `node.tick_period_s`, longer when the
+//! rig runs slower than real time (see [`MAX_SLOW_TICK`]). Parameter sets are judged and applied between ticks, as
 //! they arrive.
 
 use std::time::{Duration, Instant};
@@ -38,6 +39,11 @@ const DIAGNOSTICS_PERIOD: Duration = Duration::from_secs(1);
 const CLOCK_MIN_PERIOD: Duration = Duration::from_millis(10);
 /// Least wall time between two out-of-period diagnostics (refusals, blow-ups).
 const URGENT_MIN_PERIOD: Duration = Duration::from_millis(100);
+/// Longest wall time between two ticks when the rig runs slower than real
+/// time (the timer then ticks every `node.tick_period_s / real_time_factor`
+/// up to this, so that each tick still advances `node.tick_period_s` of
+/// simulated time): commands and /clock at least 10 times a second.
+const MAX_SLOW_TICK: Duration = Duration::from_millis(100);
 /// Most simulated time advanced in one synchronous call; a tick asking for
 /// more (a large real_time_factor) runs in such chunks, yielding between.
 const MAX_CHUNK_S: f64 = 1.0;
@@ -399,6 +405,8 @@ struct Runner<'n> {
     log: Logger,
     commands: Commands,
     ticker: Ticker,
+    /// `node.tick_period_s`: the ticker's period at real time and faster.
+    base_tick: Duration,
     diag_timer: Periodic,
     status_timer: Periodic,
     diag_meter: RateMeter,
@@ -424,6 +432,10 @@ impl<'n> Runner<'n> {
         log: Logger,
         limits: &Limits,
     ) -> Self {
+        let ticker = Ticker::new(
+            pacing::tick_period_for(limits.tick, rig.rtf(), MAX_SLOW_TICK),
+            MAX_CATCH_UP,
+        );
         Self {
             node,
             rig,
@@ -432,7 +444,8 @@ impl<'n> Runner<'n> {
             params,
             log,
             commands: Commands::default(),
-            ticker: Ticker::new(limits.tick, MAX_CATCH_UP),
+            ticker,
+            base_tick: limits.tick,
             diag_timer: Periodic::new(DIAGNOSTICS_PERIOD),
             status_timer: Periodic::new(limits.status),
             diag_meter: RateMeter::new(0),
@@ -471,7 +484,7 @@ impl<'n> Runner<'n> {
                 }
                 Event::FreeRun => {
                     let clock = self.clock.ready();
-                    self.tick(self.ticker.period().as_secs_f64(), clock).await;
+                    self.tick(self.base_tick.as_secs_f64(), clock).await;
                     if clock {
                         self.clock.mark();
                     }
@@ -479,6 +492,7 @@ impl<'n> Runner<'n> {
                 }
             }
             self.follow_status_period();
+            self.follow_pace();
             self.publish_diagnostics_if_due();
             if let Some(limit) = self.sim_limit {
                 if self.rig.sim_time_s() >= limit || self.rig.holding() {
@@ -604,6 +618,16 @@ impl<'n> Runner<'n> {
             self.rig.count_refusal(&reason);
             self.urgent_pending = true;
         }
+    }
+
+    /// A changed pace changes the tick period ([`pacing::tick_period_for`]):
+    /// slower than real time, fewer ticks of the same simulated length.
+    /// The tick after a change is one new period later, so the change moves
+    /// at most one tick of simulated time, as a change between two ticks
+    /// always did.
+    fn follow_pace(&mut self) {
+        let period = pacing::tick_period_for(self.base_tick, self.rig.rtf(), MAX_SLOW_TICK);
+        self.ticker.set_period(period);
     }
 
     /// A changed `node.status_period_s` restarts the status timer.

@@ -177,6 +177,36 @@ impl Ticker {
     pub fn reset(&mut self) {
         self.interval.reset();
     }
+
+    /// Tick every `period` (> 0) from now on, when it differs: the next
+    /// tick is one new period from now, so a change is never counted as an
+    /// overrun.
+    pub fn set_period(&mut self, period: Duration) {
+        if period == self.period {
+            return;
+        }
+        let start = tokio::time::Instant::now() + period;
+        self.interval = tokio::time::interval_at(start, period);
+        self.interval
+            .set_missed_tick_behavior(MissedTickBehavior::Burst);
+        self.period = period;
+    }
+}
+
+/// The wall period of a tick timer at pace `real_time_factor`, such that a
+/// tick advances `base` of simulated time whenever the pace allows it:
+/// `base` at real time, faster, and running free (0); `base /
+/// real_time_factor` when slower than real time (fewer wake-ups for the
+/// same simulated work), but never longer than `max` (nor shorter than
+/// `base`), so that a slow rig still takes its commands at least every
+/// `max` of wall time.
+pub fn tick_period_for(base: Duration, real_time_factor: f64, max: Duration) -> Duration {
+    if !(real_time_factor > 0.0 && real_time_factor < 1.0) {
+        return base;
+    }
+    let longest = max.max(base);
+    Duration::try_from_secs_f64(base.as_secs_f64() / real_time_factor)
+        .map_or(longest, |d| d.clamp(base, longest))
 }
 
 /// A periodic timer whose period can change live; its first tick is one
@@ -276,6 +306,36 @@ mod tests {
         let mut t = Throttle::new(Duration::from_secs(3600));
         assert!(t.take());
         assert!(!t.take());
+    }
+
+    #[test]
+    fn slow_paces_tick_less_often_up_to_the_cap() {
+        let ms = Duration::from_millis;
+        let (base, cap) = (ms(10), ms(100));
+        // Real time, faster, free running: the base period.
+        for f in [1.0, 2.5, 1000.0, 0.0, -1.0, f64::NAN] {
+            assert_eq!(tick_period_for(base, f, cap), base, "{f}");
+        }
+        // 0.5: 20 ms of wall per 10 ms of simulated time; 0.1: 100 ms.
+        assert_eq!(tick_period_for(base, 0.5, cap), ms(20));
+        assert_eq!(tick_period_for(base, 0.1, cap), ms(100));
+        // Slower still: the cap (each tick then advances 0.01 x 100 ms = 1 ms).
+        assert_eq!(tick_period_for(base, 0.01, cap), cap);
+        assert_eq!(tick_period_for(base, 1e-300, cap), cap);
+        // A base longer than the cap is kept.
+        assert_eq!(tick_period_for(ms(500), 0.1, cap), ms(500));
+    }
+
+    #[tokio::test(flavor = "current_thread")]
+    async fn a_new_period_starts_from_now_without_overruns() {
+        let ms = Duration::from_millis;
+        let mut t = Ticker::new(ms(10), ms(500));
+        assert_eq!(t.tick().await, 0);
+        t.set_period(ms(40));
+        assert_eq!(t.period(), ms(40));
+        let before = std::time::Instant::now();
+        assert_eq!(t.tick().await, 0);
+        assert!(before.elapsed() >= ms(35), "{:?}", before.elapsed());
     }
 
     #[tokio::test(flavor = "current_thread")]
