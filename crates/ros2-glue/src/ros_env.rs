@@ -13,6 +13,21 @@ use std::net::{IpAddr, Ipv4Addr};
 
 use ros2_client::{dds::rustdds::DomainParticipantBuilder, Context};
 
+/// How long a new participant waits before it gets any endpoint (the ROS
+/// context's and the node's): past RustDDS 0.15.1's first SPDP announcement,
+/// which it sends 100 ms after the participant starts
+/// (`Discovery::new`, `SendParticipantInfo`). A peer's announcement that
+/// arrives in those 100 ms (a subscriber's periodic SPDP to the loopback's
+/// well-known ports does, when many nodes start at once) makes RustDDS send
+/// that peer the endpoints (SEDP) before its own SPDP; measured with
+/// benches/fleet.py (8 nodes started at once, a Fast DDS subscriber, a
+/// capture of the loopback, 4 runs): the 4 nodes that the subscriber never
+/// saw in 15 s were all among the 8 whose SEDP came first, although both
+/// sides acknowledged every SEDP sample; none of the 24 whose SPDP came
+/// first was missed (docs/ros2-client-notes.md). Waiting costs 0.15 s at
+/// start.
+pub const FIRST_ANNOUNCEMENT_WAIT: std::time::Duration = std::time::Duration::from_millis(150);
+
 /// How far discovery reaches.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DiscoveryRange {
@@ -124,6 +139,11 @@ impl DiscoveryConfig {
         let dp = b
             .build()
             .map_err(|e| EnvError::Participant(format!("{e:?}")))?;
+        if self.range != DiscoveryRange::Off {
+            // No endpoint before the participant has announced itself: see
+            // FIRST_ANNOUNCEMENT_WAIT.
+            std::thread::sleep(FIRST_ANNOUNCEMENT_WAIT);
+        }
         Context::from_domain_participant(dp).map_err(|e| EnvError::Context(format!("{e:?}")))
     }
 }

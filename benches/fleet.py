@@ -1,0 +1,274 @@
+#!/usr/bin/env python3
+"""Many rigs started at once: is every one seen by one subscriber?
+
+    python3 benches/fleet.py --rigs 32                  # RTF 0.1, 30 s, LOCALHOST
+    python3 benches/fleet.py --rigs 8 --rtf 1.0 --seconds 20
+    python3 benches/fleet.py --rigs 16 --subscriber-last   # rigs first, then the subscriber
+    python3 benches/fleet.py --rigs 8 --stall 2.0       # the subscriber stopped 2 s at their start
+
+Starts N `rotor_rig_node` processes, each in its own namespace
+(`-r __ns:=/rigK`), on one domain, all within the same second, and one rclpy
+subscriber process (the venv's rmw, Fast DDS) to every /rigK/state and
+/rigK/acceleration. Everything runs inside ONE private network namespace
+(`unshare -n`, only the loopback up: no discovery traffic leaves the
+machine; needs root). After --seconds of wall time it prints, per rig: its
+DDS participant id (from the SPDP port it holds, `ss`), seen or not (a state
+or a block received), the time of the first message after the start, states
+received, blocks/s of acceleration, the gaps in their stamps (a step of more
+than 1.5 blocks), and what the subscriber's graph knows of it (the node by
+name, and its state/acceleration writers); then the datagrams the kernel
+dropped per socket (full receive buffers) and a summary line `FLEET ...`.
+`--capture FILE` writes the loopback's traffic as a pcap file.
+
+`--stall S` stops the subscriber (SIGSTOP) for S s from the rigs' start, as
+a starved process would be: its sockets overflow, and what follows shows
+whether discovery recovers from lost datagrams.
+
+Exits 1 when a rig was never seen. Speed is not judged (the machine is
+shared): run at a low real_time_factor so that CPU does not decide.
+"""
+import argparse
+import json
+import os
+import re
+import signal
+import socket
+import statistics
+import struct
+import subprocess
+import sys
+import threading
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+NODE = os.path.join(REPO, "target", "release", "rotor_rig_node")
+VENV = os.environ.get("ROTOR_RIG_VENV", os.path.join(REPO, ".venv"))
+# RTPS well-known ports (spec 9.6.2.3): SPDP unicast = 7400 + 250 d + 10 + 2 pid.
+PB, DG, D1, PG = 7400, 250, 10, 2
+DOMAIN = int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
+
+
+def outside():
+    """Re-run this script inside a private network namespace, the venv sourced."""
+    script = ('set -e; ip link set lo up; export ROTOR_RIG_VENV="$1"; shift; '
+              'source "$0/launch-scripts/env.sh"; exec python "$0/benches/fleet.py" --inside "$@"')
+    cmd = ["unshare", "-n", "bash", "-c", script, REPO, VENV] + sys.argv[1:]
+    sys.exit(subprocess.call(cmd))
+
+
+def participant_ids(pids):
+    """{process id: DDS participant id} from the SPDP unicast port each holds."""
+    out = subprocess.run(["ss", "-uanpH"], capture_output=True, text=True).stdout
+    base = PB + DG * DOMAIN + D1
+    found = {}
+    for line in out.splitlines():
+        m = re.search(r":(\d+)\s.*pid=(\d+)", line)
+        if not m:
+            continue
+        port, pid = int(m.group(1)), int(m.group(2))
+        if pid in pids and port >= base and (port - base) % PG == 0 and port - base < 2 * 120:
+            found[pid] = min(found.get(pid, 999), (port - base) // PG)
+    return found
+
+
+def socket_drops(owners):
+    """{(owner, local port): datagrams dropped} of the sockets that dropped any."""
+    out = subprocess.run(["ss", "-uanpmH"], capture_output=True, text=True).stdout
+    drops, sock = {}, None
+    for line in out.splitlines():
+        m = re.search(r":(\d+)\s+\S+\s+users:\(\(.*?pid=(\d+)", line)
+        if m:
+            sock = (owners.get(int(m.group(2)), m.group(2)), int(m.group(1)))
+        d = re.search(r"skmem:\(.*,d(\d+)\)", line)
+        if d and sock and int(d.group(1)) > 0:
+            drops[sock] = int(d.group(1))
+    return drops
+
+
+def listen(args):
+    """The subscriber process: tallies per rig, as JSON on stdout at the end."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+    from rotor_rig_msgs.msg import RigState, SampleBlock
+
+    lock = threading.Lock()
+    tally = [{"first": None, "states": 0, "blocks": 0, "gaps": 0, "last": None} for _ in range(args.rigs)]
+
+    def state(k):
+        with lock:
+            t = tally[k]
+            t["states"] += 1
+            t["first"] = t["first"] or time.monotonic()
+
+    def block(k, m):
+        stamp = m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+        period = 1e9 * m.samples_per_channel / m.sample_rate_hz
+        with lock:
+            t = tally[k]
+            t["blocks"] += 1
+            t["first"] = t["first"] or time.monotonic()
+            if t["last"] is not None and stamp - t["last"] > 1.5 * period:
+                t["gaps"] += 1
+            t["last"] = stamp
+
+    rclpy.init()
+    node = rclpy.create_node("fleet_listener")
+    reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    for k in range(args.rigs):
+        node.create_subscription(RigState, f"/rig{k}/state", lambda m, k=k: state(k), reliable)
+        node.create_subscription(SampleBlock, f"/rig{k}/acceleration", lambda m, k=k: block(k, m),
+                                 qos_profile_sensor_data)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    print("LISTENING", flush=True)
+    end = time.monotonic() + args.seconds
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.05)
+    names = {ns for _, ns in node.get_node_names_and_namespaces()}
+    for k, t in enumerate(tally):
+        t["node"] = f"/rig{k}" in names
+        t["writers"] = [node.count_publishers(f"/rig{k}/state"),
+                        node.count_publishers(f"/rig{k}/acceleration")]
+    print(json.dumps(tally), flush=True)
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+def start_rigs(args):
+    procs = []
+    for k in range(args.rigs):
+        cmd = [args.node, "--ros-args", "-r", f"__ns:=/rig{k}", "-p", f"real_time_factor:={args.rtf}",
+               "-p", f"preset:={args.preset}", "-p", "node.status_period_s:=1000.0"]
+        if args.own_clock:
+            cmd += ["-r", f"/clock:=/rig{k}/clock"]
+        log = open(os.path.join(args.logs, f"rig{k}.log"), "w") if args.logs else subprocess.DEVNULL
+        procs.append(subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT))
+    return procs
+
+
+def start_listener(args, seconds):
+    cmd = [sys.executable, os.path.abspath(__file__), "--inside", "--listen", "--rigs", str(args.rigs),
+           "--seconds", str(seconds)]
+    err = open(os.path.join(args.logs, "subscriber.log"), "w") if args.logs else None
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True)
+    if p.stdout.readline().strip() != "LISTENING":
+        sys.exit("fleet.py: the subscriber did not start")
+    return p
+
+
+def capture(path, seconds):
+    """Write what passes on the loopback for `seconds` as a pcap file (a
+    diagnosis aid, read with Wireshark; Python misses packets under load)."""
+    s = socket.socket(socket.AF_PACKET, socket.SOCK_RAW, socket.ntohs(0x0003))
+    s.bind(("lo", 0))
+    s.settimeout(0.2)
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 64 << 20)
+    end = time.time() + seconds
+    with open(path, "wb") as out:
+        out.write(struct.pack("<IHHiIII", 0xA1B2C3D4, 2, 4, 0, 0, 262144, 1))
+        while time.time() < end:
+            try:
+                pkt, addr = s.recvfrom(262144)
+            except socket.timeout:
+                continue
+            if addr[2] == socket.PACKET_OUTGOING:
+                continue  # the loopback shows each datagram twice
+            t = time.time()
+            out.write(struct.pack("<IIII", int(t), int((t % 1) * 1e6), len(pkt), len(pkt)) + pkt)
+
+
+def run(args):
+    if args.capture:
+        threading.Thread(target=capture, args=(args.capture, args.seconds), daemon=True).start()
+    procs, t0 = [], time.monotonic()
+    if args.subscriber_last:
+        procs = start_rigs(args)
+    lead = 0.0 if args.subscriber_last else args.subscriber_lead
+    listener = start_listener(args, lead + args.seconds + 3.0)
+    if not args.subscriber_last:
+        time.sleep(lead)
+        t0 = time.monotonic()
+        if args.stall > 0:
+            listener.send_signal(signal.SIGSTOP)
+        procs = start_rigs(args)
+    started_in = time.monotonic() - t0
+    if args.stall > 0:
+        time.sleep(args.stall)
+        listener.send_signal(signal.SIGCONT)
+    time.sleep(max(0.0, min(3.0, args.seconds) - (time.monotonic() - t0)))
+    owners = {p.pid: f"rig{k}" for k, p in enumerate(procs)} | {listener.pid: "subscriber"}
+    ids = participant_ids(owners)
+    drops_early = socket_drops(owners)
+    time.sleep(max(0.0, args.seconds - 0.5 - (time.monotonic() - t0)))
+    drops = socket_drops(owners)  # while the subscriber still runs
+    tallies = json.loads(listener.communicate(timeout=args.seconds + 60)[0].strip().splitlines()[-1])
+    crashed = [k for k, p in enumerate(procs) if p.poll() is not None]
+    for p in procs:
+        p.terminate()
+    for p in procs:
+        try:
+            p.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            p.kill()
+    wall = args.seconds
+    print(f"rigs started in {started_in:.2f} s; subscriber participant id {ids.get(listener.pid)}; "
+          f"rtf {args.rtf}, {wall:g} s, range {os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '(unset)')}"
+          f"{f', subscriber stalled {args.stall:g} s' if args.stall else ''}")
+    fmt = lambda d: ", ".join(f"{who}:{port} {n}" for (who, port), n in sorted(d.items(), key=lambda kv: -kv[1]))
+    print(f"datagrams dropped (full receive buffer) at 3 s: {fmt(drops_early) or 'none'}")
+    print(f"datagrams dropped (full receive buffer) by the end: {fmt(drops) or 'none'}")
+    print(f"{'rig':>5} {'pid':>4} {'seen':>5} {'first_s':>8} {'states':>7} {'blocks/s':>9} {'gaps':>5} "
+          f"{'graph':>6} {'writers':>8}")
+    unseen, firsts = [], []
+    for k, t in enumerate(tallies):
+        first = None if t["first"] is None else t["first"] - t0
+        (unseen.append(k) if first is None else firsts.append(first))
+        first_txt = f"{first:8.2f}" if first is not None else f"{'-':>8}"
+        print(f"rig{k:<2} {ids.get(procs[k].pid, '?'):>4} {'NO' if first is None else 'yes':>5} {first_txt} "
+              f"{t['states']:>7} {t['blocks'] / wall:>9.2f} {t['gaps']:>5} {'node' if t['node'] else '-':>6} "
+              f"{t['writers'][0]}/{t['writers'][1]}")
+    first_txt = (f"first seen median {statistics.median(firsts):.2f} s max {max(firsts):.2f} s"
+                 if firsts else "none seen")
+    partial = [k for k, t in enumerate(tallies) if t["first"] is not None and min(t["writers"]) == 0]
+    print(f"FLEET rigs={args.rigs} seen={args.rigs - len(unseen)} unseen={unseen} "
+          f"writer_unknown={partial} {first_txt} gaps={sum(t['gaps'] for t in tallies)} crashed={crashed}")
+    return 1 if unseen or crashed else 0
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--inside", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--listen", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--node", default=NODE, help=f"the node binary (default {NODE})")
+    ap.add_argument("--rigs", type=int, default=32)
+    ap.add_argument("--rtf", default="0.1", help="real_time_factor, with a decimal point")
+    ap.add_argument("--preset", default="defect")
+    ap.add_argument("--seconds", type=float, default=30.0, help="wall time after the start")
+    ap.add_argument("--subscriber-last", action="store_true",
+                    help="start the rigs first and the subscriber after them")
+    ap.add_argument("--subscriber-lead", type=float, default=2.0,
+                    help="s the subscriber runs before the rigs start (default order)")
+    ap.add_argument("--stall", type=float, default=0.0,
+                    help="stop the subscriber for this many s from the rigs' start")
+    ap.add_argument("--own-clock", action="store_true",
+                    help="each rig publishes its /clock as /rigK/clock (-r /clock:=/rigK/clock)")
+    ap.add_argument("--logs", help="a folder for each rig's output and the subscriber's stderr")
+    ap.add_argument("--capture", help="a pcap file of the loopback traffic (diagnosis aid)")
+    args = ap.parse_args()
+    if "." not in args.rtf:
+        sys.exit("fleet.py: --rtf needs a decimal point (a ROS double)")
+    if not (1 <= args.rigs <= 100):
+        sys.exit("fleet.py: --rigs in 1..100")
+    if not args.inside:
+        outside()
+    if args.listen:
+        sys.exit(listen(args))
+    if args.logs:
+        os.makedirs(args.logs, exist_ok=True)
+    sys.exit(run(args))
+
+
+if __name__ == "__main__":
+    main()
