@@ -5,7 +5,6 @@
 
 use ros2_client::ParameterValue;
 use ros2_glue::parameters::{Descriptor, ParameterSet, Range};
-use ros2_glue::params_file::value_text;
 use rotor_model::config::{DefectLocation, PRESETS};
 use rotor_session::NodeConfig;
 
@@ -129,7 +128,7 @@ pub fn descriptor(name: &str) -> Descriptor {
         None => {
             let mut d = Descriptor::new(description(name))
                 .read_only()
-                .constraints(read_only_reason(name, "VALUE"));
+                .constraints(read_only_reason(name, None));
             if let Some(r) = read_only_range(name) {
                 d = d.range(r);
             }
@@ -141,9 +140,8 @@ pub fn descriptor(name: &str) -> Descriptor {
 /// Every parameter the node declares, each with its descriptor; read-only
 /// refusals say how to set the value instead.
 pub fn declarations(startup: &Startup) -> ParameterSet {
-    let mut set = ParameterSet::new().read_only_reason(|name, value| {
-        read_only_reason(name, &value_text(value).unwrap_or_else(|| "VALUE".into()))
-    });
+    let mut set =
+        ParameterSet::new().read_only_reason(|name, value| read_only_reason(name, Some(value)));
     let mut values = setup_values(&startup.setup);
     values.push((
         PRESET.into(),
@@ -174,6 +172,7 @@ mod tests {
     use super::super::tests::{load, over};
     use super::super::{ON_BLOW_UP, RTF};
     use super::*;
+    use ros2_glue::params_file::value_text;
     use ros2_glue::ros_args::ParamItem;
 
     #[test]

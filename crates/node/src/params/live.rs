@@ -141,17 +141,19 @@ pub fn live(name: &str) -> Option<&'static LiveParameter> {
     })
 }
 
-/// Why a read-only parameter is refused, and how to set it instead.
-pub fn read_only_reason(name: &str, value: &str) -> String {
-    format!("read-only while running: restart with -p {name}:={value}")
+/// Why a read-only parameter is refused, and how to set it instead (with
+/// the value asked, if any).
+pub fn read_only_reason(name: &str, value: Option<&ParameterValue>) -> String {
+    let text = value.and_then(value_text);
+    let text = text.as_deref().unwrap_or("VALUE");
+    format!("read-only while running: restart with -p {name}:={text}")
 }
 
 /// Judge a live set against the rig as it is: the row's rule, then the
 /// node's bounds; the error is the reason the peer gets.
 pub fn judge(judge: &Judge, name: &str, value: &ParameterValue) -> Result<LiveChange, String> {
     let Some(row) = live(name) else {
-        let text = value_text(value).unwrap_or_else(|| "VALUE".into());
-        return Err(read_only_reason(name, &text));
+        return Err(read_only_reason(name, Some(value)));
     };
     let change = (row.change)(judge, name, value)?;
     let mut trial = *judge.rig.live();
