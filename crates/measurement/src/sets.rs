@@ -13,7 +13,7 @@ use crate::channels::{
     acceleration_channels, displacement_channels, keyphasor_channels, read_accelerations,
     read_displacements, ChannelSpec, Location,
 };
-use crate::config::{SensorKind, SensorsConfig};
+use crate::config::SensorsConfig;
 use crate::grid::SampleGrid;
 use crate::sensors::SensorChain;
 use rotor_model::config::RigConfig;
@@ -83,40 +83,6 @@ fn keyphasor_read(c: &[ChannelSpec], _: &Rig, obs: &Observation, out: &mut [f64]
     }
 }
 
-fn displacement_chain(
-    set: &'static SensorSet,
-    channels: Vec<ChannelSpec>,
-    sensors: &SensorsConfig,
-    grid: &SampleGrid,
-) -> SensorChain {
-    match sensors.kind {
-        SensorKind::Ideal => SensorChain::ideal(set, channels),
-        SensorKind::Realistic => SensorChain::probes(set, channels, sensors, grid),
-    }
-}
-
-fn acceleration_chain(
-    set: &'static SensorSet,
-    channels: Vec<ChannelSpec>,
-    sensors: &SensorsConfig,
-    grid: &SampleGrid,
-) -> SensorChain {
-    match sensors.kind {
-        SensorKind::Ideal => SensorChain::ideal(set, channels),
-        SensorKind::Realistic => SensorChain::accelerometers(set, channels, sensors, grid),
-    }
-}
-
-/// The keyphasors' chain is their pulse former, for both kinds.
-fn keyphasor_chain(
-    set: &'static SensorSet,
-    channels: Vec<ChannelSpec>,
-    sensors: &SensorsConfig,
-    grid: &SampleGrid,
-) -> SensorChain {
-    SensorChain::keyphasors(set, channels, sensors, grid)
-}
-
 impl SensorSet {
     /// Displacement probes at both discs' centres and at every support,
     /// x and y, m (realistic: the gap).
@@ -127,7 +93,7 @@ impl SensorSet {
         description: "displacement probes at both discs and every support, x and y",
         channels: displacement_channels,
         read: displacement_read,
-        chain: displacement_chain,
+        chain: SensorChain::probes,
     };
 
     /// Accelerometers on every support's bearing housing, x and y, m/s²,
@@ -139,7 +105,7 @@ impl SensorSet {
         description: "accelerometers on every support's bearing housing, x and y",
         channels: acceleration_channels,
         read: acceleration_read,
-        chain: acceleration_chain,
+        chain: SensorChain::accelerometers,
     };
 
     /// A once-per-revolution pulse per rotor (LP, HP), dimensionless
@@ -152,7 +118,7 @@ impl SensorSet {
         description: "a once-per-revolution pulse per rotor at shaft angle 0",
         channels: keyphasor_channels,
         read: keyphasor_read,
-        chain: keyphasor_chain,
+        chain: SensorChain::keyphasors,
     };
 
     /// Every set, in the order of their topics and of a tick's blocks.

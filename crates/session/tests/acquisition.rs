@@ -1,10 +1,9 @@
-//! The acquisition on the whole rig: blocks and timestamps through a rig
-//! file, channel values against the model, resets with fresh simulations,
-//! the configured chains (the block, grid and amplitude logic on its own
-//! is tested in `crates/measurement/tests/acquisition.rs`).
+//! The acquisition on the whole rig: blocks through a rig file, channel
+//! values against the model, the configured chains (the block, grid, reset
+//! and amplitude logic on its own is tested in
+//! `crates/measurement/tests/acquisition.rs`).
 
 use rotor_measurement::acquisition::{Acquisition, AcquisitionError, Block};
-use rotor_measurement::clock::NANOS_PER_SEC;
 use rotor_measurement::grid::GridError;
 use rotor_measurement::sensors::noise::noise_sigma;
 use rotor_measurement::{channels, SensorSet};
@@ -69,7 +68,7 @@ fn decimation(setup: &RigSetup) -> u64 {
 }
 
 #[test]
-fn blocks_are_contiguous_with_exact_stamps() {
+fn ticks_in_uneven_pieces_give_the_blocks_of_one_run() {
     // The block, stamp and channel logic is the acquisition's own
     // (crates/measurement/tests/acquisition.rs, crates/measurement/src/
     // channels.rs); here: a rig file's run cut in the uneven pieces of the
@@ -186,52 +185,6 @@ fn accelerations_are_the_equations_of_motion_and_the_velocities_agree() {
         median < 1e-3 && p90 < 1e-2,
         "central difference vs q̈: median {median:e}, 90th percentile {p90:e}"
     );
-}
-
-#[test]
-fn a_reset_drops_the_unfinished_block_and_resumes_at_the_next_boundary() {
-    let cfg = preset("defect", &[("acquisition.block_size", "10")]);
-    let mut sim = Simulation::new(&cfg.rig);
-    let mut acq = ideal_acquisition(&cfg);
-    let mut blocks = Vec::new();
-    advance(&mut acq, &mut sim, 45, &mut |b| blocks.push(b)).unwrap();
-    // Samples 0..=22 taken (steps 0..=44): blocks 0–9 and 10–19 published.
-    assert_eq!(of(&blocks, SensorSet::DISPLACEMENT).len(), 2);
-    let at = acq.restart();
-    assert_eq!(at, 60, "next boundary: sample 30 = step 60");
-    let mut sim = Simulation::new(&cfg.rig);
-    let mut after = Vec::new();
-    advance(&mut acq, &mut sim, 20, &mut |b| after.push(b)).unwrap();
-    let firsts: Vec<u64> = of(&after, SensorSet::DISPLACEMENT)
-        .iter()
-        .map(|b| b.first_sample)
-        .collect();
-    assert_eq!(firsts, vec![30]);
-    assert_eq!(acq.time_nanos(), 80 * NANOS_PER_SEC / 51_200);
-}
-
-#[test]
-fn a_reset_on_a_block_boundary_drops_nothing_and_leaves_no_gap() {
-    let cfg = preset("defect", &[("acquisition.block_size", "10")]);
-    let mut sim = Simulation::new(&cfg.rig);
-    let mut acq = ideal_acquisition(&cfg);
-    let mut blocks = Vec::new();
-    // 60 steps = samples 0..=29: blocks 0–9, 10–19, 20–29 all complete.
-    advance(&mut acq, &mut sim, 60, &mut |b| blocks.push(b)).unwrap();
-    let disp = |v: &[Block]| -> Vec<u64> {
-        let blocks = of(v, SensorSet::DISPLACEMENT);
-        blocks.iter().map(|b| b.first_sample).collect()
-    };
-    assert_eq!(disp(&blocks), vec![0, 10, 20]);
-    let at = acq.restart();
-    assert_eq!(
-        at, 60,
-        "on the boundary: the fresh simulation starts right there"
-    );
-    let mut sim = Simulation::new(&cfg.rig);
-    let mut after = Vec::new();
-    advance(&mut acq, &mut sim, 20, &mut |b| after.push(b)).unwrap();
-    assert_eq!(disp(&after), vec![30], "no empty block skipped");
 }
 
 #[test]

@@ -11,7 +11,7 @@ use super::noise::white_noise;
 use super::stage::{Rate, Stage};
 use crate::acquisition::AcquisitionError;
 use crate::channels::{ChannelSpec, MAX_CHANNELS};
-use crate::config::{AcquisitionConfig, SensorsConfig};
+use crate::config::{AcquisitionConfig, SensorKind, SensorsConfig};
 use crate::grid::SampleGrid;
 use crate::sets::SensorSet;
 use rotor_model::config::RigConfig;
@@ -162,7 +162,8 @@ impl SensorChain {
     }
 
     /// The keyphasors (dimensionless pulses, [`super::keyphasor`]): the
-    /// pulse former with `sensors.keyphasor`'s timing jitter, no stage.
+    /// pulse former with `sensors.keyphasor`'s timing jitter, no stage, for
+    /// both kinds of sensor.
     pub fn keyphasors(
         set: &'static SensorSet,
         channels: Vec<ChannelSpec>,
@@ -178,13 +179,16 @@ impl SensorChain {
     /// The housing accelerometers (output m/s²): at the step rate housing
     /// resonance → anti-alias; at the sample rate white noise → IEPE
     /// high-pass → ADC (through the sensitivity). Disabled stages are left
-    /// out.
+    /// out; `sensors.kind: ideal` leaves out all (the physical value).
     pub fn accelerometers(
         set: &'static SensorSet,
         channels: Vec<ChannelSpec>,
         sensors: &SensorsConfig,
         grid: &SampleGrid,
     ) -> Self {
+        if sensors.kind == SensorKind::Ideal {
+            return Self::ideal(set, channels);
+        }
         let n = channels.len();
         let a = &sensors.accelerometers;
         let mut stages = Vec::new();
@@ -221,13 +225,17 @@ impl SensorChain {
 
     /// The displacement probes (output m, the gap): at the step rate
     /// anti-alias; at the sample rate + gap → white noise → clip to the
-    /// linear range.
+    /// linear range; `sensors.kind: ideal` leaves out all (the physical
+    /// value).
     pub fn probes(
         set: &'static SensorSet,
         channels: Vec<ChannelSpec>,
         sensors: &SensorsConfig,
         grid: &SampleGrid,
     ) -> Self {
+        if sensors.kind == SensorKind::Ideal {
+            return Self::ideal(set, channels);
+        }
         let n = channels.len();
         let p = &sensors.probes;
         let mut stages = Vec::new();

@@ -217,3 +217,33 @@ fn steps_are_counted_to_the_nearest_whole_step() {
     }
     assert_eq!(steps_in(1e300, dt), u64::MAX, "saturates");
 }
+
+#[test]
+fn a_diagnostics_take_spans_every_state_period_since_the_last() {
+    // Preset sfd with all dampers on, spinning up through its orbit: the
+    // peaks change from period to period. A take is the largest of the
+    // periods' peaks since the last take (the state messages' values),
+    // then starts again.
+    let mut config = RigConfig::preset("sfd", &[]).unwrap();
+    let all = ["lp-front", "lp-rear", "hp-front"].map(String::from);
+    config.enable_dampers(&all).unwrap();
+    let mut sim = Simulation::new(&config);
+    for _ in 0..2 {
+        let mut largest = PerSupport::filled(3, 0.0_f64);
+        for period in 0..5 {
+            sim.advance_steps(200 + 100 * period).unwrap();
+            let peaks = sim.journal_peaks();
+            for i in 0..3 {
+                largest[i] = largest[i].max(peaks[i]);
+            }
+            sim.restart_journal_peaks();
+        }
+        sim.advance_steps(50).unwrap();
+        let open = sim.journal_peaks();
+        let taken = sim.take_journal_peaks();
+        for i in 0..3 {
+            assert_eq!(taken[i], largest[i].max(open[i]), "journal {i}");
+            assert!(taken[i] > 0.0);
+        }
+    }
+}
