@@ -58,6 +58,35 @@ pub struct FullProcedure {
 /// into an impulse there that a kurtogram would choose.
 pub const EDGE_TRIM: f64 = 0.01;
 
+/// The first steps of the full procedure: `signal` pre-whitened with
+/// [`EDGE_TRIM`] of it left out at either end, the samples left out at the
+/// start, an analyzer of the rest, and the band of the kurtogram over
+/// 0 … `top_hz` down to `min_bandwidth_hz`.
+///
+/// # Errors
+///
+/// As [`cepstral_prewhitening`] and [`kurtogram`];
+/// [`AnalysisError::InvalidBand`] when no band has any energy.
+pub fn whitened_band(
+    signal: &[f64],
+    sample_rate_hz: f64,
+    min_bandwidth_hz: f64,
+    top_hz: f64,
+) -> Result<(Vec<f64>, usize, BandAnalyzer, BandKurtosis), AnalysisError> {
+    let mut white = cepstral_prewhitening(signal)?;
+    let trim = (EDGE_TRIM * white.len() as f64) as usize;
+    white.truncate(white.len() - trim);
+    white.drain(..trim);
+    let mut analyzer = BandAnalyzer::new(&white, sample_rate_hz)?;
+    let band = kurtogram(&mut analyzer, min_bandwidth_hz, top_hz)?
+        .best()
+        .ok_or(AnalysisError::InvalidBand {
+            low_hz: 0.0,
+            high_hz: analyzer.nyquist_hz(),
+        })?;
+    Ok((white, trim, analyzer, band))
+}
+
 /// The full procedure: pre-whiten, leave out [`EDGE_TRIM`] of the record
 /// at either end, choose the band of the kurtogram over 0 … `top_hz` down
 /// to `min_bandwidth_hz`, read the line in its squared envelope spectrum.
@@ -74,15 +103,8 @@ pub fn full_procedure(
     top_hz: f64,
     line_hz: f64,
 ) -> Result<FullProcedure, AnalysisError> {
-    let white = cepstral_prewhitening(signal)?;
-    let trim = (EDGE_TRIM * white.len() as f64) as usize;
-    let mut analyzer = BandAnalyzer::new(&white[trim..white.len() - trim], sample_rate_hz)?;
-    let band = kurtogram(&mut analyzer, min_bandwidth_hz, top_hz)?
-        .best()
-        .ok_or(AnalysisError::InvalidBand {
-            low_hz: 0.0,
-            high_hz: analyzer.nyquist_hz(),
-        })?;
+    let (_, _, mut analyzer, band) =
+        whitened_band(signal, sample_rate_hz, min_bandwidth_hz, top_hz)?;
     let s = analyzer.squared_envelope_spectrum((band.low_hz, band.high_hz))?;
     Ok(FullProcedure {
         band,

@@ -8,12 +8,10 @@
 //! over the angle the defect is locked to. A line's place in the result is
 //! read by [`line_centre`], between bins.
 
-use super::band::BandAnalyzer;
-use super::kurtogram::{kurtogram, BandKurtosis};
+use super::kurtogram::BandKurtosis;
 use super::order::{angular_resample, order_tracked_envelope_spectrum, OrderError, ShaftAngle};
-use super::procedure::EDGE_TRIM;
-use super::spectrum::{AnalysisError, Spectrum};
-use super::whitening::cepstral_prewhitening;
+use super::procedure::whitened_band;
+use super::spectrum::Spectrum;
 
 /// What [`order_tracked_full_procedure`] found.
 #[derive(Debug, Clone, PartialEq)]
@@ -28,15 +26,15 @@ pub struct TrackedProcedure {
 /// The full procedure on `signal` (at `sample_rate_hz` from `start_s`):
 /// the synchronous average of each of `shafts` removed in its angle
 /// domain (`removal_samples_per_rev` a turn), pre-whitening (less
-/// [`EDGE_TRIM`] at either end), the kurtogram's band over 0 … `top_hz`
-/// down to `min_bandwidth_hz`, and that band's squared envelope tracked
-/// over `reference` at `tracking_samples_per_rev`.
+/// [`EDGE_TRIM`](crate::procedure::EDGE_TRIM) at either end), the
+/// kurtogram's band over 0 … `top_hz` down to `min_bandwidth_hz`, and that
+/// band's squared envelope tracked over `reference` at
+/// `tracking_samples_per_rev`.
 ///
 /// # Errors
 ///
-/// As [`angular_resample`], [`cepstral_prewhitening`], [`kurtogram`] and
-/// [`order_tracked_envelope_spectrum`]; [`AnalysisError::InvalidBand`]
-/// when no band has any energy.
+/// As [`angular_resample`], [`whitened_band`] and
+/// [`order_tracked_envelope_spectrum`].
 #[allow(clippy::too_many_arguments)]
 pub fn order_tracked_full_procedure(
     signal: &[f64],
@@ -54,19 +52,10 @@ pub fn order_tracked_full_procedure(
             .without_synchronous_average();
         (start, x) = residual.to_time(shaft, sample_rate_hz, start, x.len());
     }
-    let white = cepstral_prewhitening(&x)?;
-    let trim = (EDGE_TRIM * white.len() as f64) as usize;
-    let white = &white[trim..white.len() - trim];
+    let (white, trim, _, band) = whitened_band(&x, sample_rate_hz, min_bandwidth_hz, top_hz)?;
     let start = start + trim as f64 / sample_rate_hz;
-    let mut analyzer = BandAnalyzer::new(white, sample_rate_hz)?;
-    let band = kurtogram(&mut analyzer, min_bandwidth_hz, top_hz)?
-        .best()
-        .ok_or(AnalysisError::InvalidBand {
-            low_hz: 0.0,
-            high_hz: analyzer.nyquist_hz(),
-        })?;
     let spectrum = order_tracked_envelope_spectrum(
-        white,
+        &white,
         sample_rate_hz,
         start,
         reference,

@@ -4,17 +4,19 @@
 //! the plain squared envelope spectrum in the fixed 4–6 kHz band spreads
 //! it over far more than 20 bins; computed order tracking from the
 //! keyphasors' pulses (`rotor_analysis::order`, the squared envelope of
-//! the same band resampled by an angle) gives it back as one line within
-//! one order bin of fi's order, 10 dB or more over its floor, on every
-//! housing channel. The angle is that between the two shafts (HP minus
+//! the same band resampled by an angle) gives it back as one line whose
+//! centre (read between bins, `rotor_analysis::tracked::line_centre`) is
+//! within one order bin of fi's order, 10 dB or more over its floor, on
+//! every housing channel. The angle is that between the two shafts (HP minus
 //! LP, from both keyphasors): the rollers pass the inner ring's defect
 //! Nb·ro/(ri + ro) times a turn of it, whereas over the LP shaft alone the
 //! order wanders with the HP speed's own fluctuation, amplified by
 //! λ/(λ − 1) = 4.6 (printed, not held). The pulses are read from the
 //! rig's keyphasor channels (`/rig/keyphasor`, with `lab`'s timing
 //! jitter), checked against the instants the shafts' angles pass each
-//! turn. Run with
-//! `-- --nocapture` for the figures per channel (README "Varying speed").
+//! turn. The same run-up at `engine` needs the full procedure in the
+//! angle domain (the last test). Run with `-- --nocapture` for the
+//! figures per channel (README "Varying speed").
 
 use rotor_analysis::band::squared_envelope_spectrum;
 use rotor_analysis::order::{
