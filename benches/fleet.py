@@ -18,7 +18,9 @@ received, blocks/s of acceleration, the gaps in their stamps (a step of more
 than 1.5 blocks), and what the subscriber's graph knows of it (the node by
 name, and its state/acceleration writers); then the datagrams the kernel
 dropped per socket (full receive buffers) and a summary line `FLEET ...`.
-`--capture FILE` writes the loopback's traffic as a pcap file.
+`--capture FILE` writes the loopback's traffic as a pcap file;
+`--second-subscriber S` then starts a fresh subscriber for S s and says
+which of the rigs the first missed it sees.
 
 `--stall S` stops the subscriber (SIGSTOP) for S s from the rigs' start, as
 a starved process would be: its sockets overflow, and what follows shows
@@ -204,6 +206,11 @@ def run(args):
     time.sleep(max(0.0, args.seconds - 0.5 - (time.monotonic() - t0)))
     drops = socket_drops(owners)  # while the subscriber still runs
     tallies = json.loads(listener.communicate(timeout=args.seconds + 60)[0].strip().splitlines()[-1])
+    late = None
+    if args.second_subscriber > 0:
+        # A fresh subscriber while the rigs run on: does it see those the first missed?
+        second = start_listener(args, args.second_subscriber)
+        late = json.loads(second.communicate(timeout=args.second_subscriber + 60)[0].strip().splitlines()[-1])
     crashed = [k for k, p in enumerate(procs) if p.poll() is not None]
     for p in procs:
         p.terminate()
@@ -232,6 +239,10 @@ def run(args):
     first_txt = (f"first seen median {statistics.median(firsts):.2f} s max {max(firsts):.2f} s"
                  if firsts else "none seen")
     partial = [k for k, t in enumerate(tallies) if t["first"] is not None and min(t["writers"]) == 0]
+    if late is not None:
+        missed = [k for k in unseen + partial if late[k]["first"] is not None and min(late[k]["writers"]) > 0]
+        print(f"a second subscriber started at {args.seconds:g} s saw {sum(t['first'] is not None for t in late)} "
+              f"of {args.rigs} in {args.second_subscriber:g} s; of those the first missed, it saw fully: {missed}")
     print(f"FLEET rigs={args.rigs} seen={args.rigs - len(unseen)} unseen={unseen} "
           f"writer_unknown={partial} {first_txt} gaps={sum(t['gaps'] for t in tallies)} crashed={crashed}")
     return 1 if unseen or crashed else 0
@@ -252,6 +263,8 @@ def main():
                     help="s the subscriber runs before the rigs start (default order)")
     ap.add_argument("--stall", type=float, default=0.0,
                     help="stop the subscriber for this many s from the rigs' start")
+    ap.add_argument("--second-subscriber", type=float, default=0.0,
+                    help="then start a fresh subscriber for this many s (which side forgot?)")
     ap.add_argument("--own-clock", action="store_true",
                     help="each rig publishes its /clock as /rigK/clock (-r /clock:=/rigK/clock)")
     ap.add_argument("--logs", help="a folder for each rig's output and the subscriber's stderr")
