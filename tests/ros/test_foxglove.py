@@ -24,7 +24,7 @@ from rclpy.serialization import deserialize_message
 from rotor_rig_msgs.msg import RigState
 
 from foxglove_client import SUBPROTOCOL, FoxgloveClient
-from rig_helpers import NODE, NS, RELIABLE10, blocks, contiguous_runs, latest_state, stamp_ns, states
+from rig_helpers import NODE, NS, RELIABLE10, blocks, contiguous_runs, latest_state, rig_interface, stamp_ns, states
 from ros2msg_cdr import Schema
 
 REPO = Path(__file__).resolve().parents[2]
@@ -54,7 +54,10 @@ def _topics_over_dds(ros) -> dict[str, str]:
             found[topic] = types[0]
         for topic, types in subs:
             found.setdefault(topic, types[0])
-        return all(t in found for t in (f"{NS}/state", "/rosout", "/clock", f"{NS}/speed_command"))
+        # Every topic of the rig's table, read and written: discovery brings
+        # the node's readers and writers one by one, so a few present say
+        # nothing about the rest.
+        return all(t["full_name"] in found for t in rig_interface.topics(namespace=NS)) and "/rosout" in found
 
     assert ros.spin_until(ok, 30), found
     # ros2-client's own; its parameter events reach a Foxglove client as
