@@ -48,7 +48,11 @@ EXE` uses another interpreter that has them.
 Build: `cargo build --release -p rotor-rig -p rotor_rig` and `cargo build
 --release -p rotor-model --example step_loop`, unless `--skip-build` (then
 the binaries the last build left are timed, unchecked). `--release-dir DIR`
-times another build's binaries (before/after: run it once per build).
+times another build's binaries. `--baseline-dir DIR` measures before and after
+in one run: each pair becomes a triple (this build, the baseline build's
+binaries in DIR, numba), its order rotating through all six, and the table
+gets the baseline's ratios and the per-triple speed-up (this build's figure
+over the baseline's, a sweep's wall time the other way round).
 """
 import argparse
 import json
@@ -226,6 +230,30 @@ def pairs(name, measure, reference, count):
     return results
 
 
+# The six orders of a triple (0: this build, 1: the baseline, 2: numba), so
+# that no member always runs first or always follows the same one.
+TRIPLE_ORDERS = [(0, 1, 2), (2, 1, 0), (1, 2, 0), (0, 2, 1), (1, 0, 2), (2, 0, 1)]
+
+
+def triples(name, measure, baseline, reference, count):
+    """`count` triples (figure, baseline figure, numba factor), the order rotating.
+
+    Both builds run with the same placement within a triple, so a placement
+    that favours one binary shows as the spread of the speed-up."""
+    results = []
+    for i in range(count):
+        pad, aslr_off = placement(i, count)
+        log(f"{name}: triple {i + 1}/{count}, environment +{pad} B, "
+            f"ASLR {'off' if aslr_off else 'on'}")
+        got = [None, None, None]
+        runs = [lambda: measure(pad, aslr_off), lambda: baseline(pad, aslr_off),
+                lambda: reference(0, False)]
+        for member in TRIPLE_ORDERS[i % len(TRIPLE_ORDERS)]:
+            got[member] = runs[member]()
+        results.append(tuple(got))
+    return results
+
+
 def summary(values):
     v = sorted(values)
     return statistics.median(v), v[0], v[-1]
@@ -253,6 +281,8 @@ def main():
     ap.add_argument("--release-dir", help="time the binaries of another build instead "
                     "(its rotor-rig, rotor_rig_node, examples/step_loop; e.g. an older "
                     "release's target/release); implies --skip-build")
+    ap.add_argument("--baseline-dir", help="also time another build's binaries in the same "
+                    "run (before/after), triple by triple with this build and numba")
     ap.add_argument("--only", help="measure only the figures whose name contains this")
     ap.add_argument("--markdown", action="store_true", help="print the table as Markdown too")
     args = ap.parse_args()
@@ -274,30 +304,40 @@ def main():
     rows = []
     with tempfile.TemporaryDirectory(prefix="rotor-rig-compare-") as tmp:
         f = Figures(args.quick, tmp, args.release_dir or RELEASE)
-        plan = [(f"RK4 {p} (step_loop)", f.rk4(p), ">= 12x numba", 12.0, count)
+        b = Figures(args.quick, tmp, args.baseline_dir) if args.baseline_dir else None
+        plan = [(f"RK4 {p} (step_loop)", lambda g, p=p: g.rk4(p), ">= 12x numba", 12.0, count)
                 for p in PRESETS]
-        plan += [("RK4 sfd, three dampers on", f.rk4("sfd", dampers=True),
+        plan += [("RK4 sfd, three dampers on", lambda g: g.rk4("sfd", dampers=True),
                   ">= 1/2 of dampers off", None, count)]
-        plan += [(f"library + realistic sensors {p}", f.library(p), "", None, count)
-                 for p in PRESETS]
-        plan += [("record --scenario fault_onset", f.record, ">= 7x numba", 7.0, count)]
-        plan += [(f"node FINAL {p}, free running", f.node_final(p), ">= 8x numba", 8.0, count)
-                 for p in PRESETS]
-        plan += [("sweep 400 pts up+down, 2 cores", f.sweep, "<= 42 (wall s x numba)", 42.0,
-                  sweep_count)]
+        plan += [(f"library + realistic sensors {p}", lambda g, p=p: g.library(p), "", None,
+                  count) for p in PRESETS]
+        plan += [("record --scenario fault_onset", lambda g: g.record, ">= 7x numba", 7.0,
+                  count)]
+        plan += [(f"node FINAL {p}, free running", lambda g, p=p: g.node_final(p),
+                  ">= 8x numba", 8.0, count) for p in PRESETS]
+        plan += [("sweep 400 pts up+down, 2 cores", lambda g: g.sweep,
+                  "<= 42 (wall s x numba)", 42.0, sweep_count)]
         results = {}
-        for name, measure, target, goal, n in plan:
+        compared = {}  # figure -> (baseline ratios, speed-ups), with --baseline-dir
+        for name, figure_of, target, goal, n in plan:
             if args.only and args.only not in name:
                 continue
+            is_sweep = name.startswith("sweep")
             try:
-                results[name] = pairs(name, measure, reference, n)
+                if b is None:
+                    results[name] = pairs(name, figure_of(f), reference, n)
+                else:
+                    got3 = triples(name, figure_of(f), figure_of(b), reference, n)
+                    results[name] = [(v, r) for v, _, r in got3]
+                    compared[name] = (
+                        [w * r if is_sweep else w / r for _, w, r in got3],
+                        [w / v if is_sweep else v / w for v, w, _ in got3])
             except (RuntimeError, subprocess.TimeoutExpired, OSError) as e:
                 failed = True
                 log(f"{name} failed: {e}")
                 rows.append((name, "failed", "", "", "", "", target))
                 continue
             got = results[name]
-            is_sweep = name.startswith("sweep")
             ratios = [v * r if is_sweep else v / r for v, r in got]
             med, lo, hi = summary(ratios)
             fig, flo, fhi = summary([v for v, _ in got])
@@ -311,10 +351,15 @@ def main():
                     half = 0.5 * summary([v / r for v, r in off])[0]
                     verdict = f"{'ok' if med >= half else 'MISSED'} (1/2 of off = {half:.2f})"
             extra = f", unsettled {' '.join(f.unsettled)}" if is_sweep else ""
-            rows.append((name, f"{fig:.1f}{unit} ({flo:.1f}-{fhi:.1f}){extra}",
-                         f"{statistics.median(r for _, r in got):.2f}x",
-                         f"{med:.2f}", f"{lo:.2f}-{hi:.2f}", f"{hi / lo:.2f}",
-                         f"{target} {verdict}".strip()))
+            row = (name, f"{fig:.1f}{unit} ({flo:.1f}-{fhi:.1f}){extra}",
+                   f"{statistics.median(r for _, r in got):.2f}x",
+                   f"{med:.2f}", f"{lo:.2f}-{hi:.2f}", f"{hi / lo:.2f}",
+                   f"{target} {verdict}".strip())
+            if name in compared:
+                base, gain = (summary(x) for x in compared[name])
+                row = row[:6] + (f"{base[0]:.2f} ({base[1]:.2f}-{base[2]:.2f})",
+                                 f"{gain[0]:.3f} ({gain[1]:.3f}-{gain[2]:.3f})") + row[6:]
+            rows.append(row)
         baseline = []
         if not args.only:
             for p in PRESETS:
@@ -326,12 +371,20 @@ def main():
                     log(f"NumPy baseline {p} failed: {e}")
 
     binaries = f" binaries of {args.release_dir}," if args.release_dir else ""
+    if args.baseline_dir:
+        binaries += (f" against the baseline binaries of {args.baseline_dir} (triples: this "
+                     "build, baseline, numba; speed-up = this build's figure / the baseline's,"
+                     " the sweep's wall time inverted),")
     print(f"\nbenches/compare.py{' --quick' if args.quick else ''}, started {started},{binaries} "
           f"{count} pairs per figure ({sweep_count} for the sweep), environment padded "
           f"0-{MAX_PAD} B, ASLR off in every second pair; ratio = figure / numba factor "
           "of the same pair (sweep: wall s x numba factor). Targets reported, not enforced.")
     headers = ("figure", "rig (median, min-max)", "numba", "ratio median", "ratio min-max",
                "max/min", "target")
+    if args.baseline_dir:
+        headers = headers[:6] + ("baseline ratio median (min-max)",
+                                 "speed-up median (min-max)") + headers[6:]
+        rows = [r if len(r) == len(headers) else r[:6] + ("", "") + r[6:] for r in rows]
     table = [headers] + rows
     widths = [max(len(r[i]) for r in table) for i in range(len(headers))]
     for r in table:
