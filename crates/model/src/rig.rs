@@ -164,6 +164,16 @@ impl ShaftPoint {
     }
 }
 
+/// q and q̇ of state `s`, as arrays (no index checked where they are read).
+#[inline(always)]
+fn split_state(s: &State) -> (&[f64; DOF], &[f64; DOF]) {
+    let (q, v) = s.split_at(DOF);
+    (
+        q.try_into().expect("q is the first half"),
+        v.try_into().expect("q̇ is the second half"),
+    )
+}
+
 /// Every force of one evaluation, for output and sensors.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Forces {
@@ -466,8 +476,7 @@ impl Rig {
 
     /// The equations of motion, with the bearing's roller hint passed in and
     /// out (see [`InterShaftBearing::force_near`]; the result does not
-    /// depend on it). Always inlined: [`Self::derivatives`] drops the
-    /// forces, and inlined their stores go too.
+    /// depend on it).
     #[inline(always)]
     pub(crate) fn evaluate(
         &self,
@@ -477,25 +486,45 @@ impl Rig {
         walls: &PerSupport<f64>,
         roller_hint: usize,
     ) -> ([f64; DOF], Forces, usize) {
-        let q: &[f64; DOF] = s[..DOF].try_into().expect("q is the first half");
-        let v: &[f64; DOF] = s[DOF..].try_into().expect("q̇ is the second half");
+        let mut dampers = PerSupport::filled(self.supports.len(), DamperForce::default());
+        let (acc, bearing, hint) =
+            self.accelerations_with(s, phases, &dampers_on, walls, roller_hint, |i, f| {
+                dampers[i] = f
+            });
+        (acc, Forces { bearing, dampers }, hint)
+    }
+
+    /// q̈, the bearing force and the next roller hint; each damper's force
+    /// goes to `damper_force(support index, force)` as it is computed, so
+    /// the stages of a step, which keep no forces, build none. Always
+    /// inlined: the closure and the forces it drops then cost nothing.
+    #[inline(always)]
+    fn accelerations_with(
+        &self,
+        s: &State,
+        phases: &DrivePhases,
+        dampers_on: &PerSupport<bool>,
+        walls: &PerSupport<f64>,
+        roller_hint: usize,
+        mut damper_force: impl FnMut(usize, DamperForce),
+    ) -> ([f64; DOF], BearingForce, usize) {
+        let (q, v) = split_state(s);
         let rotor = |x: &[f64; DOF], base: usize| [x[base], x[base + 1], x[base + 2], x[base + 3]];
         let [lp_moments, hp_moments] = &self.support_moments;
         let lp = lp_moments.generalised(rotor(q, 0), rotor(v, 0));
         let hp = hp_moments.generalised(rotor(q, 4), rotor(v, 4));
         let mut gen = [lp[0], lp[1], lp[2], lp[3], hp[0], hp[1], hp[2], hp[3]];
-        let mut forces = Forces {
-            bearing: BearingForce::default(),
-            dampers: PerSupport::filled(self.supports.len(), DamperForce::default()),
-        };
 
-        for (i, sup) in self.supports.iter().enumerate() {
-            if dampers_on[i] {
+        // One pass over the parallel per-support arrays, no index checked.
+        let per_support = (self.supports.iter().zip(self.dampers.iter()))
+            .zip(dampers_on.iter().zip(walls.iter()));
+        for (i, ((sup, damper), (&on, &wall))) in per_support.enumerate() {
+            if on {
                 let (x, y) = sup.point.of(q);
                 let (vx, vy) = sup.point.of(v);
-                let f = self.dampers[i].force(x, y, vx, vy, walls[i]);
+                let f = damper.force(x, y, vx, vy, wall);
                 sup.point.add_force(f.fx, f.fy, &mut gen);
-                forces.dampers[i] = f;
+                damper_force(i, f);
             }
         }
 
@@ -503,7 +532,6 @@ impl Rig {
         let (fb, first_roller) = self.bearing.force_near(dx, dy, &phases.cage, roller_hint);
         self.bearing_hp.add_force(fb.fx, fb.fy, &mut gen);
         self.bearing_lp.add_force(-fb.fx, -fb.fy, &mut gen);
-        forces.bearing = fb;
 
         // Unbalance and gravity act at the disc centres.
         let [lp_x, lp_y, hp_x, hp_y] = phases.disc_forces;
@@ -513,18 +541,17 @@ impl Rig {
         gen[5] += hp_y;
 
         // Gyroscopic moments: Jd·θ̈x = −Jp·ω·θ̇y …, Jd·θ̈y = +Jp·ω·θ̇x.
-        for (j, w) in phases.speeds.iter().enumerate() {
-            let b = 4 * j;
-            let h = self.polar[j] * w;
-            gen[b + 2] -= h * v[b + 3];
-            gen[b + 3] += h * v[b + 2];
-        }
+        let [lp_spin, hp_spin] = [0, 1].map(|j| self.polar[j] * phases.speeds[j]);
+        gen[2] -= lp_spin * v[3];
+        gen[3] += lp_spin * v[2];
+        gen[6] -= hp_spin * v[7];
+        gen[7] += hp_spin * v[6];
 
         let mut acc = [0.0; DOF];
-        for i in 0..DOF {
-            acc[i] = gen[i] * self.inv_mass[i];
+        for ((a, g), inv_m) in acc.iter_mut().zip(&gen).zip(&self.inv_mass) {
+            *a = g * inv_m;
         }
-        (acc, forces, first_roller)
+        (acc, fb, first_roller)
     }
 
     /// ds/dt = [q̇, q̈] at the phases `phases` ([`Self::phases`]), the
@@ -553,9 +580,11 @@ impl Rig {
         roller_hint: usize,
         ds: &mut State,
     ) -> usize {
-        let (acc, _, hint) = self.evaluate(s, phases, dampers_on, walls, roller_hint);
-        ds[..DOF].copy_from_slice(&s[DOF..]);
-        ds[DOF..].copy_from_slice(&acc);
+        let (acc, _, hint) =
+            self.accelerations_with(s, phases, &dampers_on, walls, roller_hint, |_, _| {});
+        let (dq, dv) = ds.split_at_mut(DOF);
+        dq.copy_from_slice(&s[DOF..]);
+        dv.copy_from_slice(&acc);
         hint
     }
 

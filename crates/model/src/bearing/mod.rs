@@ -90,26 +90,52 @@ impl DefectProfile {
         }
     }
 
-    /// The depth it takes from roller k's deformation, the roller at
-    /// cage-frame angle `offset` = 2π(k − 1)/Nb.
+    /// The defect placed at cage phase `phase`: what the depth under each
+    /// roller needs that does not depend on the roller, computed once per
+    /// evaluation.
     #[inline(always)]
-    fn depth_under(&self, k: usize, offset: f64, phase: &CagePhase) -> f64 {
-        // ψk = (γk − θe) mod 2π with γk = θc + offset and θe the leading
-        // edge: φ1 + φe on the inner ring, φ2 + φe on the outer ring.
-        let past = |ring: f64| self.depth_at(wrap_to_turn(offset + ring - self.initial_angle));
+    fn placed(&self, phase: &CagePhase) -> PlacedDefect {
+        // ψk = (γk − θe) mod 2π with γk = θc + αk and θe the leading edge:
+        // φ1 + φe on the inner ring, φ2 + φe on the outer ring; the part
+        // without αk, (θc − θe) mod 2π, is the same for every roller.
+        let edge = |ring: f64| PlacedDefect::Ring(wrap_to_turn(ring - self.initial_angle));
         match self.location {
-            DefectLocation::Inner => past(phase.past_inner),
-            DefectLocation::Outer => past(phase.past_outer),
+            DefectLocation::Inner => edge(phase.past_inner),
+            DefectLocation::Outer => edge(phase.past_outer),
             // The spot on roller 1 meets the outer race where it points
             // outward (χ = 0) and the inner race half a turn later.
-            DefectLocation::Roller if k == 0 => {
+            DefectLocation::Roller => {
                 let chi = wrap_to_turn(phase.roller_spin + self.initial_angle);
                 let opposite = if chi >= PI { chi - PI } else { chi + PI };
-                self.depth_at(chi) + self.depth_at(opposite)
+                PlacedDefect::RollerOne(self.depth_at(chi) + self.depth_at(opposite))
             }
-            DefectLocation::Roller => 0.0,
         }
     }
+
+    /// The depth it takes from roller k's deformation, the roller at
+    /// cage-frame angle `offset` = 2π(k − 1)/Nb ∈ [0, 2π), the defect
+    /// placed by [`Self::placed`]; `first_roller`: k is roller 1.
+    #[inline(always)]
+    fn depth_under(&self, placed: PlacedDefect, offset: f64, first_roller: bool) -> f64 {
+        match placed {
+            PlacedDefect::Ring(edge) => {
+                // Both terms lie in [0, 2π): one turn off at most.
+                let psi = offset + edge;
+                self.depth_at(if psi >= TAU { psi - TAU } else { psi })
+            }
+            PlacedDefect::RollerOne(depth) if first_roller => depth,
+            PlacedDefect::RollerOne(_) => 0.0,
+        }
+    }
+}
+
+/// A defect at one cage phase ([`DefectProfile::placed`]).
+#[derive(Debug, Clone, Copy)]
+enum PlacedDefect {
+    /// On a ring: (θc − θe) mod 2π, the cage past its leading edge.
+    Ring(f64),
+    /// On roller 1: the depth it takes from that roller.
+    RollerOne(f64),
 }
 
 /// Force of the bearing on the HP rotor (the LP rotor gets its negative).
@@ -194,8 +220,22 @@ pub struct InterShaftBearing {
     pub defect: Option<DefectProfile>,
     /// Further defects, present at once (the configuration's `defects`).
     pub more_defects: Vec<DefectProfile>,
-    /// 2π(k − 1)/Nb and its cosine and sine, k = 1…Nb.
-    offsets: Vec<(f64, f64, f64)>,
+    /// Roller k's angle in the cage frame, for k = 0…2·Nb − 1 (the second
+    /// Nb repeat the first), so that the loaded arc, from any first roller,
+    /// is one contiguous slice: the walk over it needs neither a wrap nor
+    /// an index check per roller.
+    rollers: Box<[RollerAngle]>,
+    /// Nb.
+    count: usize,
+}
+
+/// A roller's fixed angle in the cage frame, αk = 2π(k − 1)/Nb, and its
+/// cosine and sine.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RollerAngle {
+    offset: f64,
+    cos: f64,
+    sin: f64,
 }
 
 impl InterShaftBearing {
@@ -208,10 +248,14 @@ impl InterShaftBearing {
     /// `more` (those not present are left out).
     pub fn with_defects(b: &BearingParams, d: &DefectParams, more: &[DefectParams]) -> Self {
         let n = b.rollers as usize;
-        let offsets = (0..n)
+        let rollers = (0..2 * n)
             .map(|k| {
-                let a = TAU * k as f64 / n as f64;
-                (a, a.cos(), a.sin())
+                let offset = TAU * (k % n) as f64 / n as f64;
+                RollerAngle {
+                    offset,
+                    cos: offset.cos(),
+                    sin: offset.sin(),
+                }
             })
             .collect();
         Self {
@@ -225,13 +269,14 @@ impl InterShaftBearing {
                 .iter()
                 .filter_map(|p| DefectProfile::from_params(p, b))
                 .collect(),
-            offsets,
+            rollers,
+            count: n,
         }
     }
 
     /// Number of rollers.
     pub fn rollers(&self) -> usize {
-        self.offsets.len()
+        self.count
     }
 
     /// Cage angle θc = (ri·φ1 + ro·φ2)/(ri + ro), rollers rolling without slip.
@@ -297,7 +342,7 @@ impl InterShaftBearing {
     /// The roller after (`forward`) or before roller k, around the circle.
     #[inline(always)]
     fn neighbour(&self, k: usize, forward: bool) -> usize {
-        let n = self.offsets.len();
+        let n = self.count;
         match (forward, k) {
             (true, k) if k + 1 == n => 0,
             (true, k) => k + 1,
@@ -310,15 +355,15 @@ impl InterShaftBearing {
     /// offset (u, v) in the cage frame.
     #[inline(always)]
     fn healthy_deformation(&self, k: usize, u: f64, v: f64) -> f64 {
-        let (_, co, so) = self.offsets[k];
-        u * co + v * so - self.clearance
+        let r = &self.rollers[k];
+        u * r.cos + v * r.sin - self.clearance
     }
 
     /// The roller whose cage-frame angle αk = 2πk/Nb is nearest to the
     /// direction of (u, v), give or take one, from a rough angle.
     #[inline]
     fn roller_towards(&self, u: f64, v: f64) -> usize {
-        let n = self.offsets.len();
+        let n = self.count;
         // rough_atan2 ∈ [−π, π] puts the guess in −n/2…n/2 rollers; a turn
         // added makes it positive, so truncation rounds it (`round` is a
         // libm call on baseline x86-64).
@@ -341,7 +386,7 @@ impl InterShaftBearing {
         let (mut k, mut best) = (start, self.healthy_deformation(start, u, v));
         for forward in [true, false] {
             // At most half a turn, and never more than n moves (ties).
-            for _ in 0..self.offsets.len() {
+            for _ in 0..self.count {
                 let candidate = self.neighbour(k, forward);
                 let p = self.healthy_deformation(candidate, u, v);
                 if p <= best {
@@ -388,7 +433,7 @@ impl InterShaftBearing {
         if dx * dx + dy * dy <= self.clearance * self.clearance {
             return roller_hint;
         }
-        let n = self.offsets.len();
+        let n = self.count;
         let Phasor { cos: cc, sin: sc } = phase.cage;
         let (u, v) = (dx * cc + dy * sc, dy * cc - dx * sc);
         let loaded = |k: usize| self.healthy_deformation(k, u, v) > 0.0;
@@ -415,14 +460,23 @@ impl InterShaftBearing {
             };
             self.first_of_arc(start, loaded)
         };
-        // Forward over the arc.
-        let mut k = first;
-        for _ in 0..n {
-            let Some((co, so, delta)) = self.roller_deformation(k, u, v, phase) else {
+        // Forward over the arc: one slice from its first roller, at most a
+        // turn long, ending at the first roller not loaded when healthy.
+        let placed = self.defect.as_ref().map(|d| (d, d.placed(phase)));
+        for (k, r) in (first..).zip(&self.rollers[first..first + n]) {
+            let healthy = u * r.cos + v * r.sin - self.clearance;
+            if healthy <= 0.0 {
                 break;
-            };
-            visit(co, so, delta);
-            k = self.neighbour(k, true);
+            }
+            let first_roller = k == 0 || k == n;
+            let mut delta = healthy;
+            if let Some((d, at)) = placed {
+                delta -= d.depth_under(at, r.offset, first_roller);
+            }
+            for d in &self.more_defects {
+                delta -= d.depth_under(d.placed(phase), r.offset, first_roller);
+            }
+            visit(r.cos, r.sin, delta);
         }
         first
     }
@@ -432,7 +486,7 @@ impl InterShaftBearing {
     #[inline]
     fn first_of_arc(&self, start: usize, loaded: impl Fn(usize) -> bool) -> usize {
         let mut first = start;
-        for _ in 1..self.offsets.len() {
+        for _ in 1..self.count {
             let previous = self.neighbour(first, false);
             if !loaded(previous) {
                 return first;
@@ -440,32 +494,6 @@ impl InterShaftBearing {
             first = previous;
         }
         0
-    }
-
-    /// Roller k's (cos αk, sin αk, δk) if it is loaded
-    /// when healthy (u·cos αk + v·sin αk > δ0), δk with the defect's depth
-    /// under it.
-    #[inline(always)]
-    fn roller_deformation(
-        &self,
-        k: usize,
-        u: f64,
-        v: f64,
-        phase: &CagePhase,
-    ) -> Option<(f64, f64, f64)> {
-        let (offset, co, so) = self.offsets[k];
-        let healthy = u * co + v * so - self.clearance;
-        if healthy <= 0.0 {
-            return None;
-        }
-        let mut delta = healthy;
-        if let Some(d) = &self.defect {
-            delta -= d.depth_under(k, offset, phase);
-        }
-        for d in &self.more_defects {
-            delta -= d.depth_under(k, offset, phase);
-        }
-        Some((co, so, delta))
     }
 
     /// Fb = Kb·Σ [δk]₊ⁿ (cos γk, sin γk), the force on the HP rotor.

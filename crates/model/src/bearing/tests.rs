@@ -147,7 +147,7 @@ fn climbing_finds_the_largest_projection() {
         for a in directions {
             let (u, v) = (3e-5 * a.cos(), 3e-5 * a.sin());
             let k = b.climb_to_nearest(b.roller_towards(u, v), u, v);
-            let projection = |k: usize| u * b.offsets[k].1 + v * b.offsets[k].2;
+            let projection = |k: usize| u * b.rollers[k].cos + v * b.rollers[k].sin;
             let best = (0..b.rollers()).map(projection).fold(f64::MIN, f64::max);
             assert_eq!(projection(k), best, "{rollers} rollers, direction {a}");
         }
