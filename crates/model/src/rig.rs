@@ -435,6 +435,22 @@ impl Rig {
         cage: Phasor,
         lag: f64,
     ) -> DrivePhases {
+        let (a1, a2) = (drive.lp.angle, drive.hp.angle);
+        let cage = self.bearing.slipped_cage_phase_with(cage, a1, a2, lag);
+        self.phases_from(drive, lp, hp, cage)
+    }
+
+    /// The phases at kinematics `drive` when (cos, sin) of the LP and HP
+    /// angles and the cage's phase are already known (the stage clock
+    /// advances all three while the rotors hold speed).
+    #[inline]
+    pub(crate) fn phases_from(
+        &self,
+        drive: &DriveState,
+        lp: Phasor,
+        hp: Phasor,
+        cage: CagePhase,
+    ) -> DrivePhases {
         // Unbalance m·e·(ω²·cos φ + φ̈·sin φ, ω²·sin φ − φ̈·cos φ), and the
         // weight, at the disc centres.
         let disc_force = |j: usize, k: &Kinematics, p: Phasor| {
@@ -451,9 +467,7 @@ impl Rig {
             speeds: [drive.lp.speed, drive.hp.speed],
             lp,
             hp,
-            cage: self
-                .bearing
-                .slipped_cage_phase_with(cage, drive.lp.angle, drive.hp.angle, lag),
+            cage,
             disc_forces: [lp_x, lp_y, hp_x, hp_y],
         }
     }

@@ -118,14 +118,19 @@ impl DefectProfile {
     #[inline(always)]
     fn depth_under(&self, placed: PlacedDefect, offset: f64, first_roller: bool) -> f64 {
         match placed {
-            PlacedDefect::Ring(edge) => {
-                // Both terms lie in [0, 2π): one turn off at most.
-                let psi = offset + edge;
-                self.depth_at(if psi >= TAU { psi - TAU } else { psi })
-            }
+            PlacedDefect::Ring(edge) => self.depth_on_ring(edge, offset),
             PlacedDefect::RollerOne(depth) if first_roller => depth,
             PlacedDefect::RollerOne(_) => 0.0,
         }
+    }
+
+    /// The depth under the roller at cage-frame angle `offset` ∈ [0, 2π) of
+    /// a defect on a ring, `edge` = (θc − θe) mod 2π ([`PlacedDefect::Ring`]).
+    #[inline(always)]
+    fn depth_on_ring(&self, edge: f64, offset: f64) -> f64 {
+        // Both terms lie in [0, 2π): one turn off at most.
+        let psi = offset + edge;
+        self.depth_at(if psi >= TAU { psi - TAU } else { psi })
     }
 }
 
@@ -167,6 +172,30 @@ pub struct CagePhase {
     pub roller_spin: f64,
 }
 
+impl CagePhase {
+    /// The phase `turns` = (Δ past_inner, Δ past_outer, Δ roller_spin) later
+    /// ([`InterShaftBearing::cage_phase_rates`] × the time), with `cage` the
+    /// phasor then: three sums, each wrapped by a comparison while it stays
+    /// within a turn (always, for the rig's steps).
+    #[inline]
+    pub fn advanced(&self, cage: Phasor, turns: [f64; 3]) -> CagePhase {
+        let add = |angle: f64, by: f64| {
+            let sum = angle + by;
+            if (0.0..TAU).contains(&sum) {
+                sum
+            } else {
+                wrap_to_turn(sum)
+            }
+        };
+        CagePhase {
+            cage,
+            past_inner: add(self.past_inner, turns[0]),
+            past_outer: add(self.past_outer, turns[1]),
+            roller_spin: add(self.roller_spin, turns[2]),
+        }
+    }
+}
+
 /// The power law of one roller's contact, Kb·δⁿ: the line contact n = 10/9
 /// of cylindrical rollers (the presets) has a fast form.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -187,16 +216,6 @@ impl ContactLaw {
             Self::Point
         } else {
             Self::General(exponent)
-        }
-    }
-
-    /// δⁿ for δ > 0.
-    #[inline]
-    fn power(self, delta: f64) -> f64 {
-        match self {
-            Self::Line => pow_10_9(delta),
-            Self::Point => delta * delta.sqrt(),
-            Self::General(n) => delta.powf(n),
         }
     }
 }
@@ -227,6 +246,10 @@ pub struct InterShaftBearing {
     rollers: Box<[RollerAngle]>,
     /// Nb.
     count: usize,
+    /// ro/(ri + ro), ri/(ri + ro) and 2ri/(ro − ri): the cage past the
+    /// inner ring and the outer ring per unit of φ2 − φ1, and the rollers'
+    /// spin per unit of the former (no division per evaluation).
+    cage_ratios: [f64; 3],
 }
 
 /// A roller's fixed angle in the cage frame, αk = 2π(k − 1)/Nb, and its
@@ -271,6 +294,10 @@ impl InterShaftBearing {
                 .collect(),
             rollers,
             count: n,
+            cage_ratios: {
+                let (ri, ro) = (b.inner_radius, b.outer_radius);
+                [ro / (ri + ro), ri / (ri + ro), 2.0 * ri / (ro - ri)]
+            },
         }
     }
 
@@ -318,19 +345,28 @@ impl InterShaftBearing {
         hp_angle: f64,
         lag: f64,
     ) -> CagePhase {
-        let (ri, ro) = (self.inner_radius, self.outer_radius);
+        let [inner, outer, spin] = self.cage_ratios;
         // θc − φ1 = ro·(φ2 − φ1)/(ri + ro) and θc − φ2 = ri·(φ1 − φ2)/(ri + ro),
         // from the difference of the angles rather than of two large ones.
         let relative = hp_angle - lp_angle;
-        let past_inner = ro * relative / (ri + ro) + lag;
-        let past_outer = -ri * relative / (ri + ro) + lag;
-        let roller_spin = past_inner * (2.0 * ri / (ro - ri));
+        let past_inner = inner * relative + lag;
+        let past_outer = -outer * relative + lag;
+        let roller_spin = past_inner * spin;
         CagePhase {
             cage,
             past_inner: wrap_to_turn(past_inner),
             past_outer: wrap_to_turn(past_outer),
             roller_spin: wrap_to_turn(roller_spin),
         }
+    }
+
+    /// The rates of [`CagePhase`]'s angles (past_inner, past_outer,
+    /// roller_spin) at rotor speeds ω1, ω2 held, no slip, rad/s.
+    #[inline]
+    pub fn cage_phase_rates(&self, lp_speed: f64, hp_speed: f64) -> [f64; 3] {
+        let [inner, outer, spin] = self.cage_ratios;
+        let relative = hp_speed - lp_speed;
+        [inner * relative, -outer * relative, inner * relative * spin]
     }
 
     /// Every defect there is: the first, then the further ones.
@@ -428,7 +464,7 @@ impl InterShaftBearing {
         dy: f64,
         phase: &CagePhase,
         roller_hint: usize,
-        mut visit: impl FnMut(f64, f64, f64),
+        visit: impl FnMut(f64, f64, f64),
     ) -> usize {
         if dx * dx + dy * dy <= self.clearance * self.clearance {
             return roller_hint;
@@ -460,25 +496,48 @@ impl InterShaftBearing {
             };
             self.first_of_arc(start, loaded)
         };
-        // Forward over the arc: one slice from its first roller, at most a
-        // turn long, ending at the first roller not loaded when healthy.
-        let placed = self.defect.as_ref().map(|d| (d, d.placed(phase)));
+        // One walk per kind of first defect, so that none is decided per
+        // roller.
+        match self.defect.as_ref().map(|d| (d, d.placed(phase))) {
+            None => self.walk_arc(first, u, v, phase, |_, _| 0.0, visit),
+            Some((d, PlacedDefect::Ring(edge))) => {
+                let depth = |_, offset| d.depth_on_ring(edge, offset);
+                self.walk_arc(first, u, v, phase, depth, visit)
+            }
+            Some((_, PlacedDefect::RollerOne(depth))) => {
+                let depth = |k, _| if k == 0 || k == n { depth } else { 0.0 };
+                self.walk_arc(first, u, v, phase, depth, visit)
+            }
+        }
+        first
+    }
+
+    /// Forward over the loaded arc from its first roller `first`: one slice
+    /// of the doubled table, at most a turn long, ending at the first
+    /// roller not loaded when healthy. `first_defect(k, αk)` is the first
+    /// defect's depth under roller k (k < 2·Nb).
+    #[inline(always)]
+    fn walk_arc(
+        &self,
+        first: usize,
+        u: f64,
+        v: f64,
+        phase: &CagePhase,
+        first_defect: impl Fn(usize, f64) -> f64,
+        mut visit: impl FnMut(f64, f64, f64),
+    ) {
+        let n = self.count;
         for (k, r) in (first..).zip(&self.rollers[first..first + n]) {
             let healthy = u * r.cos + v * r.sin - self.clearance;
             if healthy <= 0.0 {
                 break;
             }
-            let first_roller = k == 0 || k == n;
-            let mut delta = healthy;
-            if let Some((d, at)) = placed {
-                delta -= d.depth_under(at, r.offset, first_roller);
-            }
+            let mut delta = healthy - first_defect(k, r.offset);
             for d in &self.more_defects {
-                delta -= d.depth_under(d.placed(phase), r.offset, first_roller);
+                delta -= d.depth_under(d.placed(phase), r.offset, k == 0 || k == n);
             }
             visit(r.cos, r.sin, delta);
         }
-        first
     }
 
     /// The arc's first roller, walking back from its roller `start` (roller
@@ -522,16 +581,17 @@ impl InterShaftBearing {
         phase: &CagePhase,
         roller_hint: usize,
     ) -> (BearingForce, usize) {
-        let law = ContactLaw::new(self.exponent);
-        let (mut fu, mut fv, mut loaded) = (0.0, 0.0, 0);
-        let first = self.for_each_roller(dx, dy, phase, roller_hint, |co, so, delta| {
-            if delta > 0.0 {
-                let p = law.power(delta);
-                fu += p * co;
-                fv += p * so;
-                loaded += 1;
+        // One walk per law, so that none is decided per roller.
+        let (sums, first) = match ContactLaw::new(self.exponent) {
+            ContactLaw::Line => self.contact_sums(dx, dy, phase, roller_hint, pow_10_9),
+            ContactLaw::Point => {
+                self.contact_sums(dx, dy, phase, roller_hint, |d: f64| d * d.sqrt())
             }
-        });
+            ContactLaw::General(n) => {
+                self.contact_sums(dx, dy, phase, roller_hint, |d: f64| d.powf(n))
+            }
+        };
+        let ([fu, fv], loaded) = sums;
         let Phasor { cos: cc, sin: sc } = phase.cage;
         let force = BearingForce {
             fx: self.stiffness * (fu * cc - fv * sc),
@@ -539,6 +599,29 @@ impl InterShaftBearing {
             rollers_loaded: loaded,
         };
         (force, first)
+    }
+
+    /// Σ [δk]₊ⁿ (cos αk, sin αk) in the cage frame with `power`(δ) = δⁿ, the
+    /// rollers loaded, and the loaded arc's first roller.
+    #[inline(always)]
+    fn contact_sums(
+        &self,
+        dx: f64,
+        dy: f64,
+        phase: &CagePhase,
+        roller_hint: usize,
+        power: impl Fn(f64) -> f64,
+    ) -> (([f64; 2], u32), usize) {
+        let (mut fu, mut fv, mut loaded) = (0.0, 0.0, 0);
+        let first = self.for_each_roller(dx, dy, phase, roller_hint, |co, so, delta| {
+            if delta > 0.0 {
+                let p = power(delta);
+                fu += p * co;
+                fv += p * so;
+                loaded += 1;
+            }
+        });
+        (([fu, fv], loaded), first)
     }
 
     /// Elastic energy stored in the rollers, Kb/(n+1)·Σ [δk]₊ⁿ⁺¹ (J): the

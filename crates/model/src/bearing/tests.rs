@@ -423,3 +423,35 @@ fn waviness_is_a_cosine_of_its_wave_count_that_only_deepens() {
         assert!((f.fx.hypot(f.fy) - expected).abs() < 1e-6 * expected, "{i}");
     }
 }
+
+#[test]
+fn advanced_cage_phase_is_the_closed_form_later() {
+    // At held speeds ω1, ω2 the angles are φ = φ0 + ω·t; the phase advanced
+    // by the rates × t must be the closed form's at the later angles (to
+    // the rounding of the angles, whose size is ~1e3 rad here), every
+    // angle in [0, 2π), across many wraps.
+    let cfg = RigConfig::preset("sfd", &[]).unwrap();
+    let b = InterShaftBearing::new(&cfg.bearing, &cfg.defect);
+    let mut uniform = uniform_stream(11);
+    for _ in 0..200 {
+        let (w1, w2) = (2000.0 * uniform() - 1000.0, 2000.0 * uniform() - 1000.0);
+        let (a1, a2) = (10.0 * uniform(), 10.0 * uniform());
+        let dt = 1e-5 * uniform();
+        let rates = b.cage_phase_rates(w1, w2);
+        let mut phase = b.cage_phase(a1, a2);
+        for k in 1..=1000 {
+            let t = k as f64 * dt;
+            phase = phase.advanced(phase.cage, rates.map(|r| r * dt));
+            let exact = b.cage_phase(a1 + w1 * t, a2 + w2 * t);
+            for (got, want) in [
+                (phase.past_inner, exact.past_inner),
+                (phase.past_outer, exact.past_outer),
+                (phase.roller_spin, exact.roller_spin),
+            ] {
+                assert!((0.0..TAU).contains(&got), "{got}");
+                let apart = (got - want).abs();
+                assert!(apart.min(TAU - apart) < 1e-11, "{got} vs {want}");
+            }
+        }
+    }
+}

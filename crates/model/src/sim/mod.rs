@@ -67,17 +67,37 @@ pub const STABLE_RATE_STEP: f64 = 2.0;
 /// would.
 pub const MAX_SUBSTEPS: u32 = 256;
 
+/// What every RK4 stage reads and writes: the state, the stage vectors and
+/// the bearing's roller hint, in one block the simulation owns, laid out by
+/// the code (C order, starting on a cache line, 800 bytes). Their places
+/// relative to one another, and to the rig's constants in the same
+/// [`Simulation`], are fixed at compile time: no decision of the loader
+/// (stack start, environment size, heap layout) moves a stage vector to
+/// an address that shares its low 12 bits with another one's, and no
+/// stage vector lives on the stack (README "Speed", issue 16).
+#[derive(Debug, Clone)]
+#[repr(C, align(64))]
+struct StepData {
+    /// The state [q, q̇].
+    state: State,
+    /// k1…k4 and the stage state.
+    stages: Rk4<STATE_LEN>,
+    /// The first roller of the bearing's loaded arc at the last evaluation,
+    /// where the next one starts looking for it.
+    roller_hint: usize,
+}
+
 /// The simulation.
 #[derive(Debug, Clone)]
 pub struct Simulation {
+    /// The hot data (see [`StepData`]), first.
+    hot: StepData,
     rig: Rig,
     dampers_on: PerSupport<bool>,
     /// The speed program (commands take effect from the current time).
     pub drive: Drive,
-    state: State,
     steps: u64,
     dt: f64,
-    rk4: Rk4<STATE_LEN>,
     /// Each damper's wall radius, m: nominally ε_lim·cl, further out while
     /// a journal switched on beyond it has not yet come back inside
     /// (PHYSICS.md §8.2, "switching on at any orbit").
@@ -96,9 +116,6 @@ pub struct Simulation {
     step_start: Observation,
     /// The rotor trigonometry carried from step to step, updated in place.
     clock: StageClock,
-    /// The first roller of the bearing's loaded arc at the last evaluation,
-    /// where the next one starts looking for it.
-    roller_hint: usize,
     /// The cage's random slip (`None` without: the presets).
     slip: Option<CageSlip>,
     /// When the present (first) defect appeared, s (`None` without one).
@@ -155,13 +172,16 @@ impl Simulation {
             drive: d0,
         };
         Self {
+            hot: StepData {
+                state,
+                stages: Rk4::default(),
+                roller_hint: usize::MAX,
+            },
             rig,
             dampers_on,
             drive,
-            state,
             steps: 0,
             dt,
-            rk4: Rk4::default(),
             walls,
             wall_contacts: PerSupport::filled(dampers_on.len(), 0),
             journal_peak_sq: PerSupport::filled(dampers_on.len(), 0.0),
@@ -169,7 +189,6 @@ impl Simulation {
             substepped_steps: 0,
             step_start,
             clock,
-            roller_hint: usize::MAX,
             defect_onset,
             slip,
         }
@@ -243,7 +262,7 @@ impl Simulation {
             let switched_on = PerSupport::from_fn(on.len(), |i| on[i] && !self.dampers_on[i]);
             let seated = seated_walls(
                 &self.rig,
-                &self.state,
+                &self.hot.state,
                 switched_on,
                 self.rig.nominal_walls(),
             );
@@ -309,7 +328,7 @@ impl Simulation {
 
     /// The state [q, q̇].
     pub fn state(&self) -> &State {
-        &self.state
+        &self.hot.state
     }
 
     /// Replace the state (e.g. to reset after a blow-up); a damper that is
@@ -317,7 +336,7 @@ impl Simulation {
     /// at a switch-on), and the step-start observation becomes that of the
     /// new state.
     pub fn set_state(&mut self, state: State) {
-        self.state = state;
+        self.hot.state = state;
         let nominal = self.rig.nominal_walls();
         self.walls = seated_walls(&self.rig, &state, self.dampers_on, nominal);
         self.step_start = self.observe();
@@ -353,7 +372,7 @@ impl Simulation {
         for (closed, peak) in closed.iter_mut().zip(peak.iter()) {
             *closed = closed.max(*peak);
         }
-        let now = self.rig.journal_offsets(&self.state[..DOF]);
+        let now = self.rig.journal_offsets(&self.hot.state[..DOF]);
         self.journal_peak_sq = now.map(|e| e * e);
     }
 
@@ -377,7 +396,7 @@ impl Simulation {
     pub fn mechanical_energy(&self) -> f64 {
         let drive = self.drive.at(self.time());
         self.rig
-            .mechanical_energy(&self.state, &drive, self.dampers_on, &self.walls)
+            .mechanical_energy(&self.hot.state, &drive, self.dampers_on, &self.walls)
     }
 
     /// One RK4 step; the state is checked for blow-up. Its first stage is
@@ -395,26 +414,27 @@ impl Simulation {
         let mid = self.clock.advance(&self.rig, self.dt, self.slip.as_mut());
         let walls = &self.walls;
         let (rig, on, end) = (&self.rig, self.dampers_on, &self.clock.now);
+        let hot = &mut self.hot;
         let (accel, forces, mut hint) =
-            rig.evaluate(&self.state, &start, on, walls, self.roller_hint);
+            rig.evaluate(&hot.state, &start, on, walls, hot.roller_hint);
         if let Some(slip) = &mut self.slip {
             slip.carry(forces.bearing.fx.hypot(forces.bearing.fy), false);
         }
         self.step_start = Observation {
             time: self.steps as f64 * self.dt,
-            state: self.state,
+            state: hot.state,
             accel,
             forces,
             drive: start_drive,
         };
-        let mut k1 = [0.0; STATE_LEN];
-        k1[..DOF].copy_from_slice(&self.state[DOF..]);
+        let k1 = hot.stages.first_slope_mut();
+        k1[..DOF].copy_from_slice(&hot.state[DOF..]);
         k1[DOF..].copy_from_slice(&accel);
         let any_on = on.iter().any(|&on| on);
         let substeps = if any_on { self.substeps_needed() } else { 1 };
         if substeps == 1 {
-            let (rig, end) = (&self.rig, &self.clock.now);
-            self.rk4.step_by_stages(
+            let (rig, end, hot) = (&self.rig, &self.clock.now, &mut self.hot);
+            hot.stages.step_from_first_slope(
                 |stage, s, ds| {
                     let phases = match stage {
                         Stage::Midpoint => &mid,
@@ -423,14 +443,14 @@ impl Simulation {
                     hint = rig.derivatives_near(s, phases, on, walls, hint, ds);
                 },
                 self.dt,
-                &mut self.state,
-                &k1,
+                &mut hot.state,
             );
         } else {
+            let k1 = *self.hot.stages.first_slope_mut();
             hint = self.substeps(substeps, k1, *end, hint);
             self.substepped_steps += 1;
         }
-        self.roller_hint = hint;
+        self.hot.roller_hint = hint;
         self.steps += 1;
         self.check()?;
         self.record_journals(any_on);
@@ -446,7 +466,7 @@ impl Simulation {
     // One index over the parallel per-damper arrays reads plainest.
     #[allow(clippy::needless_range_loop)]
     pub fn substeps_needed(&self) -> u32 {
-        let (q, v) = self.state.split_at(DOF);
+        let (q, v) = self.hot.state.split_at(DOF);
         let mobility = self.rig.journal_mobility();
         let (mut damping_rate, mut wall_rate) = (0.0_f64, 0.0_f64);
         for i in 0..self.dampers_on.len() {
@@ -489,9 +509,9 @@ impl Simulation {
             let sub_end = if j + 1 == n { end } else { phases_at(t + h) };
             if j > 0 {
                 let start = phases_at(t);
-                hint = rig.derivatives_near(&self.state, &start, on, &walls, hint, &mut k1);
+                hint = rig.derivatives_near(&self.hot.state, &start, on, &walls, hint, &mut k1);
             }
-            self.rk4.step_by_stages(
+            self.hot.stages.step_by_stages(
                 |stage, s, ds| {
                     let phases = match stage {
                         Stage::Midpoint => &mid,
@@ -500,7 +520,7 @@ impl Simulation {
                     hint = rig.derivatives_near(s, phases, on, &walls, hint, ds);
                 },
                 h,
-                &mut self.state,
+                &mut self.hot.state,
                 &k1,
             );
         }
@@ -513,7 +533,7 @@ impl Simulation {
     #[inline]
     #[allow(clippy::needless_range_loop)] // as in `substeps_needed`
     fn record_journals(&mut self, any_on: bool) {
-        let q = &self.state[..DOF];
+        let q = &self.hot.state[..DOF];
         let mut offsets_sq = [0.0; MAX_SUPPORTS];
         for (i, sup) in self.rig.supports.iter().enumerate() {
             let (x, y) = sup.point.of(q);
@@ -579,15 +599,15 @@ impl Simulation {
     pub fn observe(&self) -> Observation {
         let (drive, phases) = self.current_phases();
         let (accel, forces, _) = self.rig.evaluate(
-            &self.state,
+            &self.hot.state,
             &phases,
             self.dampers_on,
             &self.walls,
-            self.roller_hint,
+            self.hot.roller_hint,
         );
         Observation {
             time: self.time(),
-            state: self.state,
+            state: self.hot.state,
             accel,
             forces,
             drive,
@@ -606,13 +626,13 @@ impl Simulation {
             };
             x.abs() < limit
         };
-        let (q, v) = self.state.split_at(DOF);
+        let (q, v) = self.hot.state.split_at(DOF);
         let sane = q.iter().fold(true, |ok, &x| ok & within(0, x))
             & v.iter().fold(true, |ok, &x| ok & within(DOF, x));
         if sane {
             return Ok(());
         }
-        let (index, &value) = (self.state.iter().enumerate())
+        let (index, &value) = (self.hot.state.iter().enumerate())
             .find(|&(i, &x)| !within(i, x))
             .expect("a component failed the check");
         Err(SimError::BlowUp {

@@ -29,11 +29,19 @@ pub(super) struct StageClock {
     pub(super) now_drive: DriveState,
     /// The phases then: the next step's first stage uses exactly these.
     pub(super) now: DrivePhases,
-    /// e^{iω·h/2} of the LP rotor, the HP rotor and the cage, while both
-    /// rotors hold speed.
-    pub(super) half_step: Option<[Phasor; 3]>,
+    /// How the phases move in h/2 while both rotors hold speed.
+    pub(super) half_step: Option<HalfStep>,
     /// Steps since the phasors were last taken from the closed form.
     pub(super) since_sync: u32,
+}
+
+/// The phases' motion over half a step at constant rotor speeds.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct HalfStep {
+    /// e^{iω·h/2} of the LP rotor, the HP rotor and the cage.
+    rotations: [Phasor; 3],
+    /// The cage phase's angles' growth ([`crate::bearing::CagePhase::advanced`]).
+    cage_turns: [f64; 3],
 }
 
 impl StageClock {
@@ -101,22 +109,29 @@ impl StageClock {
             let (lp, hp) = (self.now_drive.lp.speed, self.now_drive.hp.speed);
             let cage = rig.bearing.cage_speed(lp, hp);
             self.since_sync = 0;
-            Some([lp, hp, cage].map(|w| Phasor::of_angle(w * (0.5 * dt))))
+            let half = 0.5 * dt;
+            Some(HalfStep {
+                rotations: [lp, hp, cage].map(|w| Phasor::of_angle(w * half)),
+                cage_turns: rig.bearing.cage_phase_rates(lp, hp).map(|w| w * half),
+            })
         };
         self.half_step = rotation;
         self.step += 1;
         self.now_drive = end_drive;
-        let Some([lp, hp, cage]) = rotation else {
+        let Some(HalfStep {
+            rotations: [lp, hp, cage],
+            cage_turns,
+        }) = rotation
+        else {
             self.now = rig.phases(&end_drive);
             return rig.phases(&mid_drive);
         };
+        // The cage's angles grow by fixed sums as its phasor turns (no
+        // wrap of a large angle), like the phasors resynchronised with the
+        // closed form every RESYNC_STEPS.
         let rotate = |p: &DrivePhases, drive: &DriveState| {
-            rig.phases_with(
-                drive,
-                p.lp.rotated(lp),
-                p.hp.rotated(hp),
-                p.cage.cage.rotated(cage),
-            )
+            let cage = p.cage.advanced(p.cage.cage.rotated(cage), cage_turns);
+            rig.phases_from(drive, p.lp.rotated(lp), p.hp.rotated(hp), cage)
         };
         let mid = rotate(&self.now, &mid_drive);
         self.now = if self.since_sync + 1 >= RESYNC_STEPS {

@@ -36,15 +36,15 @@ fn blow_up_names_the_first_bad_component() {
         } else {
             state[DOF + 7]
         };
-        sim.state = state;
+        sim.hot.state = state;
         match sim.check() {
             Err(SimError::BlowUp { index: i, .. }) => assert_eq!(i, reported),
             other => panic!("{other:?}"),
         }
     }
     // Large but finite velocities are fine.
-    sim.state = [0.0; STATE_LEN];
-    sim.state[DOF] = 1e300;
+    sim.hot.state = [0.0; STATE_LEN];
+    sim.hot.state[DOF] = 1e300;
     assert_eq!(sim.check(), Ok(()));
 }
 

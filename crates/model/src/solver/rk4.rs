@@ -10,8 +10,11 @@ pub enum Stage {
     End,
 }
 
-/// Scratch space for RK4 on an `N`-element state.
+/// Scratch space for RK4 on an `N`-element state: the four slopes and the
+/// stage state, in this order (C layout, so an owner that places it knows
+/// where each vector lies).
 #[derive(Debug, Clone)]
+#[repr(C)]
 pub struct Rk4<const N: usize> {
     k1: [f64; N],
     k2: [f64; N],
@@ -70,21 +73,40 @@ impl<const N: usize> Rk4<N> {
         );
     }
 
-    // Indexed loops read like the textbook's formulas.
-    #[allow(clippy::needless_range_loop)]
     /// The same step with `f(stage, y, dy)` told which stage time it is at
     /// instead of the time: k2 and k3 share the midpoint, so a caller can
     /// compute what depends on time alone once per stage time.
     #[inline]
     pub fn step_by_stages(
         &mut self,
-        mut f: impl FnMut(Stage, &[f64; N], &mut [f64; N]),
+        f: impl FnMut(Stage, &[f64; N], &mut [f64; N]),
         h: f64,
         y: &mut [f64; N],
         k1: &[f64; N],
     ) {
-        let half = 0.5 * h;
         self.k1 = *k1;
+        self.step_from_first_slope(f, h, y);
+    }
+
+    /// The first slope k1 = f(t, y), for the caller to write in place before
+    /// [`Self::step_from_first_slope`] (no copy of it).
+    #[inline]
+    pub fn first_slope_mut(&mut self) -> &mut [f64; N] {
+        &mut self.k1
+    }
+
+    // Indexed loops read like the textbook's formulas.
+    #[allow(clippy::needless_range_loop)]
+    /// [`Self::step_by_stages`] with k1 already in place
+    /// ([`Self::first_slope_mut`]).
+    #[inline]
+    pub fn step_from_first_slope(
+        &mut self,
+        mut f: impl FnMut(Stage, &[f64; N], &mut [f64; N]),
+        h: f64,
+        y: &mut [f64; N],
+    ) {
+        let half = 0.5 * h;
         for i in 0..N {
             self.tmp[i] = y[i] + half * self.k1[i];
         }
