@@ -60,7 +60,13 @@ pub fn film_integrals(eps: f64, theta1: f64, theta2: f64) -> FilmIntegrals {
 /// and two divisions: this runs for every damper at every RK4 stage.
 #[inline]
 pub fn half_film_integrals(eps: f64, cos1: f64, sin1: f64) -> FilmIntegrals {
-    let root = (1.0 - eps * eps).sqrt();
+    half_film_integrals_with_root(eps, (1.0 - eps * eps).sqrt(), cos1, sin1)
+}
+
+/// [`half_film_integrals`] with √(1 − ε²) given (the damper takes it from
+/// e² without waiting for e's square root).
+#[inline(always)]
+fn half_film_integrals_with_root(eps: f64, root: f64, cos1: f64, sin1: f64) -> FilmIntegrals {
     let inv_root = 1.0 / root;
     let delta_chi = PI + 2.0 * (eps * sin1 * inv_root).atan();
     // 1/(1 + ε cos θ) at the two ends, cos θ = ±cos θ1, from one division.
@@ -91,9 +97,27 @@ pub fn half_film_integrals(eps: f64, cos1: f64, sin1: f64) -> FilmIntegrals {
 /// `coeff` = μRL³/cl³, `eps` = e/cl < 1. Returns (Fr, Ft).
 #[inline]
 pub fn polar_film_force(coeff: f64, eps: f64, e_dot: f64, e_psi_dot: f64) -> (f64, f64) {
+    let speed_sq = e_dot * e_dot + e_psi_dot * e_psi_dot;
+    let root = (1.0 - eps * eps).sqrt();
+    film_force_at_speed(coeff, [eps, root], e_dot, e_psi_dot, speed_sq)
+}
+
+/// [`polar_film_force`] with ε's √(1 − ε²) and the journal's speed²
+/// ė² + (eψ̇)² given: the latter is also vx² + vy², which
+/// [`SqueezeFilmDamper::force`] has before it has turned the velocity into
+/// (ė, eψ̇), and the former it takes from e², so neither waits for the
+/// journal's direction nor for e's square root (the damper path is bound
+/// by the latency of its roots and divisions more than by their number).
+#[inline(always)]
+fn film_force_at_speed(
+    coeff: f64,
+    [eps, root]: [f64; 2],
+    e_dot: f64,
+    e_psi_dot: f64,
+    speed_sq: f64,
+) -> (f64, f64) {
     // √(a² + b²), not `hypot`: the speeds are far from over- and underflow
     // and libm's `hypot` costs several times more.
-    let speed_sq = e_dot * e_dot + e_psi_dot * e_psi_dot;
     if speed_sq == 0.0 {
         return (0.0, 0.0);
     }
@@ -101,7 +125,7 @@ pub fn polar_film_force(coeff: f64, eps: f64, e_dot: f64, e_psi_dot: f64) -> (f6
     // The film is squeezed (∂h/∂t = ė cosθ + eψ̇ sinθ < 0) on the half turn
     // starting at θ1 = β + π/2, β = atan2(eψ̇, ė): (cos θ1, sin θ1) =
     // (−sin β, cos β).
-    let i = half_film_integrals(eps, -e_psi_dot * inv_speed, e_dot * inv_speed);
+    let i = half_film_integrals_with_root(eps, root, -e_psi_dot * inv_speed, e_dot * inv_speed);
     let fr = -coeff * (i.i02 * e_dot + i.i11 * e_psi_dot);
     let ft = -coeff * (i.i11 * e_dot + i.i20 * e_psi_dot);
     (fr, ft)
@@ -159,7 +183,8 @@ impl SqueezeFilmDamper {
     pub fn force(&self, x: f64, y: f64, vx: f64, vy: f64, wall: f64) -> DamperForce {
         // √(x² + y²), not `hypot` (see `polar_film_force`): offsets are
         // microns, far from over- and underflow.
-        let e = (x * x + y * y).sqrt();
+        let e_sq = x * x + y * y;
+        let e = e_sq.sqrt();
         // Centred journal: any direction gives the same (isotropic) film.
         let (ux, uy) = if e > 1e-12 * self.clearance {
             let inv_e = 1.0 / e;
@@ -169,9 +194,16 @@ impl SqueezeFilmDamper {
         };
         let e_dot = ux * vx + uy * vy;
         let e_psi_dot = ux * vy - uy * vx;
-        let eps = e / self.clearance;
+        // 1/cl does not wait for e; the film's ε² comes from e², not e.
+        let inv_clearance = 1.0 / self.clearance;
+        let eps = e * inv_clearance;
         let wall_contact = e > wall;
-        let (mut fr, ft) = polar_film_force(self.coeff, eps.min(self.eps_limit), e_dot, e_psi_dot);
+        let speed_sq = vx * vx + vy * vy;
+        let eps_film = eps.min(self.eps_limit);
+        let limit_sq = self.eps_limit * self.eps_limit;
+        let root = (1.0 - (e_sq * (inv_clearance * inv_clearance)).min(limit_sq)).sqrt();
+        let (mut fr, ft) =
+            film_force_at_speed(self.coeff, [eps_film, root], e_dot, e_psi_dot, speed_sq);
         if wall_contact {
             fr -= self.wall_stiffness * (e - wall);
         }
