@@ -13,6 +13,9 @@ pub struct SpeedRamp {
     speed0: f64,
     target: f64,
     rate: f64,
+    /// How long the ramp lasts, s: |target − speed0|/rate (0 for a hold),
+    /// taken once, not at every evaluation.
+    ramp: f64,
 }
 
 /// Angle (rad), speed (rad/s) and angular acceleration (rad/s²) at an instant.
@@ -29,22 +32,30 @@ pub struct Kinematics {
 impl SpeedRamp {
     /// Hold `speed` from time `t0` with angle `angle0`.
     pub fn hold(t0: f64, angle0: f64, speed: f64) -> Self {
+        Self::ramp(t0, angle0, speed, speed, 0.0)
+    }
+
+    /// A ramp from `speed0` at `t0`, angle `angle0`, toward `target` at
+    /// `rate` (none at a rate ≤ 0).
+    fn ramp(t0: f64, angle0: f64, speed0: f64, target: f64, rate: f64) -> Self {
+        let ramp = if rate > 0.0 {
+            (target - speed0).abs() / rate
+        } else {
+            0.0
+        };
         Self {
             t0,
             angle0,
-            speed0: speed,
-            target: speed,
-            rate: 0.0,
+            speed0,
+            target,
+            rate,
+            ramp,
         }
     }
 
     /// Time the ramp needs to reach its target.
     fn ramp_duration(&self) -> f64 {
-        if self.rate > 0.0 {
-            (self.target - self.speed0).abs() / self.rate
-        } else {
-            0.0
-        }
+        self.ramp
     }
 
     /// Kinematics at time `t` (≥ the ramp's start).
@@ -72,13 +83,7 @@ impl SpeedRamp {
     /// From time `t` on, ramp from the present speed toward `target` at `rate`.
     pub fn retarget(&mut self, t: f64, target: f64, rate: f64) {
         let now = self.at(t);
-        *self = Self {
-            t0: t,
-            angle0: now.angle,
-            speed0: now.speed,
-            target,
-            rate,
-        };
+        *self = Self::ramp(t, now.angle, now.speed, target, rate);
     }
 
     /// From time `t` on, hold `speed` at once (a step in speed, with the
