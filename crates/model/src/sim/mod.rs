@@ -69,12 +69,14 @@ pub const MAX_SUBSTEPS: u32 = 256;
 
 /// What every RK4 stage reads and writes: the state, the stage vectors and
 /// the bearing's roller hint, in one block the simulation owns, laid out by
-/// the code (C order, starting on a cache line, 800 bytes). Their places
-/// relative to one another, and to the rig's constants in the same
-/// [`Simulation`], are fixed at compile time: no decision of the loader
-/// (stack start, environment size, heap layout) moves a stage vector to
-/// an address that shares its low 12 bits with another one's, and no
-/// stage vector lives on the stack (README "Speed", issue 16).
+/// the code (C order, from a cache-line start, 832 bytes: under a page).
+/// Two addresses less than 4096 bytes apart never share their low 12 bits,
+/// so no load of one of these vectors can wait on a store to another (4K
+/// aliasing), wherever the loader puts the stack or the allocator the
+/// simulation; none of them lives on the stack (k1 included), and their
+/// offsets from the rig's constants, in the same [`Simulation`], are fixed
+/// when the code is compiled (issue 16;
+/// `tests::the_step_data_lie_within_one_aligned_block_under_a_page`).
 #[derive(Debug, Clone)]
 #[repr(C, align(64))]
 struct StepData {

@@ -247,3 +247,25 @@ fn a_diagnostics_take_spans_every_state_period_since_the_last() {
         }
     }
 }
+
+#[test]
+fn the_step_data_lie_within_one_aligned_block_under_a_page() {
+    // Two addresses less than 4096 bytes apart never share their low 12
+    // bits, so no stage vector's load can wait on a store to another one
+    // (4K aliasing), wherever the simulation is placed: the block is one
+    // span from a cache-line start, each vector at a fixed offset.
+    use std::mem::{align_of, offset_of, size_of};
+    assert_eq!(align_of::<StepData>(), 64);
+    assert!(size_of::<StepData>() < 4096, "{}", size_of::<StepData>());
+    assert_eq!(offset_of!(StepData, state), 0);
+    assert_eq!(offset_of!(StepData, stages), size_of::<State>());
+    let sim = Simulation::new(&RigConfig::preset("sfd", &[]).unwrap());
+    let block = &sim.hot as *const StepData as usize;
+    assert_eq!(block % 64, 0);
+    assert_eq!(sim.hot.state.as_ptr() as usize, block);
+    println!(
+        "StepData {} bytes; Simulation {} bytes",
+        size_of::<StepData>(),
+        size_of::<Simulation>()
+    );
+}
