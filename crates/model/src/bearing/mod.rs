@@ -90,26 +90,57 @@ impl DefectProfile {
         }
     }
 
-    /// The depth it takes from roller k's deformation, the roller at
-    /// cage-frame angle `offset` = 2π(k − 1)/Nb.
+    /// The defect placed at cage phase `phase`: what the depth under each
+    /// roller needs that does not depend on the roller, computed once per
+    /// evaluation.
     #[inline(always)]
-    fn depth_under(&self, k: usize, offset: f64, phase: &CagePhase) -> f64 {
-        // ψk = (γk − θe) mod 2π with γk = θc + offset and θe the leading
-        // edge: φ1 + φe on the inner ring, φ2 + φe on the outer ring.
-        let past = |ring: f64| self.depth_at(wrap_to_turn(offset + ring - self.initial_angle));
+    fn placed(&self, phase: &CagePhase) -> PlacedDefect {
+        // ψk = (γk − θe) mod 2π with γk = θc + αk and θe the leading edge:
+        // φ1 + φe on the inner ring, φ2 + φe on the outer ring; the part
+        // without αk, (θc − θe) mod 2π, is the same for every roller.
+        let edge = |ring: f64| PlacedDefect::Ring(wrap_to_turn(ring - self.initial_angle));
         match self.location {
-            DefectLocation::Inner => past(phase.past_inner),
-            DefectLocation::Outer => past(phase.past_outer),
+            DefectLocation::Inner => edge(phase.past_inner),
+            DefectLocation::Outer => edge(phase.past_outer),
             // The spot on roller 1 meets the outer race where it points
             // outward (χ = 0) and the inner race half a turn later.
-            DefectLocation::Roller if k == 0 => {
+            DefectLocation::Roller => {
                 let chi = wrap_to_turn(phase.roller_spin + self.initial_angle);
                 let opposite = if chi >= PI { chi - PI } else { chi + PI };
-                self.depth_at(chi) + self.depth_at(opposite)
+                PlacedDefect::RollerOne(self.depth_at(chi) + self.depth_at(opposite))
             }
-            DefectLocation::Roller => 0.0,
         }
     }
+
+    /// The depth it takes from roller k's deformation, the roller at
+    /// cage-frame angle `offset` = 2π(k − 1)/Nb ∈ [0, 2π), the defect
+    /// placed by [`Self::placed`]; `first_roller`: k is roller 1.
+    #[inline(always)]
+    fn depth_under(&self, placed: PlacedDefect, offset: f64, first_roller: bool) -> f64 {
+        match placed {
+            PlacedDefect::Ring(edge) => self.depth_on_ring(edge, offset),
+            PlacedDefect::RollerOne(depth) if first_roller => depth,
+            PlacedDefect::RollerOne(_) => 0.0,
+        }
+    }
+
+    /// The depth under the roller at cage-frame angle `offset` ∈ [0, 2π) of
+    /// a defect on a ring, `edge` = (θc − θe) mod 2π ([`PlacedDefect::Ring`]).
+    #[inline(always)]
+    fn depth_on_ring(&self, edge: f64, offset: f64) -> f64 {
+        // Both terms lie in [0, 2π): one turn off at most.
+        let psi = offset + edge;
+        self.depth_at(if psi >= TAU { psi - TAU } else { psi })
+    }
+}
+
+/// A defect at one cage phase ([`DefectProfile::placed`]).
+#[derive(Debug, Clone, Copy)]
+enum PlacedDefect {
+    /// On a ring: (θc − θe) mod 2π, the cage past its leading edge.
+    Ring(f64),
+    /// On roller 1: the depth it takes from that roller.
+    RollerOne(f64),
 }
 
 /// Force of the bearing on the HP rotor (the LP rotor gets its negative).
@@ -141,6 +172,30 @@ pub struct CagePhase {
     pub roller_spin: f64,
 }
 
+impl CagePhase {
+    /// The phase `turns` = (Δ past_inner, Δ past_outer, Δ roller_spin) later
+    /// ([`InterShaftBearing::cage_phase_rates`] × the time), with `cage` the
+    /// phasor then: three sums, each wrapped by a comparison while it stays
+    /// within a turn (always, for the rig's steps).
+    #[inline]
+    pub fn advanced(&self, cage: Phasor, turns: [f64; 3]) -> CagePhase {
+        let add = |angle: f64, by: f64| {
+            let sum = angle + by;
+            if (0.0..TAU).contains(&sum) {
+                sum
+            } else {
+                wrap_to_turn(sum)
+            }
+        };
+        CagePhase {
+            cage,
+            past_inner: add(self.past_inner, turns[0]),
+            past_outer: add(self.past_outer, turns[1]),
+            roller_spin: add(self.roller_spin, turns[2]),
+        }
+    }
+}
+
 /// The power law of one roller's contact, Kb·δⁿ: the line contact n = 10/9
 /// of cylindrical rollers (the presets) has a fast form.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -161,16 +216,6 @@ impl ContactLaw {
             Self::Point
         } else {
             Self::General(exponent)
-        }
-    }
-
-    /// δⁿ for δ > 0.
-    #[inline]
-    fn power(self, delta: f64) -> f64 {
-        match self {
-            Self::Line => pow_10_9(delta),
-            Self::Point => delta * delta.sqrt(),
-            Self::General(n) => delta.powf(n),
         }
     }
 }
@@ -194,8 +239,26 @@ pub struct InterShaftBearing {
     pub defect: Option<DefectProfile>,
     /// Further defects, present at once (the configuration's `defects`).
     pub more_defects: Vec<DefectProfile>,
-    /// 2π(k − 1)/Nb and its cosine and sine, k = 1…Nb.
-    offsets: Vec<(f64, f64, f64)>,
+    /// Roller k's angle in the cage frame, for k = 0…2·Nb − 1 (the second
+    /// Nb repeat the first), so that the loaded arc, from any first roller,
+    /// is one contiguous slice: the walk over it needs neither a wrap nor
+    /// an index check per roller.
+    rollers: Box<[RollerAngle]>,
+    /// Nb.
+    count: usize,
+    /// ro/(ri + ro), ri/(ri + ro) and 2ri/(ro − ri): the cage past the
+    /// inner ring and the outer ring per unit of φ2 − φ1, and the rollers'
+    /// spin per unit of the former (no division per evaluation).
+    cage_ratios: [f64; 3],
+}
+
+/// A roller's fixed angle in the cage frame, αk = 2π(k − 1)/Nb, and its
+/// cosine and sine.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RollerAngle {
+    offset: f64,
+    cos: f64,
+    sin: f64,
 }
 
 impl InterShaftBearing {
@@ -208,10 +271,14 @@ impl InterShaftBearing {
     /// `more` (those not present are left out).
     pub fn with_defects(b: &BearingParams, d: &DefectParams, more: &[DefectParams]) -> Self {
         let n = b.rollers as usize;
-        let offsets = (0..n)
+        let rollers = (0..2 * n)
             .map(|k| {
-                let a = TAU * k as f64 / n as f64;
-                (a, a.cos(), a.sin())
+                let offset = TAU * (k % n) as f64 / n as f64;
+                RollerAngle {
+                    offset,
+                    cos: offset.cos(),
+                    sin: offset.sin(),
+                }
             })
             .collect();
         Self {
@@ -225,13 +292,18 @@ impl InterShaftBearing {
                 .iter()
                 .filter_map(|p| DefectProfile::from_params(p, b))
                 .collect(),
-            offsets,
+            rollers,
+            count: n,
+            cage_ratios: {
+                let (ri, ro) = (b.inner_radius, b.outer_radius);
+                [ro / (ri + ro), ri / (ri + ro), 2.0 * ri / (ro - ri)]
+            },
         }
     }
 
     /// Number of rollers.
     pub fn rollers(&self) -> usize {
-        self.offsets.len()
+        self.count
     }
 
     /// Cage angle θc = (ri·φ1 + ro·φ2)/(ri + ro), rollers rolling without slip.
@@ -273,19 +345,28 @@ impl InterShaftBearing {
         hp_angle: f64,
         lag: f64,
     ) -> CagePhase {
-        let (ri, ro) = (self.inner_radius, self.outer_radius);
+        let [inner, outer, spin] = self.cage_ratios;
         // θc − φ1 = ro·(φ2 − φ1)/(ri + ro) and θc − φ2 = ri·(φ1 − φ2)/(ri + ro),
         // from the difference of the angles rather than of two large ones.
         let relative = hp_angle - lp_angle;
-        let past_inner = ro * relative / (ri + ro) + lag;
-        let past_outer = -ri * relative / (ri + ro) + lag;
-        let roller_spin = past_inner * (2.0 * ri / (ro - ri));
+        let past_inner = inner * relative + lag;
+        let past_outer = -outer * relative + lag;
+        let roller_spin = past_inner * spin;
         CagePhase {
             cage,
             past_inner: wrap_to_turn(past_inner),
             past_outer: wrap_to_turn(past_outer),
             roller_spin: wrap_to_turn(roller_spin),
         }
+    }
+
+    /// The rates of [`CagePhase`]'s angles (past_inner, past_outer,
+    /// roller_spin) at rotor speeds ω1, ω2 held, no slip, rad/s.
+    #[inline]
+    pub fn cage_phase_rates(&self, lp_speed: f64, hp_speed: f64) -> [f64; 3] {
+        let [inner, outer, spin] = self.cage_ratios;
+        let relative = hp_speed - lp_speed;
+        [inner * relative, -outer * relative, inner * relative * spin]
     }
 
     /// Every defect there is: the first, then the further ones.
@@ -297,7 +378,7 @@ impl InterShaftBearing {
     /// The roller after (`forward`) or before roller k, around the circle.
     #[inline(always)]
     fn neighbour(&self, k: usize, forward: bool) -> usize {
-        let n = self.offsets.len();
+        let n = self.count;
         match (forward, k) {
             (true, k) if k + 1 == n => 0,
             (true, k) => k + 1,
@@ -310,15 +391,15 @@ impl InterShaftBearing {
     /// offset (u, v) in the cage frame.
     #[inline(always)]
     fn healthy_deformation(&self, k: usize, u: f64, v: f64) -> f64 {
-        let (_, co, so) = self.offsets[k];
-        u * co + v * so - self.clearance
+        let r = &self.rollers[k];
+        u * r.cos + v * r.sin - self.clearance
     }
 
     /// The roller whose cage-frame angle αk = 2πk/Nb is nearest to the
     /// direction of (u, v), give or take one, from a rough angle.
     #[inline]
     fn roller_towards(&self, u: f64, v: f64) -> usize {
-        let n = self.offsets.len();
+        let n = self.count;
         // rough_atan2 ∈ [−π, π] puts the guess in −n/2…n/2 rollers; a turn
         // added makes it positive, so truncation rounds it (`round` is a
         // libm call on baseline x86-64).
@@ -341,7 +422,7 @@ impl InterShaftBearing {
         let (mut k, mut best) = (start, self.healthy_deformation(start, u, v));
         for forward in [true, false] {
             // At most half a turn, and never more than n moves (ties).
-            for _ in 0..self.offsets.len() {
+            for _ in 0..self.count {
                 let candidate = self.neighbour(k, forward);
                 let p = self.healthy_deformation(candidate, u, v);
                 if p <= best {
@@ -383,12 +464,12 @@ impl InterShaftBearing {
         dy: f64,
         phase: &CagePhase,
         roller_hint: usize,
-        mut visit: impl FnMut(f64, f64, f64),
+        visit: impl FnMut(f64, f64, f64),
     ) -> usize {
         if dx * dx + dy * dy <= self.clearance * self.clearance {
             return roller_hint;
         }
-        let n = self.offsets.len();
+        let n = self.count;
         let Phasor { cos: cc, sin: sc } = phase.cage;
         let (u, v) = (dx * cc + dy * sc, dy * cc - dx * sc);
         let loaded = |k: usize| self.healthy_deformation(k, u, v) > 0.0;
@@ -415,16 +496,48 @@ impl InterShaftBearing {
             };
             self.first_of_arc(start, loaded)
         };
-        // Forward over the arc.
-        let mut k = first;
-        for _ in 0..n {
-            let Some((co, so, delta)) = self.roller_deformation(k, u, v, phase) else {
-                break;
-            };
-            visit(co, so, delta);
-            k = self.neighbour(k, true);
+        // One walk per kind of first defect, so that none is decided per
+        // roller.
+        match self.defect.as_ref().map(|d| (d, d.placed(phase))) {
+            None => self.walk_arc(first, u, v, phase, |_, _| 0.0, visit),
+            Some((d, PlacedDefect::Ring(edge))) => {
+                let depth = |_, offset| d.depth_on_ring(edge, offset);
+                self.walk_arc(first, u, v, phase, depth, visit)
+            }
+            Some((_, PlacedDefect::RollerOne(depth))) => {
+                let depth = |k, _| if k == 0 || k == n { depth } else { 0.0 };
+                self.walk_arc(first, u, v, phase, depth, visit)
+            }
         }
         first
+    }
+
+    /// Forward over the loaded arc from its first roller `first`: one slice
+    /// of the doubled table, at most a turn long, ending at the first
+    /// roller not loaded when healthy. `first_defect(k, αk)` is the first
+    /// defect's depth under roller k (k < 2·Nb).
+    #[inline(always)]
+    fn walk_arc(
+        &self,
+        first: usize,
+        u: f64,
+        v: f64,
+        phase: &CagePhase,
+        first_defect: impl Fn(usize, f64) -> f64,
+        mut visit: impl FnMut(f64, f64, f64),
+    ) {
+        let n = self.count;
+        for (k, r) in (first..).zip(&self.rollers[first..first + n]) {
+            let healthy = u * r.cos + v * r.sin - self.clearance;
+            if healthy <= 0.0 {
+                break;
+            }
+            let mut delta = healthy - first_defect(k, r.offset);
+            for d in &self.more_defects {
+                delta -= d.depth_under(d.placed(phase), r.offset, k == 0 || k == n);
+            }
+            visit(r.cos, r.sin, delta);
+        }
     }
 
     /// The arc's first roller, walking back from its roller `start` (roller
@@ -432,7 +545,7 @@ impl InterShaftBearing {
     #[inline]
     fn first_of_arc(&self, start: usize, loaded: impl Fn(usize) -> bool) -> usize {
         let mut first = start;
-        for _ in 1..self.offsets.len() {
+        for _ in 1..self.count {
             let previous = self.neighbour(first, false);
             if !loaded(previous) {
                 return first;
@@ -440,32 +553,6 @@ impl InterShaftBearing {
             first = previous;
         }
         0
-    }
-
-    /// Roller k's (cos αk, sin αk, δk) if it is loaded
-    /// when healthy (u·cos αk + v·sin αk > δ0), δk with the defect's depth
-    /// under it.
-    #[inline(always)]
-    fn roller_deformation(
-        &self,
-        k: usize,
-        u: f64,
-        v: f64,
-        phase: &CagePhase,
-    ) -> Option<(f64, f64, f64)> {
-        let (offset, co, so) = self.offsets[k];
-        let healthy = u * co + v * so - self.clearance;
-        if healthy <= 0.0 {
-            return None;
-        }
-        let mut delta = healthy;
-        if let Some(d) = &self.defect {
-            delta -= d.depth_under(k, offset, phase);
-        }
-        for d in &self.more_defects {
-            delta -= d.depth_under(k, offset, phase);
-        }
-        Some((co, so, delta))
     }
 
     /// Fb = Kb·Σ [δk]₊ⁿ (cos γk, sin γk), the force on the HP rotor.
@@ -494,16 +581,17 @@ impl InterShaftBearing {
         phase: &CagePhase,
         roller_hint: usize,
     ) -> (BearingForce, usize) {
-        let law = ContactLaw::new(self.exponent);
-        let (mut fu, mut fv, mut loaded) = (0.0, 0.0, 0);
-        let first = self.for_each_roller(dx, dy, phase, roller_hint, |co, so, delta| {
-            if delta > 0.0 {
-                let p = law.power(delta);
-                fu += p * co;
-                fv += p * so;
-                loaded += 1;
+        // One walk per law, so that none is decided per roller.
+        let (sums, first) = match ContactLaw::new(self.exponent) {
+            ContactLaw::Line => self.contact_sums(dx, dy, phase, roller_hint, pow_10_9),
+            ContactLaw::Point => {
+                self.contact_sums(dx, dy, phase, roller_hint, |d: f64| d * d.sqrt())
             }
-        });
+            ContactLaw::General(n) => {
+                self.contact_sums(dx, dy, phase, roller_hint, |d: f64| d.powf(n))
+            }
+        };
+        let ([fu, fv], loaded) = sums;
         let Phasor { cos: cc, sin: sc } = phase.cage;
         let force = BearingForce {
             fx: self.stiffness * (fu * cc - fv * sc),
@@ -511,6 +599,29 @@ impl InterShaftBearing {
             rollers_loaded: loaded,
         };
         (force, first)
+    }
+
+    /// Σ [δk]₊ⁿ (cos αk, sin αk) in the cage frame with `power`(δ) = δⁿ, the
+    /// rollers loaded, and the loaded arc's first roller.
+    #[inline(always)]
+    fn contact_sums(
+        &self,
+        dx: f64,
+        dy: f64,
+        phase: &CagePhase,
+        roller_hint: usize,
+        power: impl Fn(f64) -> f64,
+    ) -> (([f64; 2], u32), usize) {
+        let (mut fu, mut fv, mut loaded) = (0.0, 0.0, 0);
+        let first = self.for_each_roller(dx, dy, phase, roller_hint, |co, so, delta| {
+            if delta > 0.0 {
+                let p = power(delta);
+                fu += p * co;
+                fv += p * so;
+                loaded += 1;
+            }
+        });
+        (([fu, fv], loaded), first)
     }
 
     /// Elastic energy stored in the rollers, Kb/(n+1)·Σ [δk]₊ⁿ⁺¹ (J): the
