@@ -26,13 +26,21 @@ which of the rigs the first missed it sees.
 a starved process would be: its sockets overflow, and what follows shows
 whether discovery recovers from lost datagrams.
 
-Exits 1 when a rig was never seen. Speed is not judged (the machine is
-shared): run at a low real_time_factor so that CPU does not decide.
+Per rig it also prints the real-time factor as delivered (the slope of the
+least-squares line through (arrival, simulated time) of its states and of
+its acceleration blocks), its overruns, the CPU time of the nodes and of the
+subscriber, and the load average at the end (the machine is shared: say it
+with every figure).
+
+Exits 1 when a rig was never seen or one of its two writers stayed unknown.
+Run at a low real_time_factor (the default, 0.1) so that CPU does not decide
+discovery; `--rtf 1.0` measures the fleet at real time.
 """
 import argparse
 import json
 import os
 import re
+import shutil
 import signal
 import socket
 import statistics
@@ -96,21 +104,37 @@ def listen(args):
     from rotor_rig_msgs.msg import RigState, SampleBlock
 
     lock = threading.Lock()
-    tally = [{"first": None, "states": 0, "blocks": 0, "gaps": 0, "last": None} for _ in range(args.rigs)]
+    tally = [{"first": None, "states": 0, "blocks": 0, "gaps": 0, "last": None, "state_fit": [0.0] * 5,
+              "block_fit": [0.0] * 5, "block_span": [None, None], "overruns": 0}
+             for _ in range(args.rigs)]
+    t_origin = time.monotonic()
 
-    def state(k):
+    def fit(sums, sim, now):
+        """Running sums for a least-squares line sim time = a + rtf * arrival
+        (arrival jitter averages out, unlike a two-point ratio)."""
+        x = now - t_origin
+        for i, v in enumerate((1.0, x, sim, x * x, x * sim)):
+            sums[i] += v
+
+    def state(k, m):
+        now = time.monotonic()
         with lock:
             t = tally[k]
             t["states"] += 1
-            t["first"] = t["first"] or time.monotonic()
+            t["first"] = t["first"] or now
+            fit(t["state_fit"], m.sim_time_s, now)
+            t["overruns"] = m.overruns
 
     def block(k, m):
         stamp = m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
         period = 1e9 * m.samples_per_channel / m.sample_rate_hz
+        now = time.monotonic()
         with lock:
             t = tally[k]
             t["blocks"] += 1
-            t["first"] = t["first"] or time.monotonic()
+            t["first"] = t["first"] or now
+            fit(t["block_fit"], stamp * 1e-9, now)
+            t["block_span"] = [t["block_span"][0] or now, now]
             if t["last"] is not None and stamp - t["last"] > 1.5 * period:
                 t["gaps"] += 1
             t["last"] = stamp
@@ -119,7 +143,7 @@ def listen(args):
     node = rclpy.create_node("fleet_listener")
     reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
     for k in range(args.rigs):
-        node.create_subscription(RigState, f"/rig{k}/state", lambda m, k=k: state(k), reliable)
+        node.create_subscription(RigState, f"/rig{k}/state", lambda m, k=k: state(k, m), reliable)
         node.create_subscription(SampleBlock, f"/rig{k}/acceleration", lambda m, k=k: block(k, m),
                                  qos_profile_sensor_data)
     executor = SingleThreadedExecutor()
@@ -133,6 +157,8 @@ def listen(args):
         t["node"] = f"/rig{k}" in names
         t["writers"] = [node.count_publishers(f"/rig{k}/state"),
                         node.count_publishers(f"/rig{k}/acceleration")]
+    for t in tally:
+        t["subscriber_cpu_s"] = time.process_time()  # every thread of this process
     print(json.dumps(tally), flush=True)
     node.destroy_node()
     rclpy.shutdown()
@@ -162,7 +188,15 @@ def start_listener(args, seconds):
 
 def capture(path, seconds):
     """Write what passes on the loopback for `seconds` as a pcap file (a
-    diagnosis aid, read with Wireshark; Python misses packets under load)."""
+    diagnosis aid, read with Wireshark): with tcpdump when there is one,
+    else from Python (which misses packets under load)."""
+    if shutil.which("tcpdump"):
+        dump = subprocess.Popen(["tcpdump", "-i", "lo", "-B", "65536", "-s", "0", "-w", path, "udp"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(seconds)
+        dump.terminate()
+        dump.wait()
+        return
     s = socket.socket(socket.AF_PACKET, socket.SOCK_RAW, socket.ntohs(0x0003))
     s.bind(("lo", 0))
     s.settimeout(0.2)
@@ -179,6 +213,27 @@ def capture(path, seconds):
                 continue  # the loopback shows each datagram twice
             t = time.time()
             out.write(struct.pack("<IIII", int(t), int((t % 1) * 1e6), len(pkt), len(pkt)) + pkt)
+
+
+def cpu_seconds(pid):
+    """User + system CPU time of a running process so far [s]."""
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def rate(sums):
+    """Simulated seconds per wall second as the subscriber received them: the
+    slope of the least-squares line through (arrival, sim time)."""
+    n, sx, sy, sxx, sxy = sums
+    den = n * sxx - sx * sx
+    if n < 20 or den <= 0.0:
+        return None
+    return (n * sxy - sx * sy) / den
+
+
+def fmt_rtf(r):
+    return "-" if r is None else f"{r:.4f}"
 
 
 def run(args):
@@ -212,6 +267,7 @@ def run(args):
         second = start_listener(args, args.second_subscriber)
         late = json.loads(second.communicate(timeout=args.second_subscriber + 60)[0].strip().splitlines()[-1])
     crashed = [k for k, p in enumerate(procs) if p.poll() is not None]
+    rig_cpu = [cpu_seconds(p.pid) for p in procs if p.poll() is None]
     for p in procs:
         p.terminate()
     for p in procs:
@@ -227,25 +283,36 @@ def run(args):
     print(f"datagrams dropped (full receive buffer) at 3 s: {fmt(drops_early) or 'none'}")
     print(f"datagrams dropped (full receive buffer) by the end: {fmt(drops) or 'none'}")
     print(f"{'rig':>5} {'pid':>4} {'seen':>5} {'first_s':>8} {'states':>7} {'blocks/s':>9} {'gaps':>5} "
-          f"{'graph':>6} {'writers':>8}")
-    unseen, firsts = [], []
+          f"{'graph':>6} {'writers':>8} {'rtf_state':>9} {'rtf_accel':>9} {'overruns':>8}")
+    unseen, firsts, rtfs = [], [], []
     for k, t in enumerate(tallies):
+        rtf_state, rtf_accel = rate(t["state_fit"]), rate(t["block_fit"])
+        rtfs += [r for r in (rtf_state, rtf_accel) if r is not None]
+        span = (t["block_span"][1] - t["block_span"][0]) if t["block_span"][0] else 0.0
+        t["rate"] = t["blocks"] / span if span > 0 else 0.0
         first = None if t["first"] is None else t["first"] - t0
         (unseen.append(k) if first is None else firsts.append(first))
         first_txt = f"{first:8.2f}" if first is not None else f"{'-':>8}"
         print(f"rig{k:<2} {ids.get(procs[k].pid, '?'):>4} {'NO' if first is None else 'yes':>5} {first_txt} "
-              f"{t['states']:>7} {t['blocks'] / wall:>9.2f} {t['gaps']:>5} {'node' if t['node'] else '-':>6} "
-              f"{t['writers'][0]}/{t['writers'][1]}")
+              f"{t['states']:>7} {t['rate']:>9.2f} {t['gaps']:>5} {'node' if t['node'] else '-':>6} "
+              f"{t['writers'][0]}/{t['writers'][1]:<6} {fmt_rtf(rtf_state):>9} {fmt_rtf(rtf_accel):>9} "
+              f"{t['overruns']:>8}")
     first_txt = (f"first seen median {statistics.median(firsts):.2f} s max {max(firsts):.2f} s"
                  if firsts else "none seen")
     partial = [k for k, t in enumerate(tallies) if t["first"] is not None and min(t["writers"]) == 0]
+    if rig_cpu and tallies:
+        print(f"CPU over the run: rig nodes median {statistics.median(rig_cpu):.2f} s max {max(rig_cpu):.2f} s "
+              f"(sum {sum(rig_cpu):.1f} s), subscriber {tallies[0]['subscriber_cpu_s']:.2f} s, "
+              f"of {wall:g} s wall on {os.cpu_count()} cores")
     if late is not None:
         missed = [k for k in unseen + partial if late[k]["first"] is not None and min(late[k]["writers"]) > 0]
         print(f"a second subscriber started at {args.seconds:g} s saw {sum(t['first'] is not None for t in late)} "
               f"of {args.rigs} in {args.second_subscriber:g} s; of those the first missed, it saw fully: {missed}")
     print(f"FLEET rigs={args.rigs} seen={args.rigs - len(unseen)} unseen={unseen} "
-          f"writer_unknown={partial} {first_txt} gaps={sum(t['gaps'] for t in tallies)} crashed={crashed}")
-    return 1 if unseen or crashed else 0
+          f"writer_unknown={partial} {first_txt} gaps={sum(t['gaps'] for t in tallies)} crashed={crashed} "
+          f"rtf_min={fmt_rtf(min(rtfs) if rtfs else None)} "
+          f"load={' '.join(open('/proc/loadavg').read().split()[:3])}")
+    return 1 if unseen or partial or crashed else 0
 
 
 def main():

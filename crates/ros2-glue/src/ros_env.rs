@@ -14,18 +14,17 @@ use std::net::{IpAddr, Ipv4Addr};
 use ros2_client::{dds::rustdds::DomainParticipantBuilder, Context};
 
 /// How long a new participant waits before it gets any endpoint (the ROS
-/// context's and the node's): past RustDDS 0.15.1's first SPDP announcement,
-/// which it sends 100 ms after the participant starts
-/// (`Discovery::new`, `SendParticipantInfo`). A peer's announcement that
-/// arrives in those 100 ms (a subscriber's periodic SPDP to the loopback's
-/// well-known ports does, when many nodes start at once) makes RustDDS send
-/// that peer the endpoints (SEDP) before its own SPDP; measured with
-/// benches/fleet.py (8 nodes started at once, a Fast DDS subscriber, a
-/// capture of the loopback, 4 runs): the 4 nodes that the subscriber never
-/// saw in 15 s were all among the 8 whose SEDP came first, although both
-/// sides acknowledged every SEDP sample; none of the 24 whose SPDP came
-/// first was missed (docs/ros2-client-notes.md). Waiting costs 0.15 s at
-/// start.
+/// context's and the node's), so that its first SPDP announcement leaves
+/// before any SEDP. The patched RustDDS (third_party/rustdds) sends it at
+/// once (upstream 0.15.1: 100 ms after the participant starts); the wait is
+/// the margin for a start-up on a loaded machine. A peer's announcement that
+/// arrives before ours has left makes RustDDS send that peer the endpoints
+/// (SEDP) before its own SPDP; measured with benches/fleet.py (8 nodes
+/// started at once, a Fast DDS subscriber, a capture of the loopback, 4
+/// runs, upstream RustDDS): the 4 nodes that the subscriber never saw in 15 s
+/// were all among the 8 whose SEDP came first. What still left rigs unseen
+/// at 24 and 32 is fixed in the patched RustDDS (its README). Waiting costs
+/// 0.15 s at start.
 pub const FIRST_ANNOUNCEMENT_WAIT: std::time::Duration = std::time::Duration::from_millis(150);
 
 /// How far discovery reaches.
