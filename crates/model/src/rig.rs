@@ -56,7 +56,7 @@ pub enum Rotor {
 
 impl Rotor {
     /// Index of the rotor's first coordinate in q.
-    const fn base(self) -> usize {
+    pub(crate) const fn base(self) -> usize {
         match self {
             Rotor::Lp => 0,
             Rotor::Hp => 4,

@@ -114,6 +114,9 @@ pub struct Simulation {
     closed_peak_sq: PerSupport<f64>,
     /// Steps that needed sub-steps (the film or wall was stiff).
     substepped_steps: u64,
+    /// Each damper's radius (m) within which its film is surely stable for
+    /// the step, with every damper there at once: see [`stable_film_reach`].
+    stable_reach: PerSupport<f64>,
     /// The instant at the start of the last step, from RK4's first stage.
     step_start: Observation,
     /// The rotor trigonometry carried from step to step, updated in place.
@@ -159,6 +162,7 @@ impl Simulation {
             slip.as_ref().map_or(0.0, CageSlip::lag),
         );
         let dampers_on = rig.initial_dampers_on();
+        let stable_reach = stable_film_reach(&rig, dt);
         let defect_onset = rig.bearing.defect.map(|_| 0.0);
         let walls = seated_walls(&rig, &state, dampers_on, rig.nominal_walls());
         let (accel, forces, _) =
@@ -189,6 +193,7 @@ impl Simulation {
             journal_peak_sq: PerSupport::filled(dampers_on.len(), 0.0),
             closed_peak_sq: PerSupport::filled(dampers_on.len(), 0.0),
             substepped_steps: 0,
+            stable_reach,
             step_start,
             clock,
             defect_onset,
@@ -468,6 +473,37 @@ impl Simulation {
     // One index over the parallel per-damper arrays reads plainest.
     #[allow(clippy::needless_range_loop)]
     pub fn substeps_needed(&self) -> u32 {
+        if self.surely_stable() {
+            1
+        } else {
+            self.substeps_by_bound()
+        }
+    }
+
+    /// The common case, without a square root or a division: every damper
+    /// on has its journal, and where it can get within the step, inside
+    /// both its wall and its [`Self::stable_reach`] radius r. Sufficient
+    /// for [`Self::substeps_by_bound`] to give one: e < 0.9·r and |v|·h <
+    /// 0.1·r give e + |v|·h < r.
+    #[inline]
+    #[allow(clippy::needless_range_loop)] // as in `substeps_by_bound`
+    fn surely_stable(&self) -> bool {
+        let (q, v) = self.hot.state.split_at(DOF);
+        let dt_sq = self.dt * self.dt;
+        let mut stable = true;
+        for i in 0..self.dampers_on.len() {
+            let point = self.rig.supports[i].point;
+            let ((x, y), (vx, vy)) = (point.of(q), point.of(v));
+            let r = self.stable_reach[i].min(self.walls[i]);
+            let inside = x * x + y * y < 0.81 * r * r && (vx * vx + vy * vy) * dt_sq < 0.01 * r * r;
+            stable &= inside || !self.dampers_on[i];
+        }
+        stable
+    }
+
+    /// [`Self::substeps_needed`] from each damper's bound.
+    #[allow(clippy::needless_range_loop)]
+    fn substeps_by_bound(&self) -> u32 {
         let (q, v) = self.hot.state.split_at(DOF);
         let mobility = self.rig.journal_mobility();
         let (mut damping_rate, mut wall_rate) = (0.0_f64, 0.0_f64);
@@ -533,7 +569,7 @@ impl Simulation {
     /// contact counts and the walls' return toward nominal (a wall seated
     /// beyond nominal follows the journal in, never out).
     #[inline]
-    #[allow(clippy::needless_range_loop)] // as in `substeps_needed`
+    #[allow(clippy::needless_range_loop)] // as in `substeps_by_bound`
     fn record_journals(&mut self, any_on: bool) {
         let q = &self.hot.state[..DOF];
         let mut offsets_sq = [0.0; MAX_SUPPORTS];
@@ -666,6 +702,46 @@ pub fn steps_in(duration: f64, dt: f64) -> u64 {
 /// The walls `walls` of the dampers `on`, each moved out to its journal
 /// where the journal lies beyond it: the radius at which a damper switched
 /// on (or a state set) finds its wall without compressing it.
+/// Each damper's radius ε_s·cl, m, for the largest ε_s at which the
+/// step's film bound Σ c_i(ε_s)·μ_i·h over all the dampers (so over any
+/// set of them on) stays within [`STABLE_RATE_STEP`] (∞ if it does up to
+/// every eccentricity limit; 0 if not even centred journals do). A journal
+/// that can reach no further than this, nor than its wall, needs no
+/// sub-steps ([`Simulation::surely_stable`]).
+fn stable_film_reach(rig: &Rig, dt: f64) -> PerSupport<f64> {
+    let mobility = rig.journal_mobility();
+    let rate_step = |eps: f64| -> f64 {
+        let rate: f64 = (rig.dampers.iter().zip(mobility.iter()))
+            .map(|(sfd, mu)| sfd.damping_bound(eps) * mu)
+            .sum();
+        rate * dt
+    };
+    let top = rig
+        .dampers
+        .iter()
+        .map(|sfd| sfd.eps_limit)
+        .fold(0.0, f64::max);
+    let eps_safe = if rate_step(top) <= STABLE_RATE_STEP {
+        f64::INFINITY
+    } else if rate_step(0.0) > STABLE_RATE_STEP {
+        0.0
+    } else {
+        // Bisection on the bound, which grows with ε; the margin covers
+        // the roundings of e/cl and of the sum in the step's own bound.
+        let (mut lo, mut hi) = (0.0, top);
+        for _ in 0..64 {
+            let mid = 0.5 * (lo + hi);
+            if rate_step(mid) <= STABLE_RATE_STEP {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        lo * (1.0 - 1e-6)
+    };
+    rig.dampers.map(|sfd| eps_safe * sfd.clearance)
+}
+
 fn seated_walls(
     rig: &Rig,
     state: &State,

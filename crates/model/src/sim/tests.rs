@@ -269,3 +269,57 @@ fn the_step_data_lie_within_one_aligned_block_under_a_page() {
         size_of::<Simulation>()
     );
 }
+
+#[test]
+fn the_cheap_stability_test_never_skips_needed_substeps() {
+    // Preset sfd with its dampers on, the journals placed over a grid of
+    // radii (to past the wall) and speeds, at a stiff film's time step too:
+    // wherever `surely_stable` answers, the bound must give one sub-step,
+    // and it must answer for journals well inside at ordinary speeds.
+    let mut config = RigConfig::preset("sfd", &[]).unwrap();
+    let all = ["lp-front", "lp-rear", "hp-front"].map(String::from);
+    config.enable_dampers(&all).unwrap();
+    let preset_dt = config.solver.time_step;
+    for dt in [preset_dt, 2e-4, 2e-3] {
+        config.solver.time_step = dt;
+        let mut sim = Simulation::new(&config);
+        let cl = sim.rig.dampers[0].clearance;
+        let (mut surely, mut answered_inside) = (0, false);
+        for k in 0..=60 {
+            let e = cl * f64::from(k) / 50.0;
+            for speed in [0.0, 1e-3, 0.05, 1.0, 30.0] {
+                let mut state = *sim.state();
+                for (i, sup) in sim.rig.supports.iter().enumerate() {
+                    let b = sup.point.rotor.base();
+                    let angle = 0.9 * i as f64;
+                    // Untilted: each journal sits where its rotor's centre is
+                    // (the two on the LP rotor share the last one's place).
+                    for j in [b + 2, b + 3, DOF + b + 2, DOF + b + 3] {
+                        state[j] = 0.0;
+                    }
+                    state[b] = e * angle.cos();
+                    state[b + 1] = e * angle.sin();
+                    state[DOF + b] = -speed * angle.sin();
+                    state[DOF + b + 1] = speed * angle.cos();
+                }
+                sim.set_state(state);
+                if sim.surely_stable() {
+                    surely += 1;
+                    assert_eq!(
+                        sim.substeps_by_bound(),
+                        1,
+                        "dt {dt} e/cl {} v {speed}",
+                        e / cl
+                    );
+                    answered_inside |= k <= 25;
+                }
+            }
+        }
+        if dt == preset_dt {
+            assert!(
+                answered_inside && surely > 0,
+                "the cheap test never answers at dt {dt}"
+            );
+        }
+    }
+}
