@@ -8,6 +8,7 @@
 //! near the wall.
 
 use crate::config::{SfdParams, WallParams};
+use crate::fastmath::atan;
 use std::f64::consts::PI;
 
 /// The three integrals the short-bearing forces need.
@@ -60,73 +61,85 @@ pub fn film_integrals(eps: f64, theta1: f64, theta2: f64) -> FilmIntegrals {
 /// and two divisions: this runs for every damper at every RK4 stage.
 #[inline]
 pub fn half_film_integrals(eps: f64, cos1: f64, sin1: f64) -> FilmIntegrals {
-    half_film_integrals_with_root(eps, (1.0 - eps * eps).sqrt(), cos1, sin1)
+    let ends = HalfTurn {
+        eps_sq: eps * eps,
+        root: (1.0 - eps * eps).sqrt(),
+        eps_cos1: eps * cos1,
+        eps_sin1: eps * sin1,
+        cos1_sq: cos1 * cos1,
+        sin_cos1: sin1 * cos1,
+    };
+    ends.integrals()
 }
 
-/// [`half_film_integrals`] with √(1 − ε²) given (the damper takes it from
-/// e² without waiting for e's square root).
-#[inline(always)]
-fn half_film_integrals_with_root(eps: f64, root: f64, cos1: f64, sin1: f64) -> FilmIntegrals {
-    let inv_root = 1.0 / root;
-    let delta_chi = PI + 2.0 * (eps * sin1 * inv_root).atan();
-    // 1/(1 + ε cos θ) at the two ends, cos θ = ±cos θ1, from one division.
-    let (near, far) = (1.0 + eps * cos1, 1.0 - eps * cos1);
-    let inv_product = 1.0 / (near * far);
-    let (w1, w2) = (far * inv_product, near * inv_product);
-    // (sin χ, sin 2χ) at an end (c, s) = (cos θ, sin θ), w = 1/(1 + ε c).
-    let chi_sines = |c: f64, s: f64, w: f64| {
-        let (cos_chi, sin_chi) = ((c + eps) * w, root * s * w);
-        (sin_chi, 2.0 * sin_chi * cos_chi)
-    };
-    let (sin_chi1, sin2_chi1) = chi_sines(cos1, sin1, w1);
-    let (sin_chi2, sin2_chi2) = chi_sines(-cos1, -sin1, w2);
-    let d_sin2 = sin2_chi2 - sin2_chi1;
-    // −cos²θ/(2(1 + ε cos θ)²) between the ends: (c²/2)·(w1² − w2²).
-    let i11 = 0.5 * cos1 * cos1 * (w1 * w1 - w2 * w2);
-    let inv_r3 = inv_root * inv_root * inv_root;
-    FilmIntegrals {
-        i20: (0.5 * delta_chi - 0.25 * d_sin2) * inv_r3,
-        i11,
-        i02: ((0.5 + eps * eps) * delta_chi + 0.25 * d_sin2 - 2.0 * eps * (sin_chi2 - sin_chi1))
-            * (inv_r3 * inv_root * inv_root),
+/// The half turn's start θ1 as the products the integrals need: none is
+/// ε, cos θ1 or sin θ1 alone, so [`SqueezeFilmDamper::force`] forms them
+/// from e², x·vx + y·vy and x·vy − y·vx without e's square root.
+#[derive(Debug, Clone, Copy)]
+struct HalfTurn {
+    /// ε².
+    eps_sq: f64,
+    /// √(1 − ε²).
+    root: f64,
+    /// ε·cos θ1.
+    eps_cos1: f64,
+    /// ε·sin θ1.
+    eps_sin1: f64,
+    /// cos² θ1.
+    cos1_sq: f64,
+    /// sin θ1·cos θ1.
+    sin_cos1: f64,
+}
+
+impl HalfTurn {
+    /// [`half_film_integrals`] from the products. With w = 1/(1 + ε cos θ)
+    /// at the ends (cos θ = ±cos θ1, from one division): sin 2χ =
+    /// 2√(1−ε²)·w²·(sin θ cos θ + ε sin θ), and sin χ2 − sin χ1 =
+    /// −√(1−ε²)·sin θ1·(w1 + w2).
+    #[inline(always)]
+    fn integrals(self) -> FilmIntegrals {
+        let HalfTurn {
+            eps_sq,
+            root,
+            eps_cos1,
+            eps_sin1,
+            cos1_sq,
+            sin_cos1,
+        } = self;
+        let inv_root = 1.0 / root;
+        let delta_chi = PI + 2.0 * atan(eps_sin1 * inv_root);
+        let (near, far) = (1.0 + eps_cos1, 1.0 - eps_cos1);
+        let inv_product = 1.0 / (near * far);
+        let (w1, w2) = (far * inv_product, near * inv_product);
+        let (w1_sq, w2_sq) = (w1 * w1, w2 * w2);
+        let d_sin2 = 2.0 * root * (w2_sq * (sin_cos1 - eps_sin1) - w1_sq * (sin_cos1 + eps_sin1));
+        // −2ε·(sin χ2 − sin χ1).
+        let eps_d_sin = 2.0 * root * eps_sin1 * (w1 + w2);
+        // −cos²θ/(2(1 + ε cos θ)²) between the ends: (c²/2)·(w1² − w2²).
+        let i11 = 0.5 * cos1_sq * (w1_sq - w2_sq);
+        let inv_r3 = inv_root * inv_root * inv_root;
+        FilmIntegrals {
+            i20: (0.5 * delta_chi - 0.25 * d_sin2) * inv_r3,
+            i11,
+            i02: ((0.5 + eps_sq) * delta_chi + 0.25 * d_sin2 + eps_d_sin)
+                * (inv_r3 * inv_root * inv_root),
+        }
     }
 }
 
 /// Radial and tangential film force for a journal at eccentricity `e`
 /// moving with radial speed `e_dot` and tangential speed `e·ψ̇` = `e_psi_dot`.
 /// `coeff` = μRL³/cl³, `eps` = e/cl < 1. Returns (Fr, Ft).
-#[inline]
 pub fn polar_film_force(coeff: f64, eps: f64, e_dot: f64, e_psi_dot: f64) -> (f64, f64) {
-    let speed_sq = e_dot * e_dot + e_psi_dot * e_psi_dot;
-    let root = (1.0 - eps * eps).sqrt();
-    film_force_at_speed(coeff, [eps, root], e_dot, e_psi_dot, speed_sq)
-}
-
-/// [`polar_film_force`] with ε's √(1 − ε²) and the journal's speed²
-/// ė² + (eψ̇)² given: the latter is also vx² + vy², which
-/// [`SqueezeFilmDamper::force`] has before it has turned the velocity into
-/// (ė, eψ̇), and the former it takes from e², so neither waits for the
-/// journal's direction nor for e's square root (1.06–1.08× faster with
-/// three dampers on, paired CPU time; computing the three dampers in
-/// lockstep, or 1/e and 1/speed from one division, gained nothing more).
-#[inline(always)]
-fn film_force_at_speed(
-    coeff: f64,
-    [eps, root]: [f64; 2],
-    e_dot: f64,
-    e_psi_dot: f64,
-    speed_sq: f64,
-) -> (f64, f64) {
-    // √(a² + b²), not `hypot`: the speeds are far from over- and underflow
-    // and libm's `hypot` costs several times more.
-    if speed_sq == 0.0 {
+    // √(a² + b²), not `hypot`: the speeds are far from over- and underflow.
+    let speed = (e_dot * e_dot + e_psi_dot * e_psi_dot).sqrt();
+    if speed == 0.0 {
         return (0.0, 0.0);
     }
-    let inv_speed = 1.0 / speed_sq.sqrt();
     // The film is squeezed (∂h/∂t = ė cosθ + eψ̇ sinθ < 0) on the half turn
     // starting at θ1 = β + π/2, β = atan2(eψ̇, ė): (cos θ1, sin θ1) =
     // (−sin β, cos β).
-    let i = half_film_integrals_with_root(eps, root, -e_psi_dot * inv_speed, e_dot * inv_speed);
+    let i = half_film_integrals(eps, -e_psi_dot / speed, e_dot / speed);
     let fr = -coeff * (i.i02 * e_dot + i.i11 * e_psi_dot);
     let ft = -coeff * (i.i11 * e_dot + i.i20 * e_psi_dot);
     (fr, ft)
@@ -182,37 +195,85 @@ impl SqueezeFilmDamper {
     /// stays finite for any state, and the contact is reported.
     #[inline]
     pub fn force(&self, x: f64, y: f64, vx: f64, vy: f64, wall: f64) -> DamperForce {
-        // √(x² + y²), not `hypot` (see `polar_film_force`): offsets are
-        // microns, far from over- and underflow.
         let e_sq = x * x + y * y;
-        let e = e_sq.sqrt();
-        // Centred journal: any direction gives the same (isotropic) film.
-        let (ux, uy) = if e > 1e-12 * self.clearance {
-            let inv_e = 1.0 / e;
-            (x * inv_e, y * inv_e)
-        } else {
-            (1.0, 0.0)
-        };
-        let e_dot = ux * vx + uy * vy;
-        let e_psi_dot = ux * vy - uy * vx;
-        // 1/cl does not wait for e; the film's ε² comes from e², not e.
-        let inv_clearance = 1.0 / self.clearance;
-        let eps = e * inv_clearance;
-        let wall_contact = e > wall;
-        let speed_sq = vx * vx + vy * vy;
-        let eps_film = eps.min(self.eps_limit);
-        let limit_sq = self.eps_limit * self.eps_limit;
-        let root = (1.0 - (e_sq * (inv_clearance * inv_clearance)).min(limit_sq)).sqrt();
-        let (mut fr, ft) =
-            film_force_at_speed(self.coeff, [eps_film, root], e_dot, e_psi_dot, speed_sq);
+        let wall_contact = e_sq > wall * wall;
+        let (mut fx, mut fy) = self.film_force(x, y, vx, vy, e_sq);
         if wall_contact {
-            fr -= self.wall_stiffness * (e - wall);
+            let e = e_sq.sqrt();
+            let push = -self.wall_stiffness * (e - wall) / e;
+            fx += push * x;
+            fy += push * y;
         }
         DamperForce {
-            fx: fr * ux - ft * uy,
-            fy: fr * uy + ft * ux,
+            fx,
+            fy,
             wall_contact,
         }
+    }
+
+    /// The film's part of [`Self::force`], in the fixed frame without the
+    /// journal's polar coordinates: with s = x·vx + y·vy = e·ė and
+    /// c = x·vy − y·vx = e·eψ̇, the polar force Fr·u + Ft·u⊥ (u = (x, y)/e)
+    /// is −(μRL³/cl³)/e²·[(I02·s + I11·c)·(x, y) + (I11·s + I20·c)·(−y, x)],
+    /// and the half turn's products are ε·(cos θ1, sin θ1) = (−c, s)·(ε/e)/|v|
+    /// and (cos² θ1, sin θ1 cos θ1) = (c², −s·c)/(e²·|v|²): no square root
+    /// of e² and no division waiting on one (1/e², 1/|v| and √(1 − ε²)
+    /// start together).
+    #[inline(always)]
+    fn film_force(&self, x: f64, y: f64, vx: f64, vy: f64, e_sq: f64) -> (f64, f64) {
+        // √(a² + b²), not `hypot`: speeds and offsets are far from over-
+        // and underflow, and libm's `hypot` costs several times more.
+        let speed_sq = vx * vx + vy * vy;
+        if speed_sq == 0.0 {
+            return (0.0, 0.0);
+        }
+        // Centred journal: any direction gives the same (isotropic) film;
+        // (x, y) taken a millionth of a micron out along x.
+        let centre = 1e-12 * self.clearance;
+        let (x, y, e_sq) = if e_sq > centre * centre {
+            (x, y, e_sq)
+        } else {
+            (centre, 0.0, centre * centre)
+        };
+        let inv_clearance = 1.0 / self.clearance;
+        let limit_sq = self.eps_limit * self.eps_limit;
+        let eps_sq = e_sq * (inv_clearance * inv_clearance);
+        // ε/e: 1/cl, or ε_lim/e where ε is held at the limit.
+        let (eps_sq, eps_per_e) = if eps_sq > limit_sq {
+            (limit_sq, self.held_eps_per_e(e_sq))
+        } else {
+            (eps_sq, inv_clearance)
+        };
+        let inv_speed = 1.0 / speed_sq.sqrt();
+        let inv_e_sq = 1.0 / e_sq;
+        let (s, c) = (x * vx + y * vy, x * vy - y * vx);
+        let eps_over_speed = eps_per_e * inv_speed;
+        let trig = inv_e_sq * (inv_speed * inv_speed);
+        let i = HalfTurn {
+            eps_sq,
+            root: (1.0 - eps_sq).sqrt(),
+            eps_cos1: -c * eps_over_speed,
+            eps_sin1: s * eps_over_speed,
+            cos1_sq: c * c * trig,
+            sin_cos1: -(s * c) * trig,
+        }
+        .integrals();
+        let radial = i.i02 * s + i.i11 * c;
+        let tangential = i.i11 * s + i.i20 * c;
+        let scale = -self.coeff * inv_e_sq;
+        (
+            scale * (radial * x - tangential * y),
+            scale * (radial * y + tangential * x),
+        )
+    }
+
+    /// ε_lim/e beyond the limit: out of line, so that the common case is a
+    /// branch that does not wait for this root and division (as a select
+    /// it would).
+    #[cold]
+    #[inline(never)]
+    fn held_eps_per_e(&self, e_sq: f64) -> f64 {
+        self.eps_limit / e_sq.sqrt()
     }
 
     /// An upper bound on the film's damping coefficient (N·s/m) at
@@ -314,6 +375,57 @@ mod tests {
                         "ε={eps} θ1={theta1}: {a} vs {b}"
                     );
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn fixed_frame_force_equals_the_polar_form() {
+        // `force` (no polar coordinates) against the polar force Fr, Ft of
+        // PHYSICS.md §4 turned by ψ, with ε held at the limit and the wall
+        // spring beyond it, over offsets, directions and velocities.
+        let d = damper();
+        for k in 0..=24 {
+            let eps = 1.2 * f64::from(k) / 24.0 + 0.003;
+            let e = eps * d.clearance;
+            for j in 0..16 {
+                let psi = -PI + 2.0 * PI * f64::from(j) / 16.0 + 0.1;
+                let (sp, cp) = psi.sin_cos();
+                for (e_dot, e_psi_dot) in [(0.02, 0.0), (-0.01, 0.03), (0.0, -0.04), (0.5, 0.2)] {
+                    let (vx, vy) = (e_dot * cp - e_psi_dot * sp, e_dot * sp + e_psi_dot * cp);
+                    let f = d.force(e * cp, e * sp, vx, vy, d.nominal_wall());
+                    let (mut fr, ft) = polar_film_force(d.coeff, eps.min(0.95), e_dot, e_psi_dot);
+                    if e > d.nominal_wall() {
+                        fr -= d.wall_stiffness * (e - d.nominal_wall());
+                    }
+                    let (ex, ey) = (fr * cp - ft * sp, fr * sp + ft * cp);
+                    let scale = ex.hypot(ey);
+                    assert!(
+                        (f.fx - ex).hypot(f.fy - ey) <= 1e-12 * scale,
+                        "ε={eps} ψ={psi}: ({}, {}) vs ({ex}, {ey})",
+                        f.fx,
+                        f.fy
+                    );
+                    assert_eq!(f.wall_contact, e > d.nominal_wall());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn centred_journal_is_an_isotropic_viscous_damper() {
+        // ε = 0: −(π/2)·μRL³/cl³·v (PHYSICS.md §4), for any direction of v,
+        // at the centre and a hair off it.
+        let d = damper();
+        for (x, y) in [(0.0, 0.0), (1e-18, -2e-18), (3e-13, 0.0)] {
+            for (vx, vy) in [(0.01, 0.0), (-0.003, 0.02), (0.0, -0.5)] {
+                let f = d.force(x, y, vx, vy, d.nominal_wall());
+                let (ex, ey) = (-0.5 * PI * d.coeff * vx, -0.5 * PI * d.coeff * vy);
+                let scale = ex.hypot(ey);
+                assert!(
+                    (f.fx - ex).hypot(f.fy - ey) <= 1e-6 * scale,
+                    "({x:e}, {y:e}) v ({vx}, {vy}): {f:?} vs ({ex}, {ey})"
+                );
             }
         }
     }

@@ -8,9 +8,15 @@
 //!   that grow at constant speed;
 //! - [`rough_atan2`]: an angle to within 0.0039 rad, good enough to start
 //!   a search that then checks its neighbours;
-//! - [`wrap_to_turn`]: an angle mod 2π without `fmod`.
+//! - [`wrap_to_turn`]: an angle mod 2π without `fmod`;
+//! - [`atan`]: atan within 1 ulp, inline (the squeeze film's angle, once
+//!   per damper per RK4 stage: a call into libm spills every live
+//!   register).
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
+
+mod atan;
+pub use atan::atan;
 
 /// The line-contact exponent n = 10/9 (the presets' `bearing.exponent`).
 pub const LINE_CONTACT_EXPONENT: f64 = 10.0 / 9.0;
