@@ -18,7 +18,8 @@ use std::time::Instant;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use ros2_glue::bag::{
-    self, BagError, BagOptions, BagSummary, BagWriter, Durability, OfferedQos, TopicId, TopicSpec,
+    self, BagError, BagOptions, BagSummary, BagWriter, CdrWriter, Durability, OfferedQos, TopicId,
+    TopicSpec,
 };
 use ros2_glue::ros_args::checked_namespace;
 use rotor_measurement::SensorSet;
@@ -97,28 +98,77 @@ struct BagSink {
 }
 
 impl BagSink {
-    fn write<T: Serialize>(&mut self, topic: &Topic, stamp_ns: i64, msg: &T) {
+    /// The bag's topic of `topic` and the log time of `stamp_ns`; `None`
+    /// once a write has failed (none follows) or for a topic not in the
+    /// bag (kept as the error).
+    fn target(&mut self, topic: &Topic, stamp_ns: i64) -> Option<(TopicId, u64)> {
         if self.error.is_some() {
-            return;
+            return None;
         }
-        let t = u64::try_from(stamp_ns).unwrap_or(0);
         let Some(&(_, id)) = self.ids.iter().find(|(k, _)| *k == topic) else {
             self.error = Some(RecordError::Failed(format!(
                 "topic {} is not in the bag",
                 topic.name
             )));
-            return;
+            return None;
         };
-        if let Err(e) = self.bag.write(id, t, msg) {
+        Some((id, u64::try_from(stamp_ns).unwrap_or(0)))
+    }
+
+    /// Keep the error of a failed write.
+    fn keep(&mut self, written: Result<(), BagError>) {
+        if let Err(e) = written {
             // A BagError keeps its kind: a full disk stays NoSpace.
             self.error = Some(e.into());
         }
     }
+
+    fn write<T: Serialize>(&mut self, topic: &Topic, stamp_ns: i64, msg: &T) {
+        if let Some((id, t)) = self.target(topic, stamp_ns) {
+            let written = self.bag.write(id, t, msg);
+            self.keep(written);
+        }
+    }
+
+    fn write_block(&mut self, topic: &Topic, msg: &SampleBlock) {
+        if let Some((id, t)) = self.target(topic, msg.header.stamp.to_nanos()) {
+            let written = sample_block_cdr(msg)
+                .map_err(BagError::from)
+                .and_then(|cdr| self.bag.write_cdr(id, t, &cdr));
+            self.keep(written);
+        }
+    }
+}
+
+/// A block's ROS 2 CDR (the bytes [`bag::cdr`] gives, tested), written
+/// field by field so that the samples go in as one copy: serde's path
+/// makes one serializer call per sample, most of the bag writer's time.
+fn sample_block_cdr(msg: &SampleBlock) -> Result<Vec<u8>, bag::CdrLengthError> {
+    let SampleBlock {
+        header,
+        sample_rate_hz,
+        channel_names,
+        unit,
+        samples_per_channel,
+        data,
+    } = msg;
+    let names: usize = channel_names.iter().map(|n| n.len() + 8).sum();
+    let size = 64 + header.frame_id.len() + names + unit.len() + 8 * data.len();
+    let mut w = CdrWriter::with_capacity(size);
+    w.i32(header.stamp.sec)
+        .u32(header.stamp.nanosec)
+        .string(&header.frame_id)?
+        .f64(*sample_rate_hz)
+        .strings(channel_names)?
+        .string(unit)?
+        .u32(*samples_per_channel)
+        .f64_sequence(data)?;
+    Ok(w.into_bytes())
 }
 
 impl Outputs for BagSink {
     fn block(&mut self, topic: &'static Topic, _set: &'static SensorSet, msg: SampleBlock) {
-        self.write(topic, msg.header.stamp.to_nanos(), &msg);
+        self.write_block(topic, &msg);
     }
     fn state(&mut self, msg: RigState) {
         self.write(&Topic::STATE, msg.header.stamp.to_nanos(), &msg);
@@ -388,4 +438,38 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rotor_session::interface::{Header, Time};
+
+    #[test]
+    fn a_block_written_by_hand_has_the_bytes_serde_gives() {
+        for (frame, names, n) in [
+            ("", vec![], 0),
+            ("p", vec!["x"], 3),
+            ("probes", vec!["lp_x", "y"], 5),
+        ] {
+            let block = SampleBlock {
+                header: Header {
+                    stamp: Time {
+                        sec: -2,
+                        nanosec: 999_999_999,
+                    },
+                    frame_id: frame.into(),
+                },
+                sample_rate_hz: 25_600.0,
+                channel_names: names.iter().map(|s| s.to_string()).collect(),
+                unit: "m/s^2".into(),
+                samples_per_channel: n,
+                data: (0..n * names.len() as u32)
+                    .map(|k| f64::from(k).sin() * 1e-6)
+                    .collect(),
+            };
+            let by_hand = sample_block_cdr(&block).expect("small");
+            assert_eq!(by_hand, bag::cdr(&block).expect("serializable"), "{frame}");
+        }
+    }
 }

@@ -132,45 +132,69 @@ pub const DISC_PROBE_STREAMS: [[u64; 2]; 2] = [[0, 1], [2, 3]];
 pub const KEYPHASOR_STREAMS: [u64; 2] = [20, 21];
 
 impl ChannelSpec {
-    /// A support channel's position and the place it reads, x or y.
-    #[inline]
-    fn point_of(&self, rig: &Rig, source: &[f64]) -> f64 {
-        let (x, y) = match self.location {
-            Location::Disc(disc) => {
-                let i = disc.x_coordinate();
-                (source[i], source[i + 1])
-            }
-            Location::Support(n) => rig.supports[n].point.of(source),
-            // A keyphasor reads no point (its set reads the angles).
-            Location::Shaft(_) => return 0.0,
-        };
-        match self.axis {
-            Some(Axis::Y) => y,
-            _ => x,
+    /// What the channel reads, resolved from its location and axis once
+    /// (the per-step read then walks compact [`Tap`]s, not the specs).
+    pub fn tap(&self) -> Tap {
+        let y = self.axis == Some(Axis::Y);
+        match self.location {
+            Location::Disc(disc) => Tap::Coordinate(disc.x_coordinate() + usize::from(y)),
+            Location::Support(n) if y => Tap::SupportY(n),
+            Location::Support(n) => Tap::SupportX(n),
+            Location::Shaft(disc) => Tap::Shaft(disc),
         }
     }
 }
 
-/// The displacement (from the coordinates of `state`) of each of
-/// `channels`, in data order, into `out`.
-#[inline]
-pub fn read_displacements(channels: &[ChannelSpec], rig: &Rig, state: &State, out: &mut [f64]) {
-    for (value, channel) in out.iter_mut().zip(channels) {
-        *value = channel.point_of(rig, &state[..DOF]);
+/// What one channel reads from a vector of coordinates (or their
+/// accelerations): [`ChannelSpec::tap`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Tap {
+    /// Coordinate `i` itself (a disc probe's axis).
+    Coordinate(usize),
+    /// Support `n`'s point on its shaft, along x.
+    SupportX(usize),
+    /// Support `n`'s point on its shaft, along y.
+    SupportY(usize),
+    /// A rotor's shaft: no point (a keyphasor's set reads the angle).
+    Shaft(Disc),
+}
+
+impl Tap {
+    /// The value of the tap in `source` on `rig` (0 for a shaft).
+    #[inline]
+    pub fn of(self, rig: &Rig, source: &[f64; DOF]) -> f64 {
+        match self {
+            Tap::Coordinate(i) => source[i],
+            Tap::SupportX(n) => rig.supports[n].point.of(source).0,
+            Tap::SupportY(n) => rig.supports[n].point.of(source).1,
+            Tap::Shaft(_) => 0.0,
+        }
     }
 }
 
-/// The acceleration (from q̈, `accel`) of each of `channels`, in data
-/// order, into `out`.
+/// The taps of `channels`, in their order.
+pub fn taps(channels: &[ChannelSpec]) -> Vec<Tap> {
+    channels.iter().map(ChannelSpec::tap).collect()
+}
+
+/// The displacement (from the coordinates of `state`) of each of the
+/// channels whose taps are `taps`, in data order, into `out`.
 #[inline]
-pub fn read_accelerations(
-    channels: &[ChannelSpec],
-    rig: &Rig,
-    accel: &[f64; DOF],
-    out: &mut [f64],
-) {
-    for (value, channel) in out.iter_mut().zip(channels) {
-        *value = channel.point_of(rig, accel);
+pub fn read_displacements(taps: &[Tap], rig: &Rig, state: &State, out: &mut [f64]) {
+    let Some(q) = state.first_chunk::<DOF>() else {
+        unreachable!("a state holds the {DOF} coordinates first")
+    };
+    for (value, tap) in out.iter_mut().zip(taps) {
+        *value = tap.of(rig, q);
+    }
+}
+
+/// The acceleration (from q̈, `accel`) of each of the channels whose taps
+/// are `taps`, in data order, into `out`.
+#[inline]
+pub fn read_accelerations(taps: &[Tap], rig: &Rig, accel: &[f64; DOF], out: &mut [f64]) {
+    for (value, tap) in out.iter_mut().zip(taps) {
+        *value = tap.of(rig, accel);
     }
 }
 

@@ -11,7 +11,7 @@ use std::hash::{Hash, Hasher};
 
 use crate::channels::{
     acceleration_channels, displacement_channels, keyphasor_channels, read_accelerations,
-    read_displacements, ChannelSpec, Location,
+    read_displacements, ChannelSpec, Disc, Tap,
 };
 use crate::config::SensorsConfig;
 use crate::grid::SampleGrid;
@@ -35,9 +35,10 @@ pub struct SensorSet {
     /// Its channels on a rig with these supports (in support order), in
     /// data order.
     pub channels: fn(&[&'static SupportPosition]) -> Vec<ChannelSpec>,
-    /// The physical values of its channels at an instant, in data order
-    /// (`out` holds at least as many values as channels).
-    pub read: fn(&[ChannelSpec], &Rig, &Observation, &mut [f64]),
+    /// The physical values of its channels (their [`Tap`]s, in data
+    /// order) at an instant, in data order (`out` holds at least as many
+    /// values as channels).
+    pub read: fn(&[Tap], &Rig, &Observation, &mut [f64]),
     /// The chain `sensors` configures for its channels on the grid.
     pub chain: fn(&'static SensorSet, Vec<ChannelSpec>, &SensorsConfig, &SampleGrid) -> SensorChain,
 }
@@ -63,22 +64,22 @@ impl fmt::Debug for SensorSet {
     }
 }
 
-fn displacement_read(c: &[ChannelSpec], rig: &Rig, obs: &Observation, out: &mut [f64]) {
+fn displacement_read(c: &[Tap], rig: &Rig, obs: &Observation, out: &mut [f64]) {
     read_displacements(c, rig, &obs.state, out);
 }
 
-fn acceleration_read(c: &[ChannelSpec], rig: &Rig, obs: &Observation, out: &mut [f64]) {
+fn acceleration_read(c: &[Tap], rig: &Rig, obs: &Observation, out: &mut [f64]) {
     read_accelerations(c, rig, &obs.accel, out);
 }
 
 /// A keyphasor reads its rotor's angle; its chain makes the pulse of it.
-fn keyphasor_read(c: &[ChannelSpec], _: &Rig, obs: &Observation, out: &mut [f64]) {
-    for (value, channel) in out.iter_mut().zip(c) {
-        *value = match channel.location {
-            Location::Shaft(crate::channels::Disc::Lp) => obs.drive.lp.angle,
-            Location::Shaft(crate::channels::Disc::Hp) => obs.drive.hp.angle,
+fn keyphasor_read(c: &[Tap], _: &Rig, obs: &Observation, out: &mut [f64]) {
+    for (value, tap) in out.iter_mut().zip(c) {
+        *value = match tap {
+            Tap::Shaft(Disc::Lp) => obs.drive.lp.angle,
+            Tap::Shaft(Disc::Hp) => obs.drive.hp.angle,
             // The set's channels are all shafts (keyphasor_channels).
-            Location::Disc(_) | Location::Support(_) => f64::NAN,
+            Tap::Coordinate(_) | Tap::SupportX(_) | Tap::SupportY(_) => f64::NAN,
         };
     }
 }

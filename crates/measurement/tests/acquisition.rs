@@ -6,7 +6,7 @@ mod common;
 
 use common::{mean_chain, preset_rig};
 use rotor_measurement::acquisition::{Acquisition, AcquisitionError, Block, ChannelSet};
-use rotor_measurement::channels::{read_accelerations, read_displacements, Location};
+use rotor_measurement::channels::{read_accelerations, read_displacements, taps, Location};
 use rotor_measurement::clock::{SampleClock, NANOS_PER_SEC};
 use rotor_measurement::config::{AcquisitionConfig, SensorKind, SensorsConfig};
 use rotor_measurement::grid::{GridError, SampleGrid};
@@ -182,9 +182,9 @@ fn the_bank_reads_every_channel_of_the_table_once_per_sample() {
             let channels = q.channels_of(&config);
             let mut wanted = [0.0; 16];
             if q == SensorSet::DISPLACEMENT {
-                read_displacements(&channels, sim.rig(), &o.state, &mut wanted);
+                read_displacements(&taps(&channels), sim.rig(), &o.state, &mut wanted);
             } else {
-                read_accelerations(&channels, sim.rig(), &o.accel, &mut wanted);
+                read_accelerations(&taps(&channels), sim.rig(), &o.accel, &mut wanted);
             }
             for c in &channels {
                 let want = wanted[c.data_index];

@@ -10,7 +10,7 @@ use super::keyphasor::KeyphasorPulse;
 use super::noise::white_noise;
 use super::stage::{Rate, Stage};
 use crate::acquisition::AcquisitionError;
-use crate::channels::{ChannelSpec, MAX_CHANNELS};
+use crate::channels::{taps, ChannelSpec, Tap, MAX_CHANNELS};
 use crate::config::{AcquisitionConfig, SensorKind, SensorsConfig};
 use crate::grid::SampleGrid;
 use crate::sets::SensorSet;
@@ -61,6 +61,8 @@ pub enum ChainError {
 pub struct SensorChain {
     set: &'static SensorSet,
     channels: Arc<[ChannelSpec]>,
+    /// What each channel reads ([`ChannelSpec::tap`]), in data order.
+    taps: Vec<Tap>,
     step_stages: Vec<Box<dyn Stage>>,
     sample_stages: Vec<Box<dyn Stage>>,
     step_primed: bool,
@@ -136,6 +138,7 @@ impl SensorChain {
     pub fn ideal(set: &'static SensorSet, channels: Vec<ChannelSpec>) -> Self {
         Self {
             set,
+            taps: taps(&channels),
             channels: channels.into(),
             step_stages: Vec::new(),
             sample_stages: Vec::new(),
@@ -217,7 +220,7 @@ impl SensorChain {
     /// [`Self::feed`].
     #[inline]
     pub fn read(&mut self, rig: &rotor_model::Rig, obs: &Observation, values: &mut [f64]) {
-        (self.set.read)(&self.channels, rig, obs, values);
+        (self.set.read)(&self.taps, rig, obs, values);
         if let Some(f) = &mut self.front {
             f.apply(rig, obs, &mut values[..self.channels.len()]);
         }

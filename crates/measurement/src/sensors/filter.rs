@@ -152,8 +152,9 @@ impl<const N: usize> SectionState<N> {
 /// One cascade run on the `N` channels of a set ([`Stage`]), with the
 /// channels' state in structure-of-arrays form: each section, its
 /// coefficients held in registers, updates all `N` channels in one loop
-/// of a length known to the compiler, which vectorises it (two channels
-/// per SSE2 instruction) with no remainder or aliasing checks; the
+/// of a length known to the compiler, which vectorises it with no
+/// remainder or aliasing checks (two channels per SSE2 instruction, four
+/// per AVX instruction on a processor that has AVX2, see [`Wide`]); the
 /// channels' recursions are independent, so they overlap in the pipeline.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FilterBank<const N: usize> {
@@ -162,6 +163,65 @@ pub struct FilterBank<const N: usize> {
     cascade: Cascade,
     /// Section k's state at `state[k]`.
     state: Vec<SectionState<N>>,
+    wide: Wide,
+}
+
+/// The processor's AVX2 (x86-64-v3), when it has it, found once: the
+/// sections' loops then run compiled for it, four channels per
+/// instruction and with three-operand forms that save the register
+/// copies of SSE2. The arithmetic is the same (separate multiplies and
+/// adds, never fused: Rust does not contract them), so the samples are
+/// bit for bit those of the SSE2 loop.
+#[derive(Debug, Clone, Copy)]
+struct Wide(#[cfg(target_arch = "x86_64")] Option<pulp::x86::V3>);
+
+impl Wide {
+    fn detect() -> Self {
+        Wide(
+            #[cfg(target_arch = "x86_64")]
+            pulp::x86::V3::try_new(),
+        )
+    }
+
+    /// `f()`, compiled for the widest unit found (`f` is inlined into
+    /// the function that has the target features).
+    #[inline(always)]
+    fn run<R>(self, f: impl FnOnce() -> R) -> R {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v3) = self.0 {
+            return v3.vectorize(f);
+        }
+        f()
+    }
+}
+
+/// A property of the processor, not of the filter.
+impl PartialEq for Wide {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// Every section of `sections` (state `state`) on the `N` values `x`, in
+/// place: the body of [`FilterBank::process`].
+#[inline(always)]
+fn run_sections<const N: usize>(
+    sections: &[Biquad],
+    state: &mut [SectionState<N>],
+    x: &mut [f64; N],
+) {
+    for (section, st) in sections.iter().zip(state) {
+        let ([b0, b1, b2], [a1, a2]) = (section.b, section.a);
+        let channels = x.iter_mut().zip(&mut st.s0.0).zip(&mut st.s1.0);
+        for ((v, s0), s1) in channels {
+            // Transposed direct form II.
+            let input = *v;
+            let y = b0 * input + *s0;
+            *s0 = b1 * input - a1 * y + *s1;
+            *s1 = b2 * input - a2 * y;
+            *v = y;
+        }
+    }
 }
 
 impl<const N: usize> FilterBank<N> {
@@ -172,6 +232,7 @@ impl<const N: usize> FilterBank<N> {
             rate,
             state: vec![SectionState::REST; cascade.sections().len()],
             cascade,
+            wide: Wide::detect(),
         }
     }
 
@@ -203,18 +264,15 @@ impl<const N: usize> Stage for FilterBank<N> {
     #[inline]
     fn process(&mut self, values: &mut [f64]) {
         let x = Self::channels(values);
-        for (section, st) in self.cascade.sections.iter().zip(&mut self.state) {
-            let ([b0, b1, b2], [a1, a2]) = (section.b, section.a);
-            let channels = x.iter_mut().zip(&mut st.s0.0).zip(&mut st.s1.0);
-            for ((v, s0), s1) in channels {
-                // Transposed direct form II.
-                let input = *v;
-                let y = b0 * input + *s0;
-                *s0 = b1 * input - a1 * y + *s1;
-                *s1 = b2 * input - a2 * y;
-                *v = y;
-            }
-        }
+        let (sections, state) = (&self.cascade.sections, &mut self.state);
+        // The values by copy: a local array aliases nothing, so the loops
+        // keep them in registers across the sections.
+        let input = *x;
+        *x = self.wide.run(move || {
+            let mut v = input;
+            run_sections(sections, state, &mut v);
+            v
+        });
     }
 
     fn prime(&mut self, values: &mut [f64]) {

@@ -55,8 +55,11 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+mod cdr_writer;
 mod qos;
 mod schema;
+
+pub use cdr_writer::{CdrLengthError, CdrWriter};
 
 pub use qos::{Durability, OfferedQos, Reliability};
 pub use schema::{
@@ -121,6 +124,9 @@ pub enum BagError {
     /// A message could not be serialized as CDR.
     #[error("CDR serialization: {0}")]
     Cdr(#[from] cdr_encoding::Error),
+    /// A message written by hand ([`CdrWriter`]) had a field too long.
+    #[error("CDR: {0}")]
+    CdrLength(#[from] CdrLengthError),
     /// A [`TopicId`] that this writer did not hand out.
     #[error("topic #{0} was not added to this bag")]
     UnknownTopic(usize),
