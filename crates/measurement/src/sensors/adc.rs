@@ -4,6 +4,7 @@
 //! range ([`range_clip`]). Each counts, per channel, the samples it had to
 //! clip.
 
+use super::filter::Wide;
 use super::stage::{Rate, Stage};
 use crate::config::{AdcConfig, ProbeConfig};
 
@@ -62,6 +63,9 @@ pub struct Converter {
     adc: Adc,
     sensitivity: f64,
     clipped: Vec<u64>,
+    /// AVX2 when the processor has it: the rounding to a code is then an
+    /// instruction instead of a call (the same result).
+    wide: Wide,
 }
 
 impl Converter {
@@ -72,6 +76,7 @@ impl Converter {
             adc,
             sensitivity,
             clipped: vec![0; channels],
+            wide: Wide::detect(),
         }
     }
 
@@ -92,11 +97,14 @@ impl Stage for Converter {
 
     #[inline]
     fn process(&mut self, values: &mut [f64]) {
-        for (v, clipped) in values.iter_mut().zip(&mut self.clipped) {
-            let (code, hit) = self.adc.convert(*v * self.sensitivity);
-            *clipped += u64::from(hit);
-            *v = self.adc.volts(code) / self.sensitivity;
-        }
+        let (adc, sensitivity, counts) = (&self.adc, self.sensitivity, &mut self.clipped);
+        self.wide.run(move || {
+            for (v, clipped) in values.iter_mut().zip(counts) {
+                let (code, hit) = adc.convert(*v * sensitivity);
+                *clipped += u64::from(hit);
+                *v = adc.volts(code) / sensitivity;
+            }
+        });
     }
 
     fn clipped(&self) -> Option<&[u64]> {

@@ -173,10 +173,10 @@ pub struct FilterBank<const N: usize> {
 /// adds, never fused: Rust does not contract them), so the samples are
 /// bit for bit those of the SSE2 loop.
 #[derive(Debug, Clone, Copy)]
-struct Wide(#[cfg(target_arch = "x86_64")] Option<pulp::x86::V3>);
+pub(super) struct Wide(#[cfg(target_arch = "x86_64")] Option<pulp::x86::V3>);
 
 impl Wide {
-    fn detect() -> Self {
+    pub(super) fn detect() -> Self {
         Wide(
             #[cfg(target_arch = "x86_64")]
             pulp::x86::V3::try_new(),
@@ -186,7 +186,7 @@ impl Wide {
     /// `f()`, compiled for the widest unit found (`f` is inlined into
     /// the function that has the target features).
     #[inline(always)]
-    fn run<R>(self, f: impl FnOnce() -> R) -> R {
+    pub(super) fn run<R>(self, f: impl FnOnce() -> R) -> R {
         #[cfg(target_arch = "x86_64")]
         if let Some(v3) = self.0 {
             return v3.vectorize(f);
