@@ -7,7 +7,10 @@
 //!
 //! - every message is ROS 2 CDR: the encapsulation header `00 01 00 00`
 //!   (CDR, little endian), then the payload serialized by `cdr-encoding`
-//!   from any [`serde::Serialize`] struct laid out as its `.msg`;
+//!   from any [`serde::Serialize`] struct laid out as its `.msg`
+//!   ([`BagWriter::write`]), or written field by field with [`CdrWriter`]
+//!   (the same bytes; a large `float64[]` in one copy) and handed over
+//!   whole ([`BagWriter::write_cdr`]);
 //! - every type has a `ros2msg` schema: its definition, then each
 //!   dependency under `MSG: pkg/Type` ([`ros2msg_schema`]);
 //! - every channel carries the QoS the publisher offered
