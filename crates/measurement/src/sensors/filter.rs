@@ -156,13 +156,17 @@ impl<const N: usize> SectionState<N> {
 /// remainder or aliasing checks (two channels per SSE2 instruction, four
 /// per AVX instruction on a processor that has AVX2, see [`Wide`]); the
 /// channels' recursions are independent, so they overlap in the pipeline.
+/// The state has `L` ≥ `N` lanes: the lanes above `N` are fed zeros and
+/// stay at rest, so that [`filter_bank`] can round a set's channels up to
+/// whole AVX registers (four lanes) instead of leaving a remainder the
+/// compiler shuffles.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FilterBank<const N: usize> {
+pub struct FilterBank<const N: usize, const L: usize = N> {
     kind: &'static str,
     rate: Rate,
     cascade: Cascade,
     /// Section k's state at `state[k]`.
-    state: Vec<SectionState<N>>,
+    state: Vec<SectionState<L>>,
     wide: Wide,
 }
 
@@ -224,9 +228,11 @@ fn run_sections<const N: usize>(
     }
 }
 
-impl<const N: usize> FilterBank<N> {
-    /// `cascade` at rest on `N` channels, run at `rate`; `kind` names it.
+impl<const N: usize, const L: usize> FilterBank<N, L> {
+    /// `cascade` at rest on `N` channels (in `L` lanes), run at `rate`;
+    /// `kind` names it.
     pub fn new(kind: &'static str, rate: Rate, cascade: Cascade) -> Self {
+        const { assert!(N <= L, "a filter bank has at least a lane per channel") };
         Self {
             kind,
             rate,
@@ -252,7 +258,7 @@ impl<const N: usize> FilterBank<N> {
     }
 }
 
-impl<const N: usize> Stage for FilterBank<N> {
+impl<const N: usize, const L: usize> Stage for FilterBank<N, L> {
     fn kind(&self) -> &'static str {
         self.kind
     }
@@ -267,16 +273,21 @@ impl<const N: usize> Stage for FilterBank<N> {
         let (sections, state) = (&self.cascade.sections, &mut self.state);
         // The values by copy: a local array aliases nothing, so the loops
         // keep them in registers across the sections.
-        let input = *x;
-        *x = self.wide.run(move || {
+        let mut input = [0.0; L];
+        input[..N].copy_from_slice(x);
+        let output = self.wide.run(move || {
             let mut v = input;
             run_sections(sections, state, &mut v);
             v
         });
+        x.copy_from_slice(&output[..N]);
     }
 
     fn prime(&mut self, values: &mut [f64]) {
-        let x = Self::channels(values);
+        let given = Self::channels(values);
+        let mut lanes = [0.0; L];
+        lanes[..N].copy_from_slice(given);
+        let x = &mut lanes;
         for (section, st) in self.cascade.sections.iter().zip(&mut self.state) {
             let ([_, b1, b2], [a1, a2]) = (section.b, section.a);
             let gain = section.dc_gain();
@@ -290,6 +301,7 @@ impl<const N: usize> Stage for FilterBank<N> {
                 *v = y;
             }
         }
+        given.copy_from_slice(&lanes[..N]);
     }
 
     fn reset(&mut self) {
@@ -302,8 +314,9 @@ impl<const N: usize> Stage for FilterBank<N> {
 }
 
 /// `cascade` at rest on `channels` channels (0 … [`MAX_CHANNELS`]), run at
-/// `rate`: a [`FilterBank`] of exactly that many lanes, so that its loops
-/// keep a length known to the compiler.
+/// `rate`: a [`FilterBank`] of exactly that many channels, so that its
+/// loops keep a length known to the compiler, in lanes rounded up to a
+/// multiple of four (one AVX register holds four).
 ///
 /// # Panics
 /// For a count above [`MAX_CHANNELS`] (a set never has one).
@@ -314,15 +327,17 @@ pub fn filter_bank(
     channels: usize,
 ) -> Box<dyn Stage> {
     macro_rules! sized {
-        ($($n:literal)*) => {
+        ($(($n:literal, $lanes:literal))*) => {
             match channels {
-                $($n => Box::new(FilterBank::<$n>::new(kind, rate, cascade)),)*
+                $($n => Box::new(FilterBank::<$n, $lanes>::new(kind, rate, cascade)),)*
                 n => panic!("a filter bank of {n} channels (at most {MAX_CHANNELS})"),
             }
         };
     }
     const _: () = assert!(MAX_CHANNELS == 16, "list every count up to MAX_CHANNELS");
-    sized!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+    sized!((0, 0)(1, 4)(2, 4)(3, 4)(4, 4)(5, 8)(6, 8)(7, 8)(8, 8)(
+        9, 12
+    )(10, 12)(11, 12)(12, 12)(13, 16)(14, 16)(15, 16)(16, 16))
 }
 
 /// The anti-alias low-pass of `config` on `grid` for `channels` channels,
@@ -536,5 +551,23 @@ mod tests {
         res.process(&mut v);
         let b0 = res.cascade().sections()[0].numerator()[0];
         assert!((v[0] - 2.0 * b0).abs() < 1e-12 && (v[2] - 0.5 * b0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_lanes_above_the_channels_change_nothing() {
+        let lp = butterworth_lowpass(12, 11_520.0, FS);
+        let mut exact = FilterBank::<6>::new("lp", Rate::Step, lp.clone());
+        let mut padded = FilterBank::<6, 8>::new("lp", Rate::Step, lp);
+        for k in 0..2_000 {
+            let x: Vec<f64> = (0..6).map(|c| ((k * (c + 3)) % 17) as f64 - 8.0).collect();
+            let (mut a, mut b) = (x.clone(), x);
+            if k == 0 {
+                exact.prime(&mut a);
+                padded.prime(&mut b);
+            }
+            exact.process(&mut a);
+            padded.process(&mut b);
+            assert_eq!(a, b, "step {k}");
+        }
     }
 }
