@@ -152,26 +152,93 @@ impl<const N: usize> SectionState<N> {
 /// One cascade run on the `N` channels of a set ([`Stage`]), with the
 /// channels' state in structure-of-arrays form: each section, its
 /// coefficients held in registers, updates all `N` channels in one loop
-/// of a length known to the compiler, which vectorises it (two channels
-/// per SSE2 instruction) with no remainder or aliasing checks; the
+/// of a length known to the compiler, which vectorises it with no
+/// remainder or aliasing checks (two channels per SSE2 instruction, four
+/// per AVX instruction on a processor that has AVX2, see [`Wide`]); the
 /// channels' recursions are independent, so they overlap in the pipeline.
+/// The state has `L` ≥ `N` lanes: the lanes above `N` are fed zeros and
+/// stay at rest, so that [`filter_bank`] can round a set's channels up to
+/// whole AVX registers (four lanes) instead of leaving a remainder the
+/// compiler shuffles.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FilterBank<const N: usize> {
+pub struct FilterBank<const N: usize, const L: usize = N> {
     kind: &'static str,
     rate: Rate,
     cascade: Cascade,
     /// Section k's state at `state[k]`.
-    state: Vec<SectionState<N>>,
+    state: Vec<SectionState<L>>,
+    wide: Wide,
 }
 
-impl<const N: usize> FilterBank<N> {
-    /// `cascade` at rest on `N` channels, run at `rate`; `kind` names it.
+/// The processor's AVX2 (x86-64-v3), when it has it, found once: the
+/// sections' loops then run compiled for it, four channels per
+/// instruction and with three-operand forms that save the register
+/// copies of SSE2. The arithmetic is the same (separate multiplies and
+/// adds, never fused: Rust does not contract them), so the samples are
+/// bit for bit those of the SSE2 loop.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Wide(#[cfg(target_arch = "x86_64")] Option<pulp::x86::V3>);
+
+impl Wide {
+    pub(super) fn detect() -> Self {
+        Wide(
+            #[cfg(target_arch = "x86_64")]
+            pulp::x86::V3::try_new(),
+        )
+    }
+
+    /// `f()`, compiled for the widest unit found (`f` is inlined into
+    /// the function that has the target features).
+    #[inline(always)]
+    pub(super) fn run<R>(self, f: impl FnOnce() -> R) -> R {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v3) = self.0 {
+            return v3.vectorize(f);
+        }
+        f()
+    }
+}
+
+/// A property of the processor, not of the filter.
+impl PartialEq for Wide {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// Every section of `sections` (state `state`) on the `N` values `x`, in
+/// place: the body of [`FilterBank::process`].
+#[inline(always)]
+fn run_sections<const N: usize>(
+    sections: &[Biquad],
+    state: &mut [SectionState<N>],
+    x: &mut [f64; N],
+) {
+    for (section, st) in sections.iter().zip(state) {
+        let ([b0, b1, b2], [a1, a2]) = (section.b, section.a);
+        let channels = x.iter_mut().zip(&mut st.s0.0).zip(&mut st.s1.0);
+        for ((v, s0), s1) in channels {
+            // Transposed direct form II.
+            let input = *v;
+            let y = b0 * input + *s0;
+            *s0 = b1 * input - a1 * y + *s1;
+            *s1 = b2 * input - a2 * y;
+            *v = y;
+        }
+    }
+}
+
+impl<const N: usize, const L: usize> FilterBank<N, L> {
+    /// `cascade` at rest on `N` channels (in `L` lanes), run at `rate`;
+    /// `kind` names it.
     pub fn new(kind: &'static str, rate: Rate, cascade: Cascade) -> Self {
+        const { assert!(N <= L, "a filter bank has at least a lane per channel") };
         Self {
             kind,
             rate,
             state: vec![SectionState::REST; cascade.sections().len()],
             cascade,
+            wide: Wide::detect(),
         }
     }
 
@@ -191,7 +258,7 @@ impl<const N: usize> FilterBank<N> {
     }
 }
 
-impl<const N: usize> Stage for FilterBank<N> {
+impl<const N: usize, const L: usize> Stage for FilterBank<N, L> {
     fn kind(&self) -> &'static str {
         self.kind
     }
@@ -203,22 +270,24 @@ impl<const N: usize> Stage for FilterBank<N> {
     #[inline]
     fn process(&mut self, values: &mut [f64]) {
         let x = Self::channels(values);
-        for (section, st) in self.cascade.sections.iter().zip(&mut self.state) {
-            let ([b0, b1, b2], [a1, a2]) = (section.b, section.a);
-            let channels = x.iter_mut().zip(&mut st.s0.0).zip(&mut st.s1.0);
-            for ((v, s0), s1) in channels {
-                // Transposed direct form II.
-                let input = *v;
-                let y = b0 * input + *s0;
-                *s0 = b1 * input - a1 * y + *s1;
-                *s1 = b2 * input - a2 * y;
-                *v = y;
-            }
-        }
+        let (sections, state) = (&self.cascade.sections, &mut self.state);
+        // The values by copy: a local array aliases nothing, so the loops
+        // keep them in registers across the sections.
+        let mut input = [0.0; L];
+        input[..N].copy_from_slice(x);
+        let output = self.wide.run(move || {
+            let mut v = input;
+            run_sections(sections, state, &mut v);
+            v
+        });
+        x.copy_from_slice(&output[..N]);
     }
 
     fn prime(&mut self, values: &mut [f64]) {
-        let x = Self::channels(values);
+        let given = Self::channels(values);
+        let mut lanes = [0.0; L];
+        lanes[..N].copy_from_slice(given);
+        let x = &mut lanes;
         for (section, st) in self.cascade.sections.iter().zip(&mut self.state) {
             let ([_, b1, b2], [a1, a2]) = (section.b, section.a);
             let gain = section.dc_gain();
@@ -232,6 +301,7 @@ impl<const N: usize> Stage for FilterBank<N> {
                 *v = y;
             }
         }
+        given.copy_from_slice(&lanes[..N]);
     }
 
     fn reset(&mut self) {
@@ -244,8 +314,9 @@ impl<const N: usize> Stage for FilterBank<N> {
 }
 
 /// `cascade` at rest on `channels` channels (0 … [`MAX_CHANNELS`]), run at
-/// `rate`: a [`FilterBank`] of exactly that many lanes, so that its loops
-/// keep a length known to the compiler.
+/// `rate`: a [`FilterBank`] of exactly that many channels, so that its
+/// loops keep a length known to the compiler, in lanes rounded up to a
+/// multiple of four (one AVX register holds four).
 ///
 /// # Panics
 /// For a count above [`MAX_CHANNELS`] (a set never has one).
@@ -256,15 +327,17 @@ pub fn filter_bank(
     channels: usize,
 ) -> Box<dyn Stage> {
     macro_rules! sized {
-        ($($n:literal)*) => {
+        ($(($n:literal, $lanes:literal))*) => {
             match channels {
-                $($n => Box::new(FilterBank::<$n>::new(kind, rate, cascade)),)*
+                $($n => Box::new(FilterBank::<$n, $lanes>::new(kind, rate, cascade)),)*
                 n => panic!("a filter bank of {n} channels (at most {MAX_CHANNELS})"),
             }
         };
     }
     const _: () = assert!(MAX_CHANNELS == 16, "list every count up to MAX_CHANNELS");
-    sized!(0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+    sized!((0, 0)(1, 4)(2, 4)(3, 4)(4, 4)(5, 8)(6, 8)(7, 8)(8, 8)(
+        9, 12
+    )(10, 12)(11, 12)(12, 12)(13, 16)(14, 16)(15, 16)(16, 16))
 }
 
 /// The anti-alias low-pass of `config` on `grid` for `channels` channels,
@@ -478,5 +551,23 @@ mod tests {
         res.process(&mut v);
         let b0 = res.cascade().sections()[0].numerator()[0];
         assert!((v[0] - 2.0 * b0).abs() < 1e-12 && (v[2] - 0.5 * b0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_lanes_above_the_channels_change_nothing() {
+        let lp = butterworth_lowpass(12, 11_520.0, FS);
+        let mut exact = FilterBank::<6>::new("lp", Rate::Step, lp.clone());
+        let mut padded = FilterBank::<6, 8>::new("lp", Rate::Step, lp);
+        for k in 0..2_000 {
+            let x: Vec<f64> = (0..6).map(|c| ((k * (c + 3)) % 17) as f64 - 8.0).collect();
+            let (mut a, mut b) = (x.clone(), x);
+            if k == 0 {
+                exact.prime(&mut a);
+                padded.prime(&mut b);
+            }
+            exact.process(&mut a);
+            padded.process(&mut b);
+            assert_eq!(a, b, "step {k}");
+        }
     }
 }

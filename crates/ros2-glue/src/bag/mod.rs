@@ -7,7 +7,10 @@
 //!
 //! - every message is ROS 2 CDR: the encapsulation header `00 01 00 00`
 //!   (CDR, little endian), then the payload serialized by `cdr-encoding`
-//!   from any [`serde::Serialize`] struct laid out as its `.msg`;
+//!   from any [`serde::Serialize`] struct laid out as its `.msg`
+//!   ([`BagWriter::write`]), or written field by field with [`CdrWriter`]
+//!   (the same bytes; a large `float64[]` in one copy) and handed over
+//!   whole ([`BagWriter::write_cdr`]);
 //! - every type has a `ros2msg` schema: its definition, then each
 //!   dependency under `MSG: pkg/Type` ([`ros2msg_schema`]);
 //! - every channel carries the QoS the publisher offered
@@ -55,8 +58,11 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+mod cdr_writer;
 mod qos;
 mod schema;
+
+pub use cdr_writer::{CdrLengthError, CdrWriter};
 
 pub use qos::{Durability, OfferedQos, Reliability};
 pub use schema::{
@@ -121,6 +127,9 @@ pub enum BagError {
     /// A message could not be serialized as CDR.
     #[error("CDR serialization: {0}")]
     Cdr(#[from] cdr_encoding::Error),
+    /// A message written by hand ([`CdrWriter`]) had a field too long.
+    #[error("CDR: {0}")]
+    CdrLength(#[from] CdrLengthError),
     /// A [`TopicId`] that this writer did not hand out.
     #[error("topic #{0} was not added to this bag")]
     UnknownTopic(usize),
