@@ -1,7 +1,7 @@
 //! The full diagnosis procedure at a varying speed (Randall & Antoni,
 //! MSSP 25 (2011) 485–520, §2.2 and §5): what is locked to each shaft is
 //! removed in that shaft's angle domain (its time-synchronous average,
-//! taken out of every revolution, [`AngularSignal::without_synchronous_average`]),
+//! taken out of every revolution, [`crate::order::AngularSignal::without_synchronous_average`]),
 //! the rest is read back at the original instants (the casing's modes are
 //! fixed in hertz, not in orders), cepstrally pre-whitened, the kurtogram
 //! chooses the band, and that band's squared envelope is order-tracked

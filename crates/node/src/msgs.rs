@@ -4,7 +4,7 @@
 //!
 //! RustDDS serializes these with CDR, so a struct lists the .msg fields in
 //! order with the matching primitive (float64 → f64, uint32 → u32, uint64 →
-//! u64, bool → bool, byte/uint8 → u8, string → String, T[] → Vec<T>, a
+//! u64, bool → bool, byte/uint8 → u8, string → String, T[] → `Vec<T>`, a
 //! nested message → a nested struct); alignment is the serializer's job.
 //! Discovery matches on the type name only, so a drifted layout would go
 //! unnoticed on the wire: the test at the bottom compares `msg/*.msg` with

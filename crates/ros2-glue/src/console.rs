@@ -53,7 +53,7 @@ pub fn print(args: fmt::Arguments<'_>) -> Result<(), StdoutError> {
     Ok(())
 }
 
-/// [`print`], ending the process at once, quietly, when the reader closed
+/// [`print!`], ending the process at once, quietly, when the reader closed
 /// stdout. For programs with nothing left to flush or shut down at that
 /// point (a tool printing its results); a running node stops instead.
 pub fn print_or_exit(args: fmt::Arguments<'_>) -> Result<(), StdoutError> {

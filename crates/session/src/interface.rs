@@ -2,7 +2,7 @@
 //! dependency: the node wraps them for ros2-client, the recorder
 //! (`rotor-rig record`) serializes them to CDR into a rosbag2 bag. A struct
 //! lists its .msg fields in order with the matching primitive (float64 →
-//! f64, uint32 → u32, string → String, T[] → Vec<T>, a nested message → a
+//! f64, uint32 → u32, string → String, T[] → `Vec<T>`, a nested message → a
 //! nested struct), which is what CDR needs.
 //!
 //! - [`SampleBlock`] `rotor_rig_msgs/msg/SampleBlock` (`msg/msg/SampleBlock.msg`);
@@ -411,7 +411,7 @@ impl Topic {
     /// The topic table: every topic the node publishes or subscribes and
     /// `rotor-rig record` writes (its [`TopicRole::Session`] rows), in this
     /// order: one row per sensor set of [`SensorSet::ALL`] (its name, its
-    /// blocks as `SampleBlock`s, sensor-data QoS), then [`Self::OTHERS`].
+    /// blocks as `SampleBlock`s, sensor-data QoS), then `OTHERS`.
     /// The node's endpoints, the recorder's bag topics and the docs' table
     /// derive from it.
     pub const ALL: [Topic; SensorSet::ALL.len() + Self::OTHERS.len()] = {

@@ -74,7 +74,7 @@ impl NodeConfig {
     pub const MAX_REAL_TIME_FACTOR: f64 = 1000.0;
 
     /// The bounds that keep every setting servable: a tick of at most 1 s,
-    /// at most 1000× real time, … (in the order of [`Self::bounded_values`]).
+    /// at most 1000× real time, … (in the order of `bounded_values`).
     pub const BOUNDS: [NodeBound; 4] = [
         NodeBound {
             field: "real_time_factor",

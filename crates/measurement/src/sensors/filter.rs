@@ -154,7 +154,7 @@ impl<const N: usize> SectionState<N> {
 /// coefficients held in registers, updates all `N` channels in one loop
 /// of a length known to the compiler, which vectorises it with no
 /// remainder or aliasing checks (two channels per SSE2 instruction, four
-/// per AVX instruction on a processor that has AVX2, see [`Wide`]); the
+/// per AVX instruction on a processor that has AVX2, see `Wide`); the
 /// channels' recursions are independent, so they overlap in the pipeline.
 /// The state has `L` ≥ `N` lanes: the lanes above `N` are fed zeros and
 /// stay at rest, so that [`filter_bank`] can round a set's channels up to

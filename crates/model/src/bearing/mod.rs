@@ -555,14 +555,14 @@ impl InterShaftBearing {
         0
     }
 
-    /// Fb = Kb·Σ [δk]₊ⁿ (cos γk, sin γk), the force on the HP rotor.
+    /// Fb = Kb·Σ \[δk\]₊ⁿ (cos γk, sin γk), the force on the HP rotor.
     #[inline]
     pub fn force(&self, dx: f64, dy: f64, lp_angle: f64, hp_angle: f64) -> BearingForce {
         self.force_at(dx, dy, &self.cage_phase(lp_angle, hp_angle))
     }
 
     /// [`Self::force`] at a known cage phase. The sum runs in the cage
-    /// frame, Σ [δk]₊ⁿ (cos αk, sin αk), and is turned by θc once.
+    /// frame, Σ \[δk\]₊ⁿ (cos αk, sin αk), and is turned by θc once.
     #[inline]
     pub fn force_at(&self, dx: f64, dy: f64, phase: &CagePhase) -> BearingForce {
         self.force_near(dx, dy, phase, usize::MAX).0
@@ -624,7 +624,7 @@ impl InterShaftBearing {
         (([fu, fv], loaded), first)
     }
 
-    /// Elastic energy stored in the rollers, Kb/(n+1)·Σ [δk]₊ⁿ⁺¹ (J): the
+    /// Elastic energy stored in the rollers, Kb/(n+1)·Σ \[δk\]₊ⁿ⁺¹ (J): the
     /// potential of [`Self::force`] at fixed angles.
     pub fn potential_energy(&self, dx: f64, dy: f64, lp_angle: f64, hp_angle: f64) -> f64 {
         let mut e = 0.0;

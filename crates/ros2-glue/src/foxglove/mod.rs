@@ -11,7 +11,7 @@
 //! - clients may publish on the topics the owner accepts (its command
 //!   topics): their messages wait, bounded, for the owner's next
 //!   [`Bridge::take_client_messages`], which hands them to the same inboxes
-//!   as a DDS peer's ([`crate::inbox::Inbox::push_cdr`]);
+//!   as a DDS peer's ([`crate::inbox::ForeignInbox::push_cdr`]);
 //! - parameters are read and set through the protocol's parameter
 //!   capability, backed by the node's own store and owner
 //!   ([`crate::parameters::RemoteParameters`]: the same checks as a
