@@ -1,20 +1,24 @@
 #!/usr/bin/env python3
-"""The rig's speed, as users run it, against the numba reference, pair by pair.
+"""The rig's speed, as users run it, against the numba reference, run by run.
 
-    python3 benches/compare.py            # from anywhere; 5 min quiet, 10 loaded
+    python3 benches/compare.py            # from anywhere; 9 min quiet, 15 loaded
     python3 benches/compare.py --quick    # a smoke test, 1.5 min quiet
 
 The machine this runs on is usually shared and its speed drifts by up to 2x
 within minutes, and one binary's speed depends on where the loader puts its
 stack. So no figure is taken alone: every figure is measured as several
-processes, and each process is paired with a run of the numba reference (an
+processes, and each process runs between two runs of the numba reference (an
 independent implementation of the same equations, `numba_ref.py`, which
-prints its own real-time factor), the two run back to back on the same core.
-What is reported is the ratio within each pair: its median, min, max and
-max/min. The processes of one figure differ in the size of their environment
-(a dummy variable `ROTOR_RIG_BENCH_PAD` of 0 to 4 kB, which moves the initial
-stack) and every second one runs with ASLR off (`setarch -R`), so a figure
-that only holds for one stack placement shows as a wide max/min.
+prints its own real-time factor), all on the same core: one chain numba,
+rig, numba, rig, ..., numba. A process's ratio is its figure over the
+geometric mean of the numba runs just before and just after it, so a drift
+that is steady over the few seconds of the three cancels; each measurement
+lasts about as long as a numba run (2-3 s) for the same reason. What is
+reported is those ratios' median, min, max and max/min. The processes of
+one figure differ in the size of their environment (a dummy variable
+`ROTOR_RIG_BENCH_PAD` of 0 to 4 kB, which moves the initial stack) and every
+second one runs with ASLR off (`setarch -R`), so a figure that only holds
+for one stack placement shows as a wide max/min.
 
 The figures (single-core ones under `taskset -c 0`, the sweep on `0,1`):
 
@@ -25,7 +29,8 @@ The figures (single-core ones under `taskset -c 0`, the sweep on `0,1`):
 - the library with the preset's realistic sensors, blocks assembled and
   dropped: the `BENCH acquisition` line of `rotor_rig_node --bench-library S`;
 - `rotor-rig record --scenario fault_onset` (6 s simulated into an MCAP bag),
-  simulated over the process's wall seconds;
+  four processes back to back per measurement, simulated over their wall
+  seconds;
 - the node running free, nobody subscribed: the `FINAL` line of
   `rotor_rig_node --sim-duration-s S --ros-args -p real_time_factor:=0.0
   -p preset:=P`, inside `unshare -n` with only the loopback up (no DDS
@@ -49,10 +54,10 @@ Build: `cargo build --release -p rotor-rig -p rotor_rig` and `cargo build
 --release -p rotor-model --example step_loop`, unless `--skip-build` (then
 the binaries the last build left are timed, unchecked). `--release-dir DIR`
 times another build's binaries. `--baseline-dir DIR` measures before and after
-in one run: each pair becomes a triple (this build, the baseline build's
-binaries in DIR, numba), its order rotating through all six, and the table
-gets the baseline's ratios and the per-triple speed-up (this build's figure
-over the baseline's, a sweep's wall time the other way round).
+in one run: both builds run between the same two numba runs, their order
+alternating, and the table gets the baseline's ratios and the per-run
+speed-up (this build's figure over the baseline's, a sweep's wall time the
+other way round).
 """
 import argparse
 import json
@@ -158,8 +163,11 @@ class Figures:
         self.quick = quick
         self.tmp = tmp
         self.step_loop = os.path.join(release, "examples", "step_loop")
-        self.steps = 200_000 if quick else 1_000_000  # 3.9 s / 19.5 s simulated
-        self.seconds = 4.0 if quick else 20.0  # simulated s of the library and node runs
+        # Each measurement lasts about as long as a numba run (2-3 s), so
+        # that both see the same stretch of the machine's drift.
+        self.steps = 200_000 if quick else 3_000_000  # 3.9 s / 58.6 s simulated
+        self.seconds = 4.0 if quick else 40.0  # simulated s of the library and node runs
+        self.records = 1 if quick else 4  # record processes per measurement (6 s each)
         self.rig = os.path.join(release, "rotor-rig")
         self.node = os.path.join(release, "rotor_rig_node")
         self.bags = 0
@@ -182,12 +190,17 @@ class Figures:
         return measure
 
     def record(self, pad, aslr_off):
-        self.bags += 1
-        bag = os.path.join(self.tmp, f"bag{self.bags}")
-        cmd = ONE_CORE + [self.rig, "record", "--scenario", "fault_onset", "--out", bag]
-        out, wall = run(cmd, pad, aslr_off, 900)
-        shutil.rmtree(bag, ignore_errors=True)
-        return factor(r"([\d.]+) s simulated", out, "record") / wall
+        """`records` processes back to back: simulated s over their wall s."""
+        simulated = wall = 0.0
+        for _ in range(self.records):
+            self.bags += 1
+            bag = os.path.join(self.tmp, f"bag{self.bags}")
+            cmd = ONE_CORE + [self.rig, "record", "--scenario", "fault_onset", "--out", bag]
+            out, seconds = run(cmd, pad, aslr_off, 900)
+            shutil.rmtree(bag, ignore_errors=True)
+            simulated += factor(r"([\d.]+) s simulated", out, "record")
+            wall += seconds
+        return simulated / wall
 
     def node_final(self, preset):
         def measure(pad, aslr_off):
@@ -215,42 +228,31 @@ def numba_reference(python, script):
     return measure
 
 
-def pairs(name, measure, reference, count):
-    """`count` pairs (figure, numba factor), the order within a pair alternating."""
+def bracketed(name, measures, reference, count):
+    """`count` measurements of each of `measures` (this build, and the baseline
+    build with --baseline-dir), each between two numba runs.
+
+    The runs form one chain, N0 M1 N1 M2 N2 ... Mn Nn: every measurement has a
+    numba run just before and just after it, and its ratio is taken against
+    the geometric mean of those two, so a machine that drifts during the
+    figure (up to 2x within minutes here) cancels to first order instead of
+    landing on one side of the pair. With two builds, both run between the
+    same two numba runs, their order alternating, and with the same
+    placement, so a placement that favours one binary shows as the spread of
+    the speed-up. Returns (values, numba geometric mean) per measurement."""
     results = []
+    before = reference(0, False)
     for i in range(count):
         pad, aslr_off = placement(i, count)
-        log(f"{name}: pair {i + 1}/{count}, environment +{pad} B, "
+        log(f"{name}: {i + 1}/{count}, environment +{pad} B, "
             f"ASLR {'off' if aslr_off else 'on'}")
-        if i % 2 == 0:
-            value, ref = measure(pad, aslr_off), reference(0, False)
-        else:
-            ref, value = reference(0, False), measure(pad, aslr_off)
-        results.append((value, ref))
-    return results
-
-
-# The six orders of a triple (0: this build, 1: the baseline, 2: numba), so
-# that no member always runs first or always follows the same one.
-TRIPLE_ORDERS = [(0, 1, 2), (2, 1, 0), (1, 2, 0), (0, 2, 1), (1, 0, 2), (2, 0, 1)]
-
-
-def triples(name, measure, baseline, reference, count):
-    """`count` triples (figure, baseline figure, numba factor), the order rotating.
-
-    Both builds run with the same placement within a triple, so a placement
-    that favours one binary shows as the spread of the speed-up."""
-    results = []
-    for i in range(count):
-        pad, aslr_off = placement(i, count)
-        log(f"{name}: triple {i + 1}/{count}, environment +{pad} B, "
-            f"ASLR {'off' if aslr_off else 'on'}")
-        got = [None, None, None]
-        runs = [lambda: measure(pad, aslr_off), lambda: baseline(pad, aslr_off),
-                lambda: reference(0, False)]
-        for member in TRIPLE_ORDERS[i % len(TRIPLE_ORDERS)]:
-            got[member] = runs[member]()
-        results.append(tuple(got))
+        order = range(len(measures)) if i % 2 == 0 else reversed(range(len(measures)))
+        values = [None] * len(measures)
+        for member in order:
+            values[member] = measures[member](pad, aslr_off)
+        after = reference(0, False)
+        results.append((tuple(values), (before * after) ** 0.5))
+        before = after
     return results
 
 
@@ -270,9 +272,10 @@ def numpy_baseline(python, preset, quick):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true",
-                    help="2 pairs per figure (1 for the sweep), shorter runs: a smoke test")
-    ap.add_argument("--pairs", type=int, help="pairs per figure (default 8, --quick 2)")
-    ap.add_argument("--sweep-pairs", type=int, help="pairs of the sweep (default 4, --quick 1)")
+                    help="2 runs per figure (1 for the sweep), shorter runs: a smoke test")
+    ap.add_argument("--pairs", type=int, help="runs per figure, each between two numba "
+                    "runs (default 8, --quick 2)")
+    ap.add_argument("--sweep-pairs", type=int, help="runs of the sweep (default 4, --quick 1)")
     ap.add_argument("--numba-ref", default=DEFAULT_NUMBA_REF,
                     help=f"the numba reference script (default {DEFAULT_NUMBA_REF})")
     ap.add_argument("--python", help="an interpreter with numba, numpy and scipy "
@@ -282,7 +285,7 @@ def main():
                     "(its rotor-rig, rotor_rig_node, examples/step_loop; e.g. an older "
                     "release's target/release); implies --skip-build")
     ap.add_argument("--baseline-dir", help="also time another build's binaries in the same "
-                    "run (before/after), triple by triple with this build and numba")
+                    "run (before/after), both between the same two numba runs")
     ap.add_argument("--only", help="measure only the figures whose name contains this")
     ap.add_argument("--markdown", action="store_true", help="print the table as Markdown too")
     args = ap.parse_args()
@@ -324,14 +327,13 @@ def main():
                 continue
             is_sweep = name.startswith("sweep")
             try:
-                if b is None:
-                    results[name] = pairs(name, figure_of(f), reference, n)
-                else:
-                    got3 = triples(name, figure_of(f), figure_of(b), reference, n)
-                    results[name] = [(v, r) for v, _, r in got3]
+                measures = [figure_of(f)] + ([figure_of(b)] if b else [])
+                got = bracketed(name, measures, reference, n)
+                results[name] = [(v[0], r) for v, r in got]
+                if b:
                     compared[name] = (
-                        [w * r if is_sweep else w / r for _, w, r in got3],
-                        [w / v if is_sweep else v / w for v, w, _ in got3])
+                        [v[1] * r if is_sweep else v[1] / r for v, r in got],
+                        [v[1] / v[0] if is_sweep else v[0] / v[1] for v, _ in got])
             except (RuntimeError, subprocess.TimeoutExpired, OSError) as e:
                 failed = True
                 log(f"{name} failed: {e}")
@@ -372,13 +374,14 @@ def main():
 
     binaries = f" binaries of {args.release_dir}," if args.release_dir else ""
     if args.baseline_dir:
-        binaries += (f" against the baseline binaries of {args.baseline_dir} (triples: this "
-                     "build, baseline, numba; speed-up = this build's figure / the baseline's,"
-                     " the sweep's wall time inverted),")
+        binaries += (f" against the baseline binaries of {args.baseline_dir} (both between "
+                     "the same two numba runs; speed-up = this build's figure / the "
+                     "baseline's, the sweep's wall time inverted),")
     print(f"\nbenches/compare.py{' --quick' if args.quick else ''}, started {started},{binaries} "
-          f"{count} pairs per figure ({sweep_count} for the sweep), environment padded "
-          f"0-{MAX_PAD} B, ASLR off in every second pair; ratio = figure / numba factor "
-          "of the same pair (sweep: wall s x numba factor). Targets reported, not enforced.")
+          f"{count} runs per figure ({sweep_count} for the sweep), environment padded "
+          f"0-{MAX_PAD} B, ASLR off in every second pair; ratio = figure / the geometric "
+          "mean of the numba runs just before and after it (sweep: wall s x that mean). "
+          "Targets reported, not enforced.")
     headers = ("figure", "rig (median, min-max)", "numba", "ratio median", "ratio min-max",
                "max/min", "target")
     if args.baseline_dir:
