@@ -9,7 +9,8 @@
 Starts N `rotor_rig_node` processes, each in its own namespace
 (`-r __ns:=/rigK`), on one domain, all within the same second, and one rclpy
 subscriber process (the venv's rmw, Fast DDS) to every /rigK/state and
-/rigK/acceleration. Everything runs inside ONE private network namespace
+/rigK/acceleration (on rclpy's EventsExecutor, the blocks taken raw and
+only their header read: `--executor single` for the SingleThreadedExecutor). Everything runs inside ONE private network namespace
 (`unshare -n`, only the loopback up: no discovery traffic leaves the
 machine; needs root). After --seconds of wall time it prints, per rig: its
 DDS participant id (from the SPDP port it holds, `ss`), seen or not (a state
@@ -96,10 +97,48 @@ def socket_drops(owners):
     return drops
 
 
+def block_head(raw):
+    """(stamp ns, sample rate Hz, samples per channel) of a SampleBlock from its
+    CDR bytes: the header and the fields before `data`, without turning the
+    samples into Python objects. CDR aligns each primitive to its size,
+    counted from the end of the 4-byte encapsulation header."""
+    little = raw[1] & 1  # encapsulation 0x0001: CDR little-endian
+    end = "<" if little else ">"
+    pos = 4
+
+    def take(fmt, size):
+        nonlocal pos
+        pos += (-(pos - 4)) % size
+        value = struct.unpack_from(end + fmt, raw, pos)[0]
+        pos += size
+        return value
+
+    def skip_string():
+        nonlocal pos
+        length = take("I", 4)  # with its terminating NUL
+        pos += length
+
+    sec, nanosec = take("i", 4), take("I", 4)
+    skip_string()  # header.frame_id
+    rate_hz = take("d", 8)
+    for _ in range(take("I", 4)):  # channel_names
+        skip_string()
+    skip_string()  # unit
+    samples = take("I", 4)
+    return sec * 10**9 + nanosec, rate_hz, samples
+
+
 def listen(args):
-    """The subscriber process: tallies per rig, as JSON on stdout at the end."""
+    """The subscriber process: tallies per rig, as JSON on stdout at the end.
+
+    It takes the acceleration blocks as raw CDR and reads only their
+    header (`block_head`), and runs on rclpy's EventsExecutor (a C++ event
+    queue) unless `--executor single`: the default SingleThreadedExecutor
+    rebuilds its wait set of all 2N subscriptions in Python for every
+    message, so with many rigs the subscriber, not the rigs, was the limit."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
+    from rclpy.experimental import EventsExecutor
     from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
     from rotor_rig_msgs.msg import RigState, SampleBlock
 
@@ -125,10 +164,10 @@ def listen(args):
             fit(t["state_fit"], m.sim_time_s, now)
             t["overruns"] = m.overruns
 
-    def block(k, m):
-        stamp = m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
-        period = 1e9 * m.samples_per_channel / m.sample_rate_hz
+    def block(k, raw):
         now = time.monotonic()
+        stamp, rate_hz, samples = block_head(raw)
+        period = 1e9 * samples / rate_hz
         with lock:
             t = tally[k]
             t["blocks"] += 1
@@ -145,8 +184,8 @@ def listen(args):
     for k in range(args.rigs):
         node.create_subscription(RigState, f"/rig{k}/state", lambda m, k=k: state(k, m), reliable)
         node.create_subscription(SampleBlock, f"/rig{k}/acceleration", lambda m, k=k: block(k, m),
-                                 qos_profile_sensor_data)
-    executor = SingleThreadedExecutor()
+                                 qos_profile_sensor_data, raw=True)
+    executor = EventsExecutor() if args.executor == "events" else SingleThreadedExecutor()
     executor.add_node(node)
     print("LISTENING", flush=True)
     end = time.monotonic() + args.seconds
@@ -178,7 +217,7 @@ def start_rigs(args):
 
 def start_listener(args, seconds):
     cmd = [sys.executable, os.path.abspath(__file__), "--inside", "--listen", "--rigs", str(args.rigs),
-           "--seconds", str(seconds)]
+           "--seconds", str(seconds), "--executor", args.executor]
     err = open(os.path.join(args.logs, "subscriber.log"), "w") if args.logs else None
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True)
     if p.stdout.readline().strip() != "LISTENING":
@@ -334,6 +373,8 @@ def main():
                     help="then start a fresh subscriber for this many s (which side forgot?)")
     ap.add_argument("--own-clock", action="store_true",
                     help="each rig publishes its /clock as /rigK/clock (-r /clock:=/rigK/clock)")
+    ap.add_argument("--executor", choices=["events", "single"], default="events",
+                    help="the subscriber's rclpy executor (default events: EventsExecutor)")
     ap.add_argument("--logs", help="a folder for each rig's output and the subscriber's stderr")
     ap.add_argument("--capture", help="a pcap file of the loopback traffic (diagnosis aid)")
     args = ap.parse_args()
