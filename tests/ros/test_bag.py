@@ -163,7 +163,7 @@ def _wait_exit(proc: subprocess.Popen, timeout: float) -> str:
 
 def test_live_recording_matches_the_offline_bag(ros, tmp_path, offline_bag):
     # The recorder first; the node waits until it is subscribed to every
-    # data topic (each sensor set's, state, /clock), then runs the scenario
+    # data topic (each sensor set's, state, truth, /clock), then runs the scenario
     # at 2x (sim time base, /clock on) and stops at its end.
     live = tmp_path / "live"
     topics = [arg for t in TYPES for arg in ("--topic", t)]
@@ -174,6 +174,9 @@ def test_live_recording_matches_the_offline_bag(ros, tmp_path, offline_bag):
         rig = ros.start_rig("-p", f"scenario:={SCENARIO}", "-p", "real_time_factor:=2.0",
                             node_args=("--sim-duration-s", str(DURATION_S), "--wait-for-subscribers", "60"))
         assert rig.finish(timeout=120) == 0, "\n".join(rig.output())
+        # It waited for the recorder on every data topic, truth included.
+        assert any("every data topic has a subscriber" in line for line in rig.output()), \
+            "\n".join(rig.output())
         time.sleep(2.0)  # let the last reliable messages arrive
     finally:
         rec.send_signal(signal.SIGINT)

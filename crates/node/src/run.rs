@@ -296,14 +296,19 @@ async fn wait_for_subscribers(node: &Node, pubs: &Publishers, log: &Logger, limi
     let started = Instant::now();
     loop {
         let counts = pubs.data_subscribers(node);
-        if counts.iter().all(|&n| n > 0) {
+        if counts.iter().all(|&(_, n)| n > 0) {
             log.info("--wait-for-subscribers: every data topic has a subscriber");
             return;
         }
         if started.elapsed() >= limit {
+            let missing: Vec<&str> = (counts.iter())
+                .filter(|&&(_, n)| n == 0)
+                .map(|&(name, _)| name)
+                .collect();
             log.warn(&format!(
-                "--wait-for-subscribers: gave up after {} s (subscribers {counts:?})",
-                limit.as_secs_f64()
+                "--wait-for-subscribers: gave up after {} s, no subscriber on {}",
+                limit.as_secs_f64(),
+                missing.join(", ")
             ));
             return;
         }

@@ -46,21 +46,35 @@ pub struct Publishers {
 }
 
 impl Publishers {
-    /// Subscribers of each data topic (the session's topics: every block
-    /// topic, state, /clock; 1 for /clock when it is not published).
-    pub fn data_subscribers(&self, node: &Node) -> Vec<usize> {
-        let mut counts: Vec<usize> = self
-            .blocks
-            .iter()
-            .map(|(_, _, p)| p.get_subscription_count(node))
-            .collect();
-        counts.push(self.state.get_subscription_count(node));
-        counts.push(
-            self.clock
+    /// Each data topic (the session's rows of the topic table, in table
+    /// order: every block topic, state, truth, /clock) with its matched
+    /// subscribers; /clock counts 1 when it is not published (on the wall
+    /// clock nobody needs it).
+    pub fn data_subscribers(&self, node: &Node) -> Vec<(&'static str, usize)> {
+        Topic::published_by_session()
+            .map(|topic| (topic.name, self.subscribers_of(topic, node)))
+            .collect()
+    }
+
+    /// The matched subscribers of session topic `topic`.
+    fn subscribers_of(&self, topic: &Topic, node: &Node) -> usize {
+        if let Some(set) = topic.set {
+            return self
+                .blocks
+                .iter()
+                .find(|(s, _, _)| s.name == set.name)
+                .map_or(0, |(_, _, p)| p.get_subscription_count(node));
+        }
+        match topic.name {
+            name if name == Topic::STATE.name => self.state.get_subscription_count(node),
+            name if name == Topic::TRUTH.name => self.truth.get_subscription_count(node),
+            name if name == Topic::CLOCK.name => self
+                .clock
                 .as_ref()
                 .map_or(1, |c| c.get_subscription_count(node)),
-        );
-        counts
+            // A session row without a publisher here: none can match it.
+            _ => 0,
+        }
     }
 }
 
