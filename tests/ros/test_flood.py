@@ -141,3 +141,43 @@ def test_a_flood_of_invalid_commands_is_refused_each_with_few_log_lines_that_cou
     print(f"{n_bad} refusals, {len(lines)} WARN lines")
     assert len(lines) <= 40, len(lines)
     assert all("above drive.max_lp_speed" in l or "similar lines held back" in l for l in lines)
+
+
+def test_a_flood_of_refused_parameter_sets_is_logged_in_few_lines_that_count_them(ros):
+    # 200 sets of real_time_factor above 1 in one request to a node on the
+    # wall clock: each one refused by the live row's rule (it would stamp
+    # the future), and the WARN lines limited and counted
+    # as for a command topic (a peer must not flood the log through the
+    # parameter services either).
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+
+    n_bad = 200
+    rig = ros.start_rig("-p", "real_time_factor:=1.0")
+    client = ros.node.create_client(SetParameters, "/rig/rotor_rig/set_parameters")
+    assert client.wait_for_service(timeout_sec=30)
+    first = len(rig.output())
+    bad = [Parameter(name="real_time_factor",
+                     value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=2.0 + i))
+           for i in range(n_bad)]
+    future = client.call_async(SetParameters.Request(parameters=bad))
+    assert ros.spin_until(future.done, 60), ("no answer", rig.output()[-8:])
+    results = future.result().results
+    assert len(results) == n_bad
+    assert all(not r.successful and "ahead of the wall clock" in r.reason for r in results), results[0]
+
+    def warn_lines():
+        return [l for l in rig.output()[first:] if l.startswith("[WARN]") and "refused:" in l]
+
+    def counted():
+        total = 0
+        for line in warn_lines():
+            held = re.search(r"(\d+) similar lines held back", line)
+            flush = re.search(r"refused: parameter sets: \d+ similar lines held back", line)
+            total += (0 if flush else 1) + (int(held.group(1)) if held else 0)
+        return total
+    assert ros.spin_until(lambda: counted() == n_bad, 15), (counted(), warn_lines()[-5:])
+    lines = warn_lines()
+    print(f"{n_bad} refused sets, {len(lines)} WARN lines")
+    assert len(lines) <= 40, len(lines)
+    assert rig.alive()

@@ -71,18 +71,11 @@ pub fn submit(rig: &mut RigLoop, command: Command) -> Result<(), CommandError> {
 
 /// What the command side keeps between ticks: the log limits of the three
 /// topics and of the live parameter sets.
+#[derive(Default)]
 pub struct Commands {
     topics: [TopicLog; 3],
-    sets: LogLimit,
-}
-
-impl Default for Commands {
-    fn default() -> Self {
-        Self {
-            topics: Default::default(),
-            sets: LogLimit::new(ACCEPTED_LOG_PERIOD),
-        }
-    }
+    /// The live parameter sets' lines, limited like a topic's.
+    sets: TopicLog,
 }
 
 /// A message that asks for a [`Command`].
@@ -197,6 +190,15 @@ impl Commands {
             log.warn(&line);
             urgent = true;
         }
+        // A flood of refused parameter sets that stopped still says how
+        // many lines it held back.
+        if self.sets.refused.held() > 0 {
+            log.flush_held(
+                &mut self.sets.refused,
+                Severity::Warn,
+                "refused: parameter sets",
+            );
+        }
         urgent
     }
 
@@ -214,7 +216,7 @@ impl Commands {
             params,
             node,
             log,
-            limit: &mut self.sets,
+            limits: &mut self.sets,
             wall_clock,
             refused: false,
         }
@@ -284,7 +286,7 @@ pub struct LiveSets<'a> {
     params: &'a ParameterServer,
     node: &'a Node,
     log: &'a Logger,
-    limit: &'a mut LogLimit,
+    limits: &'a mut TopicLog,
     /// Stamps follow the wall clock (see `params::LIVE`).
     wall_clock: bool,
     /// A set was refused by a rule (counted like a command's refusal).
@@ -300,9 +302,8 @@ impl ParameterOwner for LiveSets<'_> {
             wall_clock: self.wall_clock,
         };
         params::judge(&judge, name, value).map_err(|reason| {
-            self.log
-                .warn(&format!("refused: parameter {name}: {reason}"));
-            self.rig.count_refusal(&reason);
+            let line = format!("parameter {name}: {reason}");
+            refuse(self.rig, self.log, &mut self.limits.refused, &line);
             self.refused = true;
             reason
         })
@@ -328,7 +329,8 @@ impl ParameterOwner for LiveSets<'_> {
             }
         };
         let line = format!("parameter {name} = {shown}");
-        self.log.throttled(self.limit, Severity::Info, &line);
+        self.log
+            .throttled(&mut self.limits.accepted, Severity::Info, &line);
         Ok(())
     }
 }
