@@ -10,7 +10,8 @@ Starts N `rotor_rig_node` processes, each in its own namespace
 (`-r __ns:=/rigK`), on one domain, all within the same second, and one rclpy
 subscriber process (the venv's rmw, Fast DDS) to every /rigK/state and
 /rigK/acceleration (on rclpy's EventsExecutor, the blocks taken raw and
-only their header read: `--executor single` for the SingleThreadedExecutor). Everything runs inside ONE private network namespace
+only their header read, best effort with a queue of 50 blocks:
+`--executor single` for the SingleThreadedExecutor, `--block-queue N`). Everything runs inside ONE private network namespace
 (`unshare -n`, only the loopback up: no discovery traffic leaves the
 machine; needs root). After --seconds of wall time it prints, per rig: its
 DDS participant id (from the SPDP port it holds, `ss`), seen or not (a state
@@ -139,7 +140,7 @@ def listen(args):
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.experimental import EventsExecutor
-    from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
     from rotor_rig_msgs.msg import RigState, SampleBlock
 
     lock = threading.Lock()
@@ -181,10 +182,15 @@ def listen(args):
     rclpy.init()
     node = rclpy.create_node("fleet_listener")
     reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    # Sensor-data QoS (best effort, volatile) with a queue of a second of
+    # blocks instead of rclpy's 5 (100 ms): a subscriber of 2N topics on a
+    # shared core is sometimes away longer than that.
+    sensor_data = QoSProfile(depth=args.block_queue, reliability=ReliabilityPolicy.BEST_EFFORT,
+                             durability=DurabilityPolicy.VOLATILE, history=HistoryPolicy.KEEP_LAST)
     for k in range(args.rigs):
         node.create_subscription(RigState, f"/rig{k}/state", lambda m, k=k: state(k, m), reliable)
         node.create_subscription(SampleBlock, f"/rig{k}/acceleration", lambda m, k=k: block(k, m),
-                                 qos_profile_sensor_data, raw=True)
+                                 sensor_data, raw=True)
     executor = EventsExecutor() if args.executor == "events" else SingleThreadedExecutor()
     executor.add_node(node)
     print("LISTENING", flush=True)
@@ -217,7 +223,8 @@ def start_rigs(args):
 
 def start_listener(args, seconds):
     cmd = [sys.executable, os.path.abspath(__file__), "--inside", "--listen", "--rigs", str(args.rigs),
-           "--seconds", str(seconds), "--executor", args.executor]
+           "--seconds", str(seconds), "--executor", args.executor,
+           "--block-queue", str(args.block_queue)]
     err = open(os.path.join(args.logs, "subscriber.log"), "w") if args.logs else None
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True)
     if p.stdout.readline().strip() != "LISTENING":
@@ -375,6 +382,8 @@ def main():
                     help="each rig publishes its /clock as /rigK/clock (-r /clock:=/rigK/clock)")
     ap.add_argument("--executor", choices=["events", "single"], default="events",
                     help="the subscriber's rclpy executor (default events: EventsExecutor)")
+    ap.add_argument("--block-queue", type=int, default=50,
+                    help="the subscriber's queue of acceleration blocks (default 50: 1 s)")
     ap.add_argument("--logs", help="a folder for each rig's output and the subscriber's stderr")
     ap.add_argument("--capture", help="a pcap file of the loopback traffic (diagnosis aid)")
     args = ap.parse_args()
