@@ -9,7 +9,9 @@
 
 use crate::config::{SfdParams, WallParams};
 use crate::fastmath::atan;
-use std::f64::consts::PI;
+use crate::positions::MAX_SUPPORTS;
+use crate::rig::{Rotor, ShaftPoint, DOF};
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 /// The three integrals the short-bearing forces need.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -92,24 +94,38 @@ struct HalfTurn {
 }
 
 impl HalfTurn {
-    /// [`half_film_integrals`] from the products. With w = 1/(1 + ε cos θ)
-    /// at the ends (cos θ = ±cos θ1, from one division): sin 2χ =
+    /// [`half_film_integrals`] from the products, with the crate's
+    /// [`atan`] (the polar form's path; the step loop's is
+    /// [`FilmConstants::force`]).
+    #[inline(always)]
+    fn integrals(self) -> FilmIntegrals {
+        let inv_root = 1.0 / self.root;
+        let delta_chi = PI + 2.0 * atan(self.eps_sin1 * inv_root);
+        let (near, far) = self.ends();
+        self.integrals_from(delta_chi, inv_root, 1.0 / (near * far))
+    }
+
+    /// 1 + ε cos θ at the two ends, θ1 and θ1 + π.
+    #[inline(always)]
+    fn ends(self) -> (f64, f64) {
+        (1.0 + self.eps_cos1, 1.0 - self.eps_cos1)
+    }
+
+    /// The integrals given χ2 − χ1, 1/√(1 − ε²) and 1/((1 + ε cos θ1)(1 −
+    /// ε cos θ1)). With w = 1/(1 + ε cos θ) at the ends: sin 2χ =
     /// 2√(1−ε²)·w²·(sin θ cos θ + ε sin θ), and sin χ2 − sin χ1 =
     /// −√(1−ε²)·sin θ1·(w1 + w2).
     #[inline(always)]
-    fn integrals(self) -> FilmIntegrals {
+    fn integrals_from(self, delta_chi: f64, inv_root: f64, inv_product: f64) -> FilmIntegrals {
         let HalfTurn {
             eps_sq,
             root,
-            eps_cos1,
+            eps_cos1: _,
             eps_sin1,
             cos1_sq,
             sin_cos1,
         } = self;
-        let inv_root = 1.0 / root;
-        let delta_chi = PI + 2.0 * atan(eps_sin1 * inv_root);
-        let (near, far) = (1.0 + eps_cos1, 1.0 - eps_cos1);
-        let inv_product = 1.0 / (near * far);
+        let (near, far) = self.ends();
         let (w1, w2) = (far * inv_product, near * inv_product);
         let (w1_sq, w2_sq) = (w1 * w1, w2 * w2);
         let d_sin2 = 2.0 * root * (w2_sq * (sin_cos1 - eps_sin1) - w1_sq * (sin_cos1 + eps_sin1));
@@ -192,88 +208,12 @@ impl SqueezeFilmDamper {
     /// Past the eccentricity limit the film integrals are held at the limit
     /// (they diverge at ε = 1); past the wall a stiff radial spring
     /// −k_wall·(e − wall) models the journal meeting the housing: the force
-    /// stays finite for any state, and the contact is reported.
+    /// stays finite for any state, and the contact is reported. The step
+    /// loop computes the same formula for all dampers at once
+    /// ([`DamperBank`]).
     #[inline]
     pub fn force(&self, x: f64, y: f64, vx: f64, vy: f64, wall: f64) -> DamperForce {
-        let e_sq = x * x + y * y;
-        let wall_contact = e_sq > wall * wall;
-        let (mut fx, mut fy) = self.film_force(x, y, vx, vy, e_sq);
-        if wall_contact {
-            let e = e_sq.sqrt();
-            let push = -self.wall_stiffness * (e - wall) / e;
-            fx += push * x;
-            fy += push * y;
-        }
-        DamperForce {
-            fx,
-            fy,
-            wall_contact,
-        }
-    }
-
-    /// The film's part of [`Self::force`], in the fixed frame without the
-    /// journal's polar coordinates: with s = x·vx + y·vy = e·ė and
-    /// c = x·vy − y·vx = e·eψ̇, the polar force Fr·u + Ft·u⊥ (u = (x, y)/e)
-    /// is −(μRL³/cl³)/e²·[(I02·s + I11·c)·(x, y) + (I11·s + I20·c)·(−y, x)],
-    /// and the half turn's products are ε·(cos θ1, sin θ1) = (−c, s)·(ε/e)/|v|
-    /// and (cos² θ1, sin θ1 cos θ1) = (c², −s·c)/(e²·|v|²): no square root
-    /// of e² and no division waiting on one (1/e², 1/|v| and √(1 − ε²)
-    /// start together).
-    #[inline(always)]
-    fn film_force(&self, x: f64, y: f64, vx: f64, vy: f64, e_sq: f64) -> (f64, f64) {
-        // √(a² + b²), not `hypot`: speeds and offsets are far from over-
-        // and underflow, and libm's `hypot` costs several times more.
-        let speed_sq = vx * vx + vy * vy;
-        if speed_sq == 0.0 {
-            return (0.0, 0.0);
-        }
-        // Centred journal: any direction gives the same (isotropic) film;
-        // (x, y) taken a millionth of a micron out along x.
-        let centre = 1e-12 * self.clearance;
-        let (x, y, e_sq) = if e_sq > centre * centre {
-            (x, y, e_sq)
-        } else {
-            (centre, 0.0, centre * centre)
-        };
-        let inv_clearance = 1.0 / self.clearance;
-        let limit_sq = self.eps_limit * self.eps_limit;
-        let eps_sq = e_sq * (inv_clearance * inv_clearance);
-        // ε/e: 1/cl, or ε_lim/e where ε is held at the limit.
-        let (eps_sq, eps_per_e) = if eps_sq > limit_sq {
-            (limit_sq, self.held_eps_per_e(e_sq))
-        } else {
-            (eps_sq, inv_clearance)
-        };
-        let inv_speed = 1.0 / speed_sq.sqrt();
-        let inv_e_sq = 1.0 / e_sq;
-        let (s, c) = (x * vx + y * vy, x * vy - y * vx);
-        let eps_over_speed = eps_per_e * inv_speed;
-        let trig = inv_e_sq * (inv_speed * inv_speed);
-        let i = HalfTurn {
-            eps_sq,
-            root: (1.0 - eps_sq).sqrt(),
-            eps_cos1: -c * eps_over_speed,
-            eps_sin1: s * eps_over_speed,
-            cos1_sq: c * c * trig,
-            sin_cos1: -(s * c) * trig,
-        }
-        .integrals();
-        let radial = i.i02 * s + i.i11 * c;
-        let tangential = i.i11 * s + i.i20 * c;
-        let scale = -self.coeff * inv_e_sq;
-        (
-            scale * (radial * x - tangential * y),
-            scale * (radial * y + tangential * x),
-        )
-    }
-
-    /// ε_lim/e beyond the limit: out of line, so that the common case is a
-    /// branch that does not wait for this root and division (as a select
-    /// it would).
-    #[cold]
-    #[inline(never)]
-    fn held_eps_per_e(&self, e_sq: f64) -> f64 {
-        self.eps_limit / e_sq.sqrt()
+        FilmConstants::of(self).force(Journal { x, y, vx, vy, wall })
     }
 
     /// An upper bound on the film's damping coefficient (N·s/m) at
@@ -295,6 +235,487 @@ impl SqueezeFilmDamper {
     pub fn wall_energy(&self, e: f64, wall: f64) -> f64 {
         let penetration = (e - wall).max(0.0);
         0.5 * self.wall_stiffness * penetration * penetration
+    }
+}
+
+/// A journal as a damper sees it: offset (x, y) and velocity (vx, vy) in
+/// the fixed frame, m and m/s, with its damper's wall at radius `wall`, m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Journal {
+    /// x offset from the damper's centre, m.
+    pub x: f64,
+    /// y offset, m.
+    pub y: f64,
+    /// x velocity, m/s.
+    pub vx: f64,
+    /// y velocity, m/s.
+    pub vy: f64,
+    /// The wall's radius, m.
+    pub wall: f64,
+}
+
+/// One damper's constants as [`FilmConstants::force`] uses them, the
+/// divisions and products of the configuration taken once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct FilmConstants {
+    /// μRL³/cl³, N·s/m.
+    coeff: f64,
+    /// 1/cl, 1/m.
+    inv_clearance: f64,
+    /// 1/cl², 1/m².
+    inv_clearance_sq: f64,
+    /// Where a centred journal is taken to be: 1e-12·cl, m.
+    centre: f64,
+    /// centre², m².
+    centre_sq: f64,
+    /// ε_lim.
+    eps_limit: f64,
+    /// ε_lim².
+    limit_sq: f64,
+    /// k_wall, N/m.
+    wall_stiffness: f64,
+}
+
+impl FilmConstants {
+    fn of(d: &SqueezeFilmDamper) -> Self {
+        let inv_clearance = 1.0 / d.clearance;
+        let centre = 1e-12 * d.clearance;
+        Self {
+            coeff: d.coeff,
+            inv_clearance,
+            inv_clearance_sq: inv_clearance * inv_clearance,
+            centre,
+            centre_sq: centre * centre,
+            eps_limit: d.eps_limit,
+            limit_sq: d.eps_limit * d.eps_limit,
+            wall_stiffness: d.wall_stiffness,
+        }
+    }
+
+    /// [`SqueezeFilmDamper::force`] as straight-line arithmetic: every
+    /// branch of the model (a journal at rest or at the centre, ε held at
+    /// the limit, the wall contact, the atan's range) is a select, so that
+    /// the dampers of a [`DamperBlock`] run as the lanes of vector
+    /// instructions.
+    ///
+    /// The film in the fixed frame, without the journal's polar
+    /// coordinates: with s = x·vx + y·vy = e·ė and c = x·vy − y·vx = e·eψ̇,
+    /// the polar force Fr·u + Ft·u⊥ (u = (x, y)/e) is
+    /// −(μRL³/cl³)/e²·[(I02·s + I11·c)·(x, y) + (I11·s + I20·c)·(−y, x)],
+    /// and the half turn's products are ε·(cos θ1, sin θ1) =
+    /// (−c, s)·(ε/e)/|v| and (cos² θ1, sin θ1 cos θ1) = (c², −s·c)/(e²·|v|²)
+    /// (PHYSICS.md §4).
+    ///
+    /// Three square roots and three divisions: 1/(e²·|v|) gives 1/e² and
+    /// 1/|v|, 1/(√(1 − ε²)·(1 − ε² cos² θ1)) gives 1/√(1 − ε²) and the
+    /// ends' 1/(1 ± ε cos θ1), and the atan takes one ([`atan_of_ratio`]).
+    #[inline(always)]
+    fn force(self, j: Journal) -> DamperForce {
+        let e_sq = j.x * j.x + j.y * j.y;
+        let wall_contact = e_sq > j.wall * j.wall;
+        // √(a² + b²), not `hypot`: speeds and offsets are far from over-
+        // and underflow, and libm's `hypot` costs several times more.
+        // Below 1e-100 m/s the journal is at rest: s = c = 0 then, and
+        // the film force is exactly zero.
+        let speed = larger(j.vx * j.vx + j.vy * j.vy, SPEED_SQ_AT_REST).sqrt();
+        // Centred journal: any direction gives the same (isotropic) film;
+        // (x, y) taken a millionth of a micron out along x. (The wall,
+        // ≥ ε_lim·cl, lies far outside: a contact is never centred.)
+        let off_centre = e_sq > self.centre_sq;
+        let x = if off_centre { j.x } else { self.centre };
+        let y = if off_centre { j.y } else { 0.0 };
+        let e_sq = larger(e_sq, self.centre_sq);
+        let e = e_sq.sqrt();
+        let to_inverses = 1.0 / (e_sq * speed);
+        let (inv_e_sq, inv_speed) = (to_inverses * speed, to_inverses * e_sq);
+        let inv_e = e * inv_e_sq;
+        // ε held at the limit: ε/e is 1/cl, or ε_lim/e beyond it.
+        let eps_sq = smaller(e_sq * self.inv_clearance_sq, self.limit_sq);
+        let eps_per_e = smaller(self.eps_limit * inv_e, self.inv_clearance);
+        let (s, c) = (x * j.vx + y * j.vy, x * j.vy - y * j.vx);
+        let eps_over_speed = eps_per_e * inv_speed;
+        let trig = inv_e_sq * (inv_speed * inv_speed);
+        let half = HalfTurn {
+            eps_sq,
+            root: (1.0 - eps_sq).sqrt(),
+            eps_cos1: -c * eps_over_speed,
+            eps_sin1: s * eps_over_speed,
+            cos1_sq: c * c * trig,
+            sin_cos1: -(s * c) * trig,
+        };
+        let (near, far) = half.ends();
+        let product = near * far;
+        let to_inverses = 1.0 / (half.root * product);
+        let (inv_root, inv_product) = (to_inverses * product, to_inverses * half.root);
+        // χ2 − χ1 = π + 2·atan(ε·sin θ1/√(1 − ε²)).
+        let delta_chi = PI + 2.0 * atan_of_ratio(half.eps_sin1, half.root);
+        let i = half.integrals_from(delta_chi, inv_root, inv_product);
+        let radial = i.i02 * s + i.i11 * c;
+        let tangential = i.i11 * s + i.i20 * c;
+        let scale = -self.coeff * inv_e_sq;
+        // Past the wall, −k_wall·(e − wall) along (x, y)/e: zero inside.
+        let push = -self.wall_stiffness * larger(e - j.wall, 0.0) * inv_e;
+        DamperForce {
+            fx: scale * (radial * x - tangential * y) + push * x,
+            fy: scale * (radial * y + tangential * x) + push * y,
+            wall_contact,
+        }
+    }
+}
+
+/// |v|² below which a journal counts as at rest, m²/s²: large enough that
+/// 1/(e²·|v|) and its square stay finite at the centre (e = 1e-12·cl).
+const SPEED_SQ_AT_REST: f64 = 1e-200;
+
+/// tan(3π/8): above it atan(a) = π/2 − atan(1/a).
+const TAN_3PI_8: f64 = 2.414_213_562_373_095;
+/// Between this and tan(3π/8), atan(a) = π/4 + atan((a − 1)/(a + 1)).
+const ATAN_MIDDLE_START: f64 = 0.66;
+/// atan(t) ≈ t + t·z·P(z)/Q(z), z = t², |t| ≤ 0.66: Cephes' minimax
+/// coefficients (S. L. Moshier, Cephes `atan.c`), highest power first, Q
+/// monic; the same as [`fastmath::atan`](crate::fastmath::atan)'s.
+const ATAN_P: [f64; 5] = [
+    -8.750_608_600_031_904e-1,
+    -1.615_753_718_733_365e1,
+    -7.500_855_792_314_705e1,
+    -1.228_866_684_490_136e2,
+    -6.485_021_904_942_025e1,
+];
+const ATAN_Q: [f64; 5] = [
+    2.485_846_490_142_306e1,
+    1.650_270_098_316_988e2,
+    4.328_810_604_912_903e2,
+    4.853_903_996_359_137e2,
+    1.945_506_571_482_614e2,
+];
+
+/// atan(n/d) for d > 0 with one division and no branch: Cephes' range
+/// reduction and rational form (as [`fastmath::atan`](crate::fastmath::atan))
+/// with the reduced argument t = num/den kept as a fraction, (num, den) =
+/// (|n|, d), (|n| − d, |n| + d) or (−d, |n|) chosen by selects, and
+/// t·(1 + z·P(z)/Q(z)) = num·(Q̃ + N·P̃)/(den·Q̃), where N = num², D = den²
+/// and P̃ = D⁴·P(N/D), Q̃ = D⁵·Q(N/D) are homogeneous in N and D.
+#[inline(always)]
+fn atan_of_ratio(n: f64, d: f64) -> f64 {
+    let a = n.abs();
+    let beyond = a > TAN_3PI_8 * d;
+    let middle = a > ATAN_MIDDLE_START * d;
+    let (num, den) = (
+        a - if middle { d } else { 0.0 },
+        d + if middle { a } else { 0.0 },
+    );
+    let (num, den) = if beyond { (-d, a) } else { (num, den) };
+    let base = if beyond {
+        FRAC_PI_2
+    } else if middle {
+        FRAC_PI_4
+    } else {
+        0.0
+    };
+    let (u, w) = (num * num, den * den);
+    let (u2, uw, w2) = (u * u, u * w, w * w);
+    let w3 = w2 * w;
+    let (p, q) = (ATAN_P, ATAN_Q);
+    let p_tilde = u2 * (p[0] * u2 + p[1] * uw + p[2] * w2) + w3 * (p[3] * u + p[4] * w);
+    let q_tilde = u2 * u * (u2 + q[0] * uw + q[1] * w2) + w3 * (q[2] * u2 + q[3] * uw + q[4] * w2);
+    let reduced = num * (q_tilde + u * p_tilde) / (den * q_tilde);
+    (base + reduced).copysign(n)
+}
+
+/// Dampers computed side by side: the lanes of one block (two SSE2
+/// vectors, one AVX2 vector).
+pub const DAMPER_LANES: usize = 4;
+
+/// Blocks of [`DAMPER_LANES`] that hold [`MAX_SUPPORTS`] dampers.
+const DAMPER_BLOCKS: usize = MAX_SUPPORTS.div_ceil(DAMPER_LANES);
+
+/// The wall of a lane that holds no damper, m: far outside its journal,
+/// which stays at the centre.
+const IDLE_LANE_WALL: f64 = 1.0;
+
+/// One f64 per lane.
+type Lanes = [f64; DAMPER_LANES];
+
+/// The larger of a and b, as one `maxpd` (`f64::max` adds NaN handling
+/// that no value here needs).
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// The smaller of a and b, as one `minpd`.
+#[inline(always)]
+fn smaller(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// Up to [`DAMPER_LANES`] dampers, one a lane, as arrays (struct of
+/// arrays): their constants and where their journals sit on the shafts,
+/// so that one loop over the lanes, journal kinematics and film alike,
+/// compiles to vector instructions.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct DamperBlock {
+    coeff: Lanes,
+    inv_clearance: Lanes,
+    inv_clearance_sq: Lanes,
+    centre: Lanes,
+    centre_sq: Lanes,
+    eps_limit: Lanes,
+    limit_sq: Lanes,
+    wall_stiffness: Lanes,
+    /// The journal's signed axial position on its rotor, m.
+    axial: Lanes,
+    /// 1 if the journal is on the LP rotor, else 0 (and so `hp_weight`):
+    /// the lane's (x, y) = 1·(on its rotor) + 0·(on the other), exactly.
+    lp_weight: Lanes,
+    hp_weight: Lanes,
+}
+
+impl DamperBlock {
+    /// Lanes of `dampers` at `points` (at most [`DAMPER_LANES`]); the
+    /// lanes beyond hold a harmless damper on no rotor (its journal stays
+    /// at rest at the centre and gets no force).
+    fn new(dampers: &[SqueezeFilmDamper], points: &[ShaftPoint]) -> Self {
+        const FILLER: SqueezeFilmDamper = SqueezeFilmDamper {
+            coeff: 0.0,
+            clearance: 1.0,
+            eps_limit: 0.5,
+            wall_stiffness: 0.0,
+        };
+        let mut block = Self::default();
+        for l in 0..DAMPER_LANES {
+            let k = FilmConstants::of(dampers.get(l).unwrap_or(&FILLER));
+            block.coeff[l] = k.coeff;
+            block.inv_clearance[l] = k.inv_clearance;
+            block.inv_clearance_sq[l] = k.inv_clearance_sq;
+            block.centre[l] = k.centre;
+            block.centre_sq[l] = k.centre_sq;
+            block.eps_limit[l] = k.eps_limit;
+            block.limit_sq[l] = k.limit_sq;
+            block.wall_stiffness[l] = k.wall_stiffness;
+            if let (Some(point), true) = (points.get(l), l < dampers.len()) {
+                block.axial[l] = point.axial;
+                let on_lp = point.rotor == Rotor::Lp;
+                block.lp_weight[l] = if on_lp { 1.0 } else { 0.0 };
+                block.hp_weight[l] = if on_lp { 0.0 } else { 1.0 };
+            }
+        }
+        block
+    }
+
+    /// The force of each lane's damper on its journal at coordinates `q`
+    /// and velocities `v`, the walls at `walls`: one loop over the lanes.
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // a dozen parallel arrays, one index
+    fn forces(&self, q: &[f64; DOF], v: &[f64; DOF], walls: &Lanes) -> ForceLanes {
+        let mut f = ForceLanes::default();
+        for l in 0..DAMPER_LANES {
+            let (w_lp, w_hp) = (self.lp_weight[l], self.hp_weight[l]);
+            let on = |rotor| ShaftPoint {
+                rotor,
+                axial: self.axial[l],
+            };
+            let (lp, hp) = (on(Rotor::Lp), on(Rotor::Hp));
+            let blend = |(lx, ly): (f64, f64), (hx, hy): (f64, f64)| {
+                (lx * w_lp + hx * w_hp, ly * w_lp + hy * w_hp)
+            };
+            let (x, y) = blend(lp.of(q), hp.of(q));
+            let (vx, vy) = blend(lp.of(v), hp.of(v));
+            let lane = FilmConstants {
+                coeff: self.coeff[l],
+                inv_clearance: self.inv_clearance[l],
+                inv_clearance_sq: self.inv_clearance_sq[l],
+                centre: self.centre[l],
+                centre_sq: self.centre_sq[l],
+                eps_limit: self.eps_limit[l],
+                limit_sq: self.limit_sq[l],
+                wall_stiffness: self.wall_stiffness[l],
+            }
+            .force(Journal {
+                x,
+                y,
+                vx,
+                vy,
+                wall: walls[l],
+            });
+            f.fx[l] = lane.fx;
+            f.fy[l] = lane.fy;
+            f.wall_contact[l] = lane.wall_contact;
+        }
+        f
+    }
+}
+
+/// The forces of a block, one a lane.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct ForceLanes {
+    fx: Lanes,
+    fy: Lanes,
+    wall_contact: [bool; DAMPER_LANES],
+}
+
+/// Up to [`MAX_SUPPORTS`] dampers, in support order, each at its support
+/// point, evaluated together: [`DAMPER_LANES`] to a block, each block one
+/// loop of straight-line code over its lanes (the presets' three dampers
+/// are one block); for each damper the formula of
+/// [`SqueezeFilmDamper::force`], bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DamperBank {
+    blocks: [DamperBlock; DAMPER_BLOCKS],
+    /// How many dampers (≤ [`MAX_SUPPORTS`]).
+    len: usize,
+    wide: Wide,
+}
+
+/// The processor's AVX2 (x86-64-v3), when it has it, found once: the
+/// blocks then run compiled for it, four lanes an instruction and
+/// three-operand forms, out of line in a function of their own (the
+/// release is built for baseline x86-64: two lanes, and the step's other
+/// work would lose registers to the blocks inline). The arithmetic is the
+/// same IEEE operations either way (Rust never contracts a·b + c into a
+/// fused multiply-add), so the forces are the same bits.
+#[derive(Debug, Clone, Copy)]
+struct Wide(#[cfg(target_arch = "x86_64")] Option<pulp::x86::V3>);
+
+impl Wide {
+    fn detect() -> Self {
+        Wide(
+            #[cfg(target_arch = "x86_64")]
+            pulp::x86::V3::try_new(),
+        )
+    }
+}
+
+/// A property of the processor, not of the bank.
+impl PartialEq for Wide {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl DamperBank {
+    /// The first [`MAX_SUPPORTS`] of `dampers`, in their order, damper i
+    /// acting at `points[i]` (as many as dampers).
+    pub fn new(dampers: &[SqueezeFilmDamper], points: &[ShaftPoint]) -> Self {
+        let len = dampers.len().min(points.len()).min(MAX_SUPPORTS);
+        let mut blocks = [DamperBlock::default(); DAMPER_BLOCKS];
+        for (b, block) in blocks.iter_mut().enumerate() {
+            let lanes = (b * DAMPER_LANES).min(len)..((b + 1) * DAMPER_LANES).min(len);
+            *block = DamperBlock::new(&dampers[lanes.clone()], &points[lanes]);
+        }
+        Self {
+            blocks,
+            len,
+            wide: Wide::detect(),
+        }
+    }
+
+    /// The number of dampers.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether the bank holds no damper.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The force of each damper switched on (`on[i]`) on its journal, the
+    /// rotors at coordinates `q` and velocities `v` and damper i's wall at
+    /// `walls[i]`; [`BankForces::each`] hands them out. With no damper on
+    /// this costs a few tests; entries of `on` and `walls` past the bank's
+    /// dampers are ignored.
+    #[inline(always)]
+    pub fn forces(&self, q: &[f64; DOF], v: &[f64; DOF], walls: &[f64], on: &[bool]) -> BankForces {
+        let on = &on[..on.len().min(self.len)];
+        if !on.contains(&true) {
+            return BankForces {
+                blocks: [None; DAMPER_BLOCKS],
+            };
+        }
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v3) = self.wide.0 {
+            return v3.vectorize(
+                #[inline(always)]
+                || self.blocks_on(q, v, walls, on),
+            );
+        }
+        self.blocks_on_baseline(q, v, walls, on)
+    }
+
+    /// [`Self::blocks_on`] compiled for the build's target, out of line
+    /// as the dispatched one is.
+    #[inline(never)]
+    fn blocks_on_baseline(
+        &self,
+        q: &[f64; DOF],
+        v: &[f64; DOF],
+        walls: &[f64],
+        on: &[bool],
+    ) -> BankForces {
+        self.blocks_on(q, v, walls, on)
+    }
+
+    /// The blocks with a damper on (`on` cut to the bank's length).
+    #[inline(always)]
+    fn blocks_on(&self, q: &[f64; DOF], v: &[f64; DOF], walls: &[f64], on: &[bool]) -> BankForces {
+        let mut computed = BankForces {
+            blocks: [None; DAMPER_BLOCKS],
+        };
+        for (b, (block, out)) in self.blocks.iter().zip(&mut computed.blocks).enumerate() {
+            let lanes = (b * DAMPER_LANES).min(on.len())..((b + 1) * DAMPER_LANES).min(on.len());
+            if !on[lanes].contains(&true) {
+                continue;
+            }
+            let mut lane_walls = [IDLE_LANE_WALL; DAMPER_LANES];
+            for (l, wall) in lane_walls.iter_mut().enumerate() {
+                let i = b * DAMPER_LANES + l;
+                if let Some(&w) = walls.get(i).filter(|_| i < self.len) {
+                    *wall = w;
+                }
+            }
+            *out = Some(block.forces(q, v, &lane_walls));
+        }
+        computed
+    }
+}
+
+/// The forces of the dampers of a [`DamperBank`], each block's if any of
+/// its dampers was on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BankForces {
+    blocks: [Option<ForceLanes>; DAMPER_BLOCKS],
+}
+
+impl BankForces {
+    /// `each(i, force)` for every damper i switched on (`on[i]`, as
+    /// passed to [`DamperBank::forces`]), in ascending i.
+    #[inline(always)]
+    pub fn each(&self, on: &[bool], mut each: impl FnMut(usize, DamperForce)) {
+        for (b, block) in self.blocks.iter().enumerate() {
+            let Some(lanes) = block else {
+                continue;
+            };
+            for l in 0..DAMPER_LANES {
+                let i = b * DAMPER_LANES + l;
+                if on.get(i) == Some(&true) {
+                    let f = DamperForce {
+                        fx: lanes.fx[l],
+                        fy: lanes.fy[l],
+                        wall_contact: lanes.wall_contact[l],
+                    };
+                    each(i, f);
+                }
+            }
+        }
     }
 }
 
@@ -439,5 +860,32 @@ mod tests {
             assert!(f.fx.is_finite() && f.fy.is_finite());
             assert_eq!(f.wall_contact, eps > 0.95);
         }
+    }
+    #[test]
+    fn atan_of_ratio_matches_libm() {
+        // atan(n/d) for d > 0 over all three of its ranges and their joins
+        // (|n/d| up to 10⁶), against libm's atan of the quotient, which is
+        // itself within an ulp or so of the true value.
+        let mut worst = 0.0_f64;
+        for k in -20_000..=20_000 {
+            let ratio = f64::from(k) * 5e-4;
+            for d in [0.2, 0.31, 0.7, 1.0] {
+                let (fast, libm) = (atan_of_ratio(ratio * d, d), (ratio * d / d).atan());
+                if libm != 0.0 {
+                    worst = worst.max(((fast - libm) / libm).abs());
+                } else {
+                    assert_eq!(fast, 0.0);
+                }
+            }
+        }
+        for k in 0..=2000 {
+            let ratio = 10_f64.powf(-12.0 + 18.0 * f64::from(k) / 2000.0);
+            for r in [ratio, -ratio] {
+                let (fast, libm) = (atan_of_ratio(r, 1.0), r.atan());
+                worst = worst.max(((fast - libm) / libm).abs());
+            }
+        }
+        println!("atan_of_ratio: worst relative difference from libm {worst:.2e}");
+        assert!(worst <= 4.0 * f64::EPSILON, "{worst:e}");
     }
 }

@@ -8,7 +8,7 @@
 
 use crate::bearing::{BearingForce, CagePhase, DefectProfile, InterShaftBearing};
 use crate::config::{DefectParams, RigConfig};
-use crate::damper::{DamperForce, SqueezeFilmDamper};
+use crate::damper::{DamperBank, DamperForce, SqueezeFilmDamper};
 use crate::drive::{DriveState, Kinematics};
 use crate::fastmath::Phasor;
 use crate::positions::PerSupport;
@@ -245,7 +245,8 @@ pub struct Rig {
     /// The inter-shaft bearing.
     pub bearing: InterShaftBearing,
     /// The damper at each support (each acts only while the plant has it
-    /// switched on).
+    /// switched on). The equations use `damper_bank`, built from these in
+    /// [`Rig::new`].
     pub dampers: PerSupport<SqueezeFilmDamper>,
     /// m_j·e_j of the LP and HP rotors, kg·m.
     pub unbalance: [f64; 2],
@@ -259,6 +260,8 @@ pub struct Rig {
     pub bearing_roughness: f64,
     /// The LP and HP rotors' supports summed once from `supports`.
     support_moments: [SupportMoments; 2],
+    /// `dampers` laid out to be computed side by side.
+    damper_bank: DamperBank,
 }
 
 impl Rig {
@@ -297,6 +300,12 @@ impl Rig {
                 m.damping[i] += sup.damping * power;
             }
         }
+        let dampers: PerSupport<SqueezeFilmDamper> = config
+            .dampers
+            .by_support()
+            .map(|p| SqueezeFilmDamper::new(p, &config.dampers.wall))
+            .collect();
+        let damper_bank = DamperBank::new(&dampers, &supports.map(|s| s.point));
         Self {
             config: config.clone(),
             defect: config.defect,
@@ -311,11 +320,8 @@ impl Rig {
                 &config.defect,
                 &config.defects,
             ),
-            dampers: config
-                .dampers
-                .by_support()
-                .map(|p| SqueezeFilmDamper::new(p, &config.dampers.wall))
-                .collect(),
+            damper_bank,
+            dampers,
             unbalance: [
                 r.lp.mass * config.unbalance.lp_eccentricity,
                 r.hp.mass * config.unbalance.hp_eccentricity,
@@ -523,24 +529,21 @@ impl Rig {
         mut damper_force: impl FnMut(usize, DamperForce),
     ) -> ([f64; DOF], BearingForce, usize) {
         let (q, v) = split_state(s);
+        // The dampers switched on, all at once, first: nothing else is
+        // live yet that their vector code would push out of registers.
+        let dampers = self.damper_bank.forces(q, v, walls, dampers_on);
+
         let rotor = |x: &[f64; DOF], base: usize| [x[base], x[base + 1], x[base + 2], x[base + 3]];
         let [lp_moments, hp_moments] = &self.support_moments;
         let lp = lp_moments.generalised(rotor(q, 0), rotor(v, 0));
         let hp = hp_moments.generalised(rotor(q, 4), rotor(v, 4));
         let mut gen = [lp[0], lp[1], lp[2], lp[3], hp[0], hp[1], hp[2], hp[3]];
-
-        // One pass over the parallel per-support arrays, no index checked.
-        let per_support = (self.supports.iter().zip(self.dampers.iter()))
-            .zip(dampers_on.iter().zip(walls.iter()));
-        for (i, ((sup, damper), (&on, &wall))) in per_support.enumerate() {
-            if on {
-                let (x, y) = sup.point.of(q);
-                let (vx, vy) = sup.point.of(v);
-                let f = damper.force(x, y, vx, vy, wall);
-                sup.point.add_force(f.fx, f.fy, &mut gen);
-                damper_force(i, f);
-            }
-        }
+        // Their forces in support order, as a loop over them adds them.
+        let supports = &self.supports;
+        dampers.each(dampers_on, |i, f| {
+            supports[i].point.add_force(f.fx, f.fy, &mut gen);
+            damper_force(i, f);
+        });
 
         let (dx, dy) = self.bearing_offset(q);
         let (fb, first_roller) = self.bearing.force_near(dx, dy, &phases.cage, roller_hint);

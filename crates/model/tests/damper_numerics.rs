@@ -1,14 +1,15 @@
 //! The damper's numerics (PHYSICS.md §8.2): the stiffness bound the step
 //! is sub-divided by, stability and energy from states far beyond the wall,
-//! and a switch-on at any orbit that stores no energy.
+//! a switch-on at any orbit that stores no energy, and the dampers computed
+//! side by side (`DamperBank`) against the polar form of §4.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rotor_model::config::RigConfig;
-use rotor_model::damper::SqueezeFilmDamper;
+use rotor_model::damper::{polar_film_force, DamperBank, SqueezeFilmDamper};
 use rotor_model::drive::Drive;
 use rotor_model::sim::Simulation;
-use rotor_model::{Rig, State, DOF};
+use rotor_model::{Rig, Rotor, ShaftPoint, State, DOF, MAX_SUPPORTS};
 
 fn unforced_sfd() -> RigConfig {
     let mut c = RigConfig::preset("sfd", &[]).unwrap();
@@ -217,4 +218,127 @@ fn no_sub_steps_where_no_damper_is_near_its_wall() {
     assert!(peaks.iter().all(|&e| e < 0.5), "{peaks:?}");
     assert_eq!(sim.substepped_steps(), before);
     assert_eq!(sim.wall_contacts(), 0);
+}
+
+/// The polar form of PHYSICS.md §4 for one damper, turned into the fixed
+/// frame: `polar_film_force` at ε = min(e/cl, ε_lim) plus the wall spring
+/// −k_wall·(e − wall) beyond the wall, from the journal's polar
+/// coordinates (e, ψ, ė, eψ̇).
+fn polar_oracle(d: &SqueezeFilmDamper, x: f64, y: f64, vx: f64, vy: f64, wall: f64) -> [f64; 2] {
+    let e = x.hypot(y);
+    let (cp, sp) = (x / e, y / e);
+    let (e_dot, e_psi_dot) = (vx * cp + vy * sp, vy * cp - vx * sp);
+    let eps = (e / d.clearance).min(d.eps_limit);
+    let (mut fr, ft) = polar_film_force(d.coeff, eps, e_dot, e_psi_dot);
+    if e > wall {
+        fr -= d.wall_stiffness * (e - wall);
+    }
+    [fr * cp - ft * sp, fr * sp + ft * cp]
+}
+
+#[test]
+fn damper_bank_equals_the_polar_form_for_every_lane_count() {
+    // 1 to 6 dampers (one block of four lanes and a second one), each with
+    // its own film, limit and wall, on alternating rotors at their own
+    // axial places, switched on in random subsets; journals out to
+    // ε = 1.2 (held film and wall contact included) in every direction.
+    let c = RigConfig::preset("sfd", &[]).unwrap();
+    let base = SqueezeFilmDamper::new(&c.dampers["lp_front"], &c.dampers.wall);
+    let mut rng = ChaCha8Rng::seed_from_u64(16);
+    let (mut worst, mut widest, mut compared, mut held, mut contacts) = (0.0_f64, 0.0_f64, 0, 0, 0);
+    for n in 1..=MAX_SUPPORTS {
+        let dampers: Vec<SqueezeFilmDamper> = (0..n)
+            .map(|i| {
+                let k = i as f64;
+                SqueezeFilmDamper {
+                    coeff: base.coeff * (1.0 + 0.3 * k),
+                    clearance: base.clearance * (1.0 + 0.15 * k),
+                    eps_limit: 0.95 - 0.04 * k,
+                    wall_stiffness: base.wall_stiffness * (1.0 + k),
+                }
+            })
+            .collect();
+        let points: Vec<ShaftPoint> = (0..n)
+            .map(|i| ShaftPoint {
+                rotor: if i % 2 == 0 { Rotor::Lp } else { Rotor::Hp },
+                axial: 0.4 * (i as f64 + 1.0) * if i % 3 == 0 { 1.0 } else { -1.0 },
+            })
+            .collect();
+        let bank = DamperBank::new(&dampers, &points);
+        assert_eq!(bank.len(), n);
+        for _ in 0..2000 {
+            // Each journal's offset is set through its rotor's disc
+            // coordinates; two journals on one rotor move together, so the
+            // tilts are drawn and the disc offset fitted to the first.
+            let mut q = [0.0; DOF];
+            let mut v = [0.0; DOF];
+            for (i, x) in q.iter_mut().enumerate() {
+                let tilt = matches!(i % 4, 2 | 3);
+                *x = rng.gen_range(-1.0..1.0) * base.clearance * if tilt { 0.6 } else { 1.2 };
+            }
+            for x in v.iter_mut() {
+                *x = rng.gen_range(-0.05..0.05);
+            }
+            let at_rest = rng.gen_bool(0.05);
+            if at_rest {
+                v = [0.0; DOF];
+            }
+            let walls: Vec<f64> = dampers
+                .iter()
+                .map(|d| d.nominal_wall() * rng.gen_range(1.0..1.1))
+                .collect();
+            let on: Vec<bool> = (0..n).map(|_| rng.gen_bool(0.7)).collect();
+            let mut seen = Vec::new();
+            bank.forces(&q, &v, &walls, &on).each(&on, |i, f| {
+                seen.push(i);
+                let (x, y) = points[i].of(&q);
+                let (vx, vy) = points[i].of(&v);
+                let d = &dampers[i];
+                let e = x.hypot(y);
+                let [ex, ey] = polar_oracle(d, x, y, vx, vy, walls[i]);
+                let scale = ex.hypot(ey);
+                let error = (f.fx - ex).hypot(f.fy - ey);
+                // In contact the spring's k·(e − wall) takes e's rounding
+                // (a few ulp of e, times k_wall) on top of the film's.
+                let wall_rounding = if e > walls[i] {
+                    d.wall_stiffness * 4.0 * f64::EPSILON * e
+                } else {
+                    0.0
+                };
+                if at_rest && e <= walls[i] {
+                    assert!(f.fx == 0.0 && f.fy == 0.0, "at rest: {f:?}");
+                } else {
+                    // 4e-12: near ε_lim the closed form's terms cancel
+                    // (measured worst 1.3e-12 over these states).
+                    assert!(
+                        error <= 4e-12 * scale + wall_rounding,
+                        "n={n} damper {i} ε={}: ({}, {}) vs ({ex}, {ey})",
+                        e / d.clearance,
+                        f.fx,
+                        f.fy
+                    );
+                    if e <= walls[i] {
+                        worst = worst.max(error / scale);
+                    }
+                }
+                assert_eq!(f.wall_contact, e > walls[i]);
+                // The lanes (AVX2 where the processor has it) compute the
+                // one-damper formula's operations: the same bits.
+                assert_eq!(f, d.force(x, y, vx, vy, walls[i]), "damper {i} of {n}");
+                widest = widest.max(e / d.clearance);
+                compared += 1;
+                held += usize::from(e > d.eps_limit * d.clearance);
+                contacts += usize::from(f.wall_contact);
+            });
+            let expected: Vec<usize> = (0..n).filter(|&i| on[i]).collect();
+            assert_eq!(seen, expected, "forces of exactly the dampers on, in order");
+        }
+    }
+    println!(
+        "{compared} damper forces against the polar form, ε up to {widest:.2}, {held} held at the limit, {contacts} wall contacts: worst relative error of the film {worst:.2e}"
+    );
+    assert!(
+        held > 1000 && contacts > 1000 && widest > 1.2,
+        "{held} {contacts} {widest}"
+    );
 }
