@@ -241,17 +241,12 @@ impl SqueezeFilmDamper {
 /// A journal as a damper sees it: offset (x, y) and velocity (vx, vy) in
 /// the fixed frame, m and m/s, with its damper's wall at radius `wall`, m.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Journal {
-    /// x offset from the damper's centre, m.
-    pub x: f64,
-    /// y offset, m.
-    pub y: f64,
-    /// x velocity, m/s.
-    pub vx: f64,
-    /// y velocity, m/s.
-    pub vy: f64,
-    /// The wall's radius, m.
-    pub wall: f64,
+struct Journal {
+    x: f64,
+    y: f64,
+    vx: f64,
+    vy: f64,
+    wall: f64,
 }
 
 /// One damper's constants as [`FilmConstants::force`] uses them, the
