@@ -59,6 +59,7 @@ impl SpeedRamp {
     }
 
     /// Kinematics at time `t` (≥ the ramp's start).
+    #[inline(always)]
     pub fn at(&self, t: f64) -> Kinematics {
         let tau = (t - self.t0).max(0.0);
         let ramp = self.ramp_duration();
@@ -98,11 +99,49 @@ impl SpeedRamp {
         self.target
     }
 
+    /// The hold after the ramp, its constants taken once: valid from
+    /// [`Self::holds_from`] on.
+    pub(crate) fn hold_after_ramp(&self) -> Hold {
+        Hold {
+            angle_at_ramp_end: self.angle0 + 0.5 * (self.speed0 + self.target) * self.ramp,
+            t0: self.t0,
+            ramp: self.ramp,
+            speed: self.target,
+        }
+    }
+
     /// Whether the speed stays constant (at [`Self::target`]) from time `t`
     /// on: the ramp, if any, is over. Until the next command, the angle then
     /// grows by target·Δt exactly.
+    #[inline(always)]
     pub fn holds_from(&self, t: f64) -> bool {
         t - self.t0 >= self.ramp_duration()
+    }
+}
+
+/// One rotor's kinematics once its ramp is over: the hold branch of
+/// [`SpeedRamp::at`] with what does not depend on the time taken once
+/// ([`SpeedRamp::hold_after_ramp`]), the same operations on the same numbers, so the
+/// same bits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Hold {
+    /// angle0 + the ramp's angle, rad.
+    angle_at_ramp_end: f64,
+    t0: f64,
+    ramp: f64,
+    speed: f64,
+}
+
+impl Hold {
+    /// [`SpeedRamp::at`] at a time `t` from which the ramp holds: there
+    /// t − t0 ≥ ramp ≥ 0, so `at`'s clamp of t − t0 at 0 changes nothing.
+    #[inline(always)]
+    pub(crate) fn at(&self, t: f64) -> Kinematics {
+        Kinematics {
+            angle: self.angle_at_ramp_end + self.speed * ((t - self.t0) - self.ramp),
+            speed: self.speed,
+            accel: 0.0,
+        }
     }
 }
 
@@ -168,8 +207,9 @@ impl SpeedFluctuation {
         })
     }
 
-    /// The programmed kinematics `k` at `t` with the fluctuation.
-    #[inline]
+    /// The programmed kinematics `k` at `t` with the fluctuation (64
+    /// `sin_cos` calls: kept out of the step loop's code).
+    #[inline(never)]
     pub fn apply(&self, t: f64, k: Kinematics) -> Kinematics {
         let (w, alpha) = (k.speed, k.accel);
         let mut out = k;
@@ -186,7 +226,7 @@ impl SpeedFluctuation {
 
 /// Both rotors' speed programs. The HP rotor follows the LP one at the speed
 /// ratio λ: commands give the LP target, the HP target is λ times it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub struct Drive {
     /// LP rotor.
     pub lp: SpeedRamp,
@@ -195,6 +235,21 @@ pub struct Drive {
     ratio: f64,
     /// Random fluctuations of the LP and HP speeds (none in the presets).
     fluctuation: [Option<SpeedFluctuation>; 2],
+}
+
+/// Field by field, as derived, but without a call for the fluctuations'
+/// array (the step compares the program at every step, `StageClock::is_at`).
+impl PartialEq for Drive {
+    #[inline(always)]
+    fn eq(&self, other: &Self) -> bool {
+        let [lp, hp] = &self.fluctuation;
+        let [other_lp, other_hp] = &other.fluctuation;
+        self.lp == other.lp
+            && self.hp == other.hp
+            && self.ratio == other.ratio
+            && lp == other_lp
+            && hp == other_hp
+    }
 }
 
 /// Both rotors' kinematics at one instant.
@@ -225,6 +280,7 @@ impl Drive {
     }
 
     /// Kinematics of both rotors at `t`.
+    #[inline(always)]
     pub fn at(&self, t: f64) -> DriveState {
         let fluctuate = |f: &Option<SpeedFluctuation>, k: Kinematics| match f {
             Some(f) => f.apply(t, k),
@@ -238,8 +294,17 @@ impl Drive {
 
     /// Whether both rotors hold their speeds from time `t` on (see
     /// [`SpeedRamp::holds_from`]); never with a fluctuation.
+    #[inline(always)]
     pub fn holds_from(&self, t: f64) -> bool {
-        self.lp.holds_from(t) && self.hp.holds_from(t) && self.fluctuation == [None; 2]
+        self.lp.holds_from(t)
+            && self.hp.holds_from(t)
+            && self.fluctuation.iter().all(Option::is_none)
+    }
+
+    /// Both rotors' holds ([`SpeedRamp::hold_after_ramp`]): valid from
+    /// [`Self::holds_from`] on.
+    pub(crate) fn holds(&self) -> [Hold; 2] {
+        [self.lp.hold_after_ramp(), self.hp.hold_after_ramp()]
     }
 
     /// The speed ratio λ in force.

@@ -39,6 +39,7 @@ pub mod rig;
 pub mod sim;
 pub mod slip;
 pub mod solver;
+pub mod wide;
 
 pub use positions::{PerSupport, SupportPosition, MAX_SUPPORTS, POSITIONS};
 pub use rig::{coord, DrivePhases, Forces, Rig, Rotor, ShaftPoint, State, Support, DOF, STATE_LEN};

@@ -443,7 +443,7 @@ impl Rig {
     /// The phases at kinematics `drive` when (cos, sin) of the LP and HP
     /// angles and the cage's phase are already known (the stage clock
     /// advances all three while the rotors hold speed).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn phases_from(
         &self,
         drive: &DriveState,
@@ -513,7 +513,7 @@ impl Rig {
     /// the stages of a step, which keep no forces, build none. Always
     /// inlined: the closure and the forces it drops then cost nothing.
     #[inline(always)]
-    fn accelerations_with(
+    pub(crate) fn accelerations_with(
         &self,
         s: &State,
         phases: &DrivePhases,
@@ -584,7 +584,7 @@ impl Rig {
 
     /// [`Self::derivatives`] with the walls at `walls` and the roller hint
     /// of [`Self::evaluate`]; returns the next hint.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn derivatives_near(
         &self,
         s: &State,

@@ -29,6 +29,13 @@ pub enum LoopError<E> {
     Observer(E),
 }
 
+/// A step's error, from the plant (for [`Simulation::run_steps`]).
+impl<E> From<SimError> for LoopError<E> {
+    fn from(e: SimError) -> Self {
+        LoopError::Sim(e)
+    }
+}
+
 /// The plant with its command queue and, if one runs, its scenario.
 #[derive(Debug, Clone)]
 pub struct StepLoop {
@@ -100,19 +107,25 @@ impl StepLoop {
 
     /// Take `steps` steps, calling `observe(rig, instant)` after each with
     /// the instant at its start. Stops at the first error; the steps before
-    /// it have happened.
+    /// it have happened. The loop is the plant's [`Simulation::run_steps`],
+    /// compiled for the processor's vector unit.
     #[inline]
     pub fn run<E>(
         &mut self,
         steps: u64,
         mut observe: impl FnMut(&Rig, &Observation) -> Result<(), E>,
     ) -> Result<(), LoopError<E>> {
-        for _ in 0..steps {
-            self.apply_due();
-            self.sim.step().map_err(LoopError::Sim)?;
-            observe(self.sim.rig(), self.sim.last_step_start()).map_err(LoopError::Observer)?;
-        }
-        Ok(())
+        let Self {
+            sim,
+            runner,
+            pending,
+            refusals,
+        } = self;
+        sim.run_steps(
+            steps,
+            |sim| apply_due(sim, runner, pending, refusals),
+            |sim| observe(sim.rig(), sim.last_step_start()).map_err(LoopError::Observer),
+        )
     }
 
     /// Take `steps` steps with nothing observed (settling, or a caller
@@ -124,34 +137,33 @@ impl StepLoop {
                 LoopError::Observer(never) => match never {},
             })
     }
+}
 
-    /// Commands at the top of the step: the queue, then the scenario.
-    #[inline]
-    fn apply_due(&mut self) {
-        let Self {
-            sim,
-            runner,
-            pending,
-            refusals,
-        } = self;
-        for command in pending.drain(..) {
-            if let Err(e) = command.apply_to(sim) {
-                // Judged on this same plant when submitted, so this cannot
-                // happen; reported rather than lost if it ever does.
-                let time = sim.time();
-                let command = Planned::Command(command);
-                refusals.push((
-                    TimedCommand {
-                        time,
-                        command,
-                        line: 0,
-                    },
-                    e,
-                ));
-            }
+/// Commands at the top of the step: the queue, then the scenario.
+#[inline]
+fn apply_due(
+    sim: &mut Simulation,
+    runner: &mut Option<ScenarioRunner>,
+    pending: &mut Vec<Command>,
+    refusals: &mut Vec<(TimedCommand, CommandError)>,
+) {
+    for command in pending.drain(..) {
+        if let Err(e) = command.apply_to(sim) {
+            // Judged on this same plant when submitted, so this cannot
+            // happen; reported rather than lost if it ever does.
+            let time = sim.time();
+            let command = Planned::Command(command);
+            refusals.push((
+                TimedCommand {
+                    time,
+                    command,
+                    line: 0,
+                },
+                e,
+            ));
         }
-        if let Some(r) = runner {
-            r.apply_due(sim, &mut |c, e| refusals.push((*c, e)));
-        }
+    }
+    if let Some(r) = runner {
+        r.apply_due(sim, &mut |c, e| refusals.push((*c, e)));
     }
 }

@@ -177,7 +177,7 @@ impl CagePhase {
     /// ([`InterShaftBearing::cage_phase_rates`] × the time), with `cage` the
     /// phasor then: three sums, each wrapped by a comparison while it stays
     /// within a turn (always, for the rig's steps).
-    #[inline]
+    #[inline(always)]
     pub fn advanced(&self, cage: Phasor, turns: [f64; 3]) -> CagePhase {
         let add = |angle: f64, by: f64| {
             let sum = angle + by;
@@ -457,7 +457,7 @@ impl InterShaftBearing {
     /// neighbour, else the nearest roller, found by climbing; from there
     /// the walk goes back to the arc's first roller. The visits' order,
     /// and the sums, do not depend on where it started.
-    #[inline]
+    #[inline(always)]
     fn for_each_roller(
         &self,
         dx: f64,
@@ -572,8 +572,9 @@ impl InterShaftBearing {
     /// the loaded arc (any index; the previous evaluation's answer saves
     /// finding the arc from the angle), and returning the loaded arc's first
     /// roller for the next evaluation. The force is the same, bit for bit,
-    /// whatever the hint.
-    #[inline]
+    /// whatever the hint. Always inlined: the step loop compiles it for
+    /// its vector unit ([`crate::wide`]).
+    #[inline(always)]
     pub fn force_near(
         &self,
         dx: f64,

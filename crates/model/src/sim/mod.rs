@@ -11,6 +11,7 @@ use crate::positions::{PerSupport, MAX_SUPPORTS};
 use crate::rig::{DrivePhases, Forces, Rig, State, DOF, STATE_LEN};
 use crate::slip::CageSlip;
 use crate::solver::{Rk4, Stage};
+use crate::wide::Wide;
 use stage_clock::StageClock;
 
 mod stage_clock;
@@ -125,6 +126,8 @@ pub struct Simulation {
     slip: Option<CageSlip>,
     /// When the present (first) defect appeared, s (`None` without one).
     defect_onset: Option<f64>,
+    /// The vector unit the step loops run on ([`Self::run_steps`]).
+    wide: Wide,
 }
 
 impl Simulation {
@@ -198,7 +201,21 @@ impl Simulation {
             clock,
             defect_onset,
             slip,
+            wide: Wide::detect(),
         }
+    }
+
+    /// The vector unit [`Self::run_steps`] runs its loop on (found when the
+    /// simulation was made: AVX2 where the processor has it).
+    pub fn wide(&self) -> Wide {
+        self.wide
+    }
+
+    /// Run the step loops on `wide` instead (e.g. [`Wide::baseline`], to
+    /// time or compare the baseline build's loop in the same binary): the
+    /// results are the same bits either way.
+    pub fn set_wide(&mut self, wide: Wide) {
+        self.wide = wide;
     }
 
     /// The configuration of a fresh plant ([`Self::new`]) in this plant's
@@ -411,37 +428,61 @@ impl Simulation {
     /// the start of the step without another evaluation. Where a damper's
     /// film or wall is too stiff for the step, the step is taken as
     /// [`Self::substeps_needed`] equal RK4 sub-steps (PHYSICS.md §8.2).
+    /// Compiled for the baseline unit: many steps run faster as one
+    /// [`Self::run_steps`] (or [`Self::advance_steps`]).
     #[inline]
     pub fn step(&mut self) -> Result<(), SimError> {
+        self.step_inlined()
+    }
+
+    /// [`Self::step`], inlined into every loop that takes it (so that the
+    /// loop of [`Self::run_steps`] compiles all of it for its unit).
+    #[inline(always)]
+    fn step_inlined(&mut self) -> Result<(), SimError> {
         if !self.clock.is_at(self.steps, &self.drive) {
-            let lag = self.cage_slip().0;
-            self.clock = StageClock::synchronised(&self.rig, &self.drive, self.steps, self.dt, lag);
+            self.synchronise_clock();
         }
-        let (start, start_drive) = (self.clock.now, self.clock.now_drive);
-        let mid = self.clock.advance(&self.rig, self.dt, self.slip.as_mut());
-        let walls = &self.walls;
-        let (rig, on, end) = (&self.rig, self.dampers_on, &self.clock.now);
-        let hot = &mut self.hot;
-        let (accel, forces, mut hint) =
-            rig.evaluate(&hot.state, &start, on, walls, hot.roller_hint);
-        if let Some(slip) = &mut self.slip {
-            slip.carry(forces.bearing.fx.hypot(forces.bearing.fy), false);
-        }
-        self.step_start = Observation {
-            time: self.steps as f64 * self.dt,
-            state: hot.state,
-            accel,
-            forces,
-            drive: start_drive,
-        };
+        let on = self.dampers_on;
+        // The first stage at the clock's instant, written straight into the
+        // step-start observation (the forces of the dampers switched off
+        // stay zero there from the switch, `set_dampers`), then the clock
+        // moves on: the evaluation reads neither the clock's advance nor
+        // the slip it carries.
+        let Self {
+            hot,
+            rig,
+            clock,
+            step_start,
+            walls,
+            ..
+        } = self;
+        let (accel, bearing, mut hint) = rig.accelerations_with(
+            &hot.state,
+            &clock.now,
+            &on,
+            walls,
+            hot.roller_hint,
+            |i, f| step_start.forces.dampers[i] = f,
+        );
+        step_start.time = self.steps as f64 * self.dt;
+        step_start.state = hot.state;
+        step_start.accel = accel;
+        step_start.forces.bearing = bearing;
+        step_start.drive = clock.now_drive;
         let k1 = hot.stages.first_slope_mut();
         k1[..DOF].copy_from_slice(&hot.state[DOF..]);
         k1[DOF..].copy_from_slice(&accel);
+        let mid = self.clock.advance(&self.rig, self.dt, self.slip.as_mut());
+        if let Some(slip) = &mut self.slip {
+            slip.carry(bearing.fx.hypot(bearing.fy), false);
+        }
+        let (walls, end) = (&self.walls, &self.clock.now);
         let any_on = on.iter().any(|&on| on);
         let substeps = if any_on { self.substeps_needed() } else { 1 };
         if substeps == 1 {
             let (rig, end, hot) = (&self.rig, &self.clock.now, &mut self.hot);
             hot.stages.step_from_first_slope(
+                #[inline(always)]
                 |stage, s, ds| {
                     let phases = match stage {
                         Stage::Midpoint => &mid,
@@ -462,6 +503,14 @@ impl Simulation {
         self.check()?;
         self.record_journals(any_on);
         Ok(())
+    }
+
+    /// The clock from the closed form at the present step (the speed
+    /// program changed, or the clock was invalidated).
+    #[cold]
+    fn synchronise_clock(&mut self) {
+        let lag = self.cage_slip().0;
+        self.clock = StageClock::synchronised(&self.rig, &self.drive, self.steps, self.dt, lag);
     }
 
     /// The RK4 sub-steps that keep this step stable: the step's stiffest
@@ -485,7 +534,7 @@ impl Simulation {
     /// both its wall and its [`Self::stable_reach`] radius r. Sufficient
     /// for [`Self::substeps_by_bound`] to give one: e < 0.9·r and |v|·h <
     /// 0.1·r give e + |v|·h < r.
-    #[inline]
+    #[inline(always)]
     #[allow(clippy::needless_range_loop)] // as in `substeps_by_bound`
     fn surely_stable(&self) -> bool {
         let (q, v) = self.hot.state.split_at(DOF);
@@ -568,7 +617,7 @@ impl Simulation {
     /// After a step: each journal's peak, and for the dampers on, wall
     /// contact counts and the walls' return toward nominal (a wall seated
     /// beyond nominal follows the journal in, never out).
-    #[inline]
+    #[inline(always)]
     #[allow(clippy::needless_range_loop)] // as in `substeps_by_bound`
     fn record_journals(&mut self, any_on: bool) {
         let q = &self.hot.state[..DOF];
@@ -607,12 +656,37 @@ impl Simulation {
         }
     }
 
-    /// Take `n` steps.
+    /// Take `n` steps ([`Self::run_steps`] with nothing around them).
     pub fn advance_steps(&mut self, n: u64) -> Result<(), SimError> {
-        for _ in 0..n {
-            self.step()?;
-        }
-        Ok(())
+        self.run_steps(n, |_| {}, |_| Ok::<(), SimError>(()))
+    }
+
+    /// Take `n` steps as one loop compiled for the vector unit of
+    /// [`Self::wide`] (AVX2 where the processor has it; the same bits as
+    /// the baseline loop): `before(self)` at the top of each step (the
+    /// commands due), then [`Self::step`], then `after(self)` (an observer
+    /// of [`Self::last_step_start`]). Both closures are inlined into the
+    /// loop too. Stops at the first error, a step's (as `E`) or `after`'s;
+    /// the steps before it have happened.
+    #[inline]
+    pub fn run_steps<E: From<SimError>>(
+        &mut self,
+        n: u64,
+        mut before: impl FnMut(&mut Self),
+        mut after: impl FnMut(&Self) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let wide = self.wide;
+        wide.run(
+            #[inline(always)]
+            move || {
+                for _ in 0..n {
+                    before(self);
+                    self.step_inlined()?;
+                    after(self)?;
+                }
+                Ok(())
+            },
+        )
     }
 
     /// Advance by (the nearest whole number of steps to) `duration` seconds.
@@ -652,6 +726,7 @@ impl Simulation {
         }
     }
 
+    #[inline(always)]
     fn check(&self) -> Result<(), SimError> {
         // One comparison per component (NaN fails `<` too): displacements
         // below the blow-up limit, velocities finite. The passing case

@@ -1,7 +1,7 @@
 //! The rotor kinematics and phases carried from step to step (the stage
 //! clock of [`super::Simulation`]).
 
-use crate::drive::{Drive, DriveState};
+use crate::drive::{Drive, DriveState, Hold};
 use crate::fastmath::Phasor;
 use crate::rig::{DrivePhases, Rig};
 use crate::slip::CageSlip;
@@ -42,6 +42,8 @@ pub(super) struct HalfStep {
     rotations: [Phasor; 3],
     /// The cage phase's angles' growth ([`crate::bearing::CagePhase::advanced`]).
     cage_turns: [f64; 3],
+    /// The LP and HP rotors' holds: their kinematics, as the program's.
+    holds: [Hold; 2],
 }
 
 impl StageClock {
@@ -69,6 +71,7 @@ impl StageClock {
     }
 
     /// Whether the clock holds step `step` of program `drive`.
+    #[inline(always)]
     pub(super) fn is_at(&self, step: u64, drive: &Drive) -> bool {
         self.step == step && self.drive == *drive
     }
@@ -78,6 +81,7 @@ impl StageClock {
     /// phasors are rotated (and every [`RESYNC_STEPS`] steps the end is
     /// taken from the closed form); during a ramp, the closed form at both
     /// instants.
+    #[inline(always)]
     pub(super) fn advance(
         &mut self,
         rig: &Rig,
@@ -85,9 +89,9 @@ impl StageClock {
         slip: Option<&mut CageSlip>,
     ) -> DrivePhases {
         let t = self.step as f64 * dt;
-        let mid_drive = self.drive.at(t + 0.5 * dt);
-        let end_drive = self.drive.at((self.step + 1) as f64 * dt);
+        let (t_mid, t_end) = (t + 0.5 * dt, (self.step + 1) as f64 * dt);
         if let Some(slip) = slip {
+            let (mid_drive, end_drive) = (self.drive.at(t_mid), self.drive.at(t_end));
             // A slipping cage turns at no constant speed: the closed form
             // at both instants, with the lag the slip process reaches there.
             let rolling =
@@ -100,46 +104,60 @@ impl StageClock {
             self.now = rig.slipped_phases(&end_drive, lag_end);
             return rig.slipped_phases(&mid_drive, lag_mid);
         }
-        let rotation = if !self.drive.holds_from(t) {
-            None
-        } else if let Some(rotation) = self.half_step {
+        // A hold, once reached, lasts as long as the clock's program (a new
+        // one resynchronises the clock, which clears `half_step`).
+        if self.half_step.is_some() {
             self.since_sync += 1;
-            Some(rotation)
-        } else {
+        } else if self.drive.holds_from(t) {
             let (lp, hp) = (self.now_drive.lp.speed, self.now_drive.hp.speed);
             let cage = rig.bearing.cage_speed(lp, hp);
             self.since_sync = 0;
             let half = 0.5 * dt;
-            Some(HalfStep {
+            self.half_step = Some(HalfStep {
                 rotations: [lp, hp, cage].map(|w| Phasor::of_angle(w * half)),
                 cage_turns: rig.bearing.cage_phase_rates(lp, hp).map(|w| w * half),
-            })
-        };
-        self.half_step = rotation;
+                holds: self.drive.holds(),
+            });
+        }
         self.step += 1;
-        self.now_drive = end_drive;
-        let Some(HalfStep {
-            rotations: [lp, hp, cage],
-            cage_turns,
-        }) = rotation
-        else {
+        let Some(rotation) = &self.half_step else {
+            let (mid_drive, end_drive) = (self.drive.at(t_mid), self.drive.at(t_end));
+            self.now_drive = end_drive;
             self.now = rig.phases(&end_drive);
             return rig.phases(&mid_drive);
         };
-        // The cage's angles grow by fixed sums as its phasor turns (no
-        // wrap of a large angle), like the phasors resynchronised with the
-        // closed form every RESYNC_STEPS.
-        let rotate = |p: &DrivePhases, drive: &DriveState| {
-            let cage = p.cage.advanced(p.cage.cage.rotated(cage), cage_turns);
-            rig.phases_from(drive, p.lp.rotated(lp), p.hp.rotated(hp), cage)
-        };
-        let mid = rotate(&self.now, &mid_drive);
+        let (mid_drive, end_drive) = (rotation.drive_at(t_mid), rotation.drive_at(t_end));
+        self.now_drive = end_drive;
+        let mid = rotation.rotate(rig, &self.now, &mid_drive);
         self.now = if self.since_sync + 1 >= RESYNC_STEPS {
             self.since_sync = 0;
             rig.phases(&end_drive)
         } else {
-            rotate(&mid, &end_drive)
+            rotation.rotate(rig, &mid, &end_drive)
         };
         mid
+    }
+}
+
+impl HalfStep {
+    /// The program's kinematics at `t` (the same bits as [`Drive::at`]).
+    #[inline(always)]
+    fn drive_at(&self, t: f64) -> DriveState {
+        let [lp, hp] = &self.holds;
+        DriveState {
+            lp: lp.at(t),
+            hp: hp.at(t),
+        }
+    }
+
+    /// The phases `p` half a step later, at kinematics `drive`. The cage's
+    /// angles grow by fixed sums as its phasor turns (no wrap of a large
+    /// angle), like the phasors resynchronised with the closed form every
+    /// [`RESYNC_STEPS`].
+    #[inline(always)]
+    fn rotate(&self, rig: &Rig, p: &DrivePhases, drive: &DriveState) -> DrivePhases {
+        let [lp, hp, cage] = self.rotations;
+        let cage = p.cage.advanced(p.cage.cage.rotated(cage), self.cage_turns);
+        rig.phases_from(drive, p.lp.rotated(lp), p.hp.rotated(hp), cage)
     }
 }

@@ -323,3 +323,45 @@ fn the_cheap_stability_test_never_skips_needed_substeps() {
         }
     }
 }
+
+#[test]
+fn the_dispatched_loop_is_bit_identical_to_the_baseline_one() {
+    // The loop compiled for AVX2 (where the processor has it) against the
+    // same steps compiled for baseline x86-64, one `step` at a time: the
+    // same operations in the same order, so the same bits (the state, the
+    // step-start instant, the clock). Holds, a ramp (closed-form stages)
+    // and a new program mid-run, the dampers off and on.
+    let all = ["lp-front", "lp-rear", "hp-front"].map(String::from);
+    for (preset, dampers) in [("defect", false), ("sfd", false), ("sfd", true)] {
+        let mut config = RigConfig::preset(preset, &[]).unwrap();
+        if dampers {
+            config.enable_dampers(&all).unwrap();
+        }
+        let mut wide = Simulation::new(&config);
+        let mut one_by_one = wide.clone();
+        one_by_one.set_wide(Wide::baseline());
+        let mut baseline = one_by_one.clone();
+        for (steps, command) in [(700, Some(900.0)), (400, None), (1300, Some(600.0))] {
+            wide.advance_steps(steps).unwrap();
+            baseline.advance_steps(steps).unwrap();
+            for _ in 0..steps {
+                one_by_one.step().unwrap();
+            }
+            for other in [&baseline, &one_by_one] {
+                let bits = |s: &Simulation| s.state().map(f64::to_bits);
+                assert_eq!(bits(&wide), bits(other), "{preset} dampers {dampers}");
+                assert_eq!(wide.last_step_start(), other.last_step_start());
+                assert_eq!(wide.observe(), other.observe());
+            }
+            if let Some(target) = command {
+                for sim in [&mut wide, &mut baseline, &mut one_by_one] {
+                    sim.drive.command(sim.time(), target, 2000.0, None);
+                }
+            }
+        }
+        println!(
+            "{preset} dampers {dampers}: dispatched to AVX2: {}",
+            wide.wide().is_wide()
+        );
+    }
+}

@@ -98,8 +98,9 @@ impl<const N: usize> Rk4<N> {
     // Indexed loops read like the textbook's formulas.
     #[allow(clippy::needless_range_loop)]
     /// [`Self::step_by_stages`] with k1 already in place
-    /// ([`Self::first_slope_mut`]).
-    #[inline]
+    /// ([`Self::first_slope_mut`]). Always inlined, with `f`: the step
+    /// loop compiles all of it for its vector unit ([`crate::wide`]).
+    #[inline(always)]
     pub fn step_from_first_slope(
         &mut self,
         mut f: impl FnMut(Stage, &[f64; N], &mut [f64; N]),
