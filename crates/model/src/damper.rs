@@ -192,8 +192,10 @@ impl SqueezeFilmDamper {
     /// Past the eccentricity limit the film integrals are held at the limit
     /// (they diverge at ε = 1); past the wall a stiff radial spring
     /// −k_wall·(e − wall) models the journal meeting the housing: the force
-    /// stays finite for any state, and the contact is reported.
-    #[inline]
+    /// stays finite for any state, and the contact is reported. Always
+    /// inlined: the step loop compiles it for its vector unit
+    /// ([`crate::wide`]).
+    #[inline(always)]
     pub fn force(&self, x: f64, y: f64, vx: f64, vy: f64, wall: f64) -> DamperForce {
         let e_sq = x * x + y * y;
         let wall_contact = e_sq > wall * wall;
