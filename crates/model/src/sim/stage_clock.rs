@@ -129,12 +129,15 @@ impl StageClock {
         let (mid_drive, end_drive) = (rotation.drive_at(t_mid), rotation.drive_at(t_end));
         self.now_drive = end_drive;
         let mid = rotation.rotate(rig, &self.now, &mid_drive);
-        self.now = if self.since_sync + 1 >= RESYNC_STEPS {
+        // Assigned in each branch, not as one value of the `if`: that
+        // would be built on the stack by scalar stores and copied by
+        // vector loads, which cannot take their data from those stores.
+        if self.since_sync + 1 >= RESYNC_STEPS {
             self.since_sync = 0;
-            rig.phases(&end_drive)
+            self.now = rig.phases(&end_drive);
         } else {
-            rotation.rotate(rig, &mid, &end_drive)
-        };
+            self.now = rotation.rotate(rig, &mid, &end_drive);
+        }
         mid
     }
 }
