@@ -1,7 +1,7 @@
 //! Runs `Simulation::step` in a loop and prints the speed, for timing runs
 //! and instruction counts (callgrind) before and after a change:
 //!
-//! `cargo run --release -p rotor-model --example step_loop -- PRESET [STEPS] [--dampers] [--speed W] [--warmup N] [--heap] [--thread] [--baseline]`
+//! `cargo run --release -p rotor-model --example step_loop -- PRESET [STEPS] [--dampers] [--speed W] [--warmup N] [--heap] [--thread] [--baseline] [--fluctuation RMS]`
 //!
 //! `--dampers` switches all three squeeze film dampers on; `--warmup N`
 //! (default 0) steps first, untimed, so the timed part sees the running
@@ -12,7 +12,9 @@
 //! `--baseline` runs the loop compiled for baseline x86-64 even where the
 //! processor has AVX2 (`Simulation::set_wide`); the line says which ran
 //! (`wide=`) and ends with the state's bits folded into one hash, equal
-//! for equal states.
+//! for equal states. `--fluctuation RMS` gives both rotor speeds the random
+//! fluctuation of relative RMS `RMS` (`drive.speed_fluctuation`; the
+//! realism levels `lab` and `engine` set 0.001 and 0.002).
 //! Instructions per step under callgrind: run twice with different STEPS and
 //! divide the difference of the totals by the difference of STEPS.
 use rotor_model::config::RigConfig;
@@ -30,6 +32,7 @@ fn main() {
     let mut in_thread = false;
     let mut baseline = false;
     let mut speed: Option<f64> = None;
+    let mut fluctuation: Option<f64> = None;
     let mut positional = 0;
     while let Some(arg) = args.next() {
         match arg.as_str() {
@@ -37,6 +40,13 @@ fn main() {
             "--heap" => on_heap = true,
             "--thread" => in_thread = true,
             "--baseline" => baseline = true,
+            "--fluctuation" => {
+                fluctuation = Some(
+                    args.next()
+                        .and_then(|r| r.parse().ok())
+                        .expect("--fluctuation RMS"),
+                )
+            }
             "--speed" => speed = Some(args.next().and_then(|w| w.parse().ok()).expect("--speed W")),
             "--warmup" => {
                 warmup = args
@@ -61,6 +71,9 @@ fn main() {
     }
     if let Some(w) = speed {
         config.drive.initial_lp_speed = w;
+    }
+    if let Some(rms) = fluctuation {
+        config.drive.speed_fluctuation = rms;
     }
     let lp_speed = config.drive.initial_lp_speed;
     let wide = if baseline {
