@@ -11,6 +11,7 @@ use crate::config::{SfdParams, WallParams};
 use crate::fastmath::atan;
 use crate::positions::MAX_SUPPORTS;
 use crate::rig::{Rotor, ShaftPoint, DOF};
+use crate::wide::Wide;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 /// The three integrals the short-bearing forces need.
@@ -570,32 +571,6 @@ pub struct DamperBank {
     wide: Wide,
 }
 
-/// The processor's AVX2 (x86-64-v3), when it has it, found once: the
-/// blocks then run compiled for it, four lanes an instruction and
-/// three-operand forms, out of line in a function of their own (the
-/// release is built for baseline x86-64: two lanes, and the step's other
-/// work would lose registers to the blocks inline). The arithmetic is the
-/// same IEEE operations either way (Rust never contracts a·b + c into a
-/// fused multiply-add), so the forces are the same bits.
-#[derive(Debug, Clone, Copy)]
-struct Wide(#[cfg(target_arch = "x86_64")] Option<pulp::x86::V3>);
-
-impl Wide {
-    fn detect() -> Self {
-        Wide(
-            #[cfg(target_arch = "x86_64")]
-            pulp::x86::V3::try_new(),
-        )
-    }
-}
-
-/// A property of the processor, not of the bank.
-impl PartialEq for Wide {
-    fn eq(&self, _: &Self) -> bool {
-        true
-    }
-}
-
 impl DamperBank {
     /// The first [`MAX_SUPPORTS`] of `dampers`, in their order, damper i
     /// acting at `points[i]` (as many as dampers).
@@ -636,9 +611,12 @@ impl DamperBank {
                 blocks: [None; DAMPER_BLOCKS],
             };
         }
-        #[cfg(target_arch = "x86_64")]
-        if let Some(v3) = self.wide.0 {
-            return v3.vectorize(
+        // Compiled for AVX2 where the processor has it (inlined into a step
+        // loop that already is), else out of line as well: inline in the
+        // baseline step, the blocks would take the registers of its other
+        // work. The same IEEE operations either way, so the same bits.
+        if self.wide.is_wide() {
+            return self.wide.run(
                 #[inline(always)]
                 || self.blocks_on(q, v, walls, on),
             );
