@@ -149,12 +149,24 @@ static TABLES: NinthRootTables = NinthRootTables::new();
 /// (5.7e-16 at δ = 10 µm). Outside that range, `powf`.
 #[inline]
 pub fn pow_10_9(x: f64) -> f64 {
+    match pow_10_9_in_fast_range(x) {
+        (power, true) => power,
+        _ => x.powf(LINE_CONTACT_EXPONENT),
+    }
+}
+
+/// [`pow_10_9`] without its way out to `powf`, for loops that must not
+/// hold a call (a call clobbers every floating-point register, so the
+/// loop's sums would live on the stack): (x^(10/9), true) for x in the
+/// fast range [2⁻⁶⁴, 1), bit for bit [`pow_10_9`]'s, else (a number of no
+/// meaning, false), and the caller redoes its work with [`pow_10_9`].
+#[inline(always)]
+pub fn pow_10_9_in_fast_range(x: f64) -> (f64, bool) {
     let bits = x.to_bits();
     // One unsigned comparison: negatives, NaN and ∞ lie above the range too.
-    if bits.wrapping_sub(FAST_MIN_BITS) >= FAST_END_BITS - FAST_MIN_BITS {
-        return x.powf(LINE_CONTACT_EXPONENT);
-    }
-    let octave = ((bits - FAST_MIN_BITS) >> MANTISSA_BITS) as usize;
+    let fast = bits.wrapping_sub(FAST_MIN_BITS) < FAST_END_BITS - FAST_MIN_BITS;
+    // Masked, the indices stay in their tables for any bits.
+    let octave = (bits.wrapping_sub(FAST_MIN_BITS) >> MANTISSA_BITS) as usize & (FAST_OCTAVES - 1);
     let cell = ((bits >> (MANTISSA_BITS - CELL_BITS)) as usize) & (CELLS - 1);
     let mantissa = f64::from_bits((bits & MANTISSA_MASK) | ONE_BITS);
     // Grouped for latency (each evaluation of the equations waits on this):
@@ -164,7 +176,7 @@ pub fn pow_10_9(x: f64) -> f64 {
     let scale = x * (OCTAVE_ROOT[octave] * TABLES.cell_root[cell]);
     let [c1, c2, c3, c4] = SERIES;
     let series = (c1 + c2 * t) + (t * t) * (c3 + c4 * t);
-    scale + (scale * t) * series
+    (scale + (scale * t) * series, fast)
 }
 
 /// `angle` mod 2π in [0, 2π), as `rem_euclid(TAU)` but without its `fmod`:
@@ -371,6 +383,36 @@ mod tests {
         // Both ends of the fast range are on it.
         for x in [FAST_MIN, FAST_END.next_down()] {
             assert!(relative_error(x, pow_10_9(x)).abs() <= 5.3 * U, "{x:e}");
+        }
+    }
+
+    #[test]
+    fn the_form_without_powf_is_pow_10_9_in_range_and_says_so_outside() {
+        // Bit for bit pow_10_9 over the fast range; outside it, `false`
+        // (and no panic, whatever the bits: the callers redo with pow_10_9).
+        for x in samples(FAST_MIN, FAST_END, 100_000) {
+            let (power, fast) = pow_10_9_in_fast_range(x);
+            assert!(fast, "{x:e}");
+            assert_eq!(power.to_bits(), pow_10_9(x).to_bits(), "{x:e}");
+        }
+        for x in [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            1e-310,
+            FAST_MIN.next_down(),
+            FAST_END,
+            2.0,
+            f64::MAX,
+            f64::INFINITY,
+            -1e-6,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ] {
+            assert!(!pow_10_9_in_fast_range(x).1, "{x:e}");
+        }
+        for x in [FAST_MIN, FAST_END.next_down()] {
+            assert!(pow_10_9_in_fast_range(x).1, "{x:e}");
         }
     }
 

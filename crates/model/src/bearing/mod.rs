@@ -3,7 +3,9 @@
 //! (PHYSICS.md §3).
 
 use crate::config::{BearingParams, DefectLocation, DefectParams};
-use crate::fastmath::{pow_10_9, rough_atan2, wrap_to_turn, Phasor, LINE_CONTACT_EXPONENT};
+use crate::fastmath::{
+    pow_10_9, pow_10_9_in_fast_range, rough_atan2, wrap_to_turn, Phasor, LINE_CONTACT_EXPONENT,
+};
 use std::f64::consts::{PI, TAU};
 
 impl DefectLocation {
@@ -78,6 +80,13 @@ impl DefectProfile {
         if self.waves > 0 {
             return 0.5 * self.depth * (1.0 - (f64::from(self.waves) * psi).cos());
         }
+        self.groove_depth(psi)
+    }
+
+    /// [`Self::depth_at`] of the trapezoidal groove (`waves` = 0): no
+    /// `cos`, so no call, in the walk over the rollers.
+    #[inline(always)]
+    fn groove_depth(&self, psi: f64) -> f64 {
         let ramp = 0.1 * self.span;
         if psi > self.span || psi < 0.0 {
             0.0
@@ -128,9 +137,20 @@ impl DefectProfile {
     /// a defect on a ring, `edge` = (θc − θe) mod 2π ([`PlacedDefect::Ring`]).
     #[inline(always)]
     fn depth_on_ring(&self, edge: f64, offset: f64) -> f64 {
-        // Both terms lie in [0, 2π): one turn off at most.
-        let psi = offset + edge;
-        self.depth_at(if psi >= TAU { psi - TAU } else { psi })
+        self.depth_at(past_edge(edge, offset))
+    }
+}
+
+/// ψ = (`offset` + `edge`) mod 2π of a roller at cage-frame angle `offset`
+/// under a defect on a ring ([`PlacedDefect::Ring`]): both terms lie in
+/// [0, 2π), so one turn off at most.
+#[inline(always)]
+fn past_edge(edge: f64, offset: f64) -> f64 {
+    let psi = offset + edge;
+    if psi >= TAU {
+        psi - TAU
+    } else {
+        psi
     }
 }
 
@@ -250,6 +270,83 @@ pub struct InterShaftBearing {
     /// inner ring and the outer ring per unit of φ2 − φ1, and the rollers'
     /// spin per unit of the former (no division per evaluation).
     cage_ratios: [f64; 3],
+}
+
+/// The rollers that may be in contact: the loaded arc from its first
+/// roller `first`, for the ring offset (u, v) in the cage frame.
+#[derive(Clone, Copy)]
+struct LoadedArc<'a> {
+    bearing: &'a InterShaftBearing,
+    first: usize,
+    u: f64,
+    v: f64,
+}
+
+impl LoadedArc<'_> {
+    /// (k, roller k, its healthy deformation u·cos αk + v·sin αk − δ0),
+    /// forward from the first roller: one slice of the doubled table, at
+    /// most a turn long, ending at the first roller not loaded when
+    /// healthy.
+    #[inline(always)]
+    fn rollers(&self) -> impl Iterator<Item = (usize, &RollerAngle, f64)> + '_ {
+        let b = self.bearing;
+        let (first, u, v) = (self.first, self.u, self.v);
+        (first..)
+            .zip(&b.rollers[first..first + b.count])
+            .map(move |(k, r)| (k, r, u * r.cos + v * r.sin - b.clearance))
+            .take_while(|&(_, _, healthy)| healthy > 0.0)
+    }
+}
+
+/// What runs over the loaded arc once the defects' part of the
+/// deformation is known, `deformation(healthy, k, αk)` = δk: generic over
+/// it, so that each kind of defect gets a loop of its own and none is
+/// decided per roller.
+trait ArcVisitor {
+    type Output;
+    fn run(self, arc: LoadedArc<'_>, deformation: impl Fn(f64, usize, f64) -> f64) -> Self::Output;
+}
+
+/// The force's sums with `power`(δ) = (δⁿ, whether exact):
+/// (Σ δkⁿ (cos αk, sin αk), rollers loaded), all exact. Plain locals in
+/// one loop, so that the sums stay in registers (with no call in the
+/// loop, nothing makes them go to the stack).
+struct ContactSums<P>(P);
+
+impl<P: Fn(f64) -> (f64, bool)> ArcVisitor for ContactSums<P> {
+    type Output = (([f64; 2], u32), bool);
+
+    #[inline(always)]
+    fn run(self, arc: LoadedArc<'_>, deformation: impl Fn(f64, usize, f64) -> f64) -> Self::Output {
+        let (mut fu, mut fv, mut loaded, mut exact) = (0.0, 0.0, 0, true);
+        for (k, r, healthy) in arc.rollers() {
+            let delta = deformation(healthy, k, r.offset);
+            if delta > 0.0 {
+                let (p, fast) = (self.0)(delta);
+                fu += p * r.cos;
+                fv += p * r.sin;
+                loaded += 1;
+                exact &= fast;
+            }
+        }
+        (([fu, fv], loaded), exact)
+    }
+}
+
+/// `visit(cos αk, sin αk, δk)` for each roller with δk > 0.
+struct EachLoaded<F>(F);
+
+impl<F: FnMut(f64, f64, f64)> ArcVisitor for EachLoaded<F> {
+    type Output = ();
+
+    fn run(mut self, arc: LoadedArc<'_>, deformation: impl Fn(f64, usize, f64) -> f64) {
+        for (k, r, healthy) in arc.rollers() {
+            let delta = deformation(healthy, k, r.offset);
+            if delta > 0.0 {
+                (self.0)(r.cos, r.sin, delta);
+            }
+        }
+    }
 }
 
 /// A roller's fixed angle in the cage frame, αk = 2π(k − 1)/Nb, and its
@@ -434,12 +531,11 @@ impl InterShaftBearing {
         k
     }
 
-    /// Calls `visit(cos αk, sin αk, δk)` for every roller that may be in
-    /// contact, where αk = 2π(k − 1)/Nb is its angle in the cage frame (its
-    /// direction is γk = θc + αk) and δk its deformation (the visitor checks
-    /// δk > 0). `dx`, `dy`: inner ring (LP) minus outer ring (HP) at the
-    /// bearing. Returns the first roller of the loaded arc (in the order of
-    /// the visits) if any is loaded, else `roller_hint`.
+    /// Runs `visitor` over the rollers that may be in contact ([`LoadedArc`])
+    /// with their deformations: its output, None if no roller is loaded
+    /// when healthy, and the first roller of the loaded arc (in the order
+    /// of the visits) if any is loaded, else `roller_hint`. `dx`, `dy`:
+    /// inner ring (LP) minus outer ring (HP) at the bearing.
     ///
     /// A roller touches only if its healthy deformation dx·cos γ + dy·sin γ − δ0
     /// is positive (the defect only deepens the gap), and those rollers form
@@ -458,16 +554,16 @@ impl InterShaftBearing {
     /// the walk goes back to the arc's first roller. The visits' order,
     /// and the sums, do not depend on where it started.
     #[inline]
-    fn for_each_roller(
+    fn over_arc<V: ArcVisitor>(
         &self,
         dx: f64,
         dy: f64,
         phase: &CagePhase,
         roller_hint: usize,
-        visit: impl FnMut(f64, f64, f64),
-    ) -> usize {
+        visitor: V,
+    ) -> (Option<V::Output>, usize) {
         if dx * dx + dy * dy <= self.clearance * self.clearance {
-            return roller_hint;
+            return (None, roller_hint);
         }
         let n = self.count;
         let Phasor { cos: cc, sin: sc } = phase.cage;
@@ -489,55 +585,51 @@ impl InterShaftBearing {
                 } else {
                     let nearest = self.climb_to_nearest(guess, u, v);
                     if !loaded(nearest) {
-                        return roller_hint;
+                        return (None, roller_hint);
                     }
                     nearest
                 }
             };
             self.first_of_arc(start, loaded)
         };
-        // One walk per kind of first defect, so that none is decided per
-        // roller.
-        match self.defect.as_ref().map(|d| (d, d.placed(phase))) {
-            None => self.walk_arc(first, u, v, phase, |_, _| 0.0, visit),
-            Some((d, PlacedDefect::Ring(edge))) => {
-                let depth = |_, offset| d.depth_on_ring(edge, offset);
-                self.walk_arc(first, u, v, phase, depth, visit)
+        // One walk per kind of defect, so that none is decided per roller,
+        // and those of the presets (no defect, one groove) hold no call:
+        // a call clobbers every floating-point register, and the walk's
+        // sums would then live on the stack.
+        let arc = LoadedArc {
+            bearing: self,
+            first,
+            u,
+            v,
+        };
+        let placed = self.defect.as_ref().map(|d| (d, d.placed(phase)));
+        let output = match placed {
+            _ if !self.more_defects.is_empty() => {
+                let deformation = |healthy, k: usize, offset| {
+                    let roller_one = k == 0 || k == n;
+                    let first_defect =
+                        placed.map_or(0.0, |(d, at)| d.depth_under(at, offset, roller_one));
+                    let mut delta = healthy - first_defect;
+                    for d in &self.more_defects {
+                        delta -= d.depth_under(d.placed(phase), offset, roller_one);
+                    }
+                    delta
+                };
+                visitor.run(arc, deformation)
             }
-            Some((_, PlacedDefect::RollerOne(depth))) => {
-                let depth = |k, _| if k == 0 || k == n { depth } else { 0.0 };
-                self.walk_arc(first, u, v, phase, depth, visit)
-            }
-        }
-        first
-    }
-
-    /// Forward over the loaded arc from its first roller `first`: one slice
-    /// of the doubled table, at most a turn long, ending at the first
-    /// roller not loaded when healthy. `first_defect(k, αk)` is the first
-    /// defect's depth under roller k (k < 2·Nb).
-    #[inline(always)]
-    fn walk_arc(
-        &self,
-        first: usize,
-        u: f64,
-        v: f64,
-        phase: &CagePhase,
-        first_defect: impl Fn(usize, f64) -> f64,
-        mut visit: impl FnMut(f64, f64, f64),
-    ) {
-        let n = self.count;
-        for (k, r) in (first..).zip(&self.rollers[first..first + n]) {
-            let healthy = u * r.cos + v * r.sin - self.clearance;
-            if healthy <= 0.0 {
-                break;
-            }
-            let mut delta = healthy - first_defect(k, r.offset);
-            for d in &self.more_defects {
-                delta -= d.depth_under(d.placed(phase), r.offset, k == 0 || k == n);
-            }
-            visit(r.cos, r.sin, delta);
-        }
+            None => visitor.run(arc, |healthy, _, _| healthy),
+            Some((d, PlacedDefect::Ring(edge))) if d.waves == 0 => visitor
+                .run(arc, |healthy, _, offset| {
+                    healthy - d.groove_depth(past_edge(edge, offset))
+                }),
+            Some((d, PlacedDefect::Ring(edge))) => visitor.run(arc, |healthy, _, offset| {
+                healthy - d.depth_on_ring(edge, offset)
+            }),
+            Some((_, PlacedDefect::RollerOne(depth))) => visitor.run(arc, |healthy, k, _| {
+                healthy - if k == 0 || k == n { depth } else { 0.0 }
+            }),
+        };
+        (Some(output), first)
     }
 
     /// The arc's first roller, walking back from its roller `start` (roller
@@ -582,16 +674,22 @@ impl InterShaftBearing {
         roller_hint: usize,
     ) -> (BearingForce, usize) {
         // One walk per law, so that none is decided per roller.
-        let (sums, first) = match ContactLaw::new(self.exponent) {
-            ContactLaw::Line => self.contact_sums(dx, dy, phase, roller_hint, pow_10_9),
+        let ((sums, all_fast), first) = match ContactLaw::new(self.exponent) {
+            ContactLaw::Line => {
+                self.contact_sums(dx, dy, phase, roller_hint, pow_10_9_in_fast_range)
+            }
             ContactLaw::Point => {
-                self.contact_sums(dx, dy, phase, roller_hint, |d: f64| d * d.sqrt())
+                self.contact_sums(dx, dy, phase, roller_hint, |d: f64| (d * d.sqrt(), true))
             }
             ContactLaw::General(n) => {
-                self.contact_sums(dx, dy, phase, roller_hint, |d: f64| d.powf(n))
+                self.contact_sums(dx, dy, phase, roller_hint, |d: f64| (d.powf(n), true))
             }
         };
-        let ([fu, fv], loaded) = sums;
+        let (([fu, fv], loaded), first) = if all_fast {
+            (sums, first)
+        } else {
+            self.line_contact_sums_by_powf(dx, dy, phase, roller_hint)
+        };
         let Phasor { cos: cc, sin: sc } = phase.cage;
         let force = BearingForce {
             fx: self.stiffness * (fu * cc - fv * sc),
@@ -601,8 +699,10 @@ impl InterShaftBearing {
         (force, first)
     }
 
-    /// Σ [δk]₊ⁿ (cos αk, sin αk) in the cage frame with `power`(δ) = δⁿ, the
-    /// rollers loaded, and the loaded arc's first roller.
+    /// Σ [δk]₊ⁿ (cos αk, sin αk) in the cage frame with `power`(δ) =
+    /// (δⁿ, whether that is exact), the rollers loaded, whether every power
+    /// was exact (else the sums are to be redone), and the loaded arc's
+    /// first roller.
     #[inline(always)]
     fn contact_sums(
         &self,
@@ -610,18 +710,28 @@ impl InterShaftBearing {
         dy: f64,
         phase: &CagePhase,
         roller_hint: usize,
-        power: impl Fn(f64) -> f64,
+        power: impl Fn(f64) -> (f64, bool),
+    ) -> ((([f64; 2], u32), bool), usize) {
+        let (sums, first) = self.over_arc(dx, dy, phase, roller_hint, ContactSums(power));
+        (sums.unwrap_or((([0.0, 0.0], 0), true)), first)
+    }
+
+    /// The line contact's sums when some δk lies outside
+    /// [`pow_10_9_in_fast_range`]'s range: the same walk with
+    /// [`pow_10_9`], which calls `powf` there. Out of line, so that the
+    /// walk of the other case holds no call.
+    #[cold]
+    #[inline(never)]
+    fn line_contact_sums_by_powf(
+        &self,
+        dx: f64,
+        dy: f64,
+        phase: &CagePhase,
+        roller_hint: usize,
     ) -> (([f64; 2], u32), usize) {
-        let (mut fu, mut fv, mut loaded) = (0.0, 0.0, 0);
-        let first = self.for_each_roller(dx, dy, phase, roller_hint, |co, so, delta| {
-            if delta > 0.0 {
-                let p = power(delta);
-                fu += p * co;
-                fv += p * so;
-                loaded += 1;
-            }
-        });
-        (([fu, fv], loaded), first)
+        let ((sums, _), first) =
+            self.contact_sums(dx, dy, phase, roller_hint, |d| (pow_10_9(d), true));
+        (sums, first)
     }
 
     /// Elastic energy stored in the rollers, Kb/(n+1)·Σ \[δk\]₊ⁿ⁺¹ (J): the
@@ -629,11 +739,8 @@ impl InterShaftBearing {
     pub fn potential_energy(&self, dx: f64, dy: f64, lp_angle: f64, hp_angle: f64) -> f64 {
         let mut e = 0.0;
         let phase = self.cage_phase(lp_angle, hp_angle);
-        self.for_each_roller(dx, dy, &phase, usize::MAX, |_, _, delta| {
-            if delta > 0.0 {
-                e += delta.powf(self.exponent + 1.0);
-            }
-        });
+        let visit = EachLoaded(|_, _, delta: f64| e += delta.powf(self.exponent + 1.0));
+        self.over_arc(dx, dy, &phase, usize::MAX, visit);
         self.stiffness / (self.exponent + 1.0) * e
     }
 
@@ -649,16 +756,15 @@ impl InterShaftBearing {
         let mut k = [[0.0; 2]; 2];
         let phase = self.cage_phase(lp_angle, hp_angle);
         let Phasor { cos: cc, sin: sc } = phase.cage;
-        self.for_each_roller(dx, dy, &phase, usize::MAX, |co, so, delta| {
-            if delta > 0.0 {
-                let (c, s) = (co * cc - so * sc, so * cc + co * sc);
-                let slope = self.stiffness * self.exponent * delta.powf(self.exponent - 1.0);
-                k[0][0] += slope * c * c;
-                k[0][1] += slope * c * s;
-                k[1][0] += slope * s * c;
-                k[1][1] += slope * s * s;
-            }
+        let visit = EachLoaded(|co: f64, so: f64, delta: f64| {
+            let (c, s) = (co * cc - so * sc, so * cc + co * sc);
+            let slope = self.stiffness * self.exponent * delta.powf(self.exponent - 1.0);
+            k[0][0] += slope * c * c;
+            k[0][1] += slope * c * s;
+            k[1][0] += slope * s * c;
+            k[1][1] += slope * s * s;
         });
+        self.over_arc(dx, dy, &phase, usize::MAX, visit);
         k
     }
 }

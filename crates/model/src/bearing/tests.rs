@@ -455,3 +455,192 @@ fn advanced_cage_phase_is_the_closed_form_later() {
         }
     }
 }
+
+/// The depth defect `d` takes from roller k (of `nb`) at direction γ, as
+/// PHYSICS.md §3 writes it, from the rotor angles: a ring defect's leading
+/// edge at φ1 + φe (inner) or φ2 + φe (outer), ψ = (γ − edge) mod 2π; the
+/// spot on roller 1 at χ = φe + ri·(θc − φ1)/rr, meeting the outer race
+/// at χ and the inner one at χ − π.
+fn defect_depth_by_angles(
+    b: &InterShaftBearing,
+    d: &DefectProfile,
+    k: usize,
+    g: f64,
+    a1: f64,
+    a2: f64,
+) -> f64 {
+    match d.location {
+        DefectLocation::Inner => d.depth_at((g - (a1 + d.initial_angle)).rem_euclid(TAU)),
+        DefectLocation::Outer => d.depth_at((g - (a2 + d.initial_angle)).rem_euclid(TAU)),
+        DefectLocation::Roller if k == 0 => {
+            let rr = 0.5 * (b.outer_radius - b.inner_radius);
+            let theta_c = b.cage_angle(a1, a2);
+            let chi = (d.initial_angle + b.inner_radius * (theta_c - a1) / rr).rem_euclid(TAU);
+            d.depth_at(chi) + d.depth_at((chi - PI).rem_euclid(TAU))
+        }
+        DefectLocation::Roller => 0.0,
+    }
+}
+
+/// [`brute_force`] with every defect, the first and the further ones, and
+/// the rounding allowance widened to each defect's steepest slope (a
+/// groove's ramp δe/(0.1Δ), waviness δe·N/2 per radian; the roller spot's
+/// angle χ also carries ri/rr times the rounding of θc − φ1).
+fn brute_force_all_defects(
+    b: &InterShaftBearing,
+    dx: f64,
+    dy: f64,
+    a1: f64,
+    a2: f64,
+) -> (f64, f64, u32, f64) {
+    let theta_c = b.cage_angle(a1, a2);
+    let nb = b.rollers();
+    let rr = 0.5 * (b.outer_radius - b.inner_radius);
+    let steepest: f64 = b
+        .defects()
+        .map(|d| {
+            let slope = if d.waves > 0 {
+                0.5 * d.depth * f64::from(d.waves)
+            } else {
+                d.depth / (0.1 * d.span)
+            };
+            let lever = if d.location == DefectLocation::Roller {
+                1.0 + b.inner_radius / rr
+            } else {
+                1.0
+            };
+            slope * lever
+        })
+        .sum();
+    let (mut fx, mut fy, mut loaded, mut rounding) = (0.0, 0.0, 0, 0.0);
+    for k in 0..nb {
+        let g = TAU * k as f64 / nb as f64 + theta_c;
+        let depth: f64 = b
+            .defects()
+            .map(|d| defect_depth_by_angles(b, d, k, g, a1, a2))
+            .sum();
+        let delta = dx * g.cos() + dy * g.sin() - b.clearance - depth;
+        if delta > 0.0 {
+            let p = delta.powf(b.exponent);
+            fx += b.stiffness * p * g.cos();
+            fy += b.stiffness * p * g.sin();
+            loaded += 1;
+            let slope = b.stiffness * b.exponent * delta.powf(b.exponent - 1.0);
+            let angle_error = 8.0 * f64::EPSILON * g.abs().max(a1.abs()).max(a2.abs()).max(1.0);
+            rounding += slope * (dx.hypot(dy) + steepest) * angle_error + 4.0 * f64::EPSILON * p;
+        }
+    }
+    (fx, fy, loaded, rounding)
+}
+
+#[test]
+fn the_force_is_the_plain_sum_over_the_rollers_for_every_kind_of_defect() {
+    // Random offsets and rotor angles, 1 to 1000 rollers, each kind of
+    // defect (inner, outer, roller spot, waviness) alone and several at
+    // once: the force, its loaded rollers and the hint it returns against
+    // the sum over every roller with powf, to the sum's own rounding.
+    let cfg = RigConfig::preset("defect", &[]).unwrap();
+    let groove = |location, initial_angle| DefectParams {
+        location,
+        initial_angle,
+        ..cfg.defect
+    };
+    let kinds: Vec<(DefectParams, Vec<DefectParams>)> = vec![
+        (groove(DefectLocation::Inner, 0.4), vec![]),
+        (groove(DefectLocation::Outer, -1.1), vec![]),
+        (
+            DefectParams {
+                length: 1.0e-3,
+                ..groove(DefectLocation::Roller, 0.7)
+            },
+            vec![],
+        ),
+        (
+            DefectParams {
+                waviness: 7,
+                length: 0.0,
+                depth: 5e-6,
+                ..groove(DefectLocation::Outer, 0.2)
+            },
+            vec![],
+        ),
+        (
+            groove(DefectLocation::Inner, 2.0),
+            vec![
+                groove(DefectLocation::Outer, 0.5),
+                DefectParams {
+                    length: 1.0e-3,
+                    ..groove(DefectLocation::Roller, -0.3)
+                },
+                DefectParams {
+                    waviness: 3,
+                    depth: 2e-6,
+                    ..groove(DefectLocation::Inner, 0.0)
+                },
+            ],
+        ),
+    ];
+    let mut uniform = uniform_stream(31);
+    for rollers in [1, 2, 3, 4, 5, 8, 13, 34, 100, 1000] {
+        let mut bearing = cfg.bearing;
+        bearing.rollers = rollers;
+        for (first, more) in &kinds {
+            let b = InterShaftBearing::with_defects(&bearing, first, more);
+            assert_eq!(b.defects().count(), 1 + more.len());
+            let mut hint = usize::MAX;
+            for _ in 0..300 {
+                let e = b.clearance + 60e-6 * uniform();
+                let psi = TAU * uniform();
+                let (dx, dy) = (e * psi.cos(), e * psi.sin());
+                let (a1, a2) = (200.0 * uniform() - 100.0, 200.0 * uniform() - 100.0);
+                let (fx, fy, loaded, rounding) = brute_force_all_defects(&b, dx, dy, a1, a2);
+                let (f, first_roller) = b.force_near(dx, dy, &b.cage_phase(a1, a2), hint);
+                let scale = 1e-12 * fx.hypot(fy) + rounding;
+                assert_eq!(f.rollers_loaded, loaded, "{rollers} rollers, {first:?}");
+                assert!(
+                    (f.fx - fx).abs() <= scale && (f.fy - fy).abs() <= scale,
+                    "{rollers} rollers: {f:?} vs {fx} {fy} (allowed {scale:e})"
+                );
+                assert!(first_roller < rollers as usize || first_roller == hint);
+                hint = first_roller;
+            }
+        }
+    }
+}
+
+#[test]
+fn deformations_outside_the_fast_power_are_summed_by_powf() {
+    // δ below 2⁻⁶⁴ m (a roller barely touching) or of a metre and more
+    // leave pow_10_9's fast range; the force is then the powf sum all the
+    // same, whatever the other rollers' δ.
+    let mut cfg = RigConfig::preset("defect", &[]).unwrap();
+    cfg.defect.present = false;
+    for rollers in [3, 8, 34] {
+        cfg.bearing.rollers = rollers;
+        let b = InterShaftBearing::new(&cfg.bearing, &cfg.defect);
+        let n = b.exponent;
+        // Roller 0 at θc = 0 points along x.
+        for d in [b.clearance + 1e-21, 2.5] {
+            let f = b.force(d, 0.0, 0.0, 0.0);
+            let (fx, fy, loaded, _) = brute_force(&b, d, 0.0, 0.0, 0.0);
+            assert!(loaded >= 1, "{rollers} {d}");
+            assert_eq!(f.rollers_loaded, loaded);
+            let tolerance = 1e-13 * fx.hypot(fy);
+            assert!(
+                (f.fx - fx).abs() <= tolerance,
+                "{rollers} {d}: {} vs {fx}",
+                f.fx
+            );
+            assert!(
+                (f.fy - fy).abs() <= tolerance.max(1e-300),
+                "{} vs {fy}",
+                f.fy
+            );
+        }
+        // The barely touching roller alone: Kb·(d − δ0)ⁿ exactly as powf.
+        let tiny = 1e-21;
+        let f = b.force(b.clearance + tiny, 0.0, 0.0, 0.0);
+        let healthy = (b.clearance + tiny) * 1.0 - b.clearance;
+        assert_eq!(f.fx, b.stiffness * healthy.powf(n));
+    }
+}
