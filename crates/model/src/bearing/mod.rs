@@ -308,9 +308,9 @@ trait ArcVisitor {
 }
 
 /// The force's sums with `power`(δ) = (δⁿ, whether exact):
-/// ((Σ δkⁿ (cos αk, sin αk), rollers loaded), whether exact). Plain
-/// locals in one loop with no call in it (a call clobbers every
-/// floating-point register).
+/// (Σ δkⁿ (cos αk, sin αk), rollers loaded), all exact. Plain locals in
+/// one loop, so that the sums stay in registers (with no call in the
+/// loop, nothing makes them go to the stack).
 struct ContactSums<P>(P);
 
 impl<P: Fn(f64) -> (f64, bool)> ArcVisitor for ContactSums<P> {
@@ -318,21 +318,18 @@ impl<P: Fn(f64) -> (f64, bool)> ArcVisitor for ContactSums<P> {
 
     #[inline(always)]
     fn run(self, arc: LoadedArc<'_>, deformation: impl Fn(f64, usize, f64) -> f64) -> Self::Output {
-        // An inexact power enters as NaN, which no exact one gives and
-        // which every later sum keeps: one test after the loop, not a flag
-        // carried through it.
-        let (mut fu, mut fv, mut loaded) = (0.0, 0.0, 0);
+        let (mut fu, mut fv, mut loaded, mut exact) = (0.0, 0.0, 0, true);
         for (k, r, healthy) in arc.rollers() {
             let delta = deformation(healthy, k, r.offset);
             if delta > 0.0 {
                 let (p, fast) = (self.0)(delta);
-                let p = if fast { p } else { f64::NAN };
                 fu += p * r.cos;
                 fv += p * r.sin;
                 loaded += 1;
+                exact &= fast;
             }
         }
-        (([fu, fv], loaded), !(fu.is_nan() || fv.is_nan()))
+        (([fu, fv], loaded), exact)
     }
 }
 
@@ -677,7 +674,7 @@ impl InterShaftBearing {
         roller_hint: usize,
     ) -> (BearingForce, usize) {
         // One walk per law, so that none is decided per roller.
-        let ((sums, exact), first) = match ContactLaw::new(self.exponent) {
+        let ((sums, all_fast), first) = match ContactLaw::new(self.exponent) {
             ContactLaw::Line => {
                 self.contact_sums(dx, dy, phase, roller_hint, pow_10_9_in_fast_range)
             }
@@ -688,10 +685,10 @@ impl InterShaftBearing {
                 self.contact_sums(dx, dy, phase, roller_hint, |d: f64| (d.powf(n), true))
             }
         };
-        let (([fu, fv], loaded), first) = if exact {
+        let (([fu, fv], loaded), first) = if all_fast {
             (sums, first)
         } else {
-            self.contact_sums_by_exact_powers(dx, dy, phase, roller_hint)
+            self.line_contact_sums_by_powf(dx, dy, phase, roller_hint)
         };
         let Phasor { cos: cc, sin: sc } = phase.cage;
         let force = BearingForce {
@@ -703,9 +700,9 @@ impl InterShaftBearing {
     }
 
     /// Σ [δk]₊ⁿ (cos αk, sin αk) in the cage frame with `power`(δ) =
-    /// (δⁿ, whether that is exact), the rollers loaded, whether the sums
-    /// are exact (else they are to be redone: an inexact power or a NaN),
-    /// and the loaded arc's first roller.
+    /// (δⁿ, whether that is exact), the rollers loaded, whether every power
+    /// was exact (else the sums are to be redone), and the loaded arc's
+    /// first roller.
     #[inline(always)]
     fn contact_sums(
         &self,
@@ -719,32 +716,21 @@ impl InterShaftBearing {
         (sums.unwrap_or((([0.0, 0.0], 0), true)), first)
     }
 
-    /// The sums when [`Self::contact_sums`] found them not exact: for the
-    /// line contact, some δk outside [`pow_10_9_in_fast_range`]'s range,
-    /// and the same walk with [`pow_10_9`], which calls `powf` there (for
-    /// the other laws, whose powers are exact, only a sum that is NaN of
-    /// itself, which the same walk gives again). Out of line, so that the
-    /// walks of the usual case hold no call.
+    /// The line contact's sums when some δk lies outside
+    /// [`pow_10_9_in_fast_range`]'s range: the same walk with
+    /// [`pow_10_9`], which calls `powf` there. Out of line, so that the
+    /// walk of the other case holds no call.
     #[cold]
     #[inline(never)]
-    fn contact_sums_by_exact_powers(
+    fn line_contact_sums_by_powf(
         &self,
         dx: f64,
         dy: f64,
         phase: &CagePhase,
         roller_hint: usize,
     ) -> (([f64; 2], u32), usize) {
-        let ((sums, _), first) = match ContactLaw::new(self.exponent) {
-            ContactLaw::Line => {
-                self.contact_sums(dx, dy, phase, roller_hint, |d| (pow_10_9(d), true))
-            }
-            ContactLaw::Point => {
-                self.contact_sums(dx, dy, phase, roller_hint, |d: f64| (d * d.sqrt(), true))
-            }
-            ContactLaw::General(n) => {
-                self.contact_sums(dx, dy, phase, roller_hint, |d: f64| (d.powf(n), true))
-            }
-        };
+        let ((sums, _), first) =
+            self.contact_sums(dx, dy, phase, roller_hint, |d| (pow_10_9(d), true));
         (sums, first)
     }
 
