@@ -2,7 +2,8 @@
 //! the cage phase against closed forms.
 
 use super::*;
-use crate::config::RigConfig;
+use crate::config::{DefectLocation, RigConfig};
+use std::f64::consts::PI;
 
 fn profile() -> DefectProfile {
     DefectProfile {
