@@ -419,8 +419,8 @@ impl InterShaftBearing {
         let (u, v) = (dx * cc + dy * sc, dy * cc - dx * sc);
         let loaded = |k: usize| self.healthy_deformation(k, u, v) > 0.0;
         let hinted = roller_hint < n;
-        let first = if hinted && loaded(roller_hint) && !loaded(self.neighbour(roller_hint, false))
-        {
+        // Roller k − 1 is also at k + Nb − 1 of the doubled table: no wrap.
+        let first = if hinted && loaded(roller_hint) && !loaded(roller_hint + n - 1) {
             roller_hint
         } else {
             let start = if hinted && loaded(roller_hint) {
