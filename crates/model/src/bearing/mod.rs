@@ -2,146 +2,15 @@
 //! the inner ring, the outer ring or a roller, one or several at once
 //! (PHYSICS.md §3).
 
-use crate::config::{BearingParams, DefectLocation, DefectParams};
-use crate::fastmath::{pow_10_9, rough_atan2, wrap_to_turn, Phasor, LINE_CONTACT_EXPONENT};
-use std::f64::consts::{PI, TAU};
+use crate::config::{BearingParams, DefectParams};
+use crate::fastmath::{
+    pow_10_9, pow_10_9_in_fast_range, rough_atan2, wrap_to_turn, Phasor, LINE_CONTACT_EXPONENT,
+};
+use std::f64::consts::TAU;
 
-impl DefectLocation {
-    /// The radius of the surface that carries the defect: the inner or
-    /// outer raceway's, or the roller's (ro − ri)/2. A defect's angular
-    /// span is its length over this radius.
-    pub fn surface_radius(self, b: &BearingParams) -> f64 {
-        match self {
-            DefectLocation::Inner => b.inner_radius,
-            DefectLocation::Outer => b.outer_radius,
-            DefectLocation::Roller => 0.5 * (b.outer_radius - b.inner_radius),
-        }
-    }
-}
-
-/// A local defect, shaped as a trapezoidal groove: flat bottom over the
-/// middle 80 % of its span, linear ramps over 10 % at each end.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DefectProfile {
-    /// Depth δe, m.
-    pub depth: f64,
-    /// Angular span Δ = le/r on the surface of radius r that carries it, rad.
-    pub span: f64,
-    /// Initial angle φe of the leading edge, rad.
-    pub initial_angle: f64,
-    /// Which surface carries it.
-    pub location: DefectLocation,
-    /// 0: the trapezoidal groove; N > 0: waviness of N waves around the
-    /// surface, depth·(1 − cos N·ψ)/2 (`span` unused).
-    pub waves: u32,
-}
-
-impl DefectProfile {
-    /// The defect of a configuration on bearing `b`, if it is present and
-    /// has depth and length.
-    pub fn from_params(p: &DefectParams, b: &BearingParams) -> Option<Self> {
-        let sized = p.length > 0.0 || p.waviness > 0;
-        (p.present && p.depth > 0.0 && sized).then(|| Self {
-            depth: p.depth,
-            span: p.length / p.location.surface_radius(b),
-            initial_angle: p.initial_angle,
-            location: p.location,
-            waves: p.waviness,
-        })
-    }
-
-    /// Its length along the surface, m (span × that surface's radius).
-    pub fn length(&self, b: &BearingParams) -> f64 {
-        self.span * self.location.surface_radius(b)
-    }
-
-    /// The configuration that gives this profile.
-    pub fn params(&self, b: &BearingParams) -> DefectParams {
-        DefectParams {
-            present: true,
-            depth: self.depth,
-            length: self.length(b),
-            initial_angle: self.initial_angle,
-            location: self.location,
-            waviness: self.waves,
-        }
-    }
-
-    /// Whether it has a size at all (a groove needs a span too).
-    pub fn is_sized(&self) -> bool {
-        self.depth > 0.0 && (self.span > 0.0 || self.waves > 0)
-    }
-
-    /// Depth under a roller at angle `psi` ∈ [0, 2π) past the leading edge.
-    #[inline]
-    pub fn depth_at(&self, psi: f64) -> f64 {
-        if self.waves > 0 {
-            return 0.5 * self.depth * (1.0 - (f64::from(self.waves) * psi).cos());
-        }
-        let ramp = 0.1 * self.span;
-        if psi > self.span || psi < 0.0 {
-            0.0
-        } else if psi < ramp {
-            self.depth * psi / ramp
-        } else if psi <= self.span - ramp {
-            self.depth
-        } else {
-            self.depth * (self.span - psi) / ramp
-        }
-    }
-
-    /// The defect placed at cage phase `phase`: what the depth under each
-    /// roller needs that does not depend on the roller, computed once per
-    /// evaluation.
-    #[inline(always)]
-    fn placed(&self, phase: &CagePhase) -> PlacedDefect {
-        // ψk = (γk − θe) mod 2π with γk = θc + αk and θe the leading edge:
-        // φ1 + φe on the inner ring, φ2 + φe on the outer ring; the part
-        // without αk, (θc − θe) mod 2π, is the same for every roller.
-        let edge = |ring: f64| PlacedDefect::Ring(wrap_to_turn(ring - self.initial_angle));
-        match self.location {
-            DefectLocation::Inner => edge(phase.past_inner),
-            DefectLocation::Outer => edge(phase.past_outer),
-            // The spot on roller 1 meets the outer race where it points
-            // outward (χ = 0) and the inner race half a turn later.
-            DefectLocation::Roller => {
-                let chi = wrap_to_turn(phase.roller_spin + self.initial_angle);
-                let opposite = if chi >= PI { chi - PI } else { chi + PI };
-                PlacedDefect::RollerOne(self.depth_at(chi) + self.depth_at(opposite))
-            }
-        }
-    }
-
-    /// The depth it takes from roller k's deformation, the roller at
-    /// cage-frame angle `offset` = 2π(k − 1)/Nb ∈ [0, 2π), the defect
-    /// placed by [`Self::placed`]; `first_roller`: k is roller 1.
-    #[inline(always)]
-    fn depth_under(&self, placed: PlacedDefect, offset: f64, first_roller: bool) -> f64 {
-        match placed {
-            PlacedDefect::Ring(edge) => self.depth_on_ring(edge, offset),
-            PlacedDefect::RollerOne(depth) if first_roller => depth,
-            PlacedDefect::RollerOne(_) => 0.0,
-        }
-    }
-
-    /// The depth under the roller at cage-frame angle `offset` ∈ [0, 2π) of
-    /// a defect on a ring, `edge` = (θc − θe) mod 2π ([`PlacedDefect::Ring`]).
-    #[inline(always)]
-    fn depth_on_ring(&self, edge: f64, offset: f64) -> f64 {
-        // Both terms lie in [0, 2π): one turn off at most.
-        let psi = offset + edge;
-        self.depth_at(if psi >= TAU { psi - TAU } else { psi })
-    }
-}
-
-/// A defect at one cage phase ([`DefectProfile::placed`]).
-#[derive(Debug, Clone, Copy)]
-enum PlacedDefect {
-    /// On a ring: (θc − θe) mod 2π, the cage past its leading edge.
-    Ring(f64),
-    /// On roller 1: the depth it takes from that roller.
-    RollerOne(f64),
-}
+mod defect;
+pub use defect::DefectProfile;
+use defect::{past_edge, PlacedDefect};
 
 /// Force of the bearing on the HP rotor (the LP rotor gets its negative).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -250,6 +119,83 @@ pub struct InterShaftBearing {
     /// inner ring and the outer ring per unit of φ2 − φ1, and the rollers'
     /// spin per unit of the former (no division per evaluation).
     cage_ratios: [f64; 3],
+}
+
+/// The rollers that may be in contact: the loaded arc from its first
+/// roller `first`, for the ring offset (u, v) in the cage frame.
+#[derive(Clone, Copy)]
+struct LoadedArc<'a> {
+    bearing: &'a InterShaftBearing,
+    first: usize,
+    u: f64,
+    v: f64,
+}
+
+impl LoadedArc<'_> {
+    /// (k, roller k, its healthy deformation u·cos αk + v·sin αk − δ0),
+    /// forward from the first roller: one slice of the doubled table, at
+    /// most a turn long, ending at the first roller not loaded when
+    /// healthy.
+    #[inline(always)]
+    fn rollers(&self) -> impl Iterator<Item = (usize, &RollerAngle, f64)> + '_ {
+        let b = self.bearing;
+        let (first, u, v) = (self.first, self.u, self.v);
+        (first..)
+            .zip(&b.rollers[first..first + b.count])
+            .map(move |(k, r)| (k, r, u * r.cos + v * r.sin - b.clearance))
+            .take_while(|&(_, _, healthy)| healthy > 0.0)
+    }
+}
+
+/// What runs over the loaded arc once the defects' part of the
+/// deformation is known, `deformation(healthy, k, αk)` = δk: generic over
+/// it, so that each kind of defect gets a loop of its own and none is
+/// decided per roller.
+trait ArcVisitor {
+    type Output;
+    fn run(self, arc: LoadedArc<'_>, deformation: impl Fn(f64, usize, f64) -> f64) -> Self::Output;
+}
+
+/// The force's sums with `power`(δ) = (δⁿ, whether exact):
+/// (Σ δkⁿ (cos αk, sin αk), rollers loaded), all exact. Plain locals in
+/// one loop, so that the sums stay in registers (with no call in the
+/// loop, nothing makes them go to the stack).
+struct ContactSums<P>(P);
+
+impl<P: Fn(f64) -> (f64, bool)> ArcVisitor for ContactSums<P> {
+    type Output = (([f64; 2], u32), bool);
+
+    #[inline(always)]
+    fn run(self, arc: LoadedArc<'_>, deformation: impl Fn(f64, usize, f64) -> f64) -> Self::Output {
+        let (mut fu, mut fv, mut loaded, mut exact) = (0.0, 0.0, 0, true);
+        for (k, r, healthy) in arc.rollers() {
+            let delta = deformation(healthy, k, r.offset);
+            if delta > 0.0 {
+                let (p, fast) = (self.0)(delta);
+                fu += p * r.cos;
+                fv += p * r.sin;
+                loaded += 1;
+                exact &= fast;
+            }
+        }
+        (([fu, fv], loaded), exact)
+    }
+}
+
+/// `visit(cos αk, sin αk, δk)` for each roller with δk > 0.
+struct EachLoaded<F>(F);
+
+impl<F: FnMut(f64, f64, f64)> ArcVisitor for EachLoaded<F> {
+    type Output = ();
+
+    fn run(mut self, arc: LoadedArc<'_>, deformation: impl Fn(f64, usize, f64) -> f64) {
+        for (k, r, healthy) in arc.rollers() {
+            let delta = deformation(healthy, k, r.offset);
+            if delta > 0.0 {
+                (self.0)(r.cos, r.sin, delta);
+            }
+        }
+    }
 }
 
 /// A roller's fixed angle in the cage frame, αk = 2π(k − 1)/Nb, and its
@@ -434,12 +380,11 @@ impl InterShaftBearing {
         k
     }
 
-    /// Calls `visit(cos αk, sin αk, δk)` for every roller that may be in
-    /// contact, where αk = 2π(k − 1)/Nb is its angle in the cage frame (its
-    /// direction is γk = θc + αk) and δk its deformation (the visitor checks
-    /// δk > 0). `dx`, `dy`: inner ring (LP) minus outer ring (HP) at the
-    /// bearing. Returns the first roller of the loaded arc (in the order of
-    /// the visits) if any is loaded, else `roller_hint`.
+    /// Runs `visitor` over the rollers that may be in contact ([`LoadedArc`])
+    /// with their deformations: its output, None if no roller is loaded
+    /// when healthy, and the first roller of the loaded arc (in the order
+    /// of the visits) if any is loaded, else `roller_hint`. `dx`, `dy`:
+    /// inner ring (LP) minus outer ring (HP) at the bearing.
     ///
     /// A roller touches only if its healthy deformation dx·cos γ + dy·sin γ − δ0
     /// is positive (the defect only deepens the gap), and those rollers form
@@ -458,24 +403,24 @@ impl InterShaftBearing {
     /// the walk goes back to the arc's first roller. The visits' order,
     /// and the sums, do not depend on where it started.
     #[inline(always)]
-    fn for_each_roller(
+    fn over_arc<V: ArcVisitor>(
         &self,
         dx: f64,
         dy: f64,
         phase: &CagePhase,
         roller_hint: usize,
-        visit: impl FnMut(f64, f64, f64),
-    ) -> usize {
+        visitor: V,
+    ) -> (Option<V::Output>, usize) {
         if dx * dx + dy * dy <= self.clearance * self.clearance {
-            return roller_hint;
+            return (None, roller_hint);
         }
         let n = self.count;
         let Phasor { cos: cc, sin: sc } = phase.cage;
         let (u, v) = (dx * cc + dy * sc, dy * cc - dx * sc);
         let loaded = |k: usize| self.healthy_deformation(k, u, v) > 0.0;
         let hinted = roller_hint < n;
-        let first = if hinted && loaded(roller_hint) && !loaded(self.neighbour(roller_hint, false))
-        {
+        // Roller k − 1 is also at k + Nb − 1 of the doubled table: no wrap.
+        let first = if hinted && loaded(roller_hint) && !loaded(roller_hint + n - 1) {
             roller_hint
         } else {
             let start = if hinted && loaded(roller_hint) {
@@ -489,55 +434,51 @@ impl InterShaftBearing {
                 } else {
                     let nearest = self.climb_to_nearest(guess, u, v);
                     if !loaded(nearest) {
-                        return roller_hint;
+                        return (None, roller_hint);
                     }
                     nearest
                 }
             };
             self.first_of_arc(start, loaded)
         };
-        // One walk per kind of first defect, so that none is decided per
-        // roller.
-        match self.defect.as_ref().map(|d| (d, d.placed(phase))) {
-            None => self.walk_arc(first, u, v, phase, |_, _| 0.0, visit),
-            Some((d, PlacedDefect::Ring(edge))) => {
-                let depth = |_, offset| d.depth_on_ring(edge, offset);
-                self.walk_arc(first, u, v, phase, depth, visit)
+        // One walk per kind of defect, so that none is decided per roller,
+        // and those of the presets (no defect, one groove) hold no call:
+        // a call clobbers every floating-point register, and the walk's
+        // sums would then live on the stack.
+        let arc = LoadedArc {
+            bearing: self,
+            first,
+            u,
+            v,
+        };
+        let placed = self.defect.as_ref().map(|d| (d, d.placed(phase)));
+        let output = match placed {
+            _ if !self.more_defects.is_empty() => {
+                let deformation = |healthy, k: usize, offset| {
+                    let roller_one = k == 0 || k == n;
+                    let first_defect =
+                        placed.map_or(0.0, |(d, at)| d.depth_under(at, offset, roller_one));
+                    let mut delta = healthy - first_defect;
+                    for d in &self.more_defects {
+                        delta -= d.depth_under(d.placed(phase), offset, roller_one);
+                    }
+                    delta
+                };
+                visitor.run(arc, deformation)
             }
-            Some((_, PlacedDefect::RollerOne(depth))) => {
-                let depth = |k, _| if k == 0 || k == n { depth } else { 0.0 };
-                self.walk_arc(first, u, v, phase, depth, visit)
-            }
-        }
-        first
-    }
-
-    /// Forward over the loaded arc from its first roller `first`: one slice
-    /// of the doubled table, at most a turn long, ending at the first
-    /// roller not loaded when healthy. `first_defect(k, αk)` is the first
-    /// defect's depth under roller k (k < 2·Nb).
-    #[inline(always)]
-    fn walk_arc(
-        &self,
-        first: usize,
-        u: f64,
-        v: f64,
-        phase: &CagePhase,
-        first_defect: impl Fn(usize, f64) -> f64,
-        mut visit: impl FnMut(f64, f64, f64),
-    ) {
-        let n = self.count;
-        for (k, r) in (first..).zip(&self.rollers[first..first + n]) {
-            let healthy = u * r.cos + v * r.sin - self.clearance;
-            if healthy <= 0.0 {
-                break;
-            }
-            let mut delta = healthy - first_defect(k, r.offset);
-            for d in &self.more_defects {
-                delta -= d.depth_under(d.placed(phase), r.offset, k == 0 || k == n);
-            }
-            visit(r.cos, r.sin, delta);
-        }
+            None => visitor.run(arc, |healthy, _, _| healthy),
+            Some((d, PlacedDefect::Ring(edge))) if d.waves == 0 => visitor
+                .run(arc, |healthy, _, offset| {
+                    healthy - d.groove_depth(past_edge(edge, offset))
+                }),
+            Some((d, PlacedDefect::Ring(edge))) => visitor.run(arc, |healthy, _, offset| {
+                healthy - d.depth_on_ring(edge, offset)
+            }),
+            Some((_, PlacedDefect::RollerOne(depth))) => visitor.run(arc, |healthy, k, _| {
+                healthy - if k == 0 || k == n { depth } else { 0.0 }
+            }),
+        };
+        (Some(output), first)
     }
 
     /// The arc's first roller, walking back from its roller `start` (roller
@@ -583,16 +524,22 @@ impl InterShaftBearing {
         roller_hint: usize,
     ) -> (BearingForce, usize) {
         // One walk per law, so that none is decided per roller.
-        let (sums, first) = match ContactLaw::new(self.exponent) {
-            ContactLaw::Line => self.contact_sums(dx, dy, phase, roller_hint, pow_10_9),
+        let ((sums, all_fast), first) = match ContactLaw::new(self.exponent) {
+            ContactLaw::Line => {
+                self.contact_sums(dx, dy, phase, roller_hint, pow_10_9_in_fast_range)
+            }
             ContactLaw::Point => {
-                self.contact_sums(dx, dy, phase, roller_hint, |d: f64| d * d.sqrt())
+                self.contact_sums(dx, dy, phase, roller_hint, |d: f64| (d * d.sqrt(), true))
             }
             ContactLaw::General(n) => {
-                self.contact_sums(dx, dy, phase, roller_hint, |d: f64| d.powf(n))
+                self.contact_sums(dx, dy, phase, roller_hint, |d: f64| (d.powf(n), true))
             }
         };
-        let ([fu, fv], loaded) = sums;
+        let (([fu, fv], loaded), first) = if all_fast {
+            (sums, first)
+        } else {
+            self.line_contact_sums_by_powf(dx, dy, phase, roller_hint)
+        };
         let Phasor { cos: cc, sin: sc } = phase.cage;
         let force = BearingForce {
             fx: self.stiffness * (fu * cc - fv * sc),
@@ -602,8 +549,10 @@ impl InterShaftBearing {
         (force, first)
     }
 
-    /// Σ [δk]₊ⁿ (cos αk, sin αk) in the cage frame with `power`(δ) = δⁿ, the
-    /// rollers loaded, and the loaded arc's first roller.
+    /// Σ [δk]₊ⁿ (cos αk, sin αk) in the cage frame with `power`(δ) =
+    /// (δⁿ, whether that is exact), the rollers loaded, whether every power
+    /// was exact (else the sums are to be redone), and the loaded arc's
+    /// first roller.
     #[inline(always)]
     fn contact_sums(
         &self,
@@ -611,18 +560,28 @@ impl InterShaftBearing {
         dy: f64,
         phase: &CagePhase,
         roller_hint: usize,
-        power: impl Fn(f64) -> f64,
+        power: impl Fn(f64) -> (f64, bool),
+    ) -> ((([f64; 2], u32), bool), usize) {
+        let (sums, first) = self.over_arc(dx, dy, phase, roller_hint, ContactSums(power));
+        (sums.unwrap_or((([0.0, 0.0], 0), true)), first)
+    }
+
+    /// The line contact's sums when some δk lies outside
+    /// [`pow_10_9_in_fast_range`]'s range: the same walk with
+    /// [`pow_10_9`], which calls `powf` there. Out of line, so that the
+    /// walk of the other case holds no call.
+    #[cold]
+    #[inline(never)]
+    fn line_contact_sums_by_powf(
+        &self,
+        dx: f64,
+        dy: f64,
+        phase: &CagePhase,
+        roller_hint: usize,
     ) -> (([f64; 2], u32), usize) {
-        let (mut fu, mut fv, mut loaded) = (0.0, 0.0, 0);
-        let first = self.for_each_roller(dx, dy, phase, roller_hint, |co, so, delta| {
-            if delta > 0.0 {
-                let p = power(delta);
-                fu += p * co;
-                fv += p * so;
-                loaded += 1;
-            }
-        });
-        (([fu, fv], loaded), first)
+        let ((sums, _), first) =
+            self.contact_sums(dx, dy, phase, roller_hint, |d| (pow_10_9(d), true));
+        (sums, first)
     }
 
     /// Elastic energy stored in the rollers, Kb/(n+1)·Σ \[δk\]₊ⁿ⁺¹ (J): the
@@ -630,11 +589,8 @@ impl InterShaftBearing {
     pub fn potential_energy(&self, dx: f64, dy: f64, lp_angle: f64, hp_angle: f64) -> f64 {
         let mut e = 0.0;
         let phase = self.cage_phase(lp_angle, hp_angle);
-        self.for_each_roller(dx, dy, &phase, usize::MAX, |_, _, delta| {
-            if delta > 0.0 {
-                e += delta.powf(self.exponent + 1.0);
-            }
-        });
+        let visit = EachLoaded(|_, _, delta: f64| e += delta.powf(self.exponent + 1.0));
+        self.over_arc(dx, dy, &phase, usize::MAX, visit);
         self.stiffness / (self.exponent + 1.0) * e
     }
 
@@ -650,16 +606,15 @@ impl InterShaftBearing {
         let mut k = [[0.0; 2]; 2];
         let phase = self.cage_phase(lp_angle, hp_angle);
         let Phasor { cos: cc, sin: sc } = phase.cage;
-        self.for_each_roller(dx, dy, &phase, usize::MAX, |co, so, delta| {
-            if delta > 0.0 {
-                let (c, s) = (co * cc - so * sc, so * cc + co * sc);
-                let slope = self.stiffness * self.exponent * delta.powf(self.exponent - 1.0);
-                k[0][0] += slope * c * c;
-                k[0][1] += slope * c * s;
-                k[1][0] += slope * s * c;
-                k[1][1] += slope * s * s;
-            }
+        let visit = EachLoaded(|co: f64, so: f64, delta: f64| {
+            let (c, s) = (co * cc - so * sc, so * cc + co * sc);
+            let slope = self.stiffness * self.exponent * delta.powf(self.exponent - 1.0);
+            k[0][0] += slope * c * c;
+            k[0][1] += slope * c * s;
+            k[1][0] += slope * s * c;
+            k[1][1] += slope * s * s;
         });
+        self.over_arc(dx, dy, &phase, usize::MAX, visit);
         k
     }
 }
