@@ -26,9 +26,8 @@ mod block;
 mod set;
 
 pub use block::Block;
-pub use set::ChannelSet;
+pub use set::{ChannelSet, CHUNK_ROWS};
 
-use crate::channels::MAX_CHANNELS;
 use crate::clock::SampleClock;
 use crate::config::{AcquisitionConfig, SensorConfigError, SensorsConfig};
 use crate::grid::{GridError, SampleGrid};
@@ -185,8 +184,12 @@ impl Acquisition {
     /// The caller (the session's step loop) feeds boundary n after step
     /// n + 1 has run, from `Simulation::last_step_start` (RK4's first
     /// stage), so accelerations cost no extra evaluation of the equations
-    /// of motion. On an error (a non-finite sample) the unfinished blocks
-    /// stay unpublished; call [`Self::restart`] after a reset.
+    /// of motion. Each set reads its values at once and runs its chain over
+    /// runs of up to [`CHUNK_ROWS`] steps ([`ChannelSet`]: the same
+    /// samples, and each block handed over at the step that completes it).
+    /// On an error (a non-finite sample, found when its run goes through
+    /// the chain, up to [`CHUNK_ROWS`] − 1 steps later) the unfinished blocks stay
+    /// unpublished; call [`Self::restart`] after a reset.
     #[inline]
     pub fn feed(
         &mut self,
@@ -233,11 +236,7 @@ fn feed_set(
     sink: &mut impl FnMut(Block),
 ) -> Result<(), AcquisitionError> {
     if set.needs_at(sampling) {
-        let mut values = [0.0; MAX_CHANNELS];
-        set.read(rig, obs, &mut values);
-        if let Some(b) = set.feed_in_place(sampling, &mut values)? {
-            sink(b);
-        }
+        set.feed_buffered(sampling, rig, obs, sink)?;
     }
     Ok(())
 }

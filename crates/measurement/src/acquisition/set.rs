@@ -5,8 +5,12 @@ use super::AcquisitionError;
 use crate::channels::{ChannelSpec, MAX_CHANNELS};
 use crate::clock::SampleClock;
 use crate::grid::SampleGrid;
-use crate::sensors::SensorChain;
+use crate::sensors::{Row, SensorChain};
 use crate::sets::SensorSet;
+
+/// Most steps a set keeps before running its chain over them at once
+/// (by [`crate::acquisition::Acquisition::feed`]): 64 rows of 16 values, 8 KiB.
+pub const CHUNK_ROWS: usize = 64;
 
 /// The channels of one set, sampled together through their chain, with
 /// the block being filled.
@@ -21,6 +25,12 @@ pub struct ChannelSet {
     filled: usize,
     /// Index of the next sample this set will emit.
     next_sample: u64,
+    /// The physical values of the steps read but not yet run through the
+    /// chain (the first `rows_read`), at most [`CHUNK_ROWS`].
+    rows: Vec<Row>,
+    rows_read: usize,
+    /// Which of them are sampling instants (indices into `rows`).
+    sample_rows: Vec<u8>,
 }
 
 impl ChannelSet {
@@ -34,6 +44,76 @@ impl ChannelSet {
         values: &mut [f64],
     ) {
         self.chain.read(rig, obs, values);
+    }
+
+    /// Read the set's physical values at `obs` (a step it needs,
+    /// [`Self::needs_at`]) and keep them; the chain runs over the kept
+    /// steps at once when [`CHUNK_ROWS`] are kept or when this step
+    /// completes a block, which then goes to `sink` (so a block is handed
+    /// over at the same step as by [`Self::feed_at`]). The same samples,
+    /// bit for bit, as step by step. A non-finite sample is found when its
+    /// run goes through the chain, up to [`CHUNK_ROWS`] − 1 steps after it
+    /// was read (the rest of that run is dropped with it; call
+    /// [`Self::restart_at`] after an error); clip counts follow the runs.
+    #[inline]
+    pub(crate) fn feed_buffered(
+        &mut self,
+        sampling: bool,
+        rig: &rotor_model::Rig,
+        obs: &rotor_model::sim::Observation,
+        sink: &mut impl FnMut(Block),
+    ) -> Result<(), AcquisitionError> {
+        let Some(row) = self.rows.get_mut(self.rows_read) else {
+            unreachable!("a full run of rows is processed at once")
+        };
+        self.chain.read(rig, obs, row);
+        self.keep_row(sampling, sink)
+    }
+
+    /// Count the row just written as read; run the chain over the rows if
+    /// they are full or complete a block.
+    #[inline]
+    fn keep_row(
+        &mut self,
+        sampling: bool,
+        sink: &mut impl FnMut(Block),
+    ) -> Result<(), AcquisitionError> {
+        if sampling {
+            self.sample_rows.push(self.rows_read as u8);
+        }
+        self.rows_read += 1;
+        let completes = sampling && self.filled + self.sample_rows.len() == self.block_size;
+        if completes || self.rows_read == CHUNK_ROWS {
+            self.run_rows(sink)?;
+        }
+        Ok(())
+    }
+
+    /// Run the chain over the rows read and store their samples; a block
+    /// they complete goes to `sink`.
+    fn run_rows(&mut self, sink: &mut impl FnMut(Block)) -> Result<(), AcquisitionError> {
+        let n = self.channels();
+        let read = std::mem::take(&mut self.rows_read);
+        let samples = self.sample_rows.len();
+        self.chain
+            .feed_rows(&mut self.rows[..read], &self.sample_rows);
+        self.sample_rows.clear();
+        for j in 0..samples {
+            let samples = &self.rows[j][..n];
+            if !samples.iter().all(|v| v.is_finite()) {
+                return Err(self.non_finite(samples));
+            }
+            let (b, at) = (self.block_size, self.filled);
+            for (c, &v) in samples.iter().enumerate() {
+                self.data[c * b + at] = v;
+            }
+            self.filled += 1;
+            self.next_sample += 1;
+            if self.filled == self.block_size {
+                sink(self.finish_block());
+            }
+        }
+        Ok(())
     }
 
     /// The set of `chain` on `grid`, in blocks of `block_size` samples per
@@ -55,6 +135,9 @@ impl ChannelSet {
             data: vec![0.0; channels * block_size],
             filled: 0,
             next_sample: 0,
+            rows: vec![[0.0; MAX_CHANNELS]; CHUNK_ROWS],
+            rows_read: 0,
+            sample_rows: Vec::with_capacity(CHUNK_ROWS),
         })
     }
 
@@ -96,15 +179,17 @@ impl ChannelSet {
 
     /// Index of the next sample to be emitted.
     pub fn next_sample(&self) -> u64 {
-        self.next_sample
+        self.next_sample + self.sample_rows.len() as u64
     }
 
-    /// Samples per channel already in the unfinished block.
+    /// Samples per channel already in the unfinished block (those read but
+    /// not yet through the chain included).
     pub fn pending(&self) -> usize {
-        self.filled
+        self.filled + self.sample_rows.len()
     }
 
-    /// Samples of channel `channel` clipped so far.
+    /// Samples of channel `channel` clipped so far (up to the last run of
+    /// rows through the chain).
     pub fn clipped(&self, channel: usize) -> u64 {
         self.chain.clipped(channel)
     }
@@ -139,37 +224,18 @@ impl ChannelSet {
         values: &[f64],
     ) -> Result<Option<Block>, AcquisitionError> {
         let n = self.channels();
-        let mut samples = [0.0; MAX_CHANNELS];
-        samples[..n].copy_from_slice(&values[..n]);
-        self.feed_in_place(sampling, &mut samples)
-    }
-
-    /// [`Self::feed_at`] on values the chain may overwrite.
-    #[inline]
-    pub(crate) fn feed_in_place(
-        &mut self,
-        sampling: bool,
-        values: &mut [f64; MAX_CHANNELS],
-    ) -> Result<Option<Block>, AcquisitionError> {
-        let n = self.channels();
-        self.chain.feed(&mut values[..n], sampling);
-        if !sampling {
-            return Ok(None);
+        let Some(row) = self.rows.get_mut(self.rows_read) else {
+            unreachable!("a full run of rows is processed at once")
+        };
+        row[..n].copy_from_slice(&values[..n]);
+        if sampling {
+            self.sample_rows.push(self.rows_read as u8);
         }
-        let samples = &values[..n];
-        if !samples.iter().all(|v| v.is_finite()) {
-            return Err(self.non_finite(samples));
-        }
-        let (b, j) = (self.block_size, self.filled);
-        for (c, &v) in samples.iter().enumerate() {
-            self.data[c * b + j] = v;
-        }
-        self.filled += 1;
-        self.next_sample += 1;
-        if self.filled < self.block_size {
-            return Ok(None);
-        }
-        Ok(Some(self.finish_block()))
+        self.rows_read += 1;
+        // At once: a non-finite sample is refused in this call.
+        let mut done = None;
+        self.run_rows(&mut |b| done = Some(b))?;
+        Ok(done)
     }
 
     /// The error of the first non-finite sample of `samples`.
@@ -204,6 +270,8 @@ impl ChannelSet {
     /// chain returns to rest.
     pub fn restart_at(&mut self, next_sample: u64) {
         self.filled = 0;
+        self.rows_read = 0;
+        self.sample_rows.clear();
         self.next_sample = next_sample;
         self.chain.reset();
     }

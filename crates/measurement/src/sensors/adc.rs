@@ -5,7 +5,7 @@
 //! clip.
 
 use super::filter::Wide;
-use super::stage::{Rate, Stage};
+use super::stage::{Rate, Row, Stage};
 use crate::config::{AdcConfig, ProbeConfig};
 
 /// A bipolar converter: ±range, `bits` of two's complement code.
@@ -98,11 +98,16 @@ impl Stage for Converter {
     #[inline]
     fn process(&mut self, values: &mut [f64]) {
         let (adc, sensitivity, counts) = (&self.adc, self.sensitivity, &mut self.clipped);
+        self.wide
+            .run(move || convert_all(adc, sensitivity, values, counts));
+    }
+
+    /// One dispatch to the wide unit for the whole run.
+    fn process_rows(&mut self, rows: &mut [Row], channels: usize) {
+        let (adc, sensitivity, counts) = (&self.adc, self.sensitivity, &mut self.clipped);
         self.wide.run(move || {
-            for (v, clipped) in values.iter_mut().zip(counts) {
-                let (code, hit) = adc.convert(*v * sensitivity);
-                *clipped += u64::from(hit);
-                *v = adc.volts(code) / sensitivity;
+            for row in rows {
+                convert_all(adc, sensitivity, &mut row[..channels], counts);
             }
         });
     }
@@ -113,6 +118,16 @@ impl Stage for Converter {
 
     fn clone_box(&self) -> Box<dyn Stage> {
         Box::new(self.clone())
+    }
+}
+
+/// Each of `values` through `adc` behind `sensitivity`, counting clips.
+#[inline(always)]
+fn convert_all(adc: &Adc, sensitivity: f64, values: &mut [f64], counts: &mut [u64]) {
+    for (v, clipped) in values.iter_mut().zip(counts.iter_mut()) {
+        let (code, hit) = adc.convert(*v * sensitivity);
+        *clipped += u64::from(hit);
+        *v = adc.volts(code) / sensitivity;
     }
 }
 

@@ -8,7 +8,7 @@ use super::environment::Environment;
 use super::filter::{anti_alias, housing_resonance, iepe_high_pass};
 use super::keyphasor::KeyphasorPulse;
 use super::noise::white_noise;
-use super::stage::{Rate, Stage};
+use super::stage::{Rate, Row, Stage};
 use crate::acquisition::AcquisitionError;
 use crate::channels::{taps, ChannelSpec, Tap, MAX_CHANNELS};
 use crate::config::{AcquisitionConfig, SensorKind, SensorsConfig};
@@ -316,6 +316,43 @@ impl SensorChain {
         }
         for stage in &mut self.sample_stages {
             stage.process(values);
+        }
+    }
+
+    /// [`Self::feed`] on a run of consecutive steps at once: `rows` holds
+    /// their physical values (as [`Self::read`] left them), `samples` the
+    /// indices (ascending) of the rows that are sampling instants. Each
+    /// stage runs over the whole run ([`Stage::process_rows`]), the
+    /// step-rate ones on every row, the sample-rate ones on the sampling
+    /// rows, which end up first, in order: the samples are
+    /// `rows[..samples.len()]`, bit for bit those of [`Self::feed`] row by
+    /// row.
+    pub fn feed_rows(&mut self, rows: &mut [Row], samples: &[u8]) {
+        let n = self.channels();
+        if rows.is_empty() {
+            return;
+        }
+        if !self.step_primed {
+            self.prime(Rate::Step, &rows[0][..n]);
+        }
+        for stage in &mut self.step_stages {
+            stage.process_rows(rows, n);
+        }
+        for (j, &r) in samples.iter().enumerate() {
+            let r = usize::from(r);
+            if r != j {
+                rows[j] = rows[r];
+            }
+        }
+        let Some(first) = rows[..samples.len()].first() else {
+            return;
+        };
+        if !self.sample_primed {
+            let first = *first;
+            self.prime(Rate::Sample, &first[..n]);
+        }
+        for stage in &mut self.sample_stages {
+            stage.process_rows(&mut rows[..samples.len()], n);
         }
     }
 

@@ -23,7 +23,7 @@
 //! over the channels that the compiler vectorises, and the channels'
 //! independent recursions overlap instead of waiting on each other.
 
-use super::stage::{Rate, Stage};
+use super::stage::{Rate, Row, Stage};
 use crate::channels::MAX_CHANNELS;
 use crate::config::{AntiAliasConfig, HighPassConfig, ResonanceConfig};
 use crate::grid::SampleGrid;
@@ -206,6 +206,34 @@ impl PartialEq for Wide {
     }
 }
 
+/// One section (`section`, state `state`) on the `L` lanes of every row of
+/// `rows`, row after row, its state in registers through the run: per
+/// lane the arithmetic of [`run_sections`], in its order. The run is short
+/// enough to stay in the L1 cache between the sections.
+#[inline(always)]
+fn run_section_on_rows<const L: usize>(
+    section: &Biquad,
+    state: &mut SectionState<L>,
+    rows: &mut [Row],
+) {
+    let ([b0, b1, b2], [a1, a2]) = (section.b, section.a);
+    let (mut s0, mut s1) = (state.s0.0, state.s1.0);
+    for row in rows.iter_mut() {
+        let Some(x) = row.first_chunk_mut::<L>() else {
+            unreachable!("a bank's lanes fit a row (checked by the caller)")
+        };
+        for ((v, s0), s1) in x.iter_mut().zip(&mut s0).zip(&mut s1) {
+            // Transposed direct form II, as run_sections.
+            let input = *v;
+            let y = b0 * input + *s0;
+            *s0 = b1 * input - a1 * y + *s1;
+            *s1 = b2 * input - a2 * y;
+            *v = y;
+        }
+    }
+    (state.s0.0, state.s1.0) = (s0, s1);
+}
+
 /// Every section of `sections` (state `state`) on the `N` values `x`, in
 /// place: the body of [`FilterBank::process`].
 #[inline(always)]
@@ -281,6 +309,27 @@ impl<const N: usize, const L: usize> Stage for FilterBank<N, L> {
             v
         });
         x.copy_from_slice(&output[..N]);
+    }
+
+    /// Section by section over the run, each section's state in registers:
+    /// per row and lane the arithmetic of [`Self::process`], in its order
+    /// (bit for bit). The
+    /// lanes above `N` see the rows' unused values (0), as `process` feeds
+    /// them, so they stay at rest and write back 0.
+    fn process_rows(&mut self, rows: &mut [Row], channels: usize) {
+        if L > MAX_CHANNELS || channels != N {
+            for row in rows {
+                self.process(&mut row[..channels]);
+            }
+            return;
+        }
+        let wide = self.wide;
+        for (section, st) in self.cascade.sections.iter().zip(&mut self.state) {
+            // A dispatch per section keeps each closure small enough to be
+            // inlined into the function compiled for the wide unit.
+            let run = &mut *rows;
+            wide.run(move || run_section_on_rows::<L>(section, st, run));
+        }
     }
 
     fn prime(&mut self, values: &mut [f64]) {
@@ -568,6 +617,39 @@ mod tests {
             exact.process(&mut a);
             padded.process(&mut b);
             assert_eq!(a, b, "step {k}");
+        }
+    }
+
+    /// A run of rows gives, bit for bit, what the same values give row by
+    /// row (the per-row path is the one checked against the closed forms
+    /// above), across runs of different lengths and for a bank whose lanes
+    /// are padded.
+    #[test]
+    fn a_run_of_rows_is_the_rows_one_by_one() {
+        let lp = butterworth_lowpass(12, 11_520.0, FS);
+        let mut by_row = FilterBank::<10, 12>::new("lp", Rate::Step, lp.clone());
+        let mut by_run = FilterBank::<10, 12>::new("lp", Rate::Step, lp);
+        let value = |k: usize, c: usize| ((k * 7 + c * 13) % 29) as f64 - 14.0 + 1e-3 * c as f64;
+        let mut k = 0;
+        for len in [1, 64, 5, 32, 63] {
+            let mut rows = vec![[0.0; MAX_CHANNELS]; len];
+            for row in &mut rows {
+                let mut one = [0.0; 10];
+                for (c, (r, o)) in row.iter_mut().zip(&mut one).enumerate() {
+                    (*r, *o) = (value(k, c), value(k, c));
+                }
+                by_row.process(&mut one);
+                *row = [0.0; MAX_CHANNELS];
+                row[..10].copy_from_slice(&one);
+                k += 1;
+            }
+            let mut run: Vec<Row> = (k - len..k)
+                .map(|k| std::array::from_fn(|c| if c < 10 { value(k, c) } else { 0.0 }))
+                .collect();
+            by_run.process_rows(&mut run, 10);
+            for (a, b) in rows.iter().zip(&run) {
+                assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "run of {len}");
+            }
         }
     }
 }

@@ -36,8 +36,14 @@
 //! other work): ≈ 150 ns per step against ≈ 540 ns for the former
 //! channel-by-channel chains measured in the same session; 2 250 against
 //! 4 925 instructions per step (`examples/feed_cost.rs` under callgrind).
-//! About half of it is the anti-alias filter (96 section updates per
-//! step, two channels per vector instruction).
+//! The acquisition reads each step's values at once but runs the chains
+//! over runs of up to 64 steps ([`crate::acquisition::CHUNK_ROWS`],
+//! [`Stage::process_rows`]): each filter section then keeps its state in
+//! registers through the run instead of loading and storing it every
+//! step, and each stage is dispatched once per run, with the same samples
+//! bit for bit: 1 743 instead of 2 128 instructions per step (same
+//! example; the anti-alias and housing filters 365 of them, four channels
+//! per AVX2 instruction).
 //!
 //! ```
 //! use rotor_measurement::config::{AcquisitionConfig, SensorsConfig};
@@ -76,4 +82,4 @@ pub mod transfer_path;
 
 pub use bank::{ClipCounts, SensorBank, SensorFrame};
 pub use chain::{configured_chains, ChainError, Front, SensorChain};
-pub use stage::{Rate, Stage};
+pub use stage::{Rate, Row, Stage};

@@ -38,7 +38,7 @@
 //! version. (This replaced ChaCha8 with Marsaglia's polar method at the
 //! step rate: for a given seed the noise sequence changed.)
 
-use super::stage::{Rate, Stage};
+use super::stage::{Rate, Row, Stage};
 use crate::channels::ChannelSpec;
 use crate::config::NoiseConfig;
 use crate::grid::SampleGrid;
@@ -124,11 +124,11 @@ impl Xoshiro256PlusPlus {
 
     /// [`Self::standard_normal`] with the tables at hand: the fast path
     /// (a point inside the layer's inner rectangle, 99 % of the draws).
-    #[inline]
+    #[inline(always)]
     fn standard_normal_from(&mut self, z: &Ziggurat) -> f64 {
         let bits = self.next_u64();
         let layer = (bits & 0xff) as usize;
-        let x = (bits >> 11) as f64 * UNIT * z.x[layer];
+        let x = abscissa(bits) * z.x[layer];
         if x < z.x[layer + 1] {
             let sign = (bits << 55) & (1 << 63);
             return f64::from_bits(x.to_bits() | sign);
@@ -174,13 +174,21 @@ impl Xoshiro256PlusPlus {
                 return f64::from_bits(x.to_bits() | sign);
             }
             bits = self.next_u64();
-            x = (bits >> 11) as f64 * UNIT * z.x[bits as usize & 0xff];
+            x = abscissa(bits) * z.x[bits as usize & 0xff];
         }
     }
 }
 
 /// 2⁻⁵³.
 const UNIT: f64 = 1.0 / (1_u64 << 53) as f64;
+
+/// The top 53 bits of `bits` as a fraction of 1: (bits >> 11)·2⁻⁵³. The
+/// integer is below 2⁵³, so converting it as signed is exact and one
+/// instruction (unsigned needs a sequence without AVX-512).
+#[inline(always)]
+fn abscissa(bits: u64) -> f64 {
+    ((bits >> 11) as i64) as f64 * UNIT
+}
 
 /// SplitMix64 (Steele, Lea & Flood), for seeding.
 fn split_mix64(state: &mut u64) -> u64 {
@@ -231,7 +239,8 @@ pub struct WhiteNoise {
     sigma: f64,
     streams: Vec<Xoshiro256PlusPlus>,
     /// σ·N(0, 1) ahead, sample-major: sample j of channel c at
-    /// `j · channels + c`.
+    /// `j · channels + c` (a sample's deviates side by side, added to a
+    /// row in one pass).
     drawn: Vec<f64>,
     /// The next deviate of every batch.
     next: usize,
@@ -262,15 +271,29 @@ impl WhiteNoise {
     #[inline(never)]
     fn draw(&mut self) {
         let z: &Ziggurat = &ZIGGURAT;
-        let n = self.streams.len();
+        let (sigma, n) = (self.sigma, self.streams.len());
         for (c, rng) in self.streams.iter_mut().enumerate() {
             let mut local = rng.clone();
-            for v in self.drawn.iter_mut().skip(c).step_by(n) {
-                *v = self.sigma * local.standard_normal_from(z);
+            for sample in self.drawn.chunks_exact_mut(n) {
+                sample[c] = sigma * local.standard_normal_from(z);
             }
             *rng = local;
         }
         self.next = 0;
+    }
+
+    /// Add the next deviate of each channel to `values`.
+    #[inline(always)]
+    fn add_next(&mut self, values: &mut [f64]) {
+        if self.next == BATCH {
+            self.draw();
+        }
+        let n = self.streams.len();
+        let first = self.next * n;
+        for (v, d) in values.iter_mut().zip(&self.drawn[first..first + n]) {
+            *v += d;
+        }
+        self.next += 1;
     }
 }
 
@@ -285,15 +308,13 @@ impl Stage for WhiteNoise {
 
     #[inline]
     fn process(&mut self, values: &mut [f64]) {
-        if self.next == BATCH {
-            self.draw();
+        self.add_next(values);
+    }
+
+    fn process_rows(&mut self, rows: &mut [Row], channels: usize) {
+        for row in rows {
+            self.add_next(&mut row[..channels]);
         }
-        let n = self.streams.len();
-        let first = self.next * n;
-        for (v, d) in values.iter_mut().zip(&self.drawn[first..first + n]) {
-            *v += d;
-        }
-        self.next += 1;
     }
 
     fn clone_box(&self) -> Box<dyn Stage> {

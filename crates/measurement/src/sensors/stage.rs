@@ -22,6 +22,13 @@
 
 use std::fmt::Debug;
 
+use crate::channels::MAX_CHANNELS;
+
+/// The values of one step (or sample) of a set, in a run of them
+/// ([`Stage::process_rows`]): the set's channels first, in data order;
+/// the values above its channel count are unused and stay 0.
+pub type Row = [f64; MAX_CHANNELS];
+
 /// The rate a stage runs at.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Rate {
@@ -42,6 +49,17 @@ pub trait Stage: Debug + Send + Sync {
 
     /// Process one value per channel, in place.
     fn process(&mut self, values: &mut [f64]);
+
+    /// [`Self::process`] on the first `channels` values of each of `rows`,
+    /// in order: consecutive steps (or samples) at once, with the same
+    /// result, bit for bit, as row by row. A stage whose per-call cost
+    /// matters overrides it (the filter banks keep their state in
+    /// registers through the run).
+    fn process_rows(&mut self, rows: &mut [Row], channels: usize) {
+        for row in rows {
+            self.process(&mut row[..channels]);
+        }
+    }
 
     /// Take the steady state of the constant inputs `values` (as if each
     /// had been fed forever), and replace them by the stage's steady
