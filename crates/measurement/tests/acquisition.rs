@@ -10,7 +10,7 @@ use rotor_measurement::channels::{read_accelerations, read_displacements, taps, 
 use rotor_measurement::clock::{SampleClock, NANOS_PER_SEC};
 use rotor_measurement::config::{AcquisitionConfig, SensorKind, SensorsConfig};
 use rotor_measurement::grid::{GridError, SampleGrid};
-use rotor_measurement::sensors::SensorBank;
+use rotor_measurement::sensors::{SensorBank, SensorChain};
 use rotor_measurement::SensorSet;
 use rotor_model::config::RigConfig;
 use rotor_model::sim::{Observation, Simulation};
@@ -299,4 +299,60 @@ fn stamps_stay_exact_for_days() {
     assert_eq!(c.nanos_of(day), 86_400 * NANOS_PER_SEC);
     assert_eq!(c.nanos_of(day + 512) - c.nanos_of(day), 20_000_000);
     assert_eq!(c.sec_nanosec_of(day + 1), (86_400, 39_063));
+}
+
+/// The acquisition runs its chains over runs of up to 64 steps; its
+/// samples are, bit for bit, those of the same chains fed step by step
+/// (`SensorChain::read` then `SensorChain::feed`, every stage's
+/// `process`), for the realistic chains with the `engine` signal
+/// environment and keyphasor jitter, over blocks of a size that runs do
+/// not divide.
+#[test]
+fn runs_of_steps_give_the_samples_of_step_by_step() {
+    let (sim, obs) = observations(6 * 100 + 37);
+    let sensors = SensorsConfig {
+        environment: rotor_measurement::config::Realism::Engine.environment(),
+        keyphasor: rotor_measurement::config::KeyphasorConfig {
+            timing_jitter_s: 3e-6,
+        },
+        ..SensorsConfig::default()
+    };
+    let mut acq = acquisition(&sim, 50, &sensors);
+    let blocks = feed_all(&mut acq, &sim, &obs);
+    let grid = AcquisitionConfig::default().grid(sim.dt()).unwrap();
+    let config = &sim.rig().config;
+    for set in SensorSet::ALL {
+        let mut chain = SensorChain::from_config(set, config, &sensors, &grid);
+        let n = chain.channels();
+        let mut samples: Vec<Vec<f64>> = vec![Vec::new(); n];
+        for (k, o) in obs.iter().enumerate() {
+            let sampling = (k as u64).is_multiple_of(grid.decimation());
+            if !(sampling || chain.uses_every_step()) {
+                continue;
+            }
+            let mut v = [0.0; 16];
+            chain.read(sim.rig(), o, &mut v);
+            chain.feed(&mut v[..n], sampling);
+            if sampling {
+                for (c, s) in samples.iter_mut().enumerate() {
+                    s.push(v[c]);
+                }
+            }
+        }
+        let of_set = of(&blocks, set);
+        assert_eq!(of_set.len(), 6, "{set:?}");
+        for b in of_set {
+            for (c, s) in samples.iter().enumerate() {
+                let first = b.first_sample as usize;
+                let want = &s[first..first + b.samples_per_channel];
+                let got = b.channel(c);
+                assert!(
+                    want.iter()
+                        .zip(got)
+                        .all(|(w, g)| w.to_bits() == g.to_bits()),
+                    "{set:?} channel {c} block at {first}"
+                );
+            }
+        }
+    }
 }

@@ -134,24 +134,37 @@ impl StepLoop {
             pending,
             refusals,
         } = self;
-        for command in pending.drain(..) {
-            if let Err(e) = command.apply_to(sim) {
-                // Judged on this same plant when submitted, so this cannot
-                // happen; reported rather than lost if it ever does.
-                let time = sim.time();
-                let command = Planned::Command(command);
-                refusals.push((
-                    TimedCommand {
-                        time,
-                        command,
-                        line: 0,
-                    },
-                    e,
-                ));
-            }
+        if !pending.is_empty() {
+            apply_pending(sim, pending, refusals);
         }
         if let Some(r) = runner {
             r.apply_due(sim, &mut |c, e| refusals.push((*c, e)));
+        }
+    }
+}
+
+/// The accepted commands, in order, on `sim` (out of the step's path: most
+/// steps have none).
+#[cold]
+fn apply_pending(
+    sim: &mut Simulation,
+    pending: &mut Vec<Command>,
+    refusals: &mut Vec<(TimedCommand, CommandError)>,
+) {
+    for command in pending.drain(..) {
+        if let Err(e) = command.apply_to(sim) {
+            // Judged on this same plant when submitted, so this cannot
+            // happen; reported rather than lost if it ever does.
+            let time = sim.time();
+            let command = Planned::Command(command);
+            refusals.push((
+                TimedCommand {
+                    time,
+                    command,
+                    line: 0,
+                },
+                e,
+            ));
         }
     }
 }

@@ -29,6 +29,7 @@
 use std::f64::consts::TAU;
 
 use super::chain::Front;
+use super::filter::Wide;
 use super::noise::Xoshiro256PlusPlus;
 use crate::channels::{ChannelSpec, Disc, Location};
 use rotor_model::sim::Observation;
@@ -51,6 +52,9 @@ pub struct KeyphasorPulse {
     /// Per channel: the revolution of the pulse being formed and its
     /// timing offset, s.
     pulse: Vec<Option<(f64, f64)>>,
+    /// AVX2 when the processor has it: the rounding to a revolution is
+    /// then an instruction instead of a call (the same result).
+    wide: Wide,
 }
 
 impl KeyphasorPulse {
@@ -71,12 +75,30 @@ impl KeyphasorPulse {
                 .map(|c| Xoshiro256PlusPlus::stream(seed, c.noise_stream))
                 .collect(),
             pulse: vec![None; channels.len()],
+            wide: Wide::detect(),
         }
     }
 }
 
 impl Front for KeyphasorPulse {
     fn apply(&mut self, _rig: &rotor_model::Rig, obs: &Observation, values: &mut [f64]) {
+        let wide = self.wide;
+        wide.run(move || self.pulses(obs, values));
+    }
+
+    fn reset(&mut self) {
+        self.pulse.fill(None);
+    }
+
+    fn clone_box(&self) -> Box<dyn Front> {
+        Box::new(self.clone())
+    }
+}
+
+impl KeyphasorPulse {
+    /// The pulses of the angles `values` at `obs`, in place.
+    #[inline(always)]
+    fn pulses(&mut self, obs: &Observation, values: &mut [f64]) {
         for (c, v) in values.iter_mut().enumerate().take(self.rotors.len()) {
             let angle = *v;
             let speed = match self.rotors[c] {
@@ -103,13 +125,5 @@ impl Front for KeyphasorPulse {
             let from_mark = angle - TAU * revolution - speed * offset;
             *v = (1.0 - from_mark.abs() / PULSE_HALF_WIDTH_RAD).max(0.0);
         }
-    }
-
-    fn reset(&mut self) {
-        self.pulse.fill(None);
-    }
-
-    fn clone_box(&self) -> Box<dyn Front> {
-        Box::new(self.clone())
     }
 }
