@@ -41,7 +41,7 @@
 //! [`Stage::process_rows`]): each filter section then keeps its state in
 //! registers through the run instead of loading and storing it every
 //! step, and each stage is dispatched once per run, with the same samples
-//! bit for bit: 1 743 instead of 2 128 instructions per step (same
+//! bit for bit: 1 726 instead of 2 128 instructions per step (same
 //! example; the anti-alias and housing filters 365 of them, four channels
 //! per AVX2 instruction).
 //!
