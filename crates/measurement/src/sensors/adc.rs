@@ -4,9 +4,9 @@
 //! range ([`range_clip`]). Each counts, per channel, the samples it had to
 //! clip.
 
-use super::filter::Wide;
 use super::stage::{Rate, Row, Stage};
 use crate::config::{AdcConfig, ProbeConfig};
+use rotor_model::wide::Wide;
 
 /// A bipolar converter: ±range, `bits` of two's complement code.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -28,6 +28,7 @@ use crate::channels::MAX_CHANNELS;
 use crate::config::{AntiAliasConfig, HighPassConfig, ResonanceConfig};
 use crate::grid::SampleGrid;
 use num_complex::Complex;
+use rotor_model::wide::Wide;
 use std::f64::consts::PI;
 
 /// The coefficients of one second-order section
@@ -168,42 +169,6 @@ pub struct FilterBank<const N: usize, const L: usize = N> {
     /// Section k's state at `state[k]`.
     state: Vec<SectionState<L>>,
     wide: Wide,
-}
-
-/// The processor's AVX2 (x86-64-v3), when it has it, found once: the
-/// sections' loops then run compiled for it, four channels per
-/// instruction and with three-operand forms that save the register
-/// copies of SSE2. The arithmetic is the same (separate multiplies and
-/// adds, never fused: Rust does not contract them), so the samples are
-/// bit for bit those of the SSE2 loop.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Wide(#[cfg(target_arch = "x86_64")] Option<pulp::x86::V3>);
-
-impl Wide {
-    pub(super) fn detect() -> Self {
-        Wide(
-            #[cfg(target_arch = "x86_64")]
-            pulp::x86::V3::try_new(),
-        )
-    }
-
-    /// `f()`, compiled for the widest unit found (`f` is inlined into
-    /// the function that has the target features).
-    #[inline(always)]
-    pub(super) fn run<R>(self, f: impl FnOnce() -> R) -> R {
-        #[cfg(target_arch = "x86_64")]
-        if let Some(v3) = self.0 {
-            return v3.vectorize(f);
-        }
-        f()
-    }
-}
-
-/// A property of the processor, not of the filter.
-impl PartialEq for Wide {
-    fn eq(&self, _: &Self) -> bool {
-        true
-    }
 }
 
 /// One section (`section`, state `state`) on the `L` lanes of every row of

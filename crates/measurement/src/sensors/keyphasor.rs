@@ -29,10 +29,10 @@
 use std::f64::consts::TAU;
 
 use super::chain::Front;
-use super::filter::Wide;
 use super::noise::Xoshiro256PlusPlus;
 use crate::channels::{ChannelSpec, Disc, Location};
 use rotor_model::sim::Observation;
+use rotor_model::wide::Wide;
 
 /// Half-width of the pulse, rad of shaft angle (a notch of about 14°).
 pub const PULSE_HALF_WIDTH_RAD: f64 = 0.25;
