@@ -4,6 +4,8 @@
 //! speeds are continuous across any command and the unbalance forcing sees
 //! the true angular acceleration.
 
+use crate::fastmath::sincos::sin_cos_lanes;
+
 /// One rotor's speed program: a linear ramp from `speed0` at `t0` toward
 /// `target` at `rate`, then a hold.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -163,11 +165,19 @@ const FLUCTUATION_CORNER_HZ: f64 = 0.5;
 /// sub-band's power. The angle is φ + Σ εk·ω/Ωk·sin(Ωk·t + βk), and the
 /// speed and the acceleration are its exact derivatives within a ramp
 /// (where ω̈ = 0).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub struct SpeedFluctuation {
+    /// The relative RMS, seed and stream it was drawn from: they decide
+    /// the arrays, so equality compares them (the step loop compares its
+    /// program at every step, `StageClock::is_at`).
+    origin: (f64, u64, u64),
     amplitude: [f64; FLUCTUATION_COMPONENTS],
     rate: [f64; FLUCTUATION_COMPONENTS],
     phase: [f64; FLUCTUATION_COMPONENTS],
+    /// εk/Ωk and εk·Ωk, the angle's and the acceleration's weights (no
+    /// division in [`Self::apply`]).
+    amplitude_over_rate: [f64; FLUCTUATION_COMPONENTS],
+    amplitude_times_rate: [f64; FLUCTUATION_COMPONENTS],
 }
 
 impl SpeedFluctuation {
@@ -192,9 +202,12 @@ impl SpeedFluctuation {
             };
             let total: f64 = (0..FLUCTUATION_COMPONENTS).map(power).sum();
             let mut f = Self {
+                origin: (rms, seed, stream),
                 amplitude: [0.0; FLUCTUATION_COMPONENTS],
                 rate: [0.0; FLUCTUATION_COMPONENTS],
                 phase: [0.0; FLUCTUATION_COMPONENTS],
+                amplitude_over_rate: [0.0; FLUCTUATION_COMPONENTS],
+                amplitude_times_rate: [0.0; FLUCTUATION_COMPONENTS],
             };
             for k in 0..FLUCTUATION_COMPONENTS {
                 // A cosine of amplitude a has the power a²/2.
@@ -202,25 +215,61 @@ impl SpeedFluctuation {
                 let x = (k as f64 + uniform()) / FLUCTUATION_COMPONENTS as f64;
                 f.rate[k] = std::f64::consts::TAU * (lo + x * (hi - lo)).exp();
                 f.phase[k] = std::f64::consts::TAU * uniform();
+                f.amplitude_over_rate[k] = f.amplitude[k] / f.rate[k];
+                f.amplitude_times_rate[k] = f.amplitude[k] * f.rate[k];
             }
             f
         })
     }
 
-    /// The programmed kinematics `k` at `t` with the fluctuation (64
-    /// `sin_cos` calls: kept out of the step loop's code).
-    #[inline(never)]
+    /// The programmed kinematics `k` at `t` with the fluctuation. The 32
+    /// components' sines and cosines at once, inline ([`sin_cos_lanes`]:
+    /// inside the step loop's AVX2 dispatch, four lanes an instruction; no
+    /// libm call), then three sums in four lanes' partial sums (a
+    /// reordering of the terms' sum: within a few ulp of the fluctuation).
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // parallel arrays, one index
     pub fn apply(&self, t: f64, k: Kinematics) -> Kinematics {
-        let (w, alpha) = (k.speed, k.accel);
-        let mut out = k;
+        // A loop, not `array::from_fn` (which is not inlined: baseline code).
+        let mut argument = [0.0; FLUCTUATION_COMPONENTS];
         for i in 0..FLUCTUATION_COMPONENTS {
-            let (e, r) = (self.amplitude[i], self.rate[i]);
-            let (s, c) = (r * t + self.phase[i]).sin_cos();
-            out.angle += e * w / r * s;
-            out.speed += e * (alpha / r * s + w * c);
-            out.accel += e * (2.0 * alpha * c - w * r * s);
+            argument[i] = self.rate[i] * t + self.phase[i];
         }
-        out
+        let (sin, cos) = sin_cos_lanes(&argument);
+        // angle += ω·Σ εk/Ωk·sin, speed += ω̇·Σ εk/Ωk·sin + ω·Σ εk·cos,
+        // accel += 2ω̇·Σ εk·cos − ω·Σ εk·Ωk·sin.
+        let angle_sum = dot_in_lanes(&self.amplitude_over_rate, &sin);
+        let cos_sum = dot_in_lanes(&self.amplitude, &cos);
+        let accel_sum = dot_in_lanes(&self.amplitude_times_rate, &sin);
+        let (w, alpha) = (k.speed, k.accel);
+        Kinematics {
+            angle: k.angle + w * angle_sum,
+            speed: k.speed + (alpha * angle_sum + w * cos_sum),
+            accel: k.accel + (2.0 * alpha * cos_sum - w * accel_sum),
+        }
+    }
+}
+
+/// Σ a·b over the components, in four lanes' partial sums (one vector
+/// register each inside the AVX2 dispatch), then the lanes pairwise.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // the lane is the index
+fn dot_in_lanes(a: &[f64; FLUCTUATION_COMPONENTS], b: &[f64; FLUCTUATION_COMPONENTS]) -> f64 {
+    const LANES: usize = 4;
+    let mut partial = [0.0; LANES];
+    for chunk in 0..FLUCTUATION_COMPONENTS / LANES {
+        for lane in 0..LANES {
+            let i = chunk * LANES + lane;
+            partial[lane] += a[i] * b[i];
+        }
+    }
+    (partial[0] + partial[1]) + (partial[2] + partial[3])
+}
+
+impl PartialEq for SpeedFluctuation {
+    #[inline(always)]
+    fn eq(&self, other: &Self) -> bool {
+        self.origin == other.origin
     }
 }
 

@@ -16,6 +16,7 @@
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
 
 mod atan;
+pub mod sincos;
 pub use atan::atan;
 
 /// The line-contact exponent n = 10/9 (the presets' `bearing.exponent`).
