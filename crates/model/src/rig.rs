@@ -10,6 +10,7 @@ use crate::bearing::{BearingForce, CagePhase, DefectProfile, InterShaftBearing};
 use crate::config::{DefectParams, RigConfig};
 use crate::damper::{DamperBank, DamperForce, SqueezeFilmDamper};
 use crate::drive::{DriveState, Kinematics};
+use crate::fastmath::sincos::sin_cos_lanes;
 use crate::fastmath::Phasor;
 use crate::positions::PerSupport;
 
@@ -204,6 +205,27 @@ pub struct DrivePhases {
     disc_forces: [f64; 4],
 }
 
+/// e^{iα} of three angles at once, inline and without libm
+/// ([`sin_cos_lanes`]: within 2 ulp of `sin_cos`; one lane of padding).
+#[inline(always)]
+fn phasors_of(angles: [f64; 3]) -> [Phasor; 3] {
+    let (sin, cos) = sin_cos_lanes(&[angles[0], angles[1], angles[2], 0.0]);
+    [
+        Phasor {
+            cos: cos[0],
+            sin: sin[0],
+        },
+        Phasor {
+            cos: cos[1],
+            sin: sin[1],
+        },
+        Phasor {
+            cos: cos[2],
+            sin: sin[2],
+        },
+    ]
+}
+
 #[cfg(test)]
 impl DrivePhases {
     /// The unbalance and gravity forces, for the clock's tests.
@@ -394,14 +416,11 @@ impl Rig {
     }
 
     /// What the equations take from the kinematics `drive` alone, with the
-    /// angles' trigonometry from the closed form (three `sin_cos`).
+    /// angles' trigonometry from the closed form (three `sin_cos` at once).
     #[inline]
     pub fn phases(&self, drive: &DriveState) -> DrivePhases {
-        let cage = Phasor::of_angle(self.bearing.cage_angle(drive.lp.angle, drive.hp.angle));
-        let (lp, hp) = (
-            Phasor::of_angle(drive.lp.angle),
-            Phasor::of_angle(drive.hp.angle),
-        );
+        let cage = self.bearing.cage_angle(drive.lp.angle, drive.hp.angle);
+        let [lp, hp, cage] = phasors_of([drive.lp.angle, drive.hp.angle, cage]);
         self.phases_with(drive, lp, hp, cage)
     }
 
@@ -410,11 +429,8 @@ impl Rig {
     #[inline]
     pub fn slipped_phases(&self, drive: &DriveState, lag: f64) -> DrivePhases {
         let cage = self.bearing.cage_angle(drive.lp.angle, drive.hp.angle) + lag;
-        let (lp, hp) = (
-            Phasor::of_angle(drive.lp.angle),
-            Phasor::of_angle(drive.hp.angle),
-        );
-        self.phases_of(drive, lp, hp, Phasor::of_angle(cage), lag)
+        let [lp, hp, cage] = phasors_of([drive.lp.angle, drive.hp.angle, cage]);
+        self.phases_of(drive, lp, hp, cage, lag)
     }
 
     /// The phases at kinematics `drive` when (cos, sin) of the LP, HP and

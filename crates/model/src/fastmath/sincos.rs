@@ -47,10 +47,13 @@ const COS: [f64; 6] = [
     4.166_666_666_666_659_3e-2,
 ];
 
-/// Horner's rule, highest power first.
+/// Horner's rule, highest power first (from the first coefficient, not
+/// from 0·z + c: LLVM may not drop that multiply, z could be ∞).
 #[inline(always)]
 fn polynomial(z: f64, coefficients: &[f64; 6]) -> f64 {
-    coefficients.iter().fold(0.0, |acc, &c| acc * z + c)
+    coefficients[1..]
+        .iter()
+        .fold(coefficients[0], |acc, &c| acc * z + c)
 }
 
 /// (sin x, cos x) of every lane: for |x| ≤ [`SIN_COS_BOUND`] within 2 ulp
