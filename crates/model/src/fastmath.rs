@@ -9,9 +9,12 @@
 //! - [`rough_atan2`]: an angle to within 0.0039 rad, good enough to start
 //!   a search that then checks its neighbours;
 //! - [`wrap_to_turn`]: an angle mod 2π without `fmod`;
-//! - [`atan`]: atan within 1 ulp, inline (the squeeze film's angle, once
-//!   per damper per RK4 stage: a call into libm spills every live
-//!   register).
+//! - [`atan`]: atan within 1 ulp, inline (the polar form of the squeeze
+//!   film, the test oracle of the dampers' lanes);
+//! - [`sincos::sin_cos_lanes`]: sin and cos of a whole array in lane code,
+//!   within 2 ulp (2.2e-16 absolute) up to 4e8 rad and libm's beyond (the
+//!   speed fluctuation's 32 components and the rotors' and cage's phasors
+//!   from the closed form).
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
 
