@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The rig's speed, as users run it, against the numba reference, run by run.
 
-    python3 benches/compare.py            # from anywhere; 9 min quiet, 15 loaded
+    python3 benches/compare.py            # from anywhere; 7 min quiet (6 runs, 2 builds)
     python3 benches/compare.py --quick    # a smoke test, 1.5 min quiet
 
 The machine this runs on is usually shared and its speed drifts by up to 2x
