@@ -47,6 +47,23 @@ def commands_status(diag: Collector) -> dict[str, str] | None:
     return None
 
 
+def refused_warnings(rig, first: int) -> list[str]:
+    """The node's WARN lines about refusals since its output line `first`."""
+    return [l for l in rig.output()[first:] if l.startswith("[WARN]") and "refused:" in l]
+
+
+def refusals_counted(lines: list[str], flushed: str) -> int:
+    """The refusals the WARN `lines` account for: one each, plus the count of
+    lines each says it held back; a flush line (`refused: FLUSHED: N similar
+    lines held back`, `flushed` a regex) is only its count."""
+    total = 0
+    for line in lines:
+        held = re.search(r"(\d+) similar lines held back", line)
+        flush = re.search(rf"refused: {flushed}: \d+ similar lines held back", line)
+        total += (0 if flush else 1) + (int(held.group(1)) if held else 0)
+    return total
+
+
 def target(i: int) -> float:
     # Distinct, valid targets (preset: drive.max_lp_speed 1500 rad/s).
     return 600.0 + (i % 500) * 0.5
@@ -125,19 +142,11 @@ def test_a_flood_of_invalid_commands_is_refused_each_with_few_log_lines_that_cou
     assert done.refused_commands == n_bad
     assert done.target_lp_speed_rad_s == 700.0, "nothing applied"
 
-    def warn_lines():
-        return [l for l in rig.output()[first:] if l.startswith("[WARN]") and "refused:" in l]
-
     def counted():
-        total = 0
-        for line in warn_lines():
-            held = re.search(r"(\d+) similar lines held back", line)
-            flush = re.search(r"refused: \S*speed_command: \d+ similar lines held back", line)
-            total += (0 if flush else 1) + (int(held.group(1)) if held else 0)
-        return total
+        return refusals_counted(refused_warnings(rig, first), r"\S*speed_command")
     # The last count goes out once the limit lets a line through again.
-    assert ros.spin_until(lambda: counted() == n_bad, 15), (counted(), warn_lines()[-5:])
-    lines = warn_lines()
+    assert ros.spin_until(lambda: counted() == n_bad, 15), (counted(), refused_warnings(rig, first)[-5:])
+    lines = refused_warnings(rig, first)
     print(f"{n_bad} refusals, {len(lines)} WARN lines")
     assert len(lines) <= 40, len(lines)
     assert all("above drive.max_lp_speed" in l or "similar lines held back" in l for l in lines)
@@ -166,18 +175,10 @@ def test_a_flood_of_refused_parameter_sets_is_logged_in_few_lines_that_count_the
     assert len(results) == n_bad
     assert all(not r.successful and "ahead of the wall clock" in r.reason for r in results), results[0]
 
-    def warn_lines():
-        return [l for l in rig.output()[first:] if l.startswith("[WARN]") and "refused:" in l]
-
     def counted():
-        total = 0
-        for line in warn_lines():
-            held = re.search(r"(\d+) similar lines held back", line)
-            flush = re.search(r"refused: parameter sets: \d+ similar lines held back", line)
-            total += (0 if flush else 1) + (int(held.group(1)) if held else 0)
-        return total
-    assert ros.spin_until(lambda: counted() == n_bad, 15), (counted(), warn_lines()[-5:])
-    lines = warn_lines()
+        return refusals_counted(refused_warnings(rig, first), "parameter sets")
+    assert ros.spin_until(lambda: counted() == n_bad, 15), (counted(), refused_warnings(rig, first)[-5:])
+    lines = refused_warnings(rig, first)
     print(f"{n_bad} refused sets, {len(lines)} WARN lines")
     assert len(lines) <= 40, len(lines)
     assert rig.alive()
