@@ -9,6 +9,7 @@
 
 use crate::config::{SfdParams, WallParams};
 use crate::fastmath::atan;
+use crate::fastmath::atan::{MIDDLE_START, P, Q, TAN_3PI_8};
 use crate::positions::MAX_SUPPORTS;
 use crate::rig::{Rotor, ShaftPoint, DOF};
 use crate::wide::Wide;
@@ -363,28 +364,6 @@ impl FilmConstants {
 /// 1/(e²·|v|) and its square stay finite at the centre (e = 1e-12·cl).
 const SPEED_SQ_AT_REST: f64 = 1e-200;
 
-/// tan(3π/8): above it atan(a) = π/2 − atan(1/a).
-const TAN_3PI_8: f64 = 2.414_213_562_373_095;
-/// Between this and tan(3π/8), atan(a) = π/4 + atan((a − 1)/(a + 1)).
-const ATAN_MIDDLE_START: f64 = 0.66;
-/// atan(t) ≈ t + t·z·P(z)/Q(z), z = t², |t| ≤ 0.66: Cephes' minimax
-/// coefficients (S. L. Moshier, Cephes `atan.c`), highest power first, Q
-/// monic; the same as [`fastmath::atan`](crate::fastmath::atan)'s.
-const ATAN_P: [f64; 5] = [
-    -8.750_608_600_031_904e-1,
-    -1.615_753_718_733_365e1,
-    -7.500_855_792_314_705e1,
-    -1.228_866_684_490_136e2,
-    -6.485_021_904_942_025e1,
-];
-const ATAN_Q: [f64; 5] = [
-    2.485_846_490_142_306e1,
-    1.650_270_098_316_988e2,
-    4.328_810_604_912_903e2,
-    4.853_903_996_359_137e2,
-    1.945_506_571_482_614e2,
-];
-
 /// atan(n/d) for d > 0 with one division and no branch: Cephes' range
 /// reduction and rational form (as [`fastmath::atan`](crate::fastmath::atan))
 /// with the reduced argument t = num/den kept as a fraction, (num, den) =
@@ -395,7 +374,7 @@ const ATAN_Q: [f64; 5] = [
 fn atan_of_ratio(n: f64, d: f64) -> f64 {
     let a = n.abs();
     let beyond = a > TAN_3PI_8 * d;
-    let middle = a > ATAN_MIDDLE_START * d;
+    let middle = a > MIDDLE_START * d;
     let (num, den) = (
         a - if middle { d } else { 0.0 },
         d + if middle { a } else { 0.0 },
@@ -411,7 +390,7 @@ fn atan_of_ratio(n: f64, d: f64) -> f64 {
     let (u, w) = (num * num, den * den);
     let (u2, uw, w2) = (u * u, u * w, w * w);
     let w3 = w2 * w;
-    let (p, q) = (ATAN_P, ATAN_Q);
+    let (p, q) = (P, Q);
     let p_tilde = u2 * (p[0] * u2 + p[1] * uw + p[2] * w2) + w3 * (p[3] * u + p[4] * w);
     let q_tilde = u2 * u * (u2 + q[0] * uw + q[1] * w2) + w3 * (q[2] * u2 + q[3] * uw + q[4] * w2);
     let reduced = num * (q_tilde + u * p_tilde) / (den * q_tilde);

@@ -18,7 +18,7 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
 
-mod atan;
+pub(crate) mod atan;
 pub mod sincos;
 pub use atan::atan;
 

@@ -6,21 +6,22 @@
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
 /// tan(3π/8): above it atan(a) = π/2 − atan(1/a).
-const TAN_3PI_8: f64 = 2.414_213_562_373_095;
+pub(crate) const TAN_3PI_8: f64 = 2.414_213_562_373_095;
 /// Between this and tan(3π/8), atan(a) = π/4 + atan((a − 1)/(a + 1)).
-const MIDDLE_START: f64 = 0.66;
+pub(crate) const MIDDLE_START: f64 = 0.66;
 /// π/2 − (π/2 as f64): the bits the constant leaves out.
 const HALF_PI_LOW: f64 = 6.123_233_995_736_766e-17;
 /// atan(t) = t + t·z·P(z)/Q(z), z = t², |t| ≤ 0.66 (Cephes' minimax
-/// coefficients), highest power first; Q is monic.
-const P: [f64; 5] = [
+/// coefficients, S. L. Moshier's `atan.c`), highest power first; Q is
+/// monic. The dampers' lanes use them too (`damper::atan_of_ratio`).
+pub(crate) const P: [f64; 5] = [
     -8.750_608_600_031_904e-1,
     -1.615_753_718_733_365e1,
     -7.500_855_792_314_705e1,
     -1.228_866_684_490_136e2,
     -6.485_021_904_942_025e1,
 ];
-const Q: [f64; 5] = [
+pub(crate) const Q: [f64; 5] = [
     2.485_846_490_142_306e1,
     1.650_270_098_316_988e2,
     4.328_810_604_912_903e2,
