@@ -20,6 +20,9 @@ received, blocks/s of acceleration, the gaps in their stamps (a step of more
 than 1.5 blocks), and what the subscriber's graph knows of it (the node by
 name, and its state/acceleration writers); then the datagrams the kernel
 dropped per socket (full receive buffers) and a summary line `FLEET ...`.
+`--receive-buffer BYTES` gives the subscriber a Fast DDS profile whose UDP
+sockets ask for that receive buffer (the DDS tuning ROS 2 documents for
+high-rate data; the kernel caps it at net.core.rmem_max).
 `--capture FILE` writes the loopback's traffic as a pcap file;
 `--second-subscriber S` then starts a fresh subscriber for S s and says
 which of the rigs the first missed it sees.
@@ -49,6 +52,7 @@ import statistics
 import struct
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 
@@ -221,12 +225,44 @@ def start_rigs(args):
     return procs
 
 
+def receive_buffer_profile(size, folder):
+    """A Fast DDS profile (its path, in `folder`) whose UDPv4 sockets ask for `size` bytes of
+    receive buffer (the kernel caps it at net.core.rmem_max), the tuning ROS 2's
+    DDS-tuning guide gives for high-rate data; shared memory is left out, as no
+    rig speaks it."""
+    path = os.path.join(folder, "receive_buffer.xml")
+    with open(path, "w") as f:
+        f.write(f"""<?xml version="1.0" encoding="UTF-8" ?>
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <transport_descriptors>
+    <transport_descriptor>
+      <transport_id>udp_receive_buffer</transport_id>
+      <type>UDPv4</type>
+      <receiveBufferSize>{size}</receiveBufferSize>
+    </transport_descriptor>
+  </transport_descriptors>
+  <participant profile_name="fleet_subscriber" is_default_profile="true">
+    <rtps>
+      <userTransports><transport_id>udp_receive_buffer</transport_id></userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+</profiles>
+""")
+    return path
+
+
 def start_listener(args, seconds):
     cmd = [sys.executable, os.path.abspath(__file__), "--inside", "--listen", "--rigs", str(args.rigs),
            "--seconds", str(seconds), "--executor", args.executor,
            "--block-queue", str(args.block_queue)]
     err = open(os.path.join(args.logs, "subscriber.log"), "w") if args.logs else None
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True)
+    env = dict(os.environ)
+    if args.receive_buffer:
+        args.profile_dir = tempfile.TemporaryDirectory(prefix="fleet_")  # gone at exit
+        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = receive_buffer_profile(args.receive_buffer,
+                                                                       args.profile_dir.name)
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True, env=env)
     if p.stdout.readline().strip() != "LISTENING":
         sys.exit("fleet.py: the subscriber did not start")
     return p
@@ -324,7 +360,8 @@ def run(args):
     wall = args.seconds
     print(f"rigs started in {started_in:.2f} s; subscriber participant id {ids.get(listener.pid)}; "
           f"rtf {args.rtf}, {wall:g} s, range {os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '(unset)')}"
-          f"{f', subscriber stalled {args.stall:g} s' if args.stall else ''}")
+          f"{f', subscriber stalled {args.stall:g} s' if args.stall else ''}, subscriber receive "
+          f"buffer {f'{args.receive_buffer} B asked' if args.receive_buffer else 'Fast DDS default'}")
     fmt = lambda d: ", ".join(f"{who}:{port} {n}" for (who, port), n in sorted(d.items(), key=lambda kv: -kv[1]))
     print(f"datagrams dropped (full receive buffer) at 3 s: {fmt(drops_early) or 'none'}")
     print(f"datagrams dropped (full receive buffer) by the end: {fmt(drops) or 'none'}")
@@ -384,6 +421,9 @@ def main():
                     help="the subscriber's rclpy executor (default events: EventsExecutor)")
     ap.add_argument("--block-queue", type=int, default=50,
                     help="the subscriber's queue of acceleration blocks (default 50: 1 s)")
+    ap.add_argument("--receive-buffer", type=int, default=0,
+                    help="bytes of UDP receive buffer the subscriber asks for (a Fast DDS "
+                         "profile; default 0: Fast DDS's own)")
     ap.add_argument("--logs", help="a folder for each rig's output and the subscriber's stderr")
     ap.add_argument("--capture", help="a pcap file of the loopback traffic (diagnosis aid)")
     args = ap.parse_args()
