@@ -153,15 +153,18 @@ def test_a_flood_of_invalid_commands_is_refused_each_with_few_log_lines_that_cou
 
 
 def test_a_flood_of_refused_parameter_sets_is_logged_in_few_lines_that_count_them(ros):
-    # 200 sets of real_time_factor above 1 in one request to a node on the
+    # 400 sets of real_time_factor above 1 in one request to a node on the
     # wall clock: each one refused by the live row's rule (it would stamp
     # the future), and the WARN lines limited and counted
     # as for a command topic (a peer must not flood the log through the
-    # parameter services either).
+    # parameter services either). The reply (400 results, about 84 kB) is
+    # over a datagram, so it also checks that a fragmented reliable reply
+    # with its inline QoS reaches a Fast DDS client (third_party/rustdds,
+    # item 6: before it, no reply over 64 kB ever arrived).
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import SetParameters
 
-    n_bad = 200
+    n_bad = 400
     rig = ros.start_rig("-p", "real_time_factor:=1.0")
     client = ros.node.create_client(SetParameters, "/rig/rotor_rig/set_parameters")
     assert client.wait_for_service(timeout_sec=30)
