@@ -15,6 +15,11 @@ cd "$(dirname "$0")/.."
 # The crate graph first: it is the architecture (see ARCHITECTURE.md).
 launch-scripts/check-crate-graph.sh
 cargo test --release
+# The patched RustDDS copy's own unit tests (its PATCH(rotor-rig) fixes are
+# tested there; third_party/rustdds/README.md): not a member, so built on its
+# own, in debug, with its own lockfile.
+CARGO_TARGET_DIR=target/third_party cargo test --locked \
+  --manifest-path third_party/rustdds/Cargo.toml --lib
 
 # The Slurm sample of docs/CAMPAIGNS.md, as printed, on a single-node Slurm.
 if [[ "${ROTOR_RIG_SKIP_SLURM:-0}" == 1 ]]; then
