@@ -124,22 +124,64 @@ struct SupportMoments {
     damping: [f64; 3],
 }
 
-impl SupportMoments {
-    /// The supports' generalised forces on a rotor at coordinates
-    /// `q` = (x, y, θx, θy) and velocities `v`.
-    #[inline]
-    fn generalised(&self, q: [f64; 4], v: [f64; 4]) -> [f64; 4] {
-        let ([k0, k1, k2], [c0, c1, c2]) = (self.stiffness, self.damping);
-        let ([x, y, tx, ty], [vx, vy, vtx, vty]) = (q, v);
-        // In pairs (x, y) and (θy, −θx), which enter alike: two-lane work.
-        let (p, t, pv, tv) = ([x, y], [ty, -tx], [vx, vy], [vty, -vtx]);
-        let pair = |a: f64, b: f64, c: f64, d: f64, i: usize| {
-            -(a * p[i] + b * t[i] + c * pv[i] + d * tv[i])
-        };
-        let disc = [pair(k0, k1, c0, c1, 0), pair(k0, k1, c0, c1, 1)];
-        let tilt = [pair(k1, k2, c1, c2, 0), pair(k1, k2, c1, c2, 1)];
-        // (gen_x, gen_y, gen_θx, gen_θy) = (disc, −tilt[1], tilt[0]).
-        [disc[0], disc[1], -tilt[1], tilt[0]]
+/// Both rotors' [`SupportMoments`] as lanes, one per generalised force
+/// (x, y, θx, θy of LP, then of HP): generalised force i is
+/// σi·(((Ai·pi + Bi·ti) + Ci·ṗi) + Di·ṫi), where per rotor (p, t) =
+/// ((x, y, y, x), (θy, −θx, −θx, θy)), (A, B) = ((Σk, Σk, Σka, Σka),
+/// (Σka, Σka, Σka², Σka²)), (C, D) the same of the damping, and σ =
+/// (−1, −1, 1, −1): each rotor's four dot products as four lanes of
+/// straight-line arithmetic (one AVX2 vector per operation, where the
+/// pairs of the plain form compiled to scalar code with shuffles), the
+/// same operations in the same order, so the same bits.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct SupportLanes {
+    a: [f64; DOF],
+    b: [f64; DOF],
+    c: [f64; DOF],
+    d: [f64; DOF],
+    sign: [f64; DOF],
+}
+
+impl SupportLanes {
+    fn new(rotors: &[SupportMoments; 2]) -> Self {
+        let mut lanes = Self::default();
+        for (r, m) in rotors.iter().enumerate() {
+            let ([k0, k1, k2], [c0, c1, c2]) = (m.stiffness, m.damping);
+            let base = 4 * r;
+            lanes.a[base..base + 4].copy_from_slice(&[k0, k0, k1, k1]);
+            lanes.b[base..base + 4].copy_from_slice(&[k1, k1, k2, k2]);
+            lanes.c[base..base + 4].copy_from_slice(&[c0, c0, c1, c1]);
+            lanes.d[base..base + 4].copy_from_slice(&[c1, c1, c2, c2]);
+            lanes.sign[base..base + 4].copy_from_slice(&[-1.0, -1.0, 1.0, -1.0]);
+        }
+        lanes
+    }
+
+    /// The supports' generalised forces at coordinates `q` and velocities
+    /// `v`.
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // parallel lanes, one index
+    fn generalised(&self, q: &[f64; DOF], v: &[f64; DOF]) -> [f64; DOF] {
+        let mut gen = [0.0; DOF];
+        for base in [0, 4] {
+            // (x, y, y, x) and (θy, −θx, −θx, θy) of the rotor.
+            let point = |x: &[f64; DOF]| [x[base], x[base + 1], x[base + 1], x[base]];
+            let tilt = |x: &[f64; DOF]| [x[base + 3], -x[base + 2], -x[base + 2], x[base + 3]];
+            let (p, t, pv, tv) = (point(q), tilt(q), point(v), tilt(v));
+            let lanes =
+                |c: &[f64; DOF]| -> [f64; 4] { [c[base], c[base + 1], c[base + 2], c[base + 3]] };
+            let (a, b, c, d, sign) = (
+                lanes(&self.a),
+                lanes(&self.b),
+                lanes(&self.c),
+                lanes(&self.d),
+                lanes(&self.sign),
+            );
+            for i in 0..4 {
+                gen[base + i] = sign[i] * (a[i] * p[i] + b[i] * t[i] + c[i] * pv[i] + d[i] * tv[i]);
+            }
+        }
+        gen
     }
 }
 
@@ -281,7 +323,7 @@ pub struct Rig {
     /// see it.
     pub bearing_roughness: f64,
     /// The LP and HP rotors' supports summed once from `supports`.
-    support_moments: [SupportMoments; 2],
+    support_lanes: SupportLanes,
     /// `dampers` laid out to be computed side by side.
     damper_bank: DamperBank,
 }
@@ -350,7 +392,7 @@ impl Rig {
             ],
             gravity: config.gravity,
             bearing_roughness: 1.0,
-            support_moments,
+            support_lanes: SupportLanes::new(&support_moments),
         }
     }
 
@@ -549,11 +591,7 @@ impl Rig {
         // live yet that their vector code would push out of registers.
         let dampers = self.damper_bank.forces(q, v, walls, dampers_on);
 
-        let rotor = |x: &[f64; DOF], base: usize| [x[base], x[base + 1], x[base + 2], x[base + 3]];
-        let [lp_moments, hp_moments] = &self.support_moments;
-        let lp = lp_moments.generalised(rotor(q, 0), rotor(v, 0));
-        let hp = hp_moments.generalised(rotor(q, 4), rotor(v, 4));
-        let mut gen = [lp[0], lp[1], lp[2], lp[3], hp[0], hp[1], hp[2], hp[3]];
+        let mut gen = self.support_lanes.generalised(q, v);
         // Their forces in support order, as a loop over them adds them.
         let supports = &self.supports;
         dampers.each(dampers_on, |i, f| {
