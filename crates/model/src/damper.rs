@@ -585,22 +585,30 @@ impl DamperBank {
     #[inline(always)]
     pub fn forces(&self, q: &[f64; DOF], v: &[f64; DOF], walls: &[f64], on: &[bool]) -> BankForces {
         let on = &on[..on.len().min(self.len)];
+        let mut computed = BankForces {
+            blocks: [ForceLanes::default(); DAMPER_BLOCKS],
+            computed: [false; DAMPER_BLOCKS],
+        };
         if !on.contains(&true) {
-            return BankForces {
-                blocks: [None; DAMPER_BLOCKS],
-            };
+            return computed;
         }
         // Compiled for AVX2 where the processor has it (inlined into a step
         // loop that already is), else out of line as well: inline in the
         // baseline step, the blocks would take the registers of its other
         // work. The same IEEE operations either way, so the same bits.
+        // The lanes are written in place: returned by value, they would be
+        // stored in pieces and copied by wider loads, which cannot take
+        // their data from those stores.
+        let out = &mut computed;
         if self.wide.is_wide() {
-            return self.wide.run(
+            self.wide.run(
                 #[inline(always)]
-                || self.blocks_on(q, v, walls, on),
+                || self.blocks_on(q, v, walls, on, out),
             );
+        } else {
+            self.blocks_on_baseline(q, v, walls, on, out);
         }
-        self.blocks_on_baseline(q, v, walls, on)
+        computed
     }
 
     /// [`Self::blocks_on`] compiled for the build's target, out of line
@@ -612,31 +620,38 @@ impl DamperBank {
         v: &[f64; DOF],
         walls: &[f64],
         on: &[bool],
-    ) -> BankForces {
-        self.blocks_on(q, v, walls, on)
+        out: &mut BankForces,
+    ) {
+        self.blocks_on(q, v, walls, on, out)
     }
 
-    /// The blocks with a damper on (`on` cut to the bank's length).
+    /// The blocks with a damper on (`on` cut to the bank's length), into
+    /// `out`.
     #[inline(always)]
-    fn blocks_on(&self, q: &[f64; DOF], v: &[f64; DOF], walls: &[f64], on: &[bool]) -> BankForces {
-        let mut computed = BankForces {
-            blocks: [None; DAMPER_BLOCKS],
-        };
-        for (b, (block, out)) in self.blocks.iter().zip(&mut computed.blocks).enumerate() {
-            let lanes = (b * DAMPER_LANES).min(on.len())..((b + 1) * DAMPER_LANES).min(on.len());
-            if !on[lanes].contains(&true) {
+    fn blocks_on(
+        &self,
+        q: &[f64; DOF],
+        v: &[f64; DOF],
+        walls: &[f64],
+        on: &[bool],
+        out: &mut BankForces,
+    ) {
+        let present = walls.len().min(self.len);
+        for (b, block) in self.blocks.iter().enumerate() {
+            let lanes = |n: usize| (b * DAMPER_LANES).min(n)..((b + 1) * DAMPER_LANES).min(n);
+            if !on[lanes(on.len())].contains(&true) {
                 continue;
             }
             let mut lane_walls = [IDLE_LANE_WALL; DAMPER_LANES];
+            // Lane by lane: a copy of the slice would call `memcpy`.
             for (l, wall) in lane_walls.iter_mut().enumerate() {
-                let i = b * DAMPER_LANES + l;
-                if let Some(&w) = walls.get(i).filter(|_| i < self.len) {
+                if let Some(&w) = walls[..present].get(b * DAMPER_LANES + l) {
                     *wall = w;
                 }
             }
-            *out = Some(block.forces(q, v, &lane_walls));
+            out.blocks[b] = block.forces(q, v, &lane_walls);
+            out.computed[b] = true;
         }
-        computed
     }
 }
 
@@ -644,7 +659,9 @@ impl DamperBank {
 /// its dampers was on.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BankForces {
-    blocks: [Option<ForceLanes>; DAMPER_BLOCKS],
+    blocks: [ForceLanes; DAMPER_BLOCKS],
+    /// Which blocks were computed.
+    computed: [bool; DAMPER_BLOCKS],
 }
 
 impl BankForces {
@@ -652,10 +669,10 @@ impl BankForces {
     /// passed to [`DamperBank::forces`]), in ascending i.
     #[inline(always)]
     pub fn each(&self, on: &[bool], mut each: impl FnMut(usize, DamperForce)) {
-        for (b, block) in self.blocks.iter().enumerate() {
-            let Some(lanes) = block else {
+        for (b, lanes) in self.blocks.iter().enumerate() {
+            if !self.computed[b] {
                 continue;
-            };
+            }
             for l in 0..DAMPER_LANES {
                 let i = b * DAMPER_LANES + l;
                 if on.get(i) == Some(&true) {

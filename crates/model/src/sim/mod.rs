@@ -519,8 +519,9 @@ impl Simulation {
     /// reach within the step, μ_i = 1/m_eff at the journal; the wall term
     /// where it can reach its wall) kept to ρ·h ≤ [`STABLE_RATE_STEP`].
     /// One (no cost) where no damper is near its wall.
-    // One index over the parallel per-damper arrays reads plainest.
-    #[allow(clippy::needless_range_loop)]
+    /// Inlined into the step (its common case is a few comparisons); the
+    /// bound itself is out of line.
+    #[inline(always)]
     pub fn substeps_needed(&self) -> u32 {
         if self.surely_stable() {
             1
@@ -551,7 +552,9 @@ impl Simulation {
     }
 
     /// [`Self::substeps_needed`] from each damper's bound.
+    // One index over the parallel per-damper arrays reads plainest.
     #[allow(clippy::needless_range_loop)]
+    #[inline(never)]
     fn substeps_by_bound(&self) -> u32 {
         let (q, v) = self.hot.state.split_at(DOF);
         let mobility = self.rig.journal_mobility();
@@ -633,10 +636,11 @@ impl Simulation {
         for i in 0..self.dampers_on.len() {
             if self.dampers_on[i] {
                 let wall = self.walls[i];
+                let nominal = self.rig.dampers[i].nominal_wall();
                 if offsets_sq[i] > wall * wall {
                     self.wall_contacts[i] += 1;
-                } else {
-                    let nominal = self.rig.dampers[i].nominal_wall();
+                } else if wall > nominal {
+                    // (At the nominal wall the clamp gives it again: no root.)
                     self.walls[i] = offsets_sq[i].sqrt().clamp(nominal, wall);
                 }
             }
