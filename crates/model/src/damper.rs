@@ -585,30 +585,22 @@ impl DamperBank {
     #[inline(always)]
     pub fn forces(&self, q: &[f64; DOF], v: &[f64; DOF], walls: &[f64], on: &[bool]) -> BankForces {
         let on = &on[..on.len().min(self.len)];
-        let mut computed = BankForces {
-            blocks: [ForceLanes::default(); DAMPER_BLOCKS],
-            computed: [false; DAMPER_BLOCKS],
-        };
         if !on.contains(&true) {
-            return computed;
+            return BankForces {
+                blocks: [None; DAMPER_BLOCKS],
+            };
         }
         // Compiled for AVX2 where the processor has it (inlined into a step
         // loop that already is), else out of line as well: inline in the
         // baseline step, the blocks would take the registers of its other
         // work. The same IEEE operations either way, so the same bits.
-        // The lanes are written in place: returned by value, they would be
-        // stored in pieces and copied by wider loads, which cannot take
-        // their data from those stores.
-        let out = &mut computed;
         if self.wide.is_wide() {
-            self.wide.run(
+            return self.wide.run(
                 #[inline(always)]
-                || self.blocks_on(q, v, walls, on, out),
+                || self.blocks_on(q, v, walls, on),
             );
-        } else {
-            self.blocks_on_baseline(q, v, walls, on, out);
         }
-        computed
+        self.blocks_on_baseline(q, v, walls, on)
     }
 
     /// [`Self::blocks_on`] compiled for the build's target, out of line
@@ -620,38 +612,31 @@ impl DamperBank {
         v: &[f64; DOF],
         walls: &[f64],
         on: &[bool],
-        out: &mut BankForces,
-    ) {
-        self.blocks_on(q, v, walls, on, out)
+    ) -> BankForces {
+        self.blocks_on(q, v, walls, on)
     }
 
-    /// The blocks with a damper on (`on` cut to the bank's length), into
-    /// `out`.
+    /// The blocks with a damper on (`on` cut to the bank's length).
     #[inline(always)]
-    fn blocks_on(
-        &self,
-        q: &[f64; DOF],
-        v: &[f64; DOF],
-        walls: &[f64],
-        on: &[bool],
-        out: &mut BankForces,
-    ) {
-        let present = walls.len().min(self.len);
-        for (b, block) in self.blocks.iter().enumerate() {
-            let lanes = |n: usize| (b * DAMPER_LANES).min(n)..((b + 1) * DAMPER_LANES).min(n);
-            if !on[lanes(on.len())].contains(&true) {
+    fn blocks_on(&self, q: &[f64; DOF], v: &[f64; DOF], walls: &[f64], on: &[bool]) -> BankForces {
+        let mut computed = BankForces {
+            blocks: [None; DAMPER_BLOCKS],
+        };
+        for (b, (block, out)) in self.blocks.iter().zip(&mut computed.blocks).enumerate() {
+            let lanes = (b * DAMPER_LANES).min(on.len())..((b + 1) * DAMPER_LANES).min(on.len());
+            if !on[lanes].contains(&true) {
                 continue;
             }
             let mut lane_walls = [IDLE_LANE_WALL; DAMPER_LANES];
-            // Lane by lane: a copy of the slice would call `memcpy`.
             for (l, wall) in lane_walls.iter_mut().enumerate() {
-                if let Some(&w) = walls[..present].get(b * DAMPER_LANES + l) {
+                let i = b * DAMPER_LANES + l;
+                if let Some(&w) = walls.get(i).filter(|_| i < self.len) {
                     *wall = w;
                 }
             }
-            out.blocks[b] = block.forces(q, v, &lane_walls);
-            out.computed[b] = true;
+            *out = Some(block.forces(q, v, &lane_walls));
         }
+        computed
     }
 }
 
@@ -659,9 +644,7 @@ impl DamperBank {
 /// its dampers was on.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BankForces {
-    blocks: [ForceLanes; DAMPER_BLOCKS],
-    /// Which blocks were computed.
-    computed: [bool; DAMPER_BLOCKS],
+    blocks: [Option<ForceLanes>; DAMPER_BLOCKS],
 }
 
 impl BankForces {
@@ -669,10 +652,10 @@ impl BankForces {
     /// passed to [`DamperBank::forces`]), in ascending i.
     #[inline(always)]
     pub fn each(&self, on: &[bool], mut each: impl FnMut(usize, DamperForce)) {
-        for (b, lanes) in self.blocks.iter().enumerate() {
-            if !self.computed[b] {
+        for (b, block) in self.blocks.iter().enumerate() {
+            let Some(lanes) = block else {
                 continue;
-            }
+            };
             for l in 0..DAMPER_LANES {
                 let i = b * DAMPER_LANES + l;
                 if on.get(i) == Some(&true) {

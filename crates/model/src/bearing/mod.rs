@@ -96,8 +96,11 @@ impl ContactLaw {
 pub struct InterShaftBearing {
     /// Contact stiffness Kb.
     pub stiffness: f64,
-    /// Contact exponent n.
-    pub exponent: f64,
+    /// Contact exponent n ([`Self::exponent`]); private, so that `law`,
+    /// taken from it once, stays its law.
+    exponent: f64,
+    /// The power law of n, decided once (not at every evaluation).
+    law: ContactLaw,
     /// Radial clearance δ0.
     pub clearance: f64,
     /// Inner race radius ri.
@@ -230,6 +233,7 @@ impl InterShaftBearing {
         Self {
             stiffness: b.contact_stiffness,
             exponent: b.exponent,
+            law: ContactLaw::new(b.exponent),
             clearance: b.clearance,
             inner_radius: b.inner_radius,
             outer_radius: b.outer_radius,
@@ -245,6 +249,11 @@ impl InterShaftBearing {
                 [ro / (ri + ro), ri / (ri + ro), 2.0 * ri / (ro - ri)]
             },
         }
+    }
+
+    /// The contact exponent n.
+    pub fn exponent(&self) -> f64 {
+        self.exponent
     }
 
     /// Number of rollers.
@@ -524,7 +533,7 @@ impl InterShaftBearing {
         roller_hint: usize,
     ) -> (BearingForce, usize) {
         // One walk per law, so that none is decided per roller.
-        let ((sums, all_fast), first) = match ContactLaw::new(self.exponent) {
+        let ((sums, all_fast), first) = match self.law {
             ContactLaw::Line => {
                 self.contact_sums(dx, dy, phase, roller_hint, pow_10_9_in_fast_range)
             }
