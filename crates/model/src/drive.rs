@@ -5,10 +5,18 @@
 //! the true angular acceleration.
 
 use crate::fastmath::sincos::sin_cos_lanes;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// A number no speed program (nor ramp) had before, for
+/// [`Drive::version`]: each one made or changed takes the next.
+fn fresh_version() -> u64 {
+    static NEXT: AtomicU64 = AtomicU64::new(1);
+    NEXT.fetch_add(1, Ordering::Relaxed)
+}
 
 /// One rotor's speed program: a linear ramp from `speed0` at `t0` toward
 /// `target` at `rate`, then a hold.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub struct SpeedRamp {
     t0: f64,
     angle0: f64,
@@ -18,6 +26,18 @@ pub struct SpeedRamp {
     /// How long the ramp lasts, s: |target − speed0|/rate (0 for a hold),
     /// taken once, not at every evaluation.
     ramp: f64,
+    /// Taken afresh by every ramp made ([`fresh_version`]; a change makes
+    /// a new one), so a copy carries its ramp's: equal versions, equal
+    /// ramps ([`Drive::version`]).
+    version: u64,
+}
+
+/// The ramps' values, not their versions.
+impl PartialEq for SpeedRamp {
+    fn eq(&self, other: &Self) -> bool {
+        let key = |r: &Self| (r.t0, r.angle0, r.speed0, r.target, r.rate, r.ramp);
+        key(self) == key(other)
+    }
 }
 
 /// Angle (rad), speed (rad/s) and angular acceleration (rad/s²) at an instant.
@@ -52,6 +72,7 @@ impl SpeedRamp {
             target,
             rate,
             ramp,
+            version: fresh_version(),
         }
     }
 
@@ -284,7 +305,14 @@ pub struct Drive {
     ratio: f64,
     /// Random fluctuations of the LP and HP speeds (none in the presets).
     fluctuation: [Option<SpeedFluctuation>; 2],
+    /// Taken afresh whenever `ratio` or `fluctuation` is set ([`Self::version`]).
+    version: u64,
 }
+
+/// Which speed program a [`Drive`] holds: equal versions, the same program
+/// ([`Drive::version`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct DriveVersion([u64; 3]);
 
 /// Field by field, as derived, but without a call for the fluctuations'
 /// array (the step compares the program at every step, `StageClock::is_at`).
@@ -318,6 +346,7 @@ impl Drive {
             hp: SpeedRamp::hold(0.0, 0.0, ratio * lp_speed),
             ratio,
             fluctuation: [None; 2],
+            version: fresh_version(),
         }
     }
 
@@ -325,7 +354,20 @@ impl Drive {
     /// independently (streams 0 and 1 of `seed`).
     pub fn with_fluctuation(mut self, rms: f64, seed: u64) -> Self {
         self.fluctuation = [0, 1].map(|stream| SpeedFluctuation::new(rms, seed, stream));
+        self.version = fresh_version();
         self
+    }
+
+    /// Which program this is: the program's own version and its two ramps'.
+    /// Every value of a ramp or of the rest of the program takes a version
+    /// no other had (a copy keeps it), and nothing outside this module
+    /// sets a field, so equal versions mean the same program, whatever was
+    /// assigned or copied where (`drive` and `lp`, `hp` are public): three
+    /// integers where the comparison of the programs is some forty
+    /// instructions, at every step (the stage clock's check).
+    #[inline(always)]
+    pub(crate) fn version(&self) -> DriveVersion {
+        DriveVersion([self.version, self.lp.version, self.hp.version])
     }
 
     /// Kinematics of both rotors at `t`.
@@ -367,6 +409,7 @@ impl Drive {
     pub fn command(&mut self, t: f64, lp_target: f64, lp_rate: f64, ratio: Option<f64>) {
         if let Some(r) = ratio {
             self.ratio = r;
+            self.version = fresh_version();
         }
         let hp_rate = (self.ratio * lp_rate).max(0.0);
         self.lp.retarget(t, lp_target, lp_rate);
@@ -474,6 +517,46 @@ mod tests {
         assert!(Drive::constant(700.0, 1.28)
             .with_fluctuation(0.0, 9)
             .holds_from(0.0));
+    }
+
+    #[test]
+    fn a_version_names_one_program() {
+        // A copy keeps its program's version; every change, by a method or
+        // by assigning a ramp, gives a new one; an equal program made
+        // apart has its own (the clock then resynchronises, needlessly but
+        // correctly).
+        let d = Drive::constant(500.0, 1.3);
+        let copy = d;
+        assert_eq!(copy.version(), d.version());
+        let twin = Drive::constant(500.0, 1.3);
+        assert_eq!(twin, d);
+        assert_ne!(twin.version(), d.version());
+        let changed = [
+            {
+                let mut c = d;
+                c.command(1.0, 600.0, 100.0, None);
+                c
+            },
+            {
+                let mut c = d;
+                c.jump_to(1.0, 600.0);
+                c
+            },
+            {
+                let mut c = d;
+                c.lp = twin.lp;
+                c
+            },
+            {
+                let mut c = d;
+                c.hp = twin.hp;
+                c
+            },
+            d.with_fluctuation(0.001, 3),
+        ];
+        for (i, c) in changed.iter().enumerate() {
+            assert_ne!(c.version(), d.version(), "change {i}");
+        }
     }
 
     #[test]

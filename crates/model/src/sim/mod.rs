@@ -472,7 +472,9 @@ impl Simulation {
         let k1 = hot.stages.first_slope_mut();
         k1[..DOF].copy_from_slice(&hot.state[DOF..]);
         k1[DOF..].copy_from_slice(&accel);
-        let mid = self.clock.advance(&self.rig, self.dt, self.slip.as_mut());
+        let mid = self
+            .clock
+            .advance(&self.rig, &self.drive, self.dt, self.slip.as_mut());
         if let Some(slip) = &mut self.slip {
             slip.carry(bearing.fx.hypot(bearing.fy), false);
         }

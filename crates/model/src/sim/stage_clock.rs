@@ -1,7 +1,7 @@
 //! The rotor kinematics and phases carried from step to step (the stage
 //! clock of [`super::Simulation`]).
 
-use crate::drive::{Drive, DriveState, Hold};
+use crate::drive::{Drive, DriveState, DriveVersion, Hold};
 use crate::fastmath::Phasor;
 use crate::rig::{DrivePhases, Rig};
 use crate::slip::CageSlip;
@@ -20,8 +20,9 @@ pub(super) const RESYNC_STEPS: u32 = 256;
 /// grows by ω·h/2 between them, a fixed rotation.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct StageClock {
-    /// The speed program the phases are computed for.
-    pub(super) drive: Drive,
+    /// The speed program the phases are computed for (its version: the
+    /// step passes the program itself).
+    pub(super) program: DriveVersion,
     /// The step count at which `now` is the current instant
     /// ([`StageClock::INVALID`] after a change that invalidates it).
     pub(super) step: u64,
@@ -61,7 +62,7 @@ impl StageClock {
     ) -> Self {
         let now_drive = drive.at(step as f64 * dt);
         Self {
-            drive: *drive,
+            program: drive.version(),
             step,
             now_drive,
             now: rig.slipped_phases(&now_drive, cage_lag),
@@ -73,10 +74,11 @@ impl StageClock {
     /// Whether the clock holds step `step` of program `drive`.
     #[inline(always)]
     pub(super) fn is_at(&self, step: u64, drive: &Drive) -> bool {
-        self.step == step && self.drive == *drive
+        self.step == step && self.program == drive.version()
     }
 
-    /// Advance by one step of `dt`: returns the phases at the step's
+    /// Advance by one step of `dt` of program `drive` (the clock's,
+    /// [`Self::is_at`]): returns the phases at the step's
     /// midpoint, and `now` becomes its end. While both rotors hold speed the
     /// phasors are rotated (and every [`RESYNC_STEPS`] steps the end is
     /// taken from the closed form); during a ramp, the closed form at both
@@ -85,13 +87,14 @@ impl StageClock {
     pub(super) fn advance(
         &mut self,
         rig: &Rig,
+        drive: &Drive,
         dt: f64,
         slip: Option<&mut CageSlip>,
     ) -> DrivePhases {
         let t = self.step as f64 * dt;
         let (t_mid, t_end) = (t + 0.5 * dt, (self.step + 1) as f64 * dt);
         if let Some(slip) = slip {
-            let (mid_drive, end_drive) = (self.drive.at(t_mid), self.drive.at(t_end));
+            let (mid_drive, end_drive) = (drive.at(t_mid), drive.at(t_end));
             // A slipping cage turns at no constant speed: the closed form
             // at both instants, with the lag the slip process reaches there.
             let rolling =
@@ -108,7 +111,7 @@ impl StageClock {
         // one resynchronises the clock, which clears `half_step`).
         if self.half_step.is_some() {
             self.since_sync += 1;
-        } else if self.drive.holds_from(t) {
+        } else if drive.holds_from(t) {
             let (lp, hp) = (self.now_drive.lp.speed, self.now_drive.hp.speed);
             let cage = rig.bearing.cage_speed(lp, hp);
             self.since_sync = 0;
@@ -116,12 +119,12 @@ impl StageClock {
             self.half_step = Some(HalfStep {
                 rotations: [lp, hp, cage].map(|w| Phasor::of_angle(w * half)),
                 cage_turns: rig.bearing.cage_phase_rates(lp, hp).map(|w| w * half),
-                holds: self.drive.holds(),
+                holds: drive.holds(),
             });
         }
         self.step += 1;
         let Some(rotation) = &self.half_step else {
-            let (mid_drive, end_drive) = (self.drive.at(t_mid), self.drive.at(t_end));
+            let (mid_drive, end_drive) = (drive.at(t_mid), drive.at(t_end));
             self.now_drive = end_drive;
             self.now = rig.phases(&end_drive);
             return rig.phases(&mid_drive);

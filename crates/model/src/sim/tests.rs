@@ -143,6 +143,25 @@ fn ramps_use_the_closed_form_and_a_new_program_resynchronises() {
 }
 
 #[test]
+fn a_ramp_assigned_to_the_public_field_resynchronises_the_clock() {
+    // `drive.lp` replaced by another program's ramp, past every method of
+    // `Drive`: the next step starts from the new program's closed form
+    // (a stale clock would keep turning the LP rotor at 314 rad/s).
+    let config = RigConfig::preset("sfd", &[]).unwrap();
+    let mut sim = Simulation::new(&config);
+    sim.advance_steps(100).unwrap();
+    assert!(sim.clock.half_step.is_some());
+    sim.drive.lp = Drive::constant(500.0, sim.drive.ratio()).lp;
+    let before = sim.observe();
+    sim.step().unwrap();
+    assert_eq!(sim.last_step_start(), &before);
+    assert_eq!(before.drive, sim.drive.at(100.0 * sim.dt()));
+    assert_eq!(before.drive.lp.speed, 500.0);
+    let exact = sim.rig.phases(&sim.drive.at(sim.time()));
+    assert!(phase_difference(&sim.clock.now, &exact) < 1e-13);
+}
+
+#[test]
 fn a_new_defect_invalidates_the_clock() {
     let config = RigConfig::preset("defect", &[]).unwrap();
     let mut sim = Simulation::new(&config);
