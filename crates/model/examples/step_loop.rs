@@ -1,7 +1,7 @@
 //! Runs `Simulation::step` in a loop and prints the speed, for timing runs
 //! and instruction counts (callgrind) before and after a change:
 //!
-//! `cargo run --release -p rotor-model --example step_loop -- PRESET [STEPS] [--dampers] [--speed W] [--warmup N] [--heap] [--thread] [--baseline] [--fluctuation RMS]`
+//! `cargo run --release -p rotor-model --example step_loop -- PRESET [STEPS] [--dampers] [--speed W] [--warmup N] [--heap] [--thread] [--baseline] [--fluctuation RMS] [--state]`
 //!
 //! `--dampers` switches all three squeeze film dampers on; `--warmup N`
 //! (default 0) steps first, untimed, so the timed part sees the running
@@ -14,7 +14,9 @@
 //! (`wide=`) and ends with the state's bits folded into one hash, equal
 //! for equal states. `--fluctuation RMS` gives both rotor speeds the random
 //! fluctuation of relative RMS `RMS` (`drive.speed_fluctuation`; the
-//! realism levels `lab` and `engine` set 0.001 and 0.002).
+//! realism levels `lab` and `engine` set 0.001 and 0.002). `--state`
+//! prints the final state on a second line, every component's digits, to
+//! compare two builds' numerics.
 //! Instructions per step under callgrind: run twice with different STEPS and
 //! divide the difference of the totals by the difference of STEPS.
 use rotor_model::config::RigConfig;
@@ -31,6 +33,7 @@ fn main() {
     let mut on_heap = false;
     let mut in_thread = false;
     let mut baseline = false;
+    let mut print_state = false;
     let mut speed: Option<f64> = None;
     let mut fluctuation: Option<f64> = None;
     let mut positional = 0;
@@ -40,6 +43,7 @@ fn main() {
             "--heap" => on_heap = true,
             "--thread" => in_thread = true,
             "--baseline" => baseline = true,
+            "--state" => print_state = true,
             "--fluctuation" => {
                 fluctuation = Some(
                     args.next()
@@ -115,6 +119,9 @@ fn main() {
         state_hash(sim.state()),
         wide.is_wide(),
     );
+    if print_state {
+        println!("state={:?}", sim.state());
+    }
 }
 
 /// The state's bits folded into 64 (FNV-1a over the components' bits).

@@ -303,9 +303,13 @@ impl FilmConstants {
     /// (−c, s)·(ε/e)/|v| and (cos² θ1, sin θ1 cos θ1) = (c², −s·c)/(e²·|v|²)
     /// (PHYSICS.md §4).
     ///
-    /// Three square roots and three divisions: 1/(e²·|v|) gives 1/e² and
-    /// 1/|v|, 1/(√(1 − ε²)·(1 − ε² cos² θ1)) gives 1/√(1 − ε²) and the
-    /// ends' 1/(1 ± ε cos θ1), and the atan takes one ([`atan_of_ratio`]).
+    /// Three square roots and three divisions: 1/(e²·|v|²) gives 1/e² and
+    /// 1/|v|² (and with |v|, 1/|v|), 1/(√(1 − ε²)·(1 − ε² cos² θ1)) gives
+    /// 1/√(1 − ε²) and the ends' 1/(1 ± ε cos θ1), and the atan takes one
+    /// ([`atan_of_ratio`]). The first division waits on no root: the roots
+    /// and it run side by side, and every later step of the force waits on
+    /// them (the latency of the chain, not the count of operations, sets
+    /// the cost of an evaluation).
     #[inline(always)]
     fn force(self, j: Journal) -> DamperForce {
         let e_sq = j.x * j.x + j.y * j.y;
@@ -314,7 +318,8 @@ impl FilmConstants {
         // and underflow, and libm's `hypot` costs several times more.
         // Below 1e-100 m/s the journal is at rest: s = c = 0 then, and
         // the film force is exactly zero.
-        let speed = larger(j.vx * j.vx + j.vy * j.vy, SPEED_SQ_AT_REST).sqrt();
+        let speed_sq = larger(j.vx * j.vx + j.vy * j.vy, SPEED_SQ_AT_REST);
+        let speed = speed_sq.sqrt();
         // Centred journal: any direction gives the same (isotropic) film;
         // (x, y) taken a millionth of a micron out along x. (The wall,
         // ≥ ε_lim·cl, lies far outside: a contact is never centred.)
@@ -323,15 +328,16 @@ impl FilmConstants {
         let y = if off_centre { j.y } else { 0.0 };
         let e_sq = larger(e_sq, self.centre_sq);
         let e = e_sq.sqrt();
-        let to_inverses = 1.0 / (e_sq * speed);
-        let (inv_e_sq, inv_speed) = (to_inverses * speed, to_inverses * e_sq);
+        let to_inverses = 1.0 / (e_sq * speed_sq);
+        let (inv_e_sq, inv_speed_sq) = (to_inverses * speed_sq, to_inverses * e_sq);
+        let inv_speed = speed * inv_speed_sq;
         let inv_e = e * inv_e_sq;
         // ε held at the limit: ε/e is 1/cl, or ε_lim/e beyond it.
         let eps_sq = smaller(e_sq * self.inv_clearance_sq, self.limit_sq);
         let eps_per_e = smaller(self.eps_limit * inv_e, self.inv_clearance);
         let (s, c) = (x * j.vx + y * j.vy, x * j.vy - y * j.vx);
         let eps_over_speed = eps_per_e * inv_speed;
-        let trig = inv_e_sq * (inv_speed * inv_speed);
+        let trig = inv_e_sq * inv_speed_sq;
         let half = HalfTurn {
             eps_sq,
             root: (1.0 - eps_sq).sqrt(),
@@ -361,7 +367,8 @@ impl FilmConstants {
 }
 
 /// |v|² below which a journal counts as at rest, m²/s²: large enough that
-/// 1/(e²·|v|) and its square stay finite at the centre (e = 1e-12·cl).
+/// 1/(e²·|v|²) stays finite at the centre (e = 1e-12·cl: 1/(4e-32·1e-200)
+/// = 2.5e231).
 const SPEED_SQ_AT_REST: f64 = 1e-200;
 
 /// atan(n/d) for d > 0 with one division and no branch: Cephes' range

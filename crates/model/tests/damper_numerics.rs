@@ -309,7 +309,7 @@ fn damper_bank_equals_the_polar_form_for_every_lane_count() {
                     assert!(f.fx == 0.0 && f.fy == 0.0, "at rest: {f:?}");
                 } else {
                     // 4e-12: near ε_lim the closed form's terms cancel
-                    // (measured worst 1.3e-12 over these states).
+                    // (measured worst 1.05e-12 over these states).
                     assert!(
                         error <= 4e-12 * scale + wall_rounding,
                         "n={n} damper {i} ε={}: ({}, {}) vs ({ex}, {ey})",
