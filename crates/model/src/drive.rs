@@ -189,8 +189,7 @@ const FLUCTUATION_CORNER_HZ: f64 = 0.5;
 #[derive(Debug, Clone, Copy)]
 pub struct SpeedFluctuation {
     /// The relative RMS, seed and stream it was drawn from: they decide
-    /// the arrays, so equality compares them (the step loop compares its
-    /// program at every step, `StageClock::is_at`).
+    /// the arrays, so equality compares them.
     origin: (f64, u64, u64),
     amplitude: [f64; FLUCTUATION_COMPONENTS],
     rate: [f64; FLUCTUATION_COMPONENTS],
@@ -314,10 +313,10 @@ pub struct Drive {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct DriveVersion([u64; 3]);
 
-/// Field by field, as derived, but without a call for the fluctuations'
-/// array (the step compares the program at every step, `StageClock::is_at`).
+/// The programs' values, field by field (not their versions: two equal
+/// programs made apart are equal). The step loop compares versions
+/// instead (`Drive::version`).
 impl PartialEq for Drive {
-    #[inline(always)]
     fn eq(&self, other: &Self) -> bool {
         let [lp, hp] = &self.fluctuation;
         let [other_lp, other_hp] = &other.fluctuation;
