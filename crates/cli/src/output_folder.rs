@@ -38,6 +38,22 @@ pub struct FileEntry {
     pub crc32: String,
 }
 
+/// The manifest entries of a finished bag's files, as its writer wrote
+/// them ([`Partial::commit`]).
+pub fn written_entries(summary: &ros2_glue::bag::BagSummary) -> Vec<FileEntry> {
+    summary
+        .files
+        .iter()
+        .filter_map(|f| {
+            Some(FileEntry {
+                name: f.path.file_name()?.to_str()?.to_string(),
+                bytes: f.bytes,
+                crc32: format!("{:08x}", f.crc32),
+            })
+        })
+        .collect()
+}
+
 /// What a complete folder holds and for what it was written.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Manifest {
@@ -268,17 +284,31 @@ impl Partial {
         })
     }
 
-    /// Write the manifest of every file in the folder, then rename it into
-    /// place. `Ok(false)` when the target appeared meanwhile, complete, for
-    /// the same purpose (a concurrent run of the same job): this copy is
-    /// removed and the other kept.
-    pub fn commit(self) -> Result<bool, String> {
+    /// Write the manifest of every file in the folder, sync every file,
+    /// then rename the folder into place. The files in `written` were
+    /// written and synced by their writer, with the size and CRC-32 it
+    /// wrote: they are neither read back (if the size on disk agrees) nor
+    /// synced again. `Ok(false)` when the target appeared meanwhile,
+    /// complete, for the same purpose (a concurrent run of the same job):
+    /// this copy is removed and the other kept.
+    pub fn commit(self, written: &[FileEntry]) -> Result<bool, String> {
         let mut files = Vec::new();
+        let mut unsynced = vec![MANIFEST.to_string()];
         for name in names_in(&self.dir)? {
             if name == PARTIAL_MARKER {
                 continue;
             }
-            let (bytes, crc32) = crc32_of(&self.dir.join(&name))?;
+            let path = self.dir.join(&name);
+            let known = written.iter().find(|w| w.name == name).filter(|w| {
+                std::fs::metadata(&path).is_ok_and(|m| m.is_file() && m.len() == w.bytes)
+            });
+            let (bytes, crc32) = match known {
+                Some(w) => (w.bytes, w.crc32.clone()),
+                None => {
+                    unsynced.push(name.clone());
+                    crc32_of(&path)?
+                }
+            };
             files.push(FileEntry { name, bytes, crc32 });
         }
         let manifest = Manifest {
@@ -287,7 +317,8 @@ impl Partial {
         };
         let path = self.dir.join(MANIFEST);
         let text = serde_json::to_string_pretty(&manifest).map_err(|e| e.to_string())?;
-        write_synced(&path, text.as_bytes())?;
+        std::fs::write(&path, text.as_bytes()).map_err(io_err(&path))?;
+        sync_files(&self.dir, &unsynced)?;
         let marker = self.dir.join(PARTIAL_MARKER);
         std::fs::remove_file(&marker).map_err(io_err(&marker))?;
         match std::fs::rename(&self.dir, &self.target) {
@@ -314,12 +345,26 @@ impl Partial {
     }
 }
 
-fn write_synced(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    use std::io::Write;
-    let mut f = std::fs::File::create(path).map_err(io_err(path))?;
-    f.write_all(bytes)
-        .and_then(|()| f.sync_all())
-        .map_err(io_err(path))
+/// Make the files `names` of `dir` durable, each synced by a thread of
+/// its own so that their waits for the disk overlap.
+fn sync_files(dir: &Path, names: &[String]) -> Result<(), String> {
+    let sync = |name: &String| {
+        let path = dir.join(name);
+        std::fs::File::open(&path)
+            .and_then(|f| f.sync_all())
+            .map_err(io_err(&path))
+    };
+    std::thread::scope(|s| {
+        let syncs: Vec<_> = names.iter().map(|n| s.spawn(move || sync(n))).collect();
+        syncs
+            .into_iter()
+            .map(|t| {
+                t.join()
+                    .unwrap_or_else(|_| Err("a sync thread panicked".into()))
+            })
+            .collect::<Result<Vec<()>, String>>()
+    })?;
+    Ok(())
 }
 
 fn remove_all_listed(dir: &Path, manifest: &Manifest) -> Result<(), String> {
@@ -436,7 +481,7 @@ mod tests {
         let target = root.path().join("bag");
         let p = Partial::begin(&target, "test").unwrap();
         std::fs::write(p.dir.join("bag_0.mcap"), "data").unwrap();
-        assert!(p.commit().unwrap());
+        assert!(p.commit(&[]).unwrap());
         assert!(matches!(
             final_state(&target, "test").unwrap(),
             Final::Complete(_)

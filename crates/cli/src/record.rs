@@ -301,7 +301,8 @@ pub fn record_bag(
     if let Some(t) = interrupted_at_s {
         sink.bag.set_custom_data(INTERRUPTED_KEY, &format!("{t:?}"));
     }
-    let summary = sink.bag.finish()?;
+    // The caller renames the folder into place after this.
+    let summary = sink.bag.finish_overlapped()?;
     Ok(Recorded {
         summary,
         steps: done,
@@ -415,7 +416,7 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
             return Err(e.to_string());
         }
     };
-    partial.commit()?;
+    partial.commit(&output_folder::written_entries(&recorded.summary))?;
     let wall = started.elapsed().as_secs_f64();
     let sim_s = recorded.steps as f64 * dt;
     if let Some(t) = recorded.interrupted_at_s {

@@ -1,6 +1,7 @@
 //! Turns a checked scenario into the commands due at each step.
 
 use super::{grown, Action, DefectGrowth, LifeTruth, Scenario, ScenarioError};
+use rotor_model::bearing::DefectProfile;
 use rotor_model::command::{Command, CommandError};
 use rotor_model::config::DefectParams;
 use rotor_model::sim::{SimError, Simulation};
@@ -8,7 +9,8 @@ use rotor_model::sim::{SimError, Simulation};
 /// What a scenario plans at one instant: a command of the rig (applied
 /// by the one validation and application path of
 /// `rotor_model::command::Command`), or the start of a defect growth,
-/// which the runner turns into one defect command per step while it lasts.
+/// which the runner checks whole (its start and end sizes) when it starts,
+/// then turns into the defect's size at each step while it lasts.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Planned {
     /// A command, as a peer would send it.
@@ -28,7 +30,11 @@ pub struct TimedCommand {
     pub line: usize,
 }
 
-/// A growth in progress.
+/// A growth in progress, checked as a whole when it started: the defect
+/// it starts from and the one it ends at both pass
+/// `Command::check`, whose rules bound the depth and the length each to
+/// an interval, so every size between them (the growth is monotonic)
+/// passes too and a step's size is applied without a check of its own.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct ActiveGrowth {
     start_step: u64,
@@ -156,9 +162,24 @@ impl ScenarioRunner {
         self.commands.iter().map(|(s, c)| (*s, c))
     }
 
+    /// The first step count at which [`Self::apply_due`] has anything to
+    /// do: the present one while a defect grows (it grows every step),
+    /// else the next command's (`u64::MAX` after the last). Until then a
+    /// loop may skip the call.
+    #[inline]
+    pub fn next_due_step(&self, sim: &Simulation) -> u64 {
+        if self.growth.is_some() {
+            return sim.steps();
+        }
+        self.commands
+            .get(self.next)
+            .map_or(u64::MAX, |&(step, _)| step)
+    }
+
     /// Apply everything due at the simulation's present step (the top of
-    /// the step): the commands whose step has come, then the growing
-    /// defect's present size, each through `Command::apply_to`. A command
+    /// the step): the commands whose step has come, each through
+    /// `Command::apply_to`, then the growing defect's present size (checked
+    /// with the whole growth when it started). A command
     /// the plant refuses now (say a damper whose journal is beyond its
     /// wall) leaves the plant unchanged and goes to `refused`. Returns how
     /// many timed commands came due (accepted or not).
@@ -183,15 +204,31 @@ impl ScenarioRunner {
                 }
                 Planned::DefectGrowth(law) => {
                     // A defect removed from outside in the meantime has
-                    // nothing to grow.
+                    // nothing to grow; one changed from outside is checked
+                    // with the size it would grow to.
                     let base = sim.rig().defect();
-                    self.growth = base.present.then_some(ActiveGrowth {
-                        start_step: now,
-                        law,
-                        base,
-                        line: timed.line,
-                    });
-                    Ok(())
+                    self.growth = None;
+                    if base.present {
+                        let (depth, length) = grown(&law, base.depth, base.length, f64::INFINITY);
+                        let end = DefectParams {
+                            depth,
+                            length,
+                            ..base
+                        };
+                        Command::Defect(base)
+                            .validate(sim)
+                            .and_then(|()| Command::Defect(end).validate(sim))
+                            .map(|()| {
+                                self.growth = Some(ActiveGrowth {
+                                    start_step: now,
+                                    law,
+                                    base,
+                                    line: timed.line,
+                                });
+                            })
+                    } else {
+                        Ok(())
+                    }
                 }
             };
             if let Err(e) = result {
@@ -205,26 +242,16 @@ impl ScenarioRunner {
         if let Some(g) = self.growth {
             let elapsed = (now - g.start_step) as f64 * sim.dt();
             let (depth, length) = grown(&g.law, g.base.depth, g.base.length, elapsed);
-            let grown = Command::Defect(DefectParams {
+            let size = DefectParams {
                 depth,
                 length,
                 ..g.base
-            });
-            if grown != Command::Defect(sim.rig().defect()) {
-                if let Err(e) = grown.apply_to(sim) {
-                    // Checked before the run: only a rig changed from
-                    // outside can refuse it. The growth ends there.
-                    self.growth = None;
-                    refused(
-                        &TimedCommand {
-                            time: elapsed,
-                            command: Planned::Command(grown),
-                            line: g.line,
-                        },
-                        e,
-                    );
-                    return self.next - first;
-                }
+            };
+            if size != sim.rig().defect() {
+                // Between the checked ends (ActiveGrowth): what
+                // `Command::Defect(size).apply_to` does once checked.
+                let profile = DefectProfile::from_params(&size, &sim.rig().config.bearing);
+                sim.set_defect(profile);
             }
             let done =
                 |rate: f64, v: f64, until: Option<f64>| rate <= 0.0 || until.is_none_or(|u| v >= u);

@@ -130,3 +130,49 @@ fn a_runner_started_mid_run_counts_from_its_start() {
     let t_mid = 1_000.0 * sim.dt() + 0.0025;
     assert!((sim.drive.at(t_mid).lp.speed - 705.0).abs() < 1e-9);
 }
+
+/// A growth is checked whole when it starts, on the defect the plant then
+/// has: one moved from outside (a node's command) onto a roller, whose
+/// surface is shorter than the growth's `until_length`, refuses the
+/// growth at its start, naming its line, and keeps its size.
+#[test]
+fn a_growth_that_would_outgrow_the_defect_it_finds_is_refused_at_its_start() {
+    use rotor_model::command::Command;
+    use rotor_model::config::{DefectLocation, DefectParams};
+    let rig = defect_rig();
+    let b = rig.bearing;
+    // A roller defect must be shorter than half the roller's circumference.
+    let roller_limit = std::f64::consts::PI * 0.5 * (b.outer_radius - b.inner_radius);
+    let until = 2.0 * roller_limit;
+    assert!(until < std::f64::consts::TAU * b.inner_radius);
+    let s = scenario(&format!(
+        "duration: 0.02\nevents:\n  - {{ at: 0.0, defect: {{ present: true, depth: 10.0e-6, length: 5.0e-3, initial_angle: 0.5 }} }}\n  - {{ at: 0.01, defect_growth: {{ length_rate: 1.0, until_length: {until:e} }} }}\n"
+    ));
+    let mut sim = Simulation::new(&rig);
+    let mut runner = ScenarioRunner::new(&s, &sim).unwrap();
+    let roller = DefectParams {
+        present: true,
+        depth: 10e-6,
+        length: 5e-3,
+        initial_angle: 0.5,
+        location: DefectLocation::Roller,
+        waviness: 0,
+    };
+    let mut refused = Vec::new();
+    while !runner.finished(&sim) {
+        if sim.steps() == 10 {
+            Command::Defect(roller).apply_to(&mut sim).unwrap();
+        }
+        runner.apply_due(&mut sim, &mut |c, e| refused.push((c.line, e.to_string())));
+        assert_eq!(
+            runner.next_due_step(&sim),
+            if sim.steps() < 512 { 512 } else { u64::MAX },
+            "nothing grows: the next command is the growth's, then none"
+        );
+        sim.step().unwrap();
+    }
+    assert_eq!(refused.len(), 1, "{refused:?}");
+    assert_eq!(refused[0].0, 4, "{refused:?}");
+    assert!(refused[0].1.contains("length"), "{refused:?}");
+    assert_eq!(sim.rig().defect(), roller);
+}

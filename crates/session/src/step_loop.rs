@@ -121,9 +121,24 @@ impl StepLoop {
             pending,
             refusals,
         } = self;
+        // The step before which something is due: the steps before it only
+        // compare their count with it.
+        let next_due = |sim: &Simulation, runner: &Option<ScenarioRunner>| {
+            runner.as_ref().map_or(u64::MAX, |r| r.next_due_step(sim))
+        };
+        let mut due = if pending.is_empty() {
+            next_due(sim, runner)
+        } else {
+            0
+        };
         sim.run_steps(
             steps,
-            |sim| apply_due(sim, runner, pending, refusals),
+            |sim| {
+                if sim.steps() >= due {
+                    apply_due(sim, runner, pending, refusals);
+                    due = next_due(sim, runner);
+                }
+            },
             |sim| observe(sim.rig(), sim.last_step_start()).map_err(LoopError::Observer),
         )
     }

@@ -231,7 +231,9 @@ fn run_job(
     })?;
     // `false`: a concurrent run of the same job finished first; its bag
     // has the same bytes.
-    partial.commit().map_err(failed)?;
+    partial
+        .commit(&output_folder::written_entries(&recorded.summary))
+        .map_err(failed)?;
     Ok(Outcome::Written)
 }
 

@@ -59,10 +59,12 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 mod cdr_writer;
+mod file;
 mod qos;
 mod schema;
 
 pub use cdr_writer::{CdrLengthError, CdrWriter};
+use file::AppendedFile;
 
 pub use qos::{Durability, OfferedQos, Reliability};
 pub use schema::{
@@ -71,8 +73,11 @@ pub use schema::{
     DIAGNOSTIC_MSGS_KEY_VALUE, RCL_INTERFACES_LOG, ROSGRAPH_MSGS_CLOCK, STD_MSGS_HEADER,
 };
 
-/// Size of the write buffer in front of the MCAP file.
-const BUFFER_BYTES: usize = 1 << 20;
+/// Size of the write buffer in front of the MCAP file, for the records
+/// between chunks: a chunk (assembled whole by the MCAP writer, about
+/// `mcap::WriteOptions::DEFAULT_CHUNK_SIZE`, 1 MiB) goes past it in one
+/// write.
+const BUFFER_BYTES: usize = 64 << 10;
 
 /// A bag could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -228,6 +233,17 @@ pub struct TopicCount {
     pub count: u64,
 }
 
+/// A file of a finished bag as it was written.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct WrittenFile {
+    /// Its path.
+    pub path: PathBuf,
+    /// Its size.
+    pub bytes: u64,
+    /// CRC-32 (IEEE) of its bytes.
+    pub crc32: u32,
+}
+
 /// What a finished bag holds.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct BagSummary {
@@ -235,6 +251,9 @@ pub struct BagSummary {
     pub mcap_path: PathBuf,
     /// The `metadata.yaml` file.
     pub metadata_path: PathBuf,
+    /// Both files (MCAP, then `metadata.yaml`), as written: a caller's
+    /// manifest needs not read them back.
+    pub files: Vec<WrittenFile>,
     /// Every topic, in the order added.
     pub topics: Vec<TopicCount>,
     /// Messages on all topics.
@@ -243,6 +262,15 @@ pub struct BagSummary {
     pub starting_time_ns: u64,
     /// Latest log time − earliest, ns.
     pub duration_ns: u64,
+}
+
+/// How a finished bag's files are synced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum FinishSync {
+    /// The MCAP file, then `metadata.yaml` ([`BagWriter::finish`]).
+    EachFile,
+    /// Both at once ([`BagWriter::finish_overlapped`]).
+    Overlapped,
 }
 
 struct TopicRecord {
@@ -257,7 +285,7 @@ struct TopicRecord {
 /// for each topic, [`BagWriter::write`] for each message,
 /// [`BagWriter::finish`].
 pub struct BagWriter {
-    writer: mcap::Writer<BufWriter<File>>,
+    writer: mcap::Writer<BufWriter<AppendedFile>>,
     dir: PathBuf,
     file_name: String,
     path: PathBuf,
@@ -310,11 +338,18 @@ impl BagWriter {
             .create_new(true)
             .open(&path)
             .map_err(|source| file_error(&path, source))?;
+        // Without seeking, each chunk is assembled in memory and written
+        // once: the same bytes as a chunk whose header is patched in place,
+        // with the file only ever appended to.
         let writer = mcap::WriteOptions::new()
             .compression(None)
             .profile("ros2")
             .library(options.library.as_str())
-            .create(BufWriter::with_capacity(BUFFER_BYTES, file))
+            .disable_seeking(true)
+            .create(BufWriter::with_capacity(
+                BUFFER_BYTES,
+                AppendedFile::new(file, &path),
+            ))
             .map_err(|source| mcap_error(&path, source))?;
         Ok(Self {
             writer,
@@ -418,8 +453,22 @@ impl BagWriter {
         })
     }
 
-    /// Finish the MCAP file (summary, footer), then write `metadata.yaml`.
-    pub fn finish(mut self) -> Result<BagSummary, BagError> {
+    /// Finish the MCAP file (summary, footer) and sync it, then write
+    /// `metadata.yaml` and sync it: on disk, the metadata never names an
+    /// MCAP file that is not complete.
+    pub fn finish(self) -> Result<BagSummary, BagError> {
+        self.finish_as(FinishSync::EachFile)
+    }
+
+    /// [`Self::finish`] with the two syncs at once, their waits
+    /// overlapping: for a bag in a folder that the caller publishes (renames
+    /// into place) only after this returns, as until then a crash may leave
+    /// `metadata.yaml` naming an MCAP file that is not complete.
+    pub fn finish_overlapped(self) -> Result<BagSummary, BagError> {
+        self.finish_as(FinishSync::Overlapped)
+    }
+
+    fn finish_as(mut self, sync: FinishSync) -> Result<BagSummary, BagError> {
         self.writer
             .finish()
             .map_err(|source| mcap_error(&self.path, source))?;
@@ -437,22 +486,54 @@ impl BagWriter {
             last,
             ..
         } = self;
-        // On disk before the metadata names it (and before a caller
-        // renames the folder into place).
-        let file = writer
+        let mcap_file = writer
             .into_inner()
             .into_inner()
             .map_err(|e| file_err(&path)(e.into_error()))?;
-        file.sync_all().map_err(file_err(&path))?;
+        let (mcap_bytes, mcap_crc) = (mcap_file.len(), mcap_file.crc32());
+        // Synced on the descriptor that wrote it, which is told of any
+        // write-back error since it was opened.
+        let mcap_file = mcap_file.into_file();
         let metadata_path = dir.join("metadata.yaml");
-        let mut f = File::create(&metadata_path).map_err(file_err(&metadata_path))?;
-        f.write_all(metadata.as_bytes())
-            .and_then(|()| f.sync_all())
-            .map_err(file_err(&metadata_path))?;
+        let write_metadata = || {
+            let mut f = File::create(&metadata_path).map_err(file_err(&metadata_path))?;
+            f.write_all(metadata.as_bytes())
+                .and_then(|()| f.sync_all())
+                .map_err(file_err(&metadata_path))
+        };
+        match sync {
+            FinishSync::EachFile => {
+                // On disk before the metadata names it.
+                mcap_file.sync_all().map_err(file_err(&path))?;
+                write_metadata()?;
+            }
+            FinishSync::Overlapped => std::thread::scope(|s| {
+                let mcap_synced = s.spawn(|| mcap_file.sync_all());
+                let metadata_written = write_metadata();
+                let mcap_synced = mcap_synced
+                    .join()
+                    .unwrap_or_else(|_| Err(std::io::Error::other("the sync thread panicked")));
+                mcap_synced.map_err(file_err(&path))?;
+                metadata_written
+            })?,
+        }
+        let files = vec![
+            WrittenFile {
+                path: path.clone(),
+                bytes: mcap_bytes,
+                crc32: mcap_crc,
+            },
+            WrittenFile {
+                path: metadata_path.clone(),
+                bytes: metadata.len() as u64,
+                crc32: crc32fast::hash(metadata.as_bytes()),
+            },
+        ];
         let starting_time_ns = first.unwrap_or(0);
         Ok(BagSummary {
             mcap_path: path,
             metadata_path,
+            files,
             message_count: topics.iter().map(|t| t.count).sum(),
             topics: topics
                 .into_iter()

@@ -1,0 +1,160 @@
+//! The MCAP file of a bag as it is written: strictly appended (the MCAP
+//! writer runs with seeking disabled, so each chunk is assembled in memory
+//! and written once, header included), counted and checksummed on the
+//! way, and synced in the background as it grows.
+
+use std::fs::File;
+use std::io::{self, Seek, SeekFrom, Write};
+use std::path::Path;
+use std::sync::mpsc::{self, SyncSender};
+use std::thread::JoinHandle;
+
+/// Bytes after which what was written since is synced in the background
+/// (about four chunks): the final sync then waits for the tail only.
+const BACKGROUND_SYNC_BYTES: u64 = 4 << 20;
+
+/// A thread that syncs a file's data when asked, on a descriptor of its
+/// own: a write-back error it meets is still reported to the writer's
+/// own final sync (Linux reports such an error once per open file, and
+/// this is another one). Only a head start: durability comes from that
+/// final sync.
+struct BackgroundSync {
+    ask: SyncSender<()>,
+    thread: JoinHandle<()>,
+}
+
+impl BackgroundSync {
+    /// `None` when the file cannot be opened again or no thread starts
+    /// (then only the final sync writes it back).
+    fn start(path: &Path) -> Option<Self> {
+        let file = File::open(path).ok()?;
+        // One request waiting at most: asks while a sync runs coalesce.
+        let (ask, asked) = mpsc::sync_channel::<()>(1);
+        let thread = std::thread::Builder::new()
+            .name("bag-sync".into())
+            .spawn(move || {
+                for () in asked {
+                    let _ = file.sync_data();
+                }
+            })
+            .ok()?;
+        Some(Self { ask, thread })
+    }
+
+    fn ask(&self) {
+        let _ = self.ask.try_send(());
+    }
+
+    /// Wait for the sync under way, if any.
+    fn stop(self) {
+        drop(self.ask);
+        let _ = self.thread.join();
+    }
+}
+
+/// An append-only file that knows its length and the CRC-32 (IEEE) of its
+/// bytes without reading them back.
+pub(crate) struct AppendedFile {
+    file: File,
+    crc: crc32fast::Hasher,
+    len: u64,
+    /// Bytes written when the last background sync was asked for.
+    asked_at: u64,
+    background: Option<BackgroundSync>,
+}
+
+impl AppendedFile {
+    /// `file`, just created empty at `path`, for writing.
+    pub(crate) fn new(file: File, path: &Path) -> Self {
+        Self {
+            file,
+            crc: crc32fast::Hasher::new(),
+            len: 0,
+            asked_at: 0,
+            background: BackgroundSync::start(path),
+        }
+    }
+
+    /// Bytes written.
+    pub(crate) fn len(&self) -> u64 {
+        self.len
+    }
+
+    /// CRC-32 of the bytes written.
+    pub(crate) fn crc32(&self) -> u32 {
+        self.crc.clone().finalize()
+    }
+
+    /// Stop the background syncs (waiting for the one under way) and give
+    /// the file, to sync it.
+    pub(crate) fn into_file(mut self) -> File {
+        if let Some(b) = self.background.take() {
+            b.stop();
+        }
+        self.file
+    }
+}
+
+impl Write for AppendedFile {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let n = self.file.write(buf)?;
+        self.crc.update(&buf[..n]);
+        self.len += n as u64;
+        if self.len - self.asked_at >= BACKGROUND_SYNC_BYTES {
+            self.asked_at = self.len;
+            if let Some(b) = &self.background {
+                b.ask();
+            }
+        }
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.file.flush()
+    }
+}
+
+/// Only the present position: the file is never rewritten in place.
+impl Seek for AppendedFile {
+    fn seek(&mut self, pos: SeekFrom) -> io::Result<u64> {
+        match pos {
+            SeekFrom::Current(0) => Ok(self.len),
+            SeekFrom::Start(p) if p == self.len => Ok(self.len),
+            _ => Err(io::Error::new(
+                io::ErrorKind::Unsupported,
+                "the bag's MCAP file is written in one pass, without seeking",
+            )),
+        }
+    }
+
+    fn stream_position(&mut self) -> io::Result<u64> {
+        Ok(self.len)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn length_and_crc_are_those_of_the_bytes_on_disk() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("f");
+        let mut f = AppendedFile::new(File::create(&path).unwrap(), &path);
+        let bytes: Vec<u8> = (0..(9_u32 << 20)).map(|i| (i * 7 + i / 3) as u8).collect();
+        for piece in bytes.chunks(1 << 19) {
+            f.write_all(piece).unwrap();
+        }
+        f.flush().unwrap();
+        assert_eq!(f.stream_position().unwrap(), bytes.len() as u64);
+        assert!(f.seek(SeekFrom::Start(0)).is_err());
+        let (len, crc) = (f.len(), f.crc32());
+        f.into_file().sync_all().unwrap();
+        let on_disk = std::fs::read(&path).unwrap();
+        assert_eq!(on_disk, bytes);
+        assert_eq!(len, on_disk.len() as u64);
+        let mut whole = crc32fast::Hasher::new();
+        whole.update(&on_disk);
+        assert_eq!(crc, whole.finalize());
+    }
+}
