@@ -18,7 +18,7 @@ const BACKGROUND_SYNC_BYTES: u64 = 4 << 20;
 /// own final sync (Linux reports such an error once per open file, and
 /// this is another one). Only a head start: durability comes from that
 /// final sync.
-struct BackgroundSync {
+pub(crate) struct BackgroundSync {
     ask: SyncSender<()>,
     thread: JoinHandle<()>,
 }
@@ -45,8 +45,9 @@ impl BackgroundSync {
         let _ = self.ask.try_send(());
     }
 
-    /// Wait for the sync under way, if any.
-    fn stop(self) {
+    /// Stop, after the sync under way if any (call it once the writer's
+    /// final sync is done: that one has then left it nothing to wait for).
+    pub(crate) fn stop(self) {
         drop(self.ask);
         let _ = self.thread.join();
     }
@@ -85,13 +86,10 @@ impl AppendedFile {
         self.crc.clone().finalize()
     }
 
-    /// Stop the background syncs (waiting for the one under way) and give
-    /// the file, to sync it.
-    pub(crate) fn into_file(mut self) -> File {
-        if let Some(b) = self.background.take() {
-            b.stop();
-        }
-        self.file
+    /// The file, to sync it, and its background syncs, to stop after
+    /// that ([`BackgroundSync::stop`]).
+    pub(crate) fn into_file(self) -> (File, Option<BackgroundSync>) {
+        (self.file, self.background)
     }
 }
 
@@ -149,7 +147,9 @@ mod tests {
         assert_eq!(f.stream_position().unwrap(), bytes.len() as u64);
         assert!(f.seek(SeekFrom::Start(0)).is_err());
         let (len, crc) = (f.len(), f.crc32());
-        f.into_file().sync_all().unwrap();
+        let (file, background) = f.into_file();
+        file.sync_all().unwrap();
+        background.into_iter().for_each(BackgroundSync::stop);
         let on_disk = std::fs::read(&path).unwrap();
         assert_eq!(on_disk, bytes);
         assert_eq!(len, on_disk.len() as u64);

@@ -493,7 +493,7 @@ impl BagWriter {
         let (mcap_bytes, mcap_crc) = (mcap_file.len(), mcap_file.crc32());
         // Synced on the descriptor that wrote it, which is told of any
         // write-back error since it was opened.
-        let mcap_file = mcap_file.into_file();
+        let (mcap_file, background) = mcap_file.into_file();
         let metadata_path = dir.join("metadata.yaml");
         let write_metadata = || {
             let mut f = File::create(&metadata_path).map_err(file_err(&metadata_path))?;
@@ -505,6 +505,7 @@ impl BagWriter {
             FinishSync::EachFile => {
                 // On disk before the metadata names it.
                 mcap_file.sync_all().map_err(file_err(&path))?;
+                background.into_iter().for_each(file::BackgroundSync::stop);
                 write_metadata()?;
             }
             FinishSync::Overlapped => std::thread::scope(|s| {
@@ -513,6 +514,7 @@ impl BagWriter {
                 let mcap_synced = mcap_synced
                     .join()
                     .unwrap_or_else(|_| Err(std::io::Error::other("the sync thread panicked")));
+                background.into_iter().for_each(file::BackgroundSync::stop);
                 mcap_synced.map_err(file_err(&path))?;
                 metadata_written
             })?,
