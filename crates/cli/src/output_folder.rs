@@ -322,7 +322,12 @@ impl Partial {
         let marker = self.dir.join(PARTIAL_MARKER);
         std::fs::remove_file(&marker).map_err(io_err(&marker))?;
         match std::fs::rename(&self.dir, &self.target) {
-            Ok(()) => Ok(true),
+            Ok(()) => {
+                // The rename survives a crash only once the folder that
+                // holds it is synced too.
+                sync_folder(self.target.parent().unwrap_or(Path::new(".")))?;
+                Ok(true)
+            }
             Err(e) => {
                 if let Ok(Final::Complete(_)) = final_state(&self.target, &self.purpose) {
                     remove_all_listed(&self.dir, &manifest)?;
@@ -343,6 +348,14 @@ impl Partial {
     pub fn discard(self) -> Result<(), String> {
         remove_partial(&self.dir, name_of(&self.target)?)
     }
+}
+
+/// Make a folder's entries durable (a file renamed into it or out of it).
+fn sync_folder(dir: &Path) -> Result<(), String> {
+    let dir = if dir.as_os_str().is_empty() { Path::new(".") } else { dir };
+    std::fs::File::open(dir)
+        .and_then(|f| f.sync_all())
+        .map_err(io_err(dir))
 }
 
 /// Make the files `names` of `dir` durable, each synced by a thread of
