@@ -18,10 +18,10 @@ use std::time::Instant;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use ros2_glue::bag::{
-    self, BagError, BagOptions, BagSummary, BagWriter, CdrWriter, Durability, OfferedQos, TopicId,
-    TopicSpec,
+    self, BagError, BagOptions, BagSummary, BagWriter, Durability, OfferedQos, TopicId, TopicSpec,
 };
 use ros2_glue::ros_args::checked_namespace;
+use ros2_glue::serialized::CDR_LE_HEADER;
 use rotor_measurement::SensorSet;
 use rotor_scenario::{GroundTruth, Scenario};
 use rotor_session::diagnosis::RigTruth;
@@ -140,32 +140,16 @@ impl BagSink {
     }
 }
 
-/// A block's ROS 2 CDR (the bytes [`bag::cdr`] gives, tested), written
-/// field by field so that the samples go in as one copy: serde's path
-/// makes one serializer call per sample, most of the bag writer's time.
+/// A block's ROS 2 CDR: the encapsulation header, then the payload of
+/// the rig's one SampleBlock encoder ([`SampleBlock::write_cdr`], the bytes
+/// the node publishes; the samples in one copy).
 fn sample_block_cdr(msg: &SampleBlock) -> Result<Vec<u8>, bag::CdrLengthError> {
-    let SampleBlock {
-        header,
-        sample_rate_hz,
-        channel_names,
-        unit,
-        samples_per_channel,
-        data,
-    } = msg;
-    let names: usize = channel_names.iter().map(|n| n.len() + 8).sum();
-    let size = 64 + header.frame_id.len() + names + unit.len() + 8 * data.len();
-    let mut w = CdrWriter::with_capacity(size);
-    w.i32(header.stamp.sec)
-        .u32(header.stamp.nanosec)
-        .string(&header.frame_id)?
-        .f64(*sample_rate_hz)
-        .strings(channel_names)?
-        .string(unit)?
-        .u32(*samples_per_channel)
-        .f64_sequence(data)?;
-    Ok(w.into_bytes())
+    let mut cdr = Vec::with_capacity(CDR_LE_HEADER.len() + msg.cdr_len_bound());
+    cdr.extend_from_slice(&CDR_LE_HEADER);
+    msg.write_cdr(&mut cdr)
+        .map_err(|e| bag::CdrLengthError { length: e.length })?;
+    Ok(cdr)
 }
-
 impl Outputs for BagSink {
     fn block(&mut self, topic: &'static Topic, _set: &'static SensorSet, msg: SampleBlock) {
         self.write_block(topic, &msg);

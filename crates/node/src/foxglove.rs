@@ -163,6 +163,16 @@ impl Foxglove {
         }
     }
 
+    /// Send a message its DDS publisher sends as a ready CDR payload
+    /// (`ros2_glue::serialized`) on the channel of `topic`, if a client
+    /// wants it.
+    pub fn send_payload(&self, topic: &Topic, payload: &[u8]) {
+        let row = Topic::ALL.iter().position(|t| t.name == topic.name);
+        if let Some(index) = row.and_then(|r| self.rows.get(r).copied().flatten()) {
+            self.tap.publish_payload(index, payload);
+        }
+    }
+
     /// Hand the clients' messages to the command inboxes (judged at the
     /// next take, as a DDS peer's); a message for a topic without inbox is
     /// logged.

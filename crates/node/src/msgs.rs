@@ -15,8 +15,8 @@ use serde::{Deserialize, Serialize};
 
 pub use rotor_session::diagnosis::{FaultReport, RigTruth, Score};
 pub use rotor_session::interface::{
-    Clock, DefectCommand, DiagnosticArray, DiagnosticStatus, Header, KeyValue, RigState,
-    SampleBlock, SfdEnable, SpeedCommand, Time,
+    Clock, DefectCommand, DiagnosticArray, DiagnosticStatus, Header, KeyValue, RigState, SfdEnable,
+    SpeedCommand, Time,
 };
 
 /// A message of [`rotor_session::interface`] as a ros2-client message (the
@@ -35,6 +35,7 @@ mod layout_tests {
     use super::*;
     use ros2_glue::layout::{check, MsgDir};
     use rotor_session::diagnosis::DefectTruth;
+    use rotor_session::interface::SampleBlock;
     use std::collections::BTreeMap;
     use std::path::Path;
 
@@ -170,5 +171,55 @@ mod layout_tests {
         };
         let out = check(&msg_dir(), "rotor_rig_msgs/SpeedCommand", &w).unwrap();
         assert_eq!(out.len(), 2, "{out:?}");
+    }
+}
+
+#[cfg(test)]
+mod block_encoding_tests {
+    //! The blocks' publishers send `SampleBlock::write_cdr`'s bytes: they
+    //! must be those ros2-client's serde path sent before (RustDDS's CDR
+    //! adapter, the same encapsulation header in front).
+    use super::*;
+    use ros2_client::dds::rustdds::no_key::SerializerAdapter;
+    use ros2_client::dds::rustdds::serialization::CDRSerializerAdapter;
+    use ros2_glue::serialized::{CdrPayload, PassThrough};
+    use rotor_session::interface::SampleBlock;
+
+    #[test]
+    fn the_hand_written_block_cdr_is_the_serde_cdr_byte_for_byte() {
+        // String lengths 0-7 put every padding case in front of the rate,
+        // the names, the unit and the samples.
+        for (frame, unit, names, n) in [
+            ("", "", vec![], 0),
+            ("d", "m", vec!["x"], 1),
+            ("ab", "m/s^2", vec!["lp_front_x", ""], 3),
+            ("abcdefg", "rad", vec!["a", "bc", "def"], 512),
+        ] {
+            let block = SampleBlock {
+                header: Header {
+                    stamp: Time {
+                        sec: -7,
+                        nanosec: 999_999_999,
+                    },
+                    frame_id: frame.into(),
+                },
+                sample_rate_hz: 25_600.0,
+                channel_names: names.iter().map(|s| s.to_string()).collect(),
+                unit: unit.into(),
+                samples_per_channel: n as u32,
+                data: (0..n * names.len().max(1))
+                    .map(|k| (k as f64 * 0.37).sin() * 1e-5)
+                    .collect(),
+            };
+            let serde = CDRSerializerAdapter::<Ros<SampleBlock>>::to_bytes(&Ros(block.clone()))
+                .expect("serializable");
+            let by_hand = CdrPayload::from(block.cdr_payload().expect("short"));
+            let sent = PassThrough::to_bytes(&by_hand).expect("infallible");
+            assert_eq!(sent, serde, "frame {frame:?} unit {unit:?} n {n}");
+            assert_eq!(
+                PassThrough::output_encoding(),
+                CDRSerializerAdapter::<Ros<SampleBlock>>::output_encoding()
+            );
+        }
     }
 }

@@ -433,10 +433,18 @@ impl Outputs for Sink<'_> {
             self.counters.max_abs_displacement = m;
         }
         let started = Instant::now();
+        let payload = match msg.cdr_payload() {
+            Ok(bytes) => bytes,
+            Err(e) => {
+                self.counters.publish_failures += 1;
+                self.counters.last_publish_failure = Some(format!("{}: {e}", topic.name));
+                return;
+            }
+        };
         if let Some(f) = &self.pubs.foxglove {
-            f.send(topic, &msg);
+            f.send_payload(topic, &payload);
         }
-        match publisher.publish(Ros(msg)) {
+        match publisher.publish(payload.into()) {
             Ok(()) => {
                 if let Some(n) = self.counters.blocks.get_mut(idx) {
                     *n += 1;

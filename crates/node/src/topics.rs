@@ -13,24 +13,23 @@ use ros2_glue::endpoints::{Endpoint, Endpoints, TopicError};
 use ros2_glue::inbox::{ForeignInbox, Inbox};
 use ros2_glue::qos;
 use ros2_glue::ros_args::RosArgs;
+use ros2_glue::serialized::SerializedPublisher;
 use rotor_measurement::SensorSet;
 use rotor_session::interface::{Topic, TopicQos, TopicRole};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 use crate::msgs::{
-    Clock, DefectCommand, DiagnosticArray, FaultReport, RigState, RigTruth, Ros, SampleBlock,
-    Score, SfdEnable, SpeedCommand,
+    Clock, DefectCommand, DiagnosticArray, FaultReport, RigState, RigTruth, Ros, Score, SfdEnable,
+    SpeedCommand,
 };
 
 /// Everything the node publishes.
 pub struct Publishers {
-    /// Each sensor set's blocks, with the set and its topic, in table order.
-    pub blocks: Vec<(
-        &'static SensorSet,
-        &'static Topic,
-        Publisher<Ros<SampleBlock>>,
-    )>,
+    /// Each sensor set's blocks, with the set and its topic, in table
+    /// order: `SampleBlock`s as the session's one encoder writes them
+    /// (`SampleBlock::write_cdr`, the samples in one copy).
+    pub blocks: Vec<(&'static SensorSet, &'static Topic, SerializedPublisher)>,
     /// Rig state.
     pub state: Publisher<Ros<RigState>>,
     /// Ground truth, at each state instant.
@@ -150,7 +149,9 @@ pub fn create(
     let mut blocks = Vec::new();
     for t in Topic::ALL.iter().filter(|t| t.role == TopicRole::Session) {
         if let Some(set) = t.set {
-            blocks.push((set, t, publisher(&mut e, t)?));
+            let m = t.message;
+            let p = e.serialized_publisher(t.name, m.package(), m.short_name(), profile(t.qos))?;
+            blocks.push((set, t, p));
         }
     }
     let pubs = Publishers {

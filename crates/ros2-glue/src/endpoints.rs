@@ -10,6 +10,7 @@ use serde::Serialize;
 use crate::inbox::{Checked, Inbox, READER_DEPTH};
 use crate::qos;
 use crate::ros_args::RosArgs;
+use crate::serialized::{CdrPayload, PassThrough, SerializedPublisher};
 
 /// A topic that cannot be created.
 #[derive(Debug, thiserror::Error)]
@@ -118,6 +119,22 @@ impl<'a> Endpoints<'a> {
         let (t, full) = self.topic(Role::Publisher, relative, pkg, ty, &qos)?;
         self.node
             .create_publisher::<M>(&t, Some(qos))
+            .map_err(|source| TopicError::Create { name: full, source })
+    }
+
+    /// A publisher of `pkg/msg/ty` on `relative` that sends CDR the caller
+    /// wrote ([`crate::serialized`]).
+    pub fn serialized_publisher(
+        &mut self,
+        relative: &str,
+        pkg: &str,
+        ty: &str,
+        qos: QosProfile,
+    ) -> Result<SerializedPublisher, TopicError> {
+        let (t, full) = self.topic(Role::Publisher, relative, pkg, ty, &qos)?;
+        self.node
+            .create_datawriter::<CdrPayload, PassThrough>(&t, Some(qos))
+            .map(SerializedPublisher::new)
             .map_err(|source| TopicError::Create { name: full, source })
     }
 

@@ -14,6 +14,7 @@
 //!   ranges) and the six `rcl_interfaces` parameter services;
 //! - [`qos`] — QoS presets that match rclpy's usual profiles;
 //! - [`endpoints`] — publishers and subscriptions under remapped names;
+//!   [`serialized`] — a publisher of CDR the caller wrote itself;
 //! - [`inbox`] — command subscriptions that an unreadable message cannot
 //!   block;
 //! - [`logging`] — console and `/rosout` logging with the caller's file and
@@ -47,3 +48,4 @@ pub mod qos;
 pub mod replay;
 pub mod ros_args;
 pub mod ros_env;
+pub mod serialized;

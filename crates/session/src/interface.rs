@@ -17,6 +17,9 @@
 use rotor_measurement::SensorSet;
 use serde::{Deserialize, Serialize};
 
+mod cdr;
+pub use cdr::CdrTooLong;
+
 /// builtin_interfaces/msg/Time: seconds and nanoseconds (< 10⁹).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct Time {
@@ -63,7 +66,9 @@ pub struct Header {
     pub frame_id: String,
 }
 
-/// rotor_rig_msgs/msg/SampleBlock
+/// rotor_rig_msgs/msg/SampleBlock; its CDR is written by hand
+/// ([`SampleBlock::write_cdr`], the samples in one copy), for the node's
+/// publishers and the recorder's bags alike.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SampleBlock {
     /// Stamp of the first sample; the sensor set's frame.

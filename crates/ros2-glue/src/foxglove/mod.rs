@@ -183,6 +183,20 @@ impl Tap {
         }
     }
 
+    /// Publish a ready CDR payload (little endian, without the
+    /// encapsulation header, as [`crate::serialized`] sends it) on channel
+    /// `index`, if a client wants it.
+    pub fn publish_payload(&self, index: usize, payload: &[u8]) {
+        if !self.wants(index) {
+            return;
+        }
+        let header = crate::serialized::CDR_LE_HEADER;
+        let mut cdr = Vec::with_capacity(header.len() + payload.len());
+        cdr.extend_from_slice(&header);
+        cdr.extend_from_slice(payload);
+        self.publish_cdr(index, cdr);
+    }
+
     /// Publish ready CDR (encapsulation header included) on channel
     /// `index`, if a client wants it.
     pub fn publish_cdr(&self, index: usize, cdr: Vec<u8>) {
