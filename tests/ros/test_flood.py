@@ -160,7 +160,7 @@ def test_a_flood_of_refused_parameter_sets_is_logged_in_few_lines_that_count_the
     # parameter services either). The reply (400 results, about 84 kB) is
     # over a datagram, so it also checks that a fragmented reliable reply
     # with its inline QoS reaches a Fast DDS client (third_party/rustdds,
-    # item 6: before it, no reply over 64 kB ever arrived).
+    # item 8: before it, no reply over 64 kB ever arrived).
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import SetParameters
 
