@@ -352,7 +352,11 @@ impl Partial {
 
 /// Make a folder's entries durable (a file renamed into it or out of it).
 fn sync_folder(dir: &Path) -> Result<(), String> {
-    let dir = if dir.as_os_str().is_empty() { Path::new(".") } else { dir };
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
     std::fs::File::open(dir)
         .and_then(|f| f.sync_all())
         .map_err(io_err(dir))
