@@ -240,7 +240,7 @@ impl DamperSwitch {
             steps
                 .submit(Command::dampers(&vec![
                     true;
-                    steps.sim().rig().supports.len()
+                    steps.sim().rig().supports().len()
                 ]))
                 .map_err(|e| format!("--dampers-on-at {t} s: {e}"))?;
             errln!("rotor-rig: dampers on at t = {t} s");

@@ -165,8 +165,8 @@ impl Tap {
     pub fn of(self, rig: &Rig, source: &[f64; DOF]) -> f64 {
         match self {
             Tap::Coordinate(i) => source[i],
-            Tap::SupportX(n) => rig.supports[n].point.of(source).0,
-            Tap::SupportY(n) => rig.supports[n].point.of(source).1,
+            Tap::SupportX(n) => rig.supports()[n].point.of(source).0,
+            Tap::SupportY(n) => rig.supports()[n].point.of(source).1,
             Tap::Shaft(_) => 0.0,
         }
     }

@@ -56,7 +56,7 @@ impl LinearParts {
         let mass = DMatrix::from_diagonal(&DVector::from_row_slice(&rig.mass));
         let mut stiffness = DMatrix::zeros(DOF, DOF);
         let mut damping = DMatrix::zeros(DOF, DOF);
-        for sup in rig.supports.iter() {
+        for sup in rig.supports().iter() {
             let b = point_rows(&sup.point);
             let btb = b.transpose() * &b;
             stiffness += &btb * sup.stiffness;
@@ -95,7 +95,7 @@ fn static_residual(rig: &Rig, q: &[f64; DOF], lp_angle: f64, hp_angle: f64) -> [
     let mut drive = super::drive::DriveState::default();
     drive.lp.angle = lp_angle;
     drive.hp.angle = hp_angle;
-    let off = crate::PerSupport::filled(rig.supports.len(), false);
+    let off = crate::PerSupport::filled(rig.supports().len(), false);
     let (acc, _) = rig.accelerations(&s, &rig.phases(&drive), off);
     let mut r = [0.0; DOF];
     for i in 0..DOF {
@@ -132,7 +132,7 @@ pub fn static_equilibrium(
         // a small spring on the bearing offset (a thousandth of the HP
         // rotor's first support) lets Newton reach contact.
         if kb[0][0] + kb[1][1] == 0.0 {
-            let hp_support = rig.supports.iter().find(|s| s.point.rotor == Rotor::Hp);
+            let hp_support = rig.supports().iter().find(|s| s.point.rotor == Rotor::Hp);
             let soft = 1e-3 * hp_support.map_or(0.0, |s| s.stiffness);
             kt += parts.bearing_stiffness(&[[soft, 0.0], [0.0, soft]]);
         }

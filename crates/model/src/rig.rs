@@ -300,8 +300,8 @@ pub struct Rig {
     /// The supports, in support order (the positions of
     /// `config.supports`; 1 LP front, 2 LP rear, 3 HP front in the
     /// presets). The equations use their sums per rotor, taken once in
-    /// [`Rig::new`].
-    pub supports: PerSupport<Support>,
+    /// [`Rig::new`] (so read-only: [`Rig::supports`]).
+    supports: PerSupport<Support>,
     /// The bearing's point on the LP rotor (inner ring).
     pub bearing_lp: ShaftPoint,
     /// The bearing's point on the HP rotor (outer ring).
@@ -310,8 +310,8 @@ pub struct Rig {
     pub bearing: InterShaftBearing,
     /// The damper at each support (each acts only while the plant has it
     /// switched on). The equations use `damper_bank`, built from these in
-    /// [`Rig::new`].
-    pub dampers: PerSupport<SqueezeFilmDamper>,
+    /// [`Rig::new`] (so read-only: [`Rig::dampers`]).
+    dampers: PerSupport<SqueezeFilmDamper>,
     /// m_j·e_j of the LP and HP rotors, kg·m.
     pub unbalance: [f64; 2],
     /// g, m/s².
@@ -394,6 +394,20 @@ impl Rig {
             bearing_roughness: 1.0,
             support_lanes: SupportLanes::new(&support_moments),
         }
+    }
+
+    /// The supports, in support order. Read-only: the equations use sums
+    /// of them taken in [`Rig::new`].
+    #[inline]
+    pub fn supports(&self) -> &PerSupport<Support> {
+        &self.supports
+    }
+
+    /// The damper at each support. Read-only: the equations use a bank
+    /// built from them in [`Rig::new`].
+    #[inline]
+    pub fn dampers(&self) -> &PerSupport<SqueezeFilmDamper> {
+        &self.dampers
     }
 
     /// Each damper's wall at its nominal radius ε_lim·cl, m.

@@ -95,7 +95,7 @@ fn dampers_switch_between_steps_at_any_orbit() {
     sim.set_state(state);
     Command::dampers(&[true; 3]).apply_to(&mut sim).unwrap();
     assert_eq!(*sim.dampers_on(), [true; 3]);
-    let (x, y) = sim.rig().supports[1].point.of(&sim.state()[..8]);
+    let (x, y) = sim.rig().supports()[1].point.of(&sim.state()[..8]);
     assert_eq!(sim.walls()[1], x.hypot(y));
     assert!(sim.walls()[1] > cfg.dampers["lp_rear"].clearance);
     sim.advance(0.05).unwrap();

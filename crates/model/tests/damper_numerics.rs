@@ -91,7 +91,7 @@ fn film_jacobian_is_a_symmetric_damping_matrix_within_the_bound() {
 /// moving at up to about 1 m/s: discs and tilts drawn so that the points
 /// a metre along the shafts get that far.
 fn violent_state(rng: &mut ChaCha8Rng, rig: &Rig) -> State {
-    let cl = rig.dampers[0].clearance;
+    let cl = rig.dampers()[0].clearance;
     let mut s = [0.0; 16];
     for (i, v) in s.iter_mut().enumerate() {
         let scale = if i < DOF { 1.5 * cl } else { 0.5 };
@@ -138,10 +138,10 @@ fn stable_and_passive_from_states_far_beyond_the_wall() {
         let rig = Rig::new(&c);
         for _ in 0..100 {
             let s0 = violent_state(&mut rng, &rig);
-            for sup in &rig.supports {
+            for sup in rig.supports().iter() {
                 let (x, y) = sup.point.of(&s0[..DOF]);
                 let (vx, vy) = sup.point.of(&s0[DOF..]);
-                widest = widest.max(x.hypot(y) / rig.dampers[0].clearance);
+                widest = widest.max(x.hypot(y) / rig.dampers()[0].clearance);
                 fastest = fastest.max(vx.hypot(vy));
             }
             // A plant built at a state seats each wall at its journal; the

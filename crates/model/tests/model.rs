@@ -266,7 +266,7 @@ fn static_equilibrium_balances_forces() {
         // Global balance: the supports carry the whole weight (the bearing
         // force is internal).
         let vertical: f64 = rig
-            .supports
+            .supports()
             .iter()
             .map(|s| -s.stiffness * s.point.of(&q).1)
             .sum();
@@ -274,7 +274,7 @@ fn static_equilibrium_balances_forces() {
             (vertical - weight).abs() <= 1e-9 * weight,
             "{preset}: {vertical} vs {weight}"
         );
-        let horizontal: f64 = rig.supports.iter().map(|s| s.point.of(&q).0).sum();
+        let horizontal: f64 = rig.supports().iter().map(|s| s.point.of(&q).0).sum();
         assert!(horizontal.abs() < 1e-15);
         // And every generalised force balances.
         let mut s = [0.0; 16];

@@ -100,7 +100,7 @@ impl AsCommand for SfdEnable {
         if self.enabled.len() > MAX_SUPPORTS {
             return Err(CommandError::DamperCount {
                 given: self.enabled.len(),
-                supports: rig.sim().rig().supports.len(),
+                supports: rig.sim().rig().supports().len(),
             });
         }
         Ok(Command::dampers(&self.enabled))

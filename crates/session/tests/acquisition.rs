@@ -128,7 +128,7 @@ fn displacement_samples_are_the_model_at_the_sample_instants() {
         assert_eq!(sample("hp_disc_x"), q[coord::X2]);
         assert_eq!(sample("hp_disc_y"), q[coord::Y2]);
         for (i, name) in ["lp_front", "lp_rear", "hp_front"].iter().enumerate() {
-            let (x, y) = sim.rig().supports[i].point.of(q);
+            let (x, y) = sim.rig().supports()[i].point.of(q);
             assert_eq!(sample(&format!("{name}_x")), x);
             assert_eq!(sample(&format!("{name}_y")), y);
         }
@@ -156,7 +156,7 @@ fn accelerations_are_the_equations_of_motion_and_the_velocities_agree() {
         let b = acc[k / 16];
         let j = k % 16;
         for i in 0..3 {
-            let p = sim.rig().supports[i].point;
+            let p = sim.rig().supports()[i].point;
             let (ax, ay) = p.of(&obs[n].accel);
             assert_eq!(b.channel(2 * i)[j], ax);
             assert_eq!(b.channel(2 * i + 1)[j], ay);

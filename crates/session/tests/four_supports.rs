@@ -34,7 +34,7 @@ impl Outputs for States {
 fn the_hp_rotor_stands_on_two_supports_as_the_sums_say() {
     let setup = four();
     let rig = Rig::new(&setup.rig);
-    assert_eq!(rig.supports.len(), 4);
+    assert_eq!(rig.supports().len(), 4);
     let k = LinearParts::new(&rig).stiffness;
     // HP front at +l3 = 0.512 m, HP rear at -0.3 m, both 1.1e7 N/m:
     // Σk = 2.2e7, Σk·a = 1.1e7·(0.512 − 0.3), Σk·a² = 1.1e7·(0.512² + 0.3²).

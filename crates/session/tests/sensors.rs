@@ -96,8 +96,8 @@ fn ideal_kind_samples_every_dth_physical_value_at_the_output_rate() {
         // Frames fall on the output grid n/fs (the run started on it).
         let k = frame.time * FS;
         assert!((k - k.round()).abs() < 1e-6, "{}", frame.time);
-        let (ax, ay) = sim.rig().supports[1].point.of(&o.accel);
-        let (x, y) = sim.rig().supports[2].point.of(&o.state[..8]);
+        let (ax, ay) = sim.rig().supports()[1].point.of(&o.accel);
+        let (x, y) = sim.rig().supports()[2].point.of(&o.state[..8]);
         assert_eq!(frame.accel[1], [ax, ay]);
         assert_eq!(frame.probe[2], [x, y]);
     }

@@ -412,7 +412,7 @@ impl Simulation {
 
     /// e/cl of each journal from its e², m².
     fn eccentricity_ratios(&self, offsets_sq: &PerSupport<f64>) -> PerSupport<f64> {
-        let clearances = self.rig.dampers.map(|d| d.clearance);
+        let clearances = self.rig.dampers().map(|d| d.clearance);
         PerSupport::from_fn(clearances.len(), |i| offsets_sq[i].sqrt() / clearances[i])
     }
 
@@ -544,7 +544,7 @@ impl Simulation {
         let dt_sq = self.dt * self.dt;
         let mut stable = true;
         for i in 0..self.dampers_on.len() {
-            let point = self.rig.supports[i].point;
+            let point = self.rig.supports()[i].point;
             let ((x, y), (vx, vy)) = (point.of(q), point.of(v));
             let r = self.stable_reach[i].min(self.walls[i]);
             let inside = x * x + y * y < 0.81 * r * r && (vx * vx + vy * vy) * dt_sq < 0.01 * r * r;
@@ -565,7 +565,7 @@ impl Simulation {
             if !self.dampers_on[i] {
                 continue;
             }
-            let (sfd, point) = (&self.rig.dampers[i], self.rig.supports[i].point);
+            let (sfd, point) = (&self.rig.dampers()[i], self.rig.supports()[i].point);
             let (x, y) = point.of(q);
             let (vx, vy) = point.of(v);
             // How far out the journal can get within the step, to first
@@ -627,7 +627,7 @@ impl Simulation {
     fn record_journals(&mut self, any_on: bool) {
         let q = &self.hot.state[..DOF];
         let mut offsets_sq = [0.0; MAX_SUPPORTS];
-        for (i, sup) in self.rig.supports.iter().enumerate() {
+        for (i, sup) in self.rig.supports().iter().enumerate() {
             let (x, y) = sup.point.of(q);
             offsets_sq[i] = x * x + y * y;
             self.journal_peak_sq[i] = self.journal_peak_sq[i].max(offsets_sq[i]);
@@ -638,7 +638,7 @@ impl Simulation {
         for i in 0..self.dampers_on.len() {
             if self.dampers_on[i] {
                 let wall = self.walls[i];
-                let nominal = self.rig.dampers[i].nominal_wall();
+                let nominal = self.rig.dampers()[i].nominal_wall();
                 if offsets_sq[i] > wall * wall {
                     self.wall_contacts[i] += 1;
                 } else if wall > nominal {
@@ -792,13 +792,13 @@ pub fn steps_in(duration: f64, dt: f64) -> u64 {
 fn stable_film_reach(rig: &Rig, dt: f64) -> PerSupport<f64> {
     let mobility = rig.journal_mobility();
     let rate_step = |eps: f64| -> f64 {
-        let rate: f64 = (rig.dampers.iter().zip(mobility.iter()))
+        let rate: f64 = (rig.dampers().iter().zip(mobility.iter()))
             .map(|(sfd, mu)| sfd.damping_bound(eps) * mu)
             .sum();
         rate * dt
     };
     let top = rig
-        .dampers
+        .dampers()
         .iter()
         .map(|sfd| sfd.eps_limit)
         .fold(0.0, f64::max);
@@ -820,7 +820,7 @@ fn stable_film_reach(rig: &Rig, dt: f64) -> PerSupport<f64> {
         }
         lo * (1.0 - 1e-6)
     };
-    rig.dampers.map(|sfd| eps_safe * sfd.clearance)
+    rig.dampers().map(|sfd| eps_safe * sfd.clearance)
 }
 
 fn seated_walls(

@@ -302,13 +302,13 @@ fn the_cheap_stability_test_never_skips_needed_substeps() {
     for dt in [preset_dt, 2e-4, 2e-3] {
         config.solver.time_step = dt;
         let mut sim = Simulation::new(&config);
-        let cl = sim.rig.dampers[0].clearance;
+        let cl = sim.rig.dampers()[0].clearance;
         let (mut surely, mut answered_inside) = (0, false);
         for k in 0..=60 {
             let e = cl * f64::from(k) / 50.0;
             for speed in [0.0, 1e-3, 0.05, 1.0, 30.0] {
                 let mut state = *sim.state();
-                for (i, sup) in sim.rig.supports.iter().enumerate() {
+                for (i, sup) in sim.rig.supports().iter().enumerate() {
                     let b = sup.point.rotor.base();
                     let angle = 0.9 * i as f64;
                     // Untilted: each journal sits where its rotor's centre is
