@@ -53,7 +53,7 @@ pub struct LinearParts {
 impl LinearParts {
     /// From the model.
     pub fn new(rig: &Rig) -> Self {
-        let mass = DMatrix::from_diagonal(&DVector::from_row_slice(&rig.mass));
+        let mass = DMatrix::from_diagonal(&DVector::from_row_slice(rig.mass()));
         let mut stiffness = DMatrix::zeros(DOF, DOF);
         let mut damping = DMatrix::zeros(DOF, DOF);
         for sup in rig.supports().iter() {
@@ -99,7 +99,7 @@ fn static_residual(rig: &Rig, q: &[f64; DOF], lp_angle: f64, hp_angle: f64) -> [
     let (acc, _) = rig.accelerations(&s, &rig.phases(&drive), off);
     let mut r = [0.0; DOF];
     for i in 0..DOF {
-        r[i] = acc[i] * rig.mass[i];
+        r[i] = acc[i] * rig.mass()[i];
     }
     r
 }
@@ -114,7 +114,7 @@ pub fn static_equilibrium(
     hp_angle: f64,
 ) -> Result<[f64; DOF], EquilibriumError> {
     let parts = LinearParts::new(rig);
-    let weight = rig.gravity * (rig.mass[0] + rig.mass[4]);
+    let weight = rig.gravity * (rig.mass()[0] + rig.mass()[4]);
     let tolerance = 1e-11 * weight.max(1.0);
     let mut q = [0.0; DOF];
     let max_steps = 200;

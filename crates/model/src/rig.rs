@@ -291,10 +291,11 @@ pub struct Rig {
     /// The bearing's first defect now, as configured or last commanded
     /// (the equations use its profile, `bearing.defect`).
     defect: DefectParams,
-    /// Diagonal of M: m1, m1, Jd1, Jd1, m2, m2, Jd2, Jd2.
-    pub mass: [f64; DOF],
+    /// Diagonal of M: m1, m1, Jd1, Jd1, m2, m2, Jd2, Jd2 (read-only,
+    /// [`Rig::mass`]: `inv_mass` is taken from it).
+    mass: [f64; DOF],
     /// 1 / each entry of `mass` (multiplying is cheaper than dividing).
-    pub inv_mass: [f64; DOF],
+    inv_mass: [f64; DOF],
     /// Polar inertias Jp1, Jp2.
     pub polar: [f64; 2],
     /// The supports, in support order (the positions of
@@ -394,6 +395,12 @@ impl Rig {
             bearing_roughness: 1.0,
             support_lanes: SupportLanes::new(&support_moments),
         }
+    }
+
+    /// Diagonal of M: m1, m1, Jd1, Jd1, m2, m2, Jd2, Jd2.
+    #[inline]
+    pub fn mass(&self) -> &[f64; DOF] {
+        &self.mass
     }
 
     /// The supports, in support order. Read-only: the equations use sums

@@ -156,7 +156,7 @@ fn bearing_moments_are_the_virtual_work_of_the_bearing_force() {
             -g.l4 * fx,
         ];
         for i in 0..DOF {
-            let expected = gen[i] / rig.mass[i];
+            let expected = gen[i] / rig.mass()[i];
             assert!(
                 (acc[i] - expected).abs() <= 1e-9 * expected.abs().max(1e-6),
                 "{i}"
@@ -285,7 +285,7 @@ fn static_equilibrium_balances_forces() {
         let (acc, f) = rig.accelerations(&s, &rig.phases(&d), rig.initial_dampers_on());
         for i in 0..DOF {
             assert!(
-                (acc[i] * rig.mass[i]).abs() <= 1e-9 * weight,
+                (acc[i] * rig.mass()[i]).abs() <= 1e-9 * weight,
                 "{preset} q̈[{i}]"
             );
         }
