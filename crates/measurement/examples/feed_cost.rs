@@ -9,7 +9,9 @@
 //! The difference of the two totals over 200 000 is the chain's cost per
 //! step in instructions (the recording of the observations is the same in
 //! both runs: the first 4096 steps are recorded and replayed in a loop).
-//! With a second argument `time`, it also prints the wall time per step of
+//! With a second argument `hash`, it prints an FNV-1a hash of every
+//! block's set, first sample and sample bits instead (to check that a
+//! change leaves the samples bit for bit). With `time`, it prints the wall time per step of
 //! the best of 5 runs of `N` steps for a few variants of the chain.
 
 use rotor_measurement::acquisition::Acquisition;
@@ -34,6 +36,33 @@ fn run(sim: &Simulation, recorded: &[Observation], sensors: &SensorsConfig, step
     values
 }
 
+/// FNV-1a over every block of the realistic chain: set, first sample,
+/// sample bits.
+fn hash(sim: &Simulation, recorded: &[Observation], steps: usize) -> u64 {
+    let mut acq = Acquisition::from_config(
+        sim.dt(),
+        &AcquisitionConfig::default(),
+        &SensorsConfig::default(),
+        &sim.rig().config,
+    )
+    .expect("acquisition");
+    let mut h = 0xcbf2_9ce4_8422_2325_u64;
+    let mut mix = |w: u64| {
+        for byte in w.to_le_bytes() {
+            h = (h ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    for obs in recorded.iter().cycle().take(steps) {
+        acq.feed(sim.rig(), obs, &mut |b| {
+            mix(b.set.index() as u64);
+            mix(b.first_sample);
+            b.data.iter().for_each(|v| mix(v.to_bits()));
+        })
+        .expect("finite");
+    }
+    h
+}
+
 fn main() {
     let mut args = std::env::args().skip(1);
     let steps: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(100_000);
@@ -46,6 +75,10 @@ fn main() {
         })
         .collect();
     let mode = args.next();
+    if mode.as_deref() == Some("hash") {
+        println!("{steps} steps, hash {:016x}", hash(&sim, &recorded, steps));
+        return;
+    }
     if mode.as_deref() != Some("time") {
         let mut sensors = SensorsConfig::default();
         if mode.as_deref() == Some("ideal") {

@@ -21,7 +21,7 @@
 //! rig with more or fewer supports renumbers no other channel's stream.
 
 use rotor_model::positions::{SupportPosition, MAX_SUPPORTS};
-use rotor_model::{coord, Rig, State, DOF};
+use rotor_model::{coord, Rig, Rotor, State, DOF};
 
 /// The disc a disc probe looks at, and the rotor a keyphasor marks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -168,6 +168,88 @@ impl Tap {
             Tap::SupportX(n) => rig.supports()[n].point.of(source).0,
             Tap::SupportY(n) => rig.supports()[n].point.of(source).1,
             Tap::Shaft(_) => 0.0,
+        }
+    }
+}
+
+/// Taps resolved on one rig's support points, for the per-step read: a
+/// coordinate is `q[i]`, a support point's axis `q[i] + w·q[j]` (the
+/// arithmetic of `ShaftPoint::of`, y with w = −axial: the same bits).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Picks {
+    /// (output, i): a coordinate.
+    direct: Vec<(usize, usize)>,
+    /// (output, i, j, w): a support point's axis.
+    points: Vec<(usize, usize, usize, f64)>,
+    /// Outputs that read 0 (a shaft, as [`Tap::of`]).
+    zeros: Vec<usize>,
+}
+
+impl Picks {
+    /// `taps` (in data order) on `rig`'s supports.
+    pub fn resolve(taps: &[Tap], rig: &Rig) -> Self {
+        let mut picks = Self::default();
+        for (k, tap) in taps.iter().enumerate() {
+            // The rotor's x, y and tilts (ShaftPoint::of reads
+            // q[b] + a·q[b+3] and q[b+1] − a·q[b+2]).
+            let point = |n: usize| {
+                rig.supports().get(n).map(|s| {
+                    let b = match s.point.rotor {
+                        Rotor::Lp => coord::X1,
+                        Rotor::Hp => coord::X2,
+                    };
+                    (b, s.point.axial)
+                })
+            };
+            match *tap {
+                Tap::Coordinate(i) if i < DOF => picks.direct.push((k, i)),
+                Tap::SupportX(n) => match point(n) {
+                    Some((b, axial)) => picks.points.push((k, b, b + 3, axial)),
+                    None => picks.zeros.push(k),
+                },
+                Tap::SupportY(n) => match point(n) {
+                    Some((b, axial)) => picks.points.push((k, b + 1, b + 2, -axial)),
+                    None => picks.zeros.push(k),
+                },
+                Tap::Coordinate(_) | Tap::Shaft(_) => picks.zeros.push(k),
+            }
+        }
+        picks
+    }
+
+    /// The values of the taps in `source`, into `out` (in data order).
+    #[inline]
+    pub fn read(&self, source: &[f64; DOF], out: &mut [f64]) {
+        if let Some(row) = out.first_chunk_mut::<MAX_CHANNELS>() {
+            // A whole row (the acquisition's): no bounds checks, the
+            // outputs being below MAX_CHANNELS (channels of one set).
+            for &(k, i) in &self.direct {
+                row[k % MAX_CHANNELS] = source[i % DOF];
+            }
+            for &(k, i, j, w) in &self.points {
+                row[k % MAX_CHANNELS] = source[i % DOF] + w * source[j % DOF];
+            }
+            for &k in &self.zeros {
+                row[k % MAX_CHANNELS] = 0.0;
+            }
+            return;
+        }
+        // The indices are below DOF (resolve): the modulo only lets the
+        // compiler drop the bounds checks.
+        for &(k, i) in &self.direct {
+            if let Some(o) = out.get_mut(k) {
+                *o = source[i % DOF];
+            }
+        }
+        for &(k, i, j, w) in &self.points {
+            if let Some(o) = out.get_mut(k) {
+                *o = source[i % DOF] + w * source[j % DOF];
+            }
+        }
+        for &k in &self.zeros {
+            if let Some(o) = out.get_mut(k) {
+                *o = 0.0;
+            }
         }
     }
 }

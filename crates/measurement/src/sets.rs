@@ -10,8 +10,7 @@ use std::fmt;
 use std::hash::{Hash, Hasher};
 
 use crate::channels::{
-    acceleration_channels, displacement_channels, keyphasor_channels, read_accelerations,
-    read_displacements, ChannelSpec, Disc, Tap,
+    acceleration_channels, displacement_channels, keyphasor_channels, ChannelSpec, Disc, Picks, Tap,
 };
 use crate::config::SensorsConfig;
 use crate::grid::SampleGrid;
@@ -19,7 +18,7 @@ use crate::sensors::SensorChain;
 use rotor_model::config::RigConfig;
 use rotor_model::positions::SupportPosition;
 use rotor_model::sim::Observation;
-use rotor_model::Rig;
+use rotor_model::DOF;
 
 /// One row of the set table.
 #[derive(Clone, Copy)]
@@ -36,9 +35,9 @@ pub struct SensorSet {
     /// data order.
     pub channels: fn(&[&'static SupportPosition]) -> Vec<ChannelSpec>,
     /// The physical values of its channels (their [`Tap`]s, in data
-    /// order) at an instant, in data order (`out` holds at least as many
-    /// values as channels).
-    pub read: fn(&[Tap], &Rig, &Observation, &mut [f64]),
+    /// order, and the same resolved on the rig's supports) at an instant,
+    /// in data order (`out` holds at least as many values as channels).
+    pub read: fn(&[Tap], &Picks, &Observation, &mut [f64]),
     /// The chain `sensors` configures for its channels on the grid.
     pub chain: fn(&'static SensorSet, Vec<ChannelSpec>, &SensorsConfig, &SampleGrid) -> SensorChain,
 }
@@ -64,16 +63,19 @@ impl fmt::Debug for SensorSet {
     }
 }
 
-fn displacement_read(c: &[Tap], rig: &Rig, obs: &Observation, out: &mut [f64]) {
-    read_displacements(c, rig, &obs.state, out);
+fn displacement_read(_: &[Tap], picks: &Picks, obs: &Observation, out: &mut [f64]) {
+    let Some(q) = obs.state.first_chunk::<DOF>() else {
+        unreachable!("a state holds the {DOF} coordinates first")
+    };
+    picks.read(q, out);
 }
 
-fn acceleration_read(c: &[Tap], rig: &Rig, obs: &Observation, out: &mut [f64]) {
-    read_accelerations(c, rig, &obs.accel, out);
+fn acceleration_read(_: &[Tap], picks: &Picks, obs: &Observation, out: &mut [f64]) {
+    picks.read(&obs.accel, out);
 }
 
 /// A keyphasor reads its rotor's angle; its chain makes the pulse of it.
-fn keyphasor_read(c: &[Tap], _: &Rig, obs: &Observation, out: &mut [f64]) {
+fn keyphasor_read(c: &[Tap], _: &Picks, obs: &Observation, out: &mut [f64]) {
     for (value, tap) in out.iter_mut().zip(c) {
         *value = match tap {
             Tap::Shaft(Disc::Lp) => obs.drive.lp.angle,

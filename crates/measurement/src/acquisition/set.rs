@@ -20,8 +20,10 @@ pub struct ChannelSet {
     decimation: u64,
     block_size: usize,
     clock: SampleClock,
-    /// Channel-major block being filled: channel c's sample j at c·B + j.
-    data: Vec<f64>,
+    /// The samples of the block being filled, row by row (the first
+    /// `filled`); transposed into the block's channel-major data when it
+    /// completes, so that no zeroed buffer is made per block.
+    staged: Vec<Row>,
     filled: usize,
     /// Index of the next sample this set will emit.
     next_sample: u64,
@@ -98,20 +100,21 @@ impl ChannelSet {
         self.chain
             .feed_rows(&mut self.rows[..read], &self.sample_rows);
         self.sample_rows.clear();
-        for j in 0..samples {
-            let samples = &self.rows[j][..n];
-            if !samples.iter().all(|v| v.is_finite()) {
-                return Err(self.non_finite(samples));
-            }
-            let (b, at) = (self.block_size, self.filled);
-            for (c, &v) in samples.iter().enumerate() {
-                self.data[c * b + at] = v;
-            }
-            self.filled += 1;
-            self.next_sample += 1;
-            if self.filled == self.block_size {
-                sink(self.finish_block());
-            }
+        // A run ends at the latest with the sample that completes a block
+        // (keep_row), so its samples fit the block being filled.
+        let good = first_non_finite(&self.rows[..samples], n);
+        let at = self.filled;
+        let Some(staged) = self.staged.get_mut(at..at + good) else {
+            unreachable!("a run of samples ends at the block's end")
+        };
+        staged.copy_from_slice(&self.rows[..good]);
+        self.filled += good;
+        self.next_sample += good as u64;
+        if good < samples {
+            return Err(self.non_finite(&self.rows[good][..n]));
+        }
+        if self.filled == self.block_size {
+            sink(self.finish_block());
         }
         Ok(())
     }
@@ -126,13 +129,12 @@ impl ChannelSet {
         if block_size == 0 {
             return Err(AcquisitionError::BlockSize { block_size });
         }
-        let channels = chain.channels();
         Ok(Self {
             chain,
             decimation: grid.decimation(),
             block_size,
             clock: grid.sample_clock(),
-            data: vec![0.0; channels * block_size],
+            staged: vec![[0.0; MAX_CHANNELS]; block_size],
             filled: 0,
             next_sample: 0,
             rows: vec![[0.0; MAX_CHANNELS]; CHUNK_ROWS],
@@ -254,14 +256,18 @@ impl ChannelSet {
     fn finish_block(&mut self) -> Block {
         self.filled = 0;
         let first_sample = self.next_sample - self.block_size as u64;
-        let fresh = vec![0.0; self.data.len()];
+        let n = self.channels();
+        let mut data = Vec::with_capacity(n * self.block_size);
+        for c in 0..n {
+            data.extend(self.staged.iter().map(|row| row[c]));
+        }
         Block {
             set: self.set(),
             channels: self.chain.channel_specs().clone(),
             first_sample,
             samples_per_channel: self.block_size,
             clock: self.clock,
-            data: std::mem::replace(&mut self.data, fresh),
+            data,
         }
     }
 
@@ -275,4 +281,25 @@ impl ChannelSet {
         self.next_sample = next_sample;
         self.chain.reset();
     }
+}
+
+/// How many of `rows` come before the first whose first `channels` values
+/// are not all finite (`rows.len()` if none is). The unused values of a
+/// row are 0, so whole rows are checked first, in a loop that vectorises:
+/// v − v is 0 for a finite v and NaN otherwise, and a NaN stays in a sum.
+#[inline]
+#[allow(clippy::eq_op, reason = "v - v is the test: 0 if finite, NaN if not")]
+fn first_non_finite(rows: &[Row], channels: usize) -> usize {
+    let mut sums = [0.0; MAX_CHANNELS];
+    for r in rows {
+        for (s, v) in sums.iter_mut().zip(r) {
+            *s += v - v;
+        }
+    }
+    if sums.iter().all(|s| *s == 0.0) {
+        return rows.len();
+    }
+    rows.iter()
+        .position(|r| !r[..channels].iter().all(|v| v.is_finite()))
+        .unwrap_or(rows.len())
 }

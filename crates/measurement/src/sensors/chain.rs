@@ -10,7 +10,7 @@ use super::keyphasor::KeyphasorPulse;
 use super::noise::white_noise;
 use super::stage::{Rate, Row, Stage};
 use crate::acquisition::AcquisitionError;
-use crate::channels::{taps, ChannelSpec, Tap, MAX_CHANNELS};
+use crate::channels::{taps, ChannelSpec, Picks, Tap, MAX_CHANNELS};
 use crate::config::{AcquisitionConfig, SensorKind, SensorsConfig};
 use crate::grid::SampleGrid;
 use crate::sets::SensorSet;
@@ -63,6 +63,10 @@ pub struct SensorChain {
     channels: Arc<[ChannelSpec]>,
     /// What each channel reads ([`ChannelSpec::tap`]), in data order.
     taps: Vec<Tap>,
+    /// The taps resolved on the supports of the rig last read (by its
+    /// address, `picked_for`; 0: none yet, or reset since).
+    picks: Picks,
+    picked_for: usize,
     step_stages: Vec<Box<dyn Stage>>,
     sample_stages: Vec<Box<dyn Stage>>,
     step_primed: bool,
@@ -139,6 +143,8 @@ impl SensorChain {
         Self {
             set,
             taps: taps(&channels),
+            picks: Picks::default(),
+            picked_for: 0,
             channels: channels.into(),
             step_stages: Vec::new(),
             sample_stages: Vec::new(),
@@ -220,7 +226,13 @@ impl SensorChain {
     /// [`Self::feed`].
     #[inline]
     pub fn read(&mut self, rig: &rotor_model::Rig, obs: &Observation, values: &mut [f64]) {
-        (self.set.read)(&self.taps, rig, obs, values);
+        // A rig's supports are read-only, so its taps are resolved once
+        // (again for another rig, or after a reset).
+        let at = std::ptr::from_ref(rig) as usize;
+        if at != self.picked_for {
+            self.repick(rig, at);
+        }
+        (self.set.read)(&self.taps, &self.picks, obs, values);
         if let Some(f) = &mut self.front {
             f.apply(rig, obs, &mut values[..self.channels.len()]);
         }
@@ -378,6 +390,13 @@ impl SensorChain {
         }
     }
 
+    /// Resolve the taps on `rig` (at address `at`).
+    #[cold]
+    fn repick(&mut self, rig: &rotor_model::Rig, at: usize) {
+        self.picks = Picks::resolve(&self.taps, rig);
+        self.picked_for = at;
+    }
+
     /// Back to rest (after a simulation reset): the next values fed prime
     /// the stages again; noise streams go on where they were; clip counts
     /// are kept.
@@ -390,6 +409,7 @@ impl SensorChain {
         }
         self.step_primed = false;
         self.sample_primed = false;
+        self.picked_for = 0;
     }
 
     /// Samples of channel `channel` that hit an end of a stage's range so

@@ -229,21 +229,130 @@ static ZIGGURAT: LazyLock<Ziggurat> = LazyLock::new(|| {
 /// Deviates drawn per channel at a time.
 const BATCH: usize = 64;
 
+/// Streams drawn side by side ([`Lanes`]).
+const LANES: usize = 4;
+
+/// Four xoshiro256++ streams side by side, `s[word][lane]`, so that their
+/// updates are one AVX2 instruction each; lane by lane the arithmetic of
+/// [`Xoshiro256PlusPlus::next_u64`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct Lanes {
+    s: [[u64; LANES]; 4],
+}
+
+impl Lanes {
+    /// The next 64 random bits of every lane.
+    #[inline(always)]
+    fn next_u64(&mut self) -> [u64; LANES] {
+        let [s0, s1, s2, s3] = &mut self.s;
+        let mut result = [0; LANES];
+        for l in 0..LANES {
+            result[l] = s0[l]
+                .wrapping_add(s3[l])
+                .rotate_left(23)
+                .wrapping_add(s0[l]);
+            let t = s1[l] << 17;
+            s2[l] ^= s0[l];
+            s3[l] ^= s1[l];
+            s1[l] ^= s2[l];
+            s0[l] ^= s3[l];
+            s2[l] ^= t;
+            s3[l] = s3[l].rotate_left(45);
+        }
+        result
+    }
+
+    /// Lane `l` as a generator of its own.
+    fn lane(&self, l: usize) -> Xoshiro256PlusPlus {
+        Xoshiro256PlusPlus::from_state(self.s.map(|w| w[l]))
+    }
+
+    /// Set lane `l` to `rng`'s state.
+    fn set_lane(&mut self, l: usize, rng: &Xoshiro256PlusPlus) {
+        for (w, v) in self.s.iter_mut().zip(rng.s) {
+            w[l] = v;
+        }
+    }
+}
+
+/// `m` (< 2⁵³) as f64, exactly, in integer and floating-point operations
+/// that AVX2 has for four lanes (it has no 64-bit integer conversion):
+/// (2⁸⁴ + hi·2³²) − (2⁸⁴ + 2⁵²) + (2⁵² + lo), each step exact.
+#[inline(always)]
+fn exact_f64(m: u64) -> f64 {
+    let hi = f64::from_bits((m >> 32) | 0x4530_0000_0000_0000);
+    let lo = f64::from_bits((m & 0xffff_ffff) | 0x4330_0000_0000_0000);
+    (hi - f64::from_bits(0x4530_0000_0010_0000)) + lo
+}
+
 /// White Gaussian noise on every channel of a set (a [`Stage`] at the
 /// sample rate): each channel adds σ·N(0, 1) from its own stream. The
-/// deviates are drawn in batches of 64 per channel (each stream's state
-/// stays in registers through its batch); a channel's sequence is the
-/// same as one drawn deviate by deviate.
+/// deviates are drawn in batches of 64 per channel, four streams side by
+/// side (the lanes above the channel count draw deviates nobody reads);
+/// a channel's sequence is the same as one drawn deviate by deviate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WhiteNoise {
     sigma: f64,
-    streams: Vec<Xoshiro256PlusPlus>,
+    channels: usize,
+    /// Channel c's stream is lane c % 4 of group c / 4.
+    groups: Vec<Lanes>,
     /// σ·N(0, 1) ahead, sample-major: sample j of channel c at
-    /// `j · channels + c` (a sample's deviates side by side, added to a
+    /// `j · 4·groups + c` (a sample's deviates side by side, added to a
     /// row in one pass).
     drawn: Vec<f64>,
     /// The next deviate of every batch.
     next: usize,
+    wide: Avx2,
+}
+
+/// The processor's AVX2 (x86-64-v3), when it has it: the streams'
+/// updates are then explicit four-lane instructions (the compiler left to
+/// itself splits them into scalar rotates).
+#[derive(Debug, Clone, Copy)]
+struct Avx2(#[cfg(target_arch = "x86_64")] Option<pulp::x86::V3>);
+
+impl Avx2 {
+    fn detect() -> Self {
+        Self(
+            #[cfg(target_arch = "x86_64")]
+            pulp::x86::V3::try_new(),
+        )
+    }
+}
+
+/// A property of the processor: equal whatever it holds.
+impl PartialEq for Avx2 {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// Four lanes' state in AVX2 registers, `[word]`: a vector type, so that
+/// the compiler does not split it into scalars across the loop.
+#[cfg(target_arch = "x86_64")]
+type WideLanes = [std::arch::x86_64::__m256i; 4];
+
+/// [`Lanes::next_u64`] in AVX2 instructions (the same bits).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn next_u64_v3(simd: pulp::x86::V3, state: &mut WideLanes) -> [u64; LANES] {
+    let x = simd.avx2;
+    let [s0, s1, s2, s3] = *state;
+    let sum = x._mm256_add_epi64(s0, s3);
+    let rotated = x._mm256_or_si256(
+        x._mm256_slli_epi64::<23>(sum),
+        x._mm256_srli_epi64::<41>(sum),
+    );
+    let result = x._mm256_add_epi64(rotated, s0);
+    let t = x._mm256_slli_epi64::<17>(s1);
+    let s2 = x._mm256_xor_si256(s2, s0);
+    let s3 = x._mm256_xor_si256(s3, s1);
+    let s1 = x._mm256_xor_si256(s1, s2);
+    let s0 = x._mm256_xor_si256(s0, s3);
+    let s2 = x._mm256_xor_si256(s2, t);
+    let s3 = x._mm256_or_si256(x._mm256_slli_epi64::<45>(s3), x._mm256_srli_epi64::<19>(s3));
+    *state = [s0, s1, s2, s3];
+    pulp::cast(result)
 }
 
 impl WhiteNoise {
@@ -254,11 +363,26 @@ impl WhiteNoise {
             .into_iter()
             .map(|s| Xoshiro256PlusPlus::stream(seed, s))
             .collect();
+        let groups: Vec<Lanes> = streams
+            .chunks(LANES)
+            .map(|g| {
+                // A lane without a channel: any state but zero.
+                let mut lanes = Lanes {
+                    s: [[1, 2, 3, 4]; 4],
+                };
+                for (l, rng) in g.iter().enumerate() {
+                    lanes.set_lane(l, rng);
+                }
+                lanes
+            })
+            .collect();
         Self {
             sigma,
-            drawn: vec![0.0; streams.len() * BATCH],
-            streams,
+            channels: streams.len(),
+            drawn: vec![0.0; groups.len() * LANES * BATCH],
+            groups,
             next: BATCH,
+            wide: Avx2::detect(),
         }
     }
 
@@ -271,13 +395,26 @@ impl WhiteNoise {
     #[inline(never)]
     fn draw(&mut self) {
         let z: &Ziggurat = &ZIGGURAT;
-        let (sigma, n) = (self.sigma, self.streams.len());
-        for (c, rng) in self.streams.iter_mut().enumerate() {
-            let mut local = rng.clone();
-            for sample in self.drawn.chunks_exact_mut(n) {
-                sample[c] = sigma * local.standard_normal_from(z);
+        let sigma = self.sigma;
+        let width = self.groups.len() * LANES;
+        let wide = self.wide;
+        for (g, lanes) in self.groups.iter_mut().enumerate() {
+            let drawn = &mut self.drawn;
+            #[cfg(target_arch = "x86_64")]
+            if let Some(v3) = wide.0 {
+                let next = move |l: &mut WideLanes| next_u64_v3(v3, l);
+                let from = |l: &Lanes| l.s.map(pulp::cast);
+                let to = |w: &WideLanes| Lanes {
+                    s: w.map(pulp::cast),
+                };
+                v3.vectorize(move || {
+                    draw_group((next, from, to), lanes, z, sigma, drawn, width, g * LANES)
+                });
+                continue;
             }
-            *rng = local;
+            let same = |l: &Lanes| l.clone();
+            let lanes_of = (Lanes::next_u64, same, same);
+            draw_group(lanes_of, lanes, z, sigma, drawn, width, g * LANES);
         }
         self.next = 0;
     }
@@ -288,13 +425,104 @@ impl WhiteNoise {
         if self.next == BATCH {
             self.draw();
         }
-        let n = self.streams.len();
-        let first = self.next * n;
+        let first = self.next * self.groups.len() * LANES;
+        let n = self.channels;
         for (v, d) in values.iter_mut().zip(&self.drawn[first..first + n]) {
             *v += d;
         }
         self.next += 1;
     }
+}
+
+/// A batch of σ·N(0, 1) of the four streams of `lanes` into `drawn`
+/// (sample j of lane l at `j · width + first + l`): per lane the ziggurat
+/// of [`Xoshiro256PlusPlus::standard_normal`], the fast path for all four
+/// lanes at once, the rest lane by lane on its own stream.
+#[inline(always)]
+fn draw_group<S>(
+    (next, from, to): (
+        impl Fn(&mut S) -> [u64; LANES] + Copy,
+        impl Fn(&Lanes) -> S,
+        impl Fn(&S) -> Lanes,
+    ),
+    lanes: &mut Lanes,
+    z: &Ziggurat,
+    sigma: f64,
+    drawn: &mut [f64],
+    width: usize,
+    first: usize,
+) {
+    let mut rows = drawn.chunks_exact_mut(width);
+    let mut state = from(lanes);
+    while let Some((bits, x, out)) = draw_fast(next, &mut state, z, sigma, &mut rows, first) {
+        let (after, deviates) = draw_lanes_beyond(to(&state), z, sigma, bits, x);
+        *out = deviates;
+        state = from(&after);
+    }
+    *lanes = to(&state);
+}
+
+/// [`draw_group`]'s fast path over the rows of `rows` until a draw has a
+/// lane outside its layer's inner rectangle: returns that draw (bits,
+/// abscissae) and its row's lanes, `lanes` just after it. A loop without
+/// a call, so that the state stays in registers.
+#[inline(always)]
+fn draw_fast<'a, S>(
+    next: impl Fn(&mut S) -> [u64; LANES],
+    lanes: &mut S,
+    z: &Ziggurat,
+    sigma: f64,
+    rows: &mut std::slice::ChunksExactMut<'a, f64>,
+    first: usize,
+) -> Option<([u64; LANES], [f64; LANES], &'a mut [f64; LANES])> {
+    let mut slow = None;
+    for sample in rows.by_ref() {
+        let Some(out) = sample
+            .get_mut(first..)
+            .and_then(|s| s.first_chunk_mut::<LANES>())
+        else {
+            unreachable!("a group's lanes lie within a sample's width")
+        };
+        let bits = next(lanes);
+        let mut x = [0.0; LANES];
+        let mut inner = true;
+        for l in 0..LANES {
+            let layer = (bits[l] & 0xff) as usize;
+            x[l] = exact_f64(bits[l] >> 11) * UNIT * z.x[layer];
+            inner &= x[l] < z.x[layer + 1];
+        }
+        if !inner {
+            slow = Some((bits, x, out));
+            break;
+        }
+        for l in 0..LANES {
+            let sign = (bits[l] << 55) & (1 << 63);
+            out[l] = sigma * f64::from_bits(x[l].to_bits() | sign);
+        }
+    }
+    slow
+}
+
+/// The lanes of a draw (first draws `bits`, abscissae `x`) of which one
+/// at least fell outside its layer's inner rectangle: each lane finished
+/// on its own stream ([`Xoshiro256PlusPlus::standard_normal_beyond`]);
+/// returns the lanes after it and the deviates times `sigma`.
+#[cold]
+#[inline(never)]
+fn draw_lanes_beyond(
+    mut lanes: Lanes,
+    z: &Ziggurat,
+    sigma: f64,
+    bits: [u64; LANES],
+    x: [f64; LANES],
+) -> (Lanes, [f64; LANES]) {
+    let mut out = [0.0; LANES];
+    for l in 0..LANES {
+        let mut rng = lanes.lane(l);
+        out[l] = sigma * rng.standard_normal_beyond(z, bits[l], x[l]);
+        lanes.set_lane(l, &rng);
+    }
+    (lanes, out)
 }
 
 impl Stage for WhiteNoise {
@@ -421,6 +649,52 @@ mod tests {
         assert_eq!(draw(42, 3), draw(42, 3));
         assert_ne!(draw(42, 3), draw(43, 3));
         assert_ne!(draw(42, 3), draw(42, 4));
+    }
+
+    /// Four streams side by side draw each stream's own sequence, slow
+    /// paths and unused lanes included.
+    #[test]
+    fn the_lanes_draw_each_stream_as_alone() {
+        let streams = [0, 1, 2, 3, 4, 9, 17];
+        let mut noise = WhiteNoise::new(0.5, 11, streams);
+        let mut by_hand = streams.map(|s| Xoshiro256PlusPlus::stream(11, s));
+        for _ in 0..50 * BATCH {
+            let mut v = [0.0; 7];
+            noise.process(&mut v);
+            for (v, rng) in v.iter().zip(&mut by_hand) {
+                assert_eq!(v.to_bits(), (0.5 * rng.standard_normal()).to_bits());
+            }
+        }
+    }
+
+    /// The same without AVX2 (the path of a processor that lacks it).
+    #[test]
+    fn the_lanes_without_avx2_draw_the_same() {
+        let streams = [5, 6, 7, 8, 30];
+        let mut wide = WhiteNoise::new(1.5, 2, streams);
+        let mut narrow = WhiteNoise::new(1.5, 2, streams);
+        narrow.wide = Avx2(
+            #[cfg(target_arch = "x86_64")]
+            None,
+        );
+        for _ in 0..20 * BATCH {
+            let (mut a, mut b) = ([0.0; 5], [0.0; 5]);
+            wide.process(&mut a);
+            narrow.process(&mut b);
+            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+        }
+    }
+
+    #[test]
+    fn exact_f64_is_the_conversion() {
+        let mut rng = Xoshiro256PlusPlus::stream(3, 0);
+        for m in [0, 1, (1 << 32) - 1, 1 << 32, (1 << 53) - 1] {
+            assert_eq!(exact_f64(m), m as f64);
+        }
+        for _ in 0..10_000 {
+            let m = rng.next_u64() >> 11;
+            assert_eq!(exact_f64(m), m as f64);
+        }
     }
 
     #[test]
