@@ -125,7 +125,20 @@ impl Stage for Converter {
 #[inline(always)]
 fn convert_all(adc: &Adc, sensitivity: f64, values: &mut [f64], counts: &mut [u64]) {
     for (v, clipped) in values.iter_mut().zip(counts.iter_mut()) {
-        let (code, hit) = adc.convert(*v * sensitivity);
+        // Adc::convert without branches (selects the loop vectorises).
+        let code = (*v * sensitivity / adc.lsb).round();
+        let hit = !(code >= adc.min_code && code <= adc.max_code);
+        let code = if code > adc.max_code {
+            adc.max_code
+        } else {
+            code
+        };
+        let code = if code < adc.min_code {
+            adc.min_code
+        } else {
+            code
+        };
+        let code = if code.is_nan() { 0.0 } else { code };
         *clipped += u64::from(hit);
         *v = adc.volts(code) / sensitivity;
     }
