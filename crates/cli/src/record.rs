@@ -95,6 +95,8 @@ struct BagSink {
     /// The bag's topic of each of [`Topic::published_by_session`].
     ids: Vec<(&'static Topic, TopicId)>,
     error: Option<RecordError>,
+    /// The last block's CDR, its allocation reused for the next.
+    cdr: Vec<u8>,
 }
 
 impl BagSink {
@@ -132,22 +134,32 @@ impl BagSink {
 
     fn write_block(&mut self, topic: &Topic, msg: &SampleBlock) {
         if let Some((id, t)) = self.target(topic, msg.header.stamp.to_nanos()) {
-            let written = sample_block_cdr(msg)
+            let mut cdr = std::mem::take(&mut self.cdr);
+            let written = encode_block(msg, &mut cdr)
                 .map_err(BagError::from)
-                .and_then(|cdr| self.bag.write_cdr(id, t, &cdr));
+                .and_then(|()| self.bag.write_cdr(id, t, &cdr));
+            self.cdr = cdr;
             self.keep(written);
         }
     }
 }
 
-/// A block's ROS 2 CDR: the encapsulation header, then the payload of
-/// the rig's one SampleBlock encoder ([`SampleBlock::write_cdr`], the bytes
-/// the node publishes; the samples in one copy).
-fn sample_block_cdr(msg: &SampleBlock) -> Result<Vec<u8>, bag::CdrLengthError> {
-    let mut cdr = Vec::with_capacity(CDR_LE_HEADER.len() + msg.cdr_len_bound());
+/// A block's ROS 2 CDR into `cdr` (emptied first): the encapsulation
+/// header, then the payload of the rig's one SampleBlock encoder
+/// ([`SampleBlock::write_cdr`], the bytes the node publishes; the samples
+/// in one copy).
+fn encode_block(msg: &SampleBlock, cdr: &mut Vec<u8>) -> Result<(), bag::CdrLengthError> {
+    cdr.clear();
+    cdr.reserve(CDR_LE_HEADER.len() + msg.cdr_len_bound());
     cdr.extend_from_slice(&CDR_LE_HEADER);
-    msg.write_cdr(&mut cdr)
-        .map_err(|e| bag::CdrLengthError { length: e.length })?;
+    msg.write_cdr(cdr)
+        .map_err(|e| bag::CdrLengthError { length: e.length })
+}
+
+#[cfg(test)]
+fn sample_block_cdr(msg: &SampleBlock) -> Result<Vec<u8>, bag::CdrLengthError> {
+    let mut cdr = Vec::new();
+    encode_block(msg, &mut cdr)?;
     Ok(cdr)
 }
 impl Outputs for BagSink {
@@ -257,6 +269,7 @@ pub fn record_bag(
         bag,
         ids,
         error: None,
+        cdr: Vec::new(),
     };
     let tick_s = setup.node.tick_period_s;
     let mut done = 0_u64;

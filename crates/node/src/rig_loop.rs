@@ -424,8 +424,11 @@ impl Outputs for Sink<'_> {
         let publisher = &self.pubs.blocks[idx].2;
         if set == SensorSet::DISPLACEMENT {
             let n = msg.samples_per_channel as usize;
-            self.amp_status.add_samples(set, n, &msg.data);
-            self.amp_diag.add_samples(set, n, &msg.data);
+            // Metered once, merged into both readers (each keeps its period).
+            let mut block = AmplitudeMeter::default();
+            block.add_samples(set, n, &msg.data);
+            self.amp_status.merge(&block);
+            self.amp_diag.merge(&block);
             let m = msg
                 .data
                 .iter()
