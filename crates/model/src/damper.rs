@@ -11,7 +11,7 @@ use crate::config::{SfdParams, WallParams};
 use crate::fastmath::atan;
 use crate::fastmath::atan::{MIDDLE_START, P, Q, TAN_3PI_8};
 use crate::positions::MAX_SUPPORTS;
-use crate::rig::{add_point_force, Rotor, ShaftPoint, DOF};
+use crate::rig::{Rotor, ShaftPoint, DOF};
 use crate::wide::Wide;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
@@ -459,8 +459,6 @@ struct DamperBlock {
     /// the lane's (x, y) = 1·(on its rotor) + 0·(on the other), exactly.
     lp_weight: Lanes,
     hp_weight: Lanes,
-    /// The journal is on the LP rotor (as `lp_weight`).
-    on_lp: [bool; DAMPER_LANES],
 }
 
 impl DamperBlock {
@@ -489,24 +487,10 @@ impl DamperBlock {
                 block.axial[l] = point.axial;
                 let on_lp = point.rotor == Rotor::Lp;
                 block.lp_weight[l] = if on_lp { 1.0 } else { 0.0 };
-                block.on_lp[l] = on_lp;
                 block.hp_weight[l] = if on_lp { 0.0 } else { 1.0 };
             }
         }
         block
-    }
-
-    /// Lane `l`'s journal point (x, y) for coordinates (or velocities)
-    /// `q`: both rotors' point at its axial place, weighted 1 and 0.
-    #[inline(always)]
-    fn journal(&self, l: usize, q: &[f64; DOF]) -> (f64, f64) {
-        let (w_lp, w_hp) = (self.lp_weight[l], self.hp_weight[l]);
-        let on = |rotor| ShaftPoint {
-            rotor,
-            axial: self.axial[l],
-        };
-        let ((lx, ly), (hx, hy)) = (on(Rotor::Lp).of(q), on(Rotor::Hp).of(q));
-        (lx * w_lp + hx * w_hp, ly * w_lp + hy * w_hp)
     }
 
     /// The force of each lane's damper on its journal at coordinates `q`
@@ -516,7 +500,17 @@ impl DamperBlock {
     fn forces(&self, q: &[f64; DOF], v: &[f64; DOF], walls: &Lanes) -> ForceLanes {
         let mut f = ForceLanes::default();
         for l in 0..DAMPER_LANES {
-            let ((x, y), (vx, vy)) = (self.journal(l, q), self.journal(l, v));
+            let (w_lp, w_hp) = (self.lp_weight[l], self.hp_weight[l]);
+            let on = |rotor| ShaftPoint {
+                rotor,
+                axial: self.axial[l],
+            };
+            let (lp, hp) = (on(Rotor::Lp), on(Rotor::Hp));
+            let blend = |(lx, ly): (f64, f64), (hx, hy): (f64, f64)| {
+                (lx * w_lp + hx * w_hp, ly * w_lp + hy * w_hp)
+            };
+            let (x, y) = blend(lp.of(q), hp.of(q));
+            let (vx, vy) = blend(lp.of(v), hp.of(v));
             let lane = FilmConstants {
                 coeff: self.coeff[l],
                 inv_clearance: self.inv_clearance[l],
@@ -597,203 +591,59 @@ impl DamperBank {
     /// dampers are ignored.
     #[inline(always)]
     pub fn forces(&self, q: &[f64; DOF], v: &[f64; DOF], walls: &[f64], on: &[bool]) -> BankForces {
-        self.planned_forces(q, v, &self.plan(walls, on), false)
-    }
-
-    /// The switches and walls of [`Self::forces`] laid out as its blocks
-    /// read them: a plant builds this when they change, not at every
-    /// evaluation.
-    pub(crate) fn plan(&self, walls: &[f64], on: &[bool]) -> BankPlan {
-        self.plan_within(walls, on, &[])
-    }
-
-    /// [`Self::plan`] with each damper's radius `reach[i]` (m) within
-    /// which [`Self::surely_within`] finds its journal (none where
-    /// `reach` has no entry).
-    pub(crate) fn plan_within(&self, walls: &[f64], on: &[bool], reach: &[f64]) -> BankPlan {
-        let mut plan = BankPlan {
-            walls: [[IDLE_LANE_WALL; DAMPER_LANES]; DAMPER_BLOCKS],
-            on: [[false; DAMPER_LANES]; DAMPER_BLOCKS],
-            any: false,
-            offset_sq_within: [[f64::INFINITY; DAMPER_LANES]; DAMPER_BLOCKS],
-            step_sq_within: [[f64::INFINITY; DAMPER_LANES]; DAMPER_BLOCKS],
-        };
-        for (i, &on) in on.iter().enumerate().take(self.len) {
-            let (b, l) = (i / DAMPER_LANES, i % DAMPER_LANES);
-            plan.on[b][l] = on;
-            plan.any |= on;
-            if let Some(&w) = walls.get(i) {
-                plan.walls[b][l] = w;
-            }
-            if let (true, Some(&r)) = (on, reach.get(i)) {
-                plan.offset_sq_within[b][l] = 0.81 * r * r;
-                plan.step_sq_within[b][l] = 0.01 * r * r;
-            }
-        }
-        plan
-    }
-
-    /// Whether every journal whose damper is on has e² and (|v|·h)²
-    /// (`dt_sq` = h²) below the plan's bounds ([`Self::plan_within`]):
-    /// the plant's test for a step without sub-steps, as lanes.
-    #[inline(always)]
-    pub(crate) fn surely_within(
-        &self,
-        q: &[f64; DOF],
-        v: &[f64; DOF],
-        plan: &BankPlan,
-        dt_sq: f64,
-    ) -> bool {
-        let mut within = true;
-        for (b, (e_sq, speed_sq)) in self.journal_squares(q, v).iter().enumerate() {
-            for l in 0..DAMPER_LANES {
-                within &= (e_sq[l] < plan.offset_sq_within[b][l])
-                    & (speed_sq[l] * dt_sq < plan.step_sq_within[b][l]);
-            }
-        }
-        within
-    }
-
-    /// [`Self::forces`] from a [`Self::plan`]. `inline`: the caller is
-    /// compiled for the vector unit already (a step loop inside
-    /// [`Wide::run`]), so the blocks are inlined there instead of called:
-    /// no call, no spill of the step's registers around it.
-    #[inline(always)]
-    pub(crate) fn planned_forces(
-        &self,
-        q: &[f64; DOF],
-        v: &[f64; DOF],
-        plan: &BankPlan,
-        inline: bool,
-    ) -> BankForces {
-        if !plan.any {
+        let on = &on[..on.len().min(self.len)];
+        if !on.contains(&true) {
             return BankForces {
                 blocks: [None; DAMPER_BLOCKS],
             };
         }
-        if inline {
-            return self.blocks_on(q, v, plan);
-        }
-        // Compiled for AVX2 where the processor has it, else out of line
-        // as well: inline in the baseline step, the blocks would take the
-        // registers of its other work. The same IEEE operations either
-        // way, so the same bits.
+        // Compiled for AVX2 where the processor has it (inlined into a step
+        // loop that already is), else out of line as well: inline in the
+        // baseline step, the blocks would take the registers of its other
+        // work. The same IEEE operations either way, so the same bits.
         if self.wide.is_wide() {
             return self.wide.run(
                 #[inline(always)]
-                || self.blocks_on(q, v, plan),
+                || self.blocks_on(q, v, walls, on),
             );
         }
-        self.blocks_on_baseline(q, v, plan)
+        self.blocks_on_baseline(q, v, walls, on)
     }
 
     /// [`Self::blocks_on`] compiled for the build's target, out of line
     /// as the dispatched one is.
     #[inline(never)]
-    fn blocks_on_baseline(&self, q: &[f64; DOF], v: &[f64; DOF], plan: &BankPlan) -> BankForces {
-        self.blocks_on(q, v, plan)
+    fn blocks_on_baseline(
+        &self,
+        q: &[f64; DOF],
+        v: &[f64; DOF],
+        walls: &[f64],
+        on: &[bool],
+    ) -> BankForces {
+        self.blocks_on(q, v, walls, on)
     }
 
-    /// The blocks with a damper on.
+    /// The blocks with a damper on (`on` cut to the bank's length).
     #[inline(always)]
-    fn blocks_on(&self, q: &[f64; DOF], v: &[f64; DOF], plan: &BankPlan) -> BankForces {
+    fn blocks_on(&self, q: &[f64; DOF], v: &[f64; DOF], walls: &[f64], on: &[bool]) -> BankForces {
         let mut computed = BankForces {
             blocks: [None; DAMPER_BLOCKS],
         };
         for (b, (block, out)) in self.blocks.iter().zip(&mut computed.blocks).enumerate() {
-            if plan.on[b].contains(&true) {
-                *out = Some(block.forces(q, v, &plan.walls[b]));
-            }
-        }
-        computed
-    }
-
-    /// Adds the generalised forces of the dampers on (`plan`) to `gen`, in
-    /// support order, as [`ShaftPoint::generalised`] of each does (the
-    /// same operations, so the same bits).
-    #[inline(always)]
-    pub(crate) fn add_generalised(
-        &self,
-        forces: &BankForces,
-        plan: &BankPlan,
-        gen: &mut [f64; DOF],
-    ) {
-        for (b, lanes) in forces.blocks.iter().enumerate() {
-            let Some(lanes) = lanes else {
+            let lanes = (b * DAMPER_LANES).min(on.len())..((b + 1) * DAMPER_LANES).min(on.len());
+            if !on[lanes].contains(&true) {
                 continue;
-            };
-            let block = &self.blocks[b];
-            for l in 0..DAMPER_LANES {
-                if plan.on[b][l] {
-                    let (fx, fy, a) = (lanes.fx[l], lanes.fy[l], block.axial[l]);
-                    // Constant indices keep `gen` in registers.
-                    if block.on_lp[l] {
-                        add_point_force::<0>(gen, a, fx, fy);
-                    } else {
-                        add_point_force::<4>(gen, a, fx, fy);
-                    }
+            }
+            let mut lane_walls = [IDLE_LANE_WALL; DAMPER_LANES];
+            for (l, wall) in lane_walls.iter_mut().enumerate() {
+                let i = b * DAMPER_LANES + l;
+                if let Some(&w) = walls.get(i).filter(|_| i < self.len) {
+                    *wall = w;
                 }
             }
+            *out = Some(block.forces(q, v, &lane_walls));
         }
-    }
-
-    /// Each journal's e², m², in support order: as [`Self::journal_squares`].
-    #[inline(always)]
-    pub(crate) fn offsets_sq(&self, q: &[f64; DOF]) -> [f64; DAMPER_BLOCKS * DAMPER_LANES] {
-        let mut e_sq = [0.0; DAMPER_BLOCKS * DAMPER_LANES];
-        for (b, block) in self.blocks.iter().enumerate() {
-            for l in 0..DAMPER_LANES {
-                let (x, y) = block.journal(l, q);
-                e_sq[b * DAMPER_LANES + l] = x * x + y * y;
-            }
-        }
-        e_sq
-    }
-
-    /// Each journal's e² and |v|² (m², m²/s²), blocks of lanes in
-    /// support order (idle lanes 0): the kinematics of the forces', the
-    /// same bits as `x * x + y * y` of [`ShaftPoint::of`].
-    #[inline(always)]
-    pub(crate) fn journal_squares(
-        &self,
-        q: &[f64; DOF],
-        v: &[f64; DOF],
-    ) -> [(Lanes, Lanes); DAMPER_BLOCKS] {
-        // Loops, not `map`: the latter compiled out of line, for the
-        // baseline unit.
-        let mut squares = [([0.0; DAMPER_LANES], [0.0; DAMPER_LANES]); DAMPER_BLOCKS];
-        for (block, (e_sq, speed_sq)) in self.blocks.iter().zip(&mut squares) {
-            for l in 0..DAMPER_LANES {
-                let ((x, y), (vx, vy)) = (block.journal(l, q), block.journal(l, v));
-                e_sq[l] = x * x + y * y;
-                speed_sq[l] = vx * vx + vy * vy;
-            }
-        }
-        squares
-    }
-}
-
-/// The switches and walls of a [`DamperBank`]'s evaluation, laid out by
-/// block and lane ([`DamperBank::plan`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct BankPlan {
-    /// Each lane's wall, m ([`IDLE_LANE_WALL`] where no damper is).
-    walls: [Lanes; DAMPER_BLOCKS],
-    /// Each lane's damper is on.
-    on: [[bool; DAMPER_LANES]; DAMPER_BLOCKS],
-    /// Any damper is on.
-    any: bool,
-    /// e² below which a journal is surely within its reach, m² (∞ off).
-    offset_sq_within: [Lanes; DAMPER_BLOCKS],
-    /// (|v|·h)² below which likewise, m² (∞ off).
-    step_sq_within: [Lanes; DAMPER_BLOCKS],
-}
-
-impl BankPlan {
-    /// Whether any damper is on.
-    #[inline(always)]
-    pub(crate) fn any(&self) -> bool {
-        self.any
+        computed
     }
 }
 
@@ -805,26 +655,6 @@ pub struct BankForces {
 }
 
 impl BankForces {
-    /// [`Self::each`] for the dampers on in `plan`.
-    #[inline(always)]
-    pub(crate) fn each_planned(&self, plan: &BankPlan, mut each: impl FnMut(usize, DamperForce)) {
-        for (b, block) in self.blocks.iter().enumerate() {
-            let Some(lanes) = block else {
-                continue;
-            };
-            for l in 0..DAMPER_LANES {
-                if plan.on[b][l] {
-                    let f = DamperForce {
-                        fx: lanes.fx[l],
-                        fy: lanes.fy[l],
-                        wall_contact: lanes.wall_contact[l],
-                    };
-                    each(b * DAMPER_LANES + l, f);
-                }
-            }
-        }
-    }
-
     /// `each(i, force)` for every damper i switched on (`on[i]`, as
     /// passed to [`DamperBank::forces`]), in ascending i.
     #[inline(always)]

@@ -8,7 +8,7 @@
 
 use crate::bearing::{BearingForce, CagePhase, DefectProfile, InterShaftBearing};
 use crate::config::{DefectParams, RigConfig};
-use crate::damper::{BankPlan, DamperBank, DamperForce, SqueezeFilmDamper};
+use crate::damper::{DamperBank, DamperForce, SqueezeFilmDamper};
 use crate::drive::{DriveState, Kinematics};
 use crate::fastmath::sincos::sin_cos_lanes;
 use crate::fastmath::Phasor;
@@ -189,12 +189,7 @@ impl SupportLanes {
 /// `axial` on the rotor whose coordinates start at `BASE`: constant
 /// indices keep `gen` in registers.
 #[inline(always)]
-pub(crate) fn add_point_force<const BASE: usize>(
-    gen: &mut [f64; DOF],
-    axial: f64,
-    fx: f64,
-    fy: f64,
-) {
+fn add_point_force<const BASE: usize>(gen: &mut [f64; DOF], axial: f64, fx: f64, fy: f64) {
     gen[BASE] += fx;
     gen[BASE + 1] += fy;
     gen[BASE + 2] -= axial * fy;
@@ -214,7 +209,7 @@ impl ShaftPoint {
 
 /// q and q̇ of state `s`, as arrays (no index checked where they are read).
 #[inline(always)]
-pub(crate) fn split_state(s: &State) -> (&[f64; DOF], &[f64; DOF]) {
+fn split_state(s: &State) -> (&[f64; DOF], &[f64; DOF]) {
     let (q, v) = s.split_at(DOF);
     (
         q.try_into().expect("q is the first half"),
@@ -591,54 +586,39 @@ impl Rig {
         roller_hint: usize,
     ) -> ([f64; DOF], Forces, usize) {
         let mut dampers = PerSupport::filled(self.supports.len(), DamperForce::default());
-        let plan = self.damper_plan(walls, &dampers_on);
         let (acc, bearing, hint) =
-            self.accelerations_with(s, phases, &plan, false, roller_hint, |i, f| dampers[i] = f);
+            self.accelerations_with(s, phases, &dampers_on, walls, roller_hint, |i, f| {
+                dampers[i] = f
+            });
         (acc, Forces { bearing, dampers }, hint)
     }
 
-    /// The dampers `dampers_on` against walls `walls` as the equations
-    /// read them (a plant keeps one while neither changes).
-    pub(crate) fn damper_plan(
-        &self,
-        walls: &PerSupport<f64>,
-        dampers_on: &PerSupport<bool>,
-    ) -> BankPlan {
-        self.damper_bank.plan(walls, dampers_on)
-    }
-
-    /// The dampers' bank (for the plant's per-step journal checks).
-    #[inline(always)]
-    pub(crate) fn damper_bank(&self) -> &DamperBank {
-        &self.damper_bank
-    }
-
-    /// q̈, the bearing force and the next roller hint, the dampers on and
-    /// their walls as in `plan` ([`Self::damper_plan`]); each damper's
-    /// force goes to `damper_force(support index, force)` as it is
-    /// computed, so the stages of a step, which keep no forces, build
-    /// none. Always inlined: the closure and the forces it drops then cost
-    /// nothing. `wide_here`: the caller is compiled for the vector unit
-    /// (see [`DamperBank`]'s `planned_forces`).
+    /// q̈, the bearing force and the next roller hint; each damper's force
+    /// goes to `damper_force(support index, force)` as it is computed, so
+    /// the stages of a step, which keep no forces, build none. Always
+    /// inlined: the closure and the forces it drops then cost nothing.
     #[inline(always)]
     pub(crate) fn accelerations_with(
         &self,
         s: &State,
         phases: &DrivePhases,
-        plan: &BankPlan,
-        wide_here: bool,
+        dampers_on: &PerSupport<bool>,
+        walls: &PerSupport<f64>,
         roller_hint: usize,
-        damper_force: impl FnMut(usize, DamperForce),
+        mut damper_force: impl FnMut(usize, DamperForce),
     ) -> ([f64; DOF], BearingForce, usize) {
         let (q, v) = split_state(s);
         // The dampers switched on, all at once, first: nothing else is
         // live yet that their vector code would push out of registers.
-        let dampers = self.damper_bank.planned_forces(q, v, plan, wide_here);
+        let dampers = self.damper_bank.forces(q, v, walls, dampers_on);
 
         let mut gen = self.support_lanes.generalised(q, v);
         // Their forces in support order, as a loop over them adds them.
-        self.damper_bank.add_generalised(&dampers, plan, &mut gen);
-        dampers.each_planned(plan, damper_force);
+        let supports = &self.supports;
+        dampers.each(dampers_on, |i, f| {
+            supports[i].point.add_force(f.fx, f.fy, &mut gen);
+            damper_force(i, f);
+        });
 
         let (dx, dy) = self.bearing_offset(q);
         let (fb, first_roller) = self.bearing.force_near(dx, dy, &phases.cage, roller_hint);
@@ -676,25 +656,24 @@ impl Rig {
         dampers_on: PerSupport<bool>,
         ds: &mut State,
     ) {
-        let plan = self.damper_plan(&self.nominal_walls(), &dampers_on);
-        self.derivatives_near(s, phases, &plan, false, usize::MAX, ds);
+        let walls = self.nominal_walls();
+        self.derivatives_near(s, phases, dampers_on, &walls, usize::MAX, ds);
     }
 
-    /// [`Self::derivatives`] with the dampers and walls of `plan`
-    /// ([`Self::damper_plan`]) and the roller hint of [`Self::evaluate`];
-    /// returns the next hint.
+    /// [`Self::derivatives`] with the walls at `walls` and the roller hint
+    /// of [`Self::evaluate`]; returns the next hint.
     #[inline(always)]
     pub(crate) fn derivatives_near(
         &self,
         s: &State,
         phases: &DrivePhases,
-        plan: &BankPlan,
-        wide_here: bool,
+        dampers_on: PerSupport<bool>,
+        walls: &PerSupport<f64>,
         roller_hint: usize,
         ds: &mut State,
     ) -> usize {
         let (acc, _, hint) =
-            self.accelerations_with(s, phases, plan, wide_here, roller_hint, |_, _| {});
+            self.accelerations_with(s, phases, &dampers_on, walls, roller_hint, |_, _| {});
         let (dq, dv) = ds.split_at_mut(DOF);
         dq.copy_from_slice(&s[DOF..]);
         dv.copy_from_slice(&acc);

@@ -5,11 +5,10 @@
 
 use crate::bearing::DefectProfile;
 use crate::config::RigConfig;
-use crate::damper::BankPlan;
 use crate::drive::{Drive, DriveState};
 use crate::linear::static_equilibrium;
-use crate::positions::PerSupport;
-use crate::rig::{split_state, DrivePhases, Forces, Rig, State, DOF, STATE_LEN};
+use crate::positions::{PerSupport, MAX_SUPPORTS};
+use crate::rig::{DrivePhases, Forces, Rig, State, DOF, STATE_LEN};
 use crate::slip::CageSlip;
 use crate::solver::{Rk4, Stage};
 use crate::wide::Wide;
@@ -129,10 +128,6 @@ pub struct Simulation {
     defect_onset: Option<f64>,
     /// The vector unit the step loops run on ([`Self::run_steps`]).
     wide: Wide,
-    /// `dampers_on`, `walls` and the reach of [`Self::surely_stable`] as
-    /// the damper bank reads them, rebuilt whenever one of them changes
-    /// ([`Self::replan`]).
-    plan: BankPlan,
 }
 
 impl Simulation {
@@ -175,7 +170,6 @@ impl Simulation {
         let walls = seated_walls(&rig, &state, dampers_on, rig.nominal_walls());
         let (accel, forces, _) =
             rig.evaluate(&state, &rig.phases(&d0), dampers_on, &walls, usize::MAX);
-        let plan = damper_plan(&rig, dampers_on, &walls, &stable_reach);
         if let Some(slip) = &mut slip {
             slip.carry(forces.bearing.fx.hypot(forces.bearing.fy), true);
         }
@@ -208,13 +202,7 @@ impl Simulation {
             defect_onset,
             slip,
             wide: Wide::detect(),
-            plan,
         }
-    }
-
-    /// [`Self::plan`] anew, after `dampers_on` or `walls` changed.
-    fn replan(&mut self) {
-        self.plan = damper_plan(&self.rig, self.dampers_on, &self.walls, &self.stable_reach);
     }
 
     /// The vector unit [`Self::run_steps`] runs its loop on (found when the
@@ -308,7 +296,6 @@ impl Simulation {
                 }
             }
             self.dampers_on = on;
-            self.replan();
             self.step_start = self.observe();
         }
     }
@@ -376,7 +363,6 @@ impl Simulation {
         self.hot.state = state;
         let nominal = self.rig.nominal_walls();
         self.walls = seated_walls(&self.rig, &state, self.dampers_on, nominal);
-        self.replan();
         self.step_start = self.observe();
     }
 
@@ -446,18 +432,17 @@ impl Simulation {
     /// [`Self::run_steps`] (or [`Self::advance_steps`]).
     #[inline]
     pub fn step(&mut self) -> Result<(), SimError> {
-        self.step_inlined(false)
+        self.step_inlined()
     }
 
     /// [`Self::step`], inlined into every loop that takes it (so that the
     /// loop of [`Self::run_steps`] compiles all of it for its unit).
-    /// `wide_here`: that loop is compiled for AVX2 ([`Wide::run`]), so the
-    /// damper bank inlines into it rather than being called.
     #[inline(always)]
-    fn step_inlined(&mut self, wide_here: bool) -> Result<(), SimError> {
+    fn step_inlined(&mut self) -> Result<(), SimError> {
         if !self.clock.is_at(self.steps, &self.drive) {
             self.synchronise_clock();
         }
+        let on = self.dampers_on;
         // The first stage at the clock's instant, written straight into the
         // step-start observation (the forces of the dampers switched off
         // stay zero there from the switch, `set_dampers`), then the clock
@@ -468,14 +453,14 @@ impl Simulation {
             rig,
             clock,
             step_start,
-            plan,
+            walls,
             ..
         } = self;
         let (accel, bearing, mut hint) = rig.accelerations_with(
             &hot.state,
             &clock.now,
-            plan,
-            wide_here,
+            &on,
+            walls,
             hot.roller_hint,
             |i, f| step_start.forces.dampers[i] = f,
         );
@@ -493,11 +478,11 @@ impl Simulation {
         if let Some(slip) = &mut self.slip {
             slip.carry(bearing.fx.hypot(bearing.fy), false);
         }
-        let end = &self.clock.now;
-        let any_on = self.plan.any();
+        let (walls, end) = (&self.walls, &self.clock.now);
+        let any_on = on.iter().any(|&on| on);
         let substeps = if any_on { self.substeps_needed() } else { 1 };
         if substeps == 1 {
-            let (rig, end, hot, plan) = (&self.rig, &self.clock.now, &mut self.hot, &self.plan);
+            let (rig, end, hot) = (&self.rig, &self.clock.now, &mut self.hot);
             hot.stages.step_from_first_slope(
                 #[inline(always)]
                 |stage, s, ds| {
@@ -505,7 +490,7 @@ impl Simulation {
                         Stage::Midpoint => &mid,
                         Stage::End => end,
                     };
-                    hint = rig.derivatives_near(s, phases, plan, wide_here, hint, ds);
+                    hint = rig.derivatives_near(s, phases, on, walls, hint, ds);
                 },
                 self.dt,
                 &mut hot.state,
@@ -555,10 +540,17 @@ impl Simulation {
     #[inline(always)]
     #[allow(clippy::needless_range_loop)] // as in `substeps_by_bound`
     fn surely_stable(&self) -> bool {
-        let (q, v) = split_state(&self.hot.state);
+        let (q, v) = self.hot.state.split_at(DOF);
         let dt_sq = self.dt * self.dt;
-        // r = min(reach, wall) of each damper on, in the plan.
-        (self.rig.damper_bank()).surely_within(q, v, &self.plan, dt_sq)
+        let mut stable = true;
+        for i in 0..self.dampers_on.len() {
+            let point = self.rig.supports()[i].point;
+            let ((x, y), (vx, vy)) = (point.of(q), point.of(v));
+            let r = self.stable_reach[i].min(self.walls[i]);
+            let inside = x * x + y * y < 0.81 * r * r && (vx * vx + vy * vy) * dt_sq < 0.01 * r * r;
+            stable &= inside || !self.dampers_on[i];
+        }
+        stable
     }
 
     /// [`Self::substeps_needed`] from each damper's bound.
@@ -598,7 +590,7 @@ impl Simulation {
     /// near a wall, so kept out of the plain step's code.
     #[cold]
     fn substeps(&mut self, n: u32, k1: State, end: DrivePhases, mut hint: usize) -> usize {
-        let (rig, plan) = (&self.rig, self.plan);
+        let (rig, on, walls) = (&self.rig, self.dampers_on, self.walls);
         let h = self.dt / n as f64;
         let t0 = self.steps as f64 * self.dt;
         let phases_at = |t: f64| rig.phases(&self.drive.at(t));
@@ -609,7 +601,7 @@ impl Simulation {
             let sub_end = if j + 1 == n { end } else { phases_at(t + h) };
             if j > 0 {
                 let start = phases_at(t);
-                hint = rig.derivatives_near(&self.hot.state, &start, &plan, false, hint, &mut k1);
+                hint = rig.derivatives_near(&self.hot.state, &start, on, &walls, hint, &mut k1);
             }
             self.hot.stages.step_by_stages(
                 |stage, s, ds| {
@@ -617,7 +609,7 @@ impl Simulation {
                         Stage::Midpoint => &mid,
                         Stage::End => &sub_end,
                     };
-                    hint = rig.derivatives_near(s, phases, &plan, false, hint, ds);
+                    hint = rig.derivatives_near(s, phases, on, &walls, hint, ds);
                 },
                 h,
                 &mut self.hot.state,
@@ -633,16 +625,16 @@ impl Simulation {
     #[inline(always)]
     #[allow(clippy::needless_range_loop)] // as in `substeps_by_bound`
     fn record_journals(&mut self, any_on: bool) {
-        let (q, _) = split_state(&self.hot.state);
-        // x² + y² of each support's point, as lanes (the same bits).
-        let offsets_sq = self.rig.damper_bank().offsets_sq(q);
-        for (peak, &e_sq) in self.journal_peak_sq.iter_mut().zip(&offsets_sq) {
-            *peak = peak.max(e_sq);
+        let q = &self.hot.state[..DOF];
+        let mut offsets_sq = [0.0; MAX_SUPPORTS];
+        for (i, sup) in self.rig.supports().iter().enumerate() {
+            let (x, y) = sup.point.of(q);
+            offsets_sq[i] = x * x + y * y;
+            self.journal_peak_sq[i] = self.journal_peak_sq[i].max(offsets_sq[i]);
         }
         if !any_on {
             return;
         }
-        let mut moved = false;
         for i in 0..self.dampers_on.len() {
             if self.dampers_on[i] {
                 let wall = self.walls[i];
@@ -652,12 +644,8 @@ impl Simulation {
                 } else if wall > nominal {
                     // (At the nominal wall the clamp gives it again: no root.)
                     self.walls[i] = offsets_sq[i].sqrt().clamp(nominal, wall);
-                    moved = true;
                 }
             }
-        }
-        if moved {
-            self.replan();
         }
     }
 
@@ -694,14 +682,12 @@ impl Simulation {
         mut after: impl FnMut(&Self) -> Result<(), E>,
     ) -> Result<(), E> {
         let wide = self.wide;
-        // Inside `run` the loop is compiled for AVX2 exactly when `wide` is.
-        let wide_here = wide.is_wide();
         wide.run(
             #[inline(always)]
             move || {
                 for _ in 0..n {
                     before(self);
-                    self.step_inlined(wide_here)?;
+                    self.step_inlined()?;
                     after(self)?;
                 }
                 Ok(())
@@ -835,18 +821,6 @@ fn stable_film_reach(rig: &Rig, dt: f64) -> PerSupport<f64> {
         lo * (1.0 - 1e-6)
     };
     rig.dampers().map(|sfd| eps_safe * sfd.clearance)
-}
-
-/// The plan of `rig`'s damper bank for the dampers `on` at `walls`, each
-/// surely stable within min(`stable_reach`, wall) ([`Simulation::surely_stable`]).
-fn damper_plan(
-    rig: &Rig,
-    on: PerSupport<bool>,
-    walls: &PerSupport<f64>,
-    stable_reach: &PerSupport<f64>,
-) -> BankPlan {
-    let reach = PerSupport::from_fn(walls.len(), |i| stable_reach[i].min(walls[i]));
-    rig.damper_bank().plan_within(walls, &on, &reach)
 }
 
 fn seated_walls(
