@@ -37,16 +37,21 @@ impl Adc {
     /// and counts as clamped).
     #[inline]
     pub fn convert(&self, volts: f64) -> (f64, bool) {
+        // Selects, not branches: the converter's loop vectorises.
         let code = (volts / self.lsb).round();
-        if code > self.max_code {
-            (self.max_code, true)
-        } else if code < self.min_code {
-            (self.min_code, true)
-        } else if code.is_nan() {
-            (0.0, true)
+        let hit = !(code >= self.min_code && code <= self.max_code);
+        let code = if code > self.max_code {
+            self.max_code
         } else {
-            (code, false)
-        }
+            code
+        };
+        let code = if code < self.min_code {
+            self.min_code
+        } else {
+            code
+        };
+        let code = if code.is_nan() { 0.0 } else { code };
+        (code, hit)
     }
 
     /// The voltage of a code.
@@ -125,20 +130,7 @@ impl Stage for Converter {
 #[inline(always)]
 fn convert_all(adc: &Adc, sensitivity: f64, values: &mut [f64], counts: &mut [u64]) {
     for (v, clipped) in values.iter_mut().zip(counts.iter_mut()) {
-        // Adc::convert without branches (selects the loop vectorises).
-        let code = (*v * sensitivity / adc.lsb).round();
-        let hit = !(code >= adc.min_code && code <= adc.max_code);
-        let code = if code > adc.max_code {
-            adc.max_code
-        } else {
-            code
-        };
-        let code = if code < adc.min_code {
-            adc.min_code
-        } else {
-            code
-        };
-        let code = if code.is_nan() { 0.0 } else { code };
+        let (code, hit) = adc.convert(*v * sensitivity);
         *clipped += u64::from(hit);
         *v = adc.volts(code) / sensitivity;
     }
