@@ -608,8 +608,12 @@ impl Rig {
         mut damper_force: impl FnMut(usize, DamperForce),
     ) -> ([f64; DOF], BearingForce, usize) {
         let (q, v) = split_state(s);
-        // The dampers switched on, all at once, first: nothing else is
-        // live yet that their vector code would push out of registers.
+        // The bearing's roller walk first, then the dampers switched on,
+        // all at once (measured: a few per cent faster with dampers on
+        // and off than dampers first). The sums into `gen` keep their
+        // order, so the same bits.
+        let (dx, dy) = self.bearing_offset(q);
+        let (fb, first_roller) = self.bearing.force_near(dx, dy, &phases.cage, roller_hint);
         let dampers = self.damper_bank.forces(q, v, walls, dampers_on);
 
         let mut gen = self.support_lanes.generalised(q, v);
@@ -620,8 +624,6 @@ impl Rig {
             damper_force(i, f);
         });
 
-        let (dx, dy) = self.bearing_offset(q);
-        let (fb, first_roller) = self.bearing.force_near(dx, dy, &phases.cage, roller_hint);
         self.bearing_hp.add_force(fb.fx, fb.fy, &mut gen);
         self.bearing_lp.add_force(-fb.fx, -fb.fy, &mut gen);
 
