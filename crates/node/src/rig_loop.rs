@@ -398,6 +398,21 @@ impl RigLoop {
     }
 }
 
+/// The largest of `start` and every `|v|` in `data` (NaN ignored, as by
+/// `f64::max`): four running maxima, so that the loop vectorises (the
+/// maximum does not depend on the order).
+fn max_abs(start: f64, data: &[f64]) -> f64 {
+    let mut lanes = [start; 4];
+    let mut chunks = data.chunks_exact(4);
+    for c in &mut chunks {
+        for (m, v) in lanes.iter_mut().zip(c) {
+            *m = m.max(v.abs());
+        }
+    }
+    let tail = chunks.remainder().iter().fold(start, |m, v| m.max(v.abs()));
+    lanes.iter().fold(tail, |a, &b| a.max(b))
+}
+
 /// The node's [`Outputs`]: publish over DDS, count, meter amplitudes.
 struct Sink<'a> {
     pubs: &'a Publishers,
@@ -429,11 +444,8 @@ impl Outputs for Sink<'_> {
             block.add_samples(set, n, &msg.data);
             self.amp_status.merge(&block);
             self.amp_diag.merge(&block);
-            let m = msg
-                .data
-                .iter()
-                .fold(self.counters.max_abs_displacement, |m, v| m.max(v.abs()));
-            self.counters.max_abs_displacement = m;
+            self.counters.max_abs_displacement =
+                max_abs(self.counters.max_abs_displacement, &msg.data);
         }
         let started = Instant::now();
         let payload = match msg.cdr_payload() {
@@ -511,6 +523,27 @@ impl Outputs for Sink<'_> {
             if let Err(e) = p.publish(Ros(msg)) {
                 self.counters.publish_failures += 1;
                 self.counters.last_publish_failure = Some(diagnostics::write_failure("/clock", &e));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::max_abs;
+
+    /// The same maximum as the one-at-a-time fold, for every tail length,
+    /// with NaN ignored as `f64::max` ignores it.
+    #[test]
+    fn max_abs_is_the_sequential_fold() {
+        for n in 0_u32..13 {
+            let mut data: Vec<f64> = (0..n).map(|i| f64::from((i * 7919) % 13) - 6.5).collect();
+            if n > 2 {
+                data[1] = f64::NAN;
+            }
+            for start in [0.0_f64, 3.0, 100.0] {
+                let want = data.iter().fold(start, |m, v| m.max(v.abs()));
+                assert_eq!(max_abs(start, &data).to_bits(), want.to_bits(), "n {n}");
             }
         }
     }
