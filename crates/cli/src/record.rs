@@ -95,8 +95,6 @@ struct BagSink {
     /// The bag's topic of each of [`Topic::published_by_session`].
     ids: Vec<(&'static Topic, TopicId)>,
     error: Option<RecordError>,
-    /// The last block's CDR, its allocation reused for the next.
-    cdr: Vec<u8>,
 }
 
 impl BagSink {
@@ -134,22 +132,17 @@ impl BagSink {
 
     fn write_block(&mut self, topic: &Topic, msg: &SampleBlock) {
         if let Some((id, t)) = self.target(topic, msg.header.stamp.to_nanos()) {
-            let mut cdr = std::mem::take(&mut self.cdr);
-            let written = encode_block(msg, &mut cdr)
-                .map_err(BagError::from)
-                .and_then(|()| self.bag.write_cdr(id, t, &cdr));
-            self.cdr = cdr;
+            let written = self.bag.write_cdr_with(id, t, |buf| encode_block(msg, buf));
             self.keep(written);
         }
     }
 }
 
-/// A block's ROS 2 CDR into `cdr` (emptied first): the encapsulation
-/// header, then the payload of the rig's one SampleBlock encoder
+/// A block's ROS 2 CDR appended to `cdr`: the encapsulation header, then
+/// the payload of the rig's one SampleBlock encoder
 /// ([`SampleBlock::write_cdr`], the bytes the node publishes; the samples
 /// in one copy).
 fn encode_block(msg: &SampleBlock, cdr: &mut Vec<u8>) -> Result<(), bag::CdrLengthError> {
-    cdr.clear();
     cdr.reserve(CDR_LE_HEADER.len() + msg.cdr_len_bound());
     cdr.extend_from_slice(&CDR_LE_HEADER);
     msg.write_cdr(cdr)
@@ -187,12 +180,6 @@ fn scenario_setup(
     scenario
         .rig_with(default_rig, extra, RigSetup::load)
         .map_err(|e| e.to_string())
-}
-
-/// Steps a scenario runs on rig `setup`.
-pub fn scenario_steps(setup: &RigSetup, scenario: &Scenario) -> Result<u64, String> {
-    let session = RigSession::new(setup, Some(scenario), 0).map_err(|e| e.to_string())?;
-    Ok(session.scenario_remaining_steps().unwrap_or(0))
 }
 
 /// A recording that ran to the end or was stopped by a signal; its bag is
@@ -247,11 +234,24 @@ pub fn record_bag(
     dir: &Path,
     name: &str,
     ns: &str,
+    progress: impl FnMut(u64),
+) -> Result<Recorded, RecordError> {
+    let session = RigSession::new(setup, Some(scenario), 0)
+        .map_err(|e| RecordError::Failed(e.to_string()))?;
+    record_session(session, setup, dir, name, ns, progress)
+}
+
+/// [`record_bag`] with the session of the rig and the scenario made
+/// already (`record` makes it once, to count its steps too).
+fn record_session(
+    mut session: RigSession,
+    setup: &RigSetup,
+    dir: &Path,
+    name: &str,
+    ns: &str,
     mut progress: impl FnMut(u64),
 ) -> Result<Recorded, RecordError> {
     let failed = |e: String| RecordError::Failed(e);
-    let mut session =
-        RigSession::new(setup, Some(scenario), 0).map_err(|e| failed(e.to_string()))?;
     let options = BagOptions::new(concat!("rotor-rig ", env!("CARGO_PKG_VERSION")));
     let mut bag = BagWriter::create_in(dir, name, &options)?;
     let mut ids = Vec::new();
@@ -269,7 +269,6 @@ pub fn record_bag(
         bag,
         ids,
         error: None,
-        cdr: Vec::new(),
     };
     let tick_s = setup.node.tick_period_s;
     let mut done = 0_u64;
@@ -349,7 +348,8 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
     let ns = checked_namespace(&args.ns).map_err(|e| format!("--ns: {e}"))?;
     let scenario = Scenario::load(&args.scenario).map_err(|e| e.to_string())?;
     let setup = scenario_setup(&scenario, &args.preset, &pairs)?;
-    let total = scenario_steps(&setup, &scenario)?;
+    let session = RigSession::new(&setup, Some(&scenario), 0).map_err(|e| e.to_string())?;
+    let total = session.scenario_remaining_steps().unwrap_or(0);
     let dir = &args.out;
     let name = dir
         .file_name()
@@ -393,7 +393,7 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
     let started = Instant::now();
     crate::interrupt::stop_flag();
     let partial = Partial::begin(dir, RECORD_PURPOSE)?;
-    let recorded = record_bag(&setup, &scenario, &partial.dir, &name, &ns, |done| {
+    let recorded = record_session(session, &setup, &partial.dir, &name, &ns, |done| {
         bar.set_position(done);
         let wall = started.elapsed().as_secs_f64();
         if wall > 0.0 {

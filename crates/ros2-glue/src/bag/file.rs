@@ -1,7 +1,8 @@
 //! The MCAP file of a bag as it is written: strictly appended (the MCAP
 //! writer runs with seeking disabled, so each chunk is assembled in memory
-//! and written once, header included), counted and checksummed on the
-//! way, and synced in the background as it grows.
+//! and written once, header included), counted on the way, and synced in
+//! the background as it grows. Its CRC-32 comes from the MCAP writer
+//! (third_party/mcap, `Writer::file_crc`), which hashes every byte anyway.
 
 use std::fs::File;
 use std::io::{self, Seek, SeekFrom, Write};
@@ -53,11 +54,9 @@ impl BackgroundSync {
     }
 }
 
-/// An append-only file that knows its length and the CRC-32 (IEEE) of its
-/// bytes without reading them back.
+/// An append-only file that knows its length without asking the file system.
 pub(crate) struct AppendedFile {
     file: File,
-    crc: crc32fast::Hasher,
     len: u64,
     /// Bytes written when the last background sync was asked for.
     asked_at: u64,
@@ -69,7 +68,6 @@ impl AppendedFile {
     pub(crate) fn new(file: File, path: &Path) -> Self {
         Self {
             file,
-            crc: crc32fast::Hasher::new(),
             len: 0,
             asked_at: 0,
             background: BackgroundSync::start(path),
@@ -79,11 +77,6 @@ impl AppendedFile {
     /// Bytes written.
     pub(crate) fn len(&self) -> u64 {
         self.len
-    }
-
-    /// CRC-32 of the bytes written.
-    pub(crate) fn crc32(&self) -> u32 {
-        self.crc.clone().finalize()
     }
 
     /// The file, to sync it, and its background syncs, to stop after
@@ -96,7 +89,6 @@ impl AppendedFile {
 impl Write for AppendedFile {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
         let n = self.file.write(buf)?;
-        self.crc.update(&buf[..n]);
         self.len += n as u64;
         if self.len - self.asked_at >= BACKGROUND_SYNC_BYTES {
             self.asked_at = self.len;
@@ -135,7 +127,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn length_and_crc_are_those_of_the_bytes_on_disk() {
+    fn length_is_that_of_the_bytes_on_disk() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("f");
         let mut f = AppendedFile::new(File::create(&path).unwrap(), &path);
@@ -146,15 +138,12 @@ mod tests {
         f.flush().unwrap();
         assert_eq!(f.stream_position().unwrap(), bytes.len() as u64);
         assert!(f.seek(SeekFrom::Start(0)).is_err());
-        let (len, crc) = (f.len(), f.crc32());
+        let len = f.len();
         let (file, background) = f.into_file();
         file.sync_all().unwrap();
         background.into_iter().for_each(BackgroundSync::stop);
         let on_disk = std::fs::read(&path).unwrap();
         assert_eq!(on_disk, bytes);
         assert_eq!(len, on_disk.len() as u64);
-        let mut whole = crc32fast::Hasher::new();
-        whole.update(&on_disk);
-        assert_eq!(crc, whole.finalize());
     }
 }

@@ -445,6 +445,50 @@ impl BagWriter {
         Ok(())
     }
 
+    /// [`Self::write_cdr`] of the message that `fill` appends to the buffer
+    /// it is given (encapsulation header included): straight into the MCAP
+    /// chunk, the bytes of a large message copied once less.
+    pub fn write_cdr_with<E>(
+        &mut self,
+        topic: TopicId,
+        time_ns: u64,
+        fill: impl FnOnce(&mut Vec<u8>) -> Result<(), E>,
+    ) -> Result<(), BagError>
+    where
+        BagError: From<E>,
+    {
+        let record = self
+            .topics
+            .get_mut(topic.0)
+            .ok_or(BagError::UnknownTopic(topic.0))?;
+        let header = mcap::records::MessageHeader {
+            channel_id: record.channel,
+            sequence: record.count as u32,
+            log_time: time_ns,
+            publish_time: time_ns,
+        };
+        // The writer's error, kept with its type (an io::Error carries it
+        // through the MCAP writer).
+        let mut failed = None;
+        let written = self.writer.write_to_known_channel_with(&header, |buf| {
+            fill(buf).map_err(|e| {
+                failed = Some(e);
+                std::io::Error::other("the message could not be serialized")
+            })
+        });
+        if let Some(e) = failed {
+            return Err(e.into());
+        }
+        written.map_err(|e| match mcap_error(&self.path, e) {
+            BagError::Mcap { source, .. } => BagError::Write(source),
+            e => e,
+        })?;
+        record.count += 1;
+        self.first = Some(self.first.map_or(time_ns, |f| f.min(time_ns)));
+        self.last = self.last.max(time_ns);
+        Ok(())
+    }
+
     /// Every topic so far with its message count, in the order added.
     pub fn topics(&self) -> impl Iterator<Item = TopicCount> + '_ {
         self.topics.iter().map(|t| TopicCount {
@@ -473,6 +517,13 @@ impl BagWriter {
             .finish()
             .map_err(|source| mcap_error(&self.path, source))?;
         let metadata = self.metadata_yaml();
+        // The MCAP writer hashed every byte it wrote (third_party/mcap).
+        let mcap_crc = self.writer.file_crc().ok_or_else(|| BagError::Mcap {
+            path: self.path.clone(),
+            source: mcap::McapError::Io(std::io::Error::other(
+                "the MCAP writer kept no CRC of the file",
+            )),
+        })?;
         let file_err = |path: &Path| {
             let path = path.to_path_buf();
             move |source| file_error(&path, source)
@@ -490,7 +541,7 @@ impl BagWriter {
             .into_inner()
             .into_inner()
             .map_err(|e| file_err(&path)(e.into_error()))?;
-        let (mcap_bytes, mcap_crc) = (mcap_file.len(), mcap_file.crc32());
+        let mcap_bytes = mcap_file.len();
         // Synced on the descriptor that wrote it, which is told of any
         // write-back error since it was opened.
         let (mcap_file, background) = mcap_file.into_file();
@@ -618,5 +669,100 @@ mod tests {
         }
         let bytes = cdr(&Time { sec: 1, nanosec: 2 }).unwrap();
         assert_eq!(bytes, [0, 1, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0]);
+    }
+
+    #[test]
+    fn a_message_serialized_into_the_chunk_has_the_bytes_of_one_handed_over() {
+        let dir = tempfile::tempdir().unwrap();
+        let spec = TopicSpec {
+            name: "/b",
+            type_name: "test_msgs/msg/Block",
+            schema: "float64[] data\n",
+            qos: OfferedQos::reliable(1),
+        };
+        let payload = |k: u32| -> Vec<u8> {
+            let n = if k.is_multiple_of(5) {
+                3
+            } else {
+                9000 + 37 * k as usize
+            };
+            (0..n).map(|i| (i as u32 * 31 + k) as u8).collect()
+        };
+        let write = |name: &str, in_place: bool| {
+            let mut bag = BagWriter::create(&dir.path().join(name), &BagOptions::new("t")).unwrap();
+            let topic = bag.add_topic(&spec).unwrap();
+            for k in 0..300_u32 {
+                let data = payload(k);
+                if in_place {
+                    if k % 7 == 3 {
+                        // A payload that fails leaves nothing behind.
+                        let failed = bag.write_cdr_with(topic, 5, |buf| {
+                            buf.extend_from_slice(&[1, 2, 3]);
+                            Err(CdrLengthError { length: 1 << 40 })
+                        });
+                        assert!(matches!(failed, Err(BagError::CdrLength(_))));
+                    }
+                    bag.write_cdr_with(topic, u64::from(k) * 7, |buf| {
+                        buf.extend_from_slice(&data);
+                        Ok::<(), CdrLengthError>(())
+                    })
+                    .unwrap();
+                } else {
+                    bag.write_cdr(topic, u64::from(k) * 7, &data).unwrap();
+                }
+            }
+            let summary = bag.finish().unwrap();
+            assert_eq!(summary.message_count, 300);
+            (
+                std::fs::read(&summary.mcap_path).unwrap(),
+                summary.files[0].crc32,
+            )
+        };
+        let (handed, handed_crc) = write("handed", false);
+        let (in_place, in_place_crc) = write("in_place", true);
+        assert!(handed.len() > 2 << 20);
+        assert!(handed == in_place, "the bags differ");
+        assert_eq!(handed_crc, crc32fast::hash(&handed));
+        assert_eq!(in_place_crc, handed_crc);
+    }
+
+    #[test]
+    fn the_summary_has_each_files_size_and_crc_on_disk() {
+        #[derive(Serialize)]
+        struct Block {
+            data: Vec<f64>,
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let mut bag = BagWriter::create(&dir.path().join("b"), &BagOptions::new("test")).unwrap();
+        let topic = bag
+            .add_topic(&TopicSpec {
+                name: "/b",
+                type_name: "test_msgs/msg/Block",
+                schema: "float64[] data\n",
+                qos: OfferedQos::reliable(1),
+            })
+            .unwrap();
+        // Messages small and large, over several chunks (1 MiB each).
+        for k in 0..400_u32 {
+            let n = if k.is_multiple_of(3) {
+                10
+            } else {
+                4000 + k as usize
+            };
+            let msg = Block {
+                data: (0..n).map(|i| f64::from(i as u32 ^ k)).collect(),
+            };
+            bag.write(topic, u64::from(k) * 1000, &msg).unwrap();
+        }
+        let summary = bag.finish().unwrap();
+        assert!(summary.files[0].bytes > 3 << 20);
+        for f in &summary.files {
+            let on_disk = std::fs::read(&f.path).unwrap();
+            assert_eq!(f.bytes, on_disk.len() as u64, "{}", f.path.display());
+            assert_eq!(f.crc32, crc32fast::hash(&on_disk), "{}", f.path.display());
+        }
+        let bytes = std::fs::read(&summary.mcap_path).unwrap();
+        let read = mcap::MessageStream::new(&bytes).unwrap().count();
+        assert_eq!(read, 400);
     }
 }
