@@ -11,7 +11,8 @@ Starts N `rotor_rig_node` processes, each in its own namespace
 subscriber process (the venv's rmw, Fast DDS) to every /rigK/state and
 /rigK/acceleration (on rclpy's EventsExecutor, the blocks taken raw and
 only their header read, best effort with a queue of 50 blocks:
-`--executor single` for the SingleThreadedExecutor, `--block-queue N`). Everything runs inside ONE private network namespace
+`--executor single` for the SingleThreadedExecutor, `--block-queue N`;
+`--param NAME:=VALUE` gives every rig one more parameter). Everything runs inside ONE private network namespace
 (`unshare -n`, only the loopback up: no discovery traffic leaves the
 machine; needs root). After --seconds of wall time it prints, per rig: its
 DDS participant id (from the SPDP port it holds, `ss`), seen or not (a state
@@ -220,6 +221,8 @@ def start_rigs(args):
                "-p", f"preset:={args.preset}", "-p", "node.status_period_s:=1000.0"]
         if args.own_clock:
             cmd += ["-r", f"/clock:=/rig{k}/clock"]
+        for param in args.param:
+            cmd += ["-p", param]
         log = open(os.path.join(args.logs, f"rig{k}.log"), "w") if args.logs else subprocess.DEVNULL
         procs.append(subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT))
     return procs
@@ -424,6 +427,9 @@ def main():
     ap.add_argument("--receive-buffer", type=int, default=0,
                     help="bytes of UDP receive buffer the subscriber asks for (a Fast DDS "
                          "profile; default 0: Fast DDS's own)")
+    ap.add_argument("--param", action="append", default=[], metavar="NAME:=VALUE",
+                    help="one more node parameter for every rig (repeatable; doubles with a "
+                         "decimal point, e.g. node.tick_period_s:=0.02)")
     ap.add_argument("--logs", help="a folder for each rig's output and the subscriber's stderr")
     ap.add_argument("--capture", help="a pcap file of the loopback traffic (diagnosis aid)")
     args = ap.parse_args()
