@@ -56,6 +56,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+use mcap::records::MessageHeader;
 use serde::Serialize;
 
 mod cdr_writer;
@@ -422,27 +423,9 @@ impl BagWriter {
     /// [`Self::write`] of a message already serialized as ROS 2 CDR
     /// (encapsulation header included).
     pub fn write_cdr(&mut self, topic: TopicId, time_ns: u64, data: &[u8]) -> Result<(), BagError> {
-        let record = self
-            .topics
-            .get_mut(topic.0)
-            .ok_or(BagError::UnknownTopic(topic.0))?;
-        let header = mcap::records::MessageHeader {
-            channel_id: record.channel,
-            // rosbag2 numbers each channel's messages; MCAP has 32 bits.
-            sequence: record.count as u32,
-            log_time: time_ns,
-            publish_time: time_ns,
-        };
-        record.count += 1;
-        self.writer
-            .write_to_known_channel(&header, data)
-            .map_err(|e| match mcap_error(&self.path, e) {
-                BagError::Mcap { source, .. } => BagError::Write(source),
-                e => e,
-            })?;
-        self.first = Some(self.first.map_or(time_ns, |f| f.min(time_ns)));
-        self.last = self.last.max(time_ns);
-        Ok(())
+        let header = self.next_header(topic, time_ns)?;
+        let written = self.writer.write_to_known_channel(&header, data);
+        self.count_written(topic, time_ns, written)
     }
 
     /// [`Self::write_cdr`] of the message that `fill` appends to the buffer
@@ -457,17 +440,8 @@ impl BagWriter {
     where
         BagError: From<E>,
     {
-        let record = self
-            .topics
-            .get_mut(topic.0)
-            .ok_or(BagError::UnknownTopic(topic.0))?;
-        let header = mcap::records::MessageHeader {
-            channel_id: record.channel,
-            sequence: record.count as u32,
-            log_time: time_ns,
-            publish_time: time_ns,
-        };
-        // The writer's error, kept with its type (an io::Error carries it
+        let header = self.next_header(topic, time_ns)?;
+        // The filler's error, kept with its type (an io::Error carries it
         // through the MCAP writer).
         let mut failed = None;
         let written = self.writer.write_to_known_channel_with(&header, |buf| {
@@ -479,11 +453,40 @@ impl BagWriter {
         if let Some(e) = failed {
             return Err(e.into());
         }
+        self.count_written(topic, time_ns, written)
+    }
+
+    /// The MCAP header of the next message on `topic`, logged and published
+    /// at `time_ns`.
+    fn next_header(&self, topic: TopicId, time_ns: u64) -> Result<MessageHeader, BagError> {
+        let record = self
+            .topics
+            .get(topic.0)
+            .ok_or(BagError::UnknownTopic(topic.0))?;
+        Ok(MessageHeader {
+            channel_id: record.channel,
+            // rosbag2 numbers each channel's messages; MCAP has 32 bits.
+            sequence: record.count as u32,
+            log_time: time_ns,
+            publish_time: time_ns,
+        })
+    }
+
+    /// The MCAP writer's answer to a message on `topic` at `time_ns`: the
+    /// message counted, or the error as ours.
+    fn count_written(
+        &mut self,
+        topic: TopicId,
+        time_ns: u64,
+        written: Result<(), mcap::McapError>,
+    ) -> Result<(), BagError> {
         written.map_err(|e| match mcap_error(&self.path, e) {
             BagError::Mcap { source, .. } => BagError::Write(source),
             e => e,
         })?;
-        record.count += 1;
+        if let Some(record) = self.topics.get_mut(topic.0) {
+            record.count += 1;
+        }
         self.first = Some(self.first.map_or(time_ns, |f| f.min(time_ns)));
         self.last = self.last.max(time_ns);
         Ok(())
