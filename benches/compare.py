@@ -43,7 +43,10 @@ The figures (single-core ones under `taskset -c 0`, the sweep on `0,1`):
   of the same equations as a researcher would first write it).
 
 Targets (issue 16) are printed next to each figure, never enforced: the exit
-status is non-zero only if something that built failed to run.
+status is non-zero only if something that built failed to run. The last
+column, steal, is the share of the machine's CPU time that its hypervisor
+took while the figure ran (/proc/stat): on a shared virtual machine, part
+of a figure's noise that no code can remove.
 
 Python packages: numba and numpy for the reference, numpy and scipy for the
 NumPy baseline. By default the script makes its own venv, benches/.venv
@@ -256,6 +259,28 @@ def bracketed(name, measures, reference, count):
     return results
 
 
+def cpu_times():
+    """(steal, total) CPU time of the machine so far, in jiffies (/proc/stat's
+    first line; guest time is counted inside user); None where there is none."""
+    try:
+        with open("/proc/stat") as f:
+            fields = f.readline().split()
+        # user nice system idle iowait irq softirq steal
+        v = [int(x) for x in fields[1:9]]
+    except (OSError, ValueError):
+        return None
+    return (v[7], sum(v)) if fields[0] == "cpu" and len(v) == 8 else None
+
+
+def steal_share(before, after):
+    """The share of the machine's CPU time the hypervisor took between two
+    `cpu_times()` (time its virtual CPUs wanted to run and could not): the
+    part of the noise that is not this machine's own load."""
+    if before is None or after is None or after[1] <= before[1]:
+        return ""
+    return f"{100 * (after[0] - before[0]) / (after[1] - before[1]):.1f}%"
+
+
 def summary(values):
     v = sorted(values)
     return statistics.median(v), v[0], v[-1]
@@ -302,6 +327,7 @@ def main():
     reference = numba_reference(python, args.numba_ref)
     log("numba reference: one run to fill its compilation cache")
     reference(0, False)
+    run_cpu = cpu_times()
 
     failed = not built
     rows = []
@@ -326,6 +352,7 @@ def main():
             if args.only and args.only not in name:
                 continue
             is_sweep = name.startswith("sweep")
+            cpu_before = cpu_times()
             try:
                 measures = [figure_of(f)] + ([figure_of(b)] if b else [])
                 got = bracketed(name, measures, reference, n)
@@ -337,7 +364,8 @@ def main():
             except (RuntimeError, subprocess.TimeoutExpired, OSError) as e:
                 failed = True
                 log(f"{name} failed: {e}")
-                rows.append((name, "failed", "", "", "", "", target))
+                rows.append((name, "failed", "", "", "", "", target,
+                             steal_share(cpu_before, cpu_times())))
                 continue
             got = results[name]
             ratios = [v * r if is_sweep else v / r for v, r in got]
@@ -361,7 +389,7 @@ def main():
                 base, gain = (summary(x) for x in compared[name])
                 row = row[:6] + (f"{base[0]:.2f} ({base[1]:.2f}-{base[2]:.2f})",
                                  f"{gain[0]:.3f} ({gain[1]:.3f}-{gain[2]:.3f})") + row[6:]
-            rows.append(row)
+            rows.append(row + (steal_share(cpu_before, cpu_times()),))
         baseline = []
         if not args.only:
             for p in PRESETS:
@@ -381,9 +409,11 @@ def main():
           f"{count} runs per figure ({sweep_count} for the sweep), environment padded "
           f"0-{MAX_PAD} B, ASLR off in every second pair; ratio = figure / the geometric "
           "mean of the numba runs just before and after it (sweep: wall s x that mean). "
-          "Targets reported, not enforced.")
+          "Targets reported, not enforced. steal = the share of the machine's CPU time "
+          "its hypervisor took during the figure (/proc/stat); over the whole run "
+          f"{steal_share(run_cpu, cpu_times()) or 'unknown'}.")
     headers = ("figure", "rig (median, min-max)", "numba", "ratio median", "ratio min-max",
-               "max/min", "target")
+               "max/min", "target", "steal")
     if args.baseline_dir:
         headers = headers[:6] + ("baseline ratio median (min-max)",
                                  "speed-up median (min-max)") + headers[6:]
