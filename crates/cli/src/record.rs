@@ -149,12 +149,6 @@ fn encode_block(msg: &SampleBlock, cdr: &mut Vec<u8>) -> Result<(), bag::CdrLeng
         .map_err(|e| bag::CdrLengthError { length: e.length })
 }
 
-#[cfg(test)]
-fn sample_block_cdr(msg: &SampleBlock) -> Result<Vec<u8>, bag::CdrLengthError> {
-    let mut cdr = Vec::new();
-    encode_block(msg, &mut cdr)?;
-    Ok(cdr)
-}
 impl Outputs for BagSink {
     fn block(&mut self, topic: &'static Topic, _set: &'static SensorSet, msg: SampleBlock) {
         self.write_block(topic, &msg);
@@ -466,7 +460,8 @@ mod tests {
                     .map(|k| f64::from(k).sin() * 1e-6)
                     .collect(),
             };
-            let by_hand = sample_block_cdr(&block).expect("small");
+            let mut by_hand = Vec::new();
+            encode_block(&block, &mut by_hand).expect("small");
             assert_eq!(by_hand, bag::cdr(&block).expect("serializable"), "{frame}");
         }
     }

@@ -725,6 +725,20 @@ mod tests {
         let (in_place, in_place_crc) = write("in_place", true);
         assert!(handed.len() > 2 << 20);
         assert!(handed == in_place, "the bags differ");
+        // What a reader finds: every payload, in order, and none of the failed ones.
+        let read: Vec<(u32, u64, Vec<u8>)> = mcap::MessageStream::new(&in_place)
+            .unwrap()
+            .map(|m| {
+                let m = m.unwrap();
+                (m.sequence, m.log_time, m.data.into_owned())
+            })
+            .collect();
+        assert_eq!(read.len(), 300);
+        for (k, (sequence, log_time, data)) in (0_u32..).zip(&read) {
+            assert_eq!(*sequence, k);
+            assert_eq!(*log_time, u64::from(k) * 7);
+            assert!(*data == payload(k), "message {k}");
+        }
         assert_eq!(handed_crc, crc32fast::hash(&handed));
         assert_eq!(in_place_crc, handed_crc);
     }
