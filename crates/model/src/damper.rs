@@ -459,7 +459,17 @@ struct DamperBlock {
     /// the lane's (x, y) = 1·(on its rotor) + 0·(on the other), exactly.
     lp_weight: Lanes,
     hp_weight: Lanes,
+    /// Lane l's force as generalised forces: entry j of q gets
+    /// `gen_weight[l][j]`·(fx for j mod 4 ∈ {0, 3}, else fy) where
+    /// `gen_touch[l][j]` is 1 (its rotor's x, y, θx, θy: weights 1, 1,
+    /// −a, a), else −0.0, which leaves any sum as it is. A float: a
+    /// vector compare, not a byte load per entry.
+    gen_weight: [Lanes8; DAMPER_LANES],
+    gen_touch: [Lanes8; DAMPER_LANES],
 }
+
+/// One f64 per generalised coordinate.
+type Lanes8 = [f64; DOF];
 
 impl DamperBlock {
     /// Lanes of `dampers` at `points` (at most [`DAMPER_LANES`]); the
@@ -488,6 +498,10 @@ impl DamperBlock {
                 let on_lp = point.rotor == Rotor::Lp;
                 block.lp_weight[l] = if on_lp { 1.0 } else { 0.0 };
                 block.hp_weight[l] = if on_lp { 0.0 } else { 1.0 };
+                let base = point.rotor.base();
+                let weights = [1.0, 1.0, -point.axial, point.axial];
+                block.gen_weight[l][base..base + 4].copy_from_slice(&weights);
+                block.gen_touch[l][base..base + 4].copy_from_slice(&[1.0; 4]);
             }
         }
         block
@@ -533,6 +547,27 @@ impl DamperBlock {
             f.wall_contact[l] = lane.wall_contact;
         }
         f
+    }
+
+    /// The lanes `on` of `f` added to the generalised forces `gen`, lane
+    /// by lane in lane order, as [`ShaftPoint::generalised`] adds them
+    /// (−a·fy added, not a·fy subtracted: the same bits; −0.0 where a
+    /// lane touches nothing): the eight sums as two vectors, in registers,
+    /// no branch.
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // parallel lanes, one index
+    fn add_generalised(&self, f: &ForceLanes, on: &[bool; DAMPER_LANES], gen: &mut [f64; DOF]) {
+        let mut sum = *gen;
+        for l in 0..DAMPER_LANES {
+            let (weight, touch) = (&self.gen_weight[l], &self.gen_touch[l]);
+            let (fx, fy) = (f.fx[l], f.fy[l]);
+            let force = [fx, fy, fy, fx, fx, fy, fy, fx];
+            for j in 0..DOF {
+                let part = weight[j] * force[j];
+                sum[j] += if (touch[j] > 0.0) & on[l] { part } else { -0.0 };
+            }
+        }
+        *gen = sum;
     }
 }
 
@@ -586,12 +621,38 @@ impl DamperBank {
 
     /// The force of each damper switched on (`on[i]`) on its journal, the
     /// rotors at coordinates `q` and velocities `v` and damper i's wall at
-    /// `walls[i]`; [`BankForces::each`] hands them out. With no damper on
-    /// this costs a few tests; entries of `on` and `walls` past the bank's
-    /// dampers are ignored.
-    #[inline(always)]
+    /// `walls[i]`; [`BankForces::each`] hands them out. Entries of `on`
+    /// and `walls` past the bank's dampers are ignored.
     pub fn forces(&self, q: &[f64; DOF], v: &[f64; DOF], walls: &[f64], on: &[bool]) -> BankForces {
-        let on = &on[..on.len().min(self.len)];
+        let mut lane_walls = [IDLE_LANE_WALL; MAX_SUPPORTS];
+        let mut lane_on = [false; MAX_SUPPORTS];
+        for i in 0..self.len {
+            lane_walls[i] = walls.get(i).copied().unwrap_or(IDLE_LANE_WALL);
+            lane_on[i] = on.get(i) == Some(&true);
+        }
+        let mut gen = [0.0; DOF];
+        self.add_forces::<true>(q, v, &lane_walls, &lane_on, &mut gen)
+    }
+
+    /// [`Self::forces`], each added to the generalised forces `gen` in
+    /// support order as [`ShaftPoint::generalised`] adds it (the same
+    /// bits), with `walls` and `on` as fixed arrays (a [`PerSupport`]'s
+    /// [`padded`](PerSupport::padded) slots; `on` false past the bank's
+    /// dampers, whose lanes then get no force whatever their wall). The
+    /// forces come back only with `KEEP` (else every block is `None`):
+    /// the stages of a step, which keep none, store none. With no damper
+    /// on this costs a test.
+    ///
+    /// [`PerSupport`]: crate::PerSupport
+    #[inline(always)]
+    pub fn add_forces<const KEEP: bool>(
+        &self,
+        q: &[f64; DOF],
+        v: &[f64; DOF],
+        walls: &[f64; MAX_SUPPORTS],
+        on: &[bool; MAX_SUPPORTS],
+        gen: &mut [f64; DOF],
+    ) -> BankForces {
         if !on.contains(&true) {
             return BankForces {
                 blocks: [None; DAMPER_BLOCKS],
@@ -604,44 +665,57 @@ impl DamperBank {
         if self.wide.is_wide() {
             return self.wide.run(
                 #[inline(always)]
-                || self.blocks_on(q, v, walls, on),
+                || self.blocks_on::<KEEP>(q, v, walls, on, gen),
             );
         }
-        self.blocks_on_baseline(q, v, walls, on)
+        self.blocks_on_baseline::<KEEP>(q, v, walls, on, gen)
     }
 
     /// [`Self::blocks_on`] compiled for the build's target, out of line
     /// as the dispatched one is.
     #[inline(never)]
-    fn blocks_on_baseline(
+    fn blocks_on_baseline<const KEEP: bool>(
         &self,
         q: &[f64; DOF],
         v: &[f64; DOF],
-        walls: &[f64],
-        on: &[bool],
+        walls: &[f64; MAX_SUPPORTS],
+        on: &[bool; MAX_SUPPORTS],
+        gen: &mut [f64; DOF],
     ) -> BankForces {
-        self.blocks_on(q, v, walls, on)
+        self.blocks_on::<KEEP>(q, v, walls, on, gen)
     }
 
-    /// The blocks with a damper on (`on` cut to the bank's length).
+    /// The blocks with a damper on: fixed-size lanes, no slicing.
     #[inline(always)]
-    fn blocks_on(&self, q: &[f64; DOF], v: &[f64; DOF], walls: &[f64], on: &[bool]) -> BankForces {
+    fn blocks_on<const KEEP: bool>(
+        &self,
+        q: &[f64; DOF],
+        v: &[f64; DOF],
+        walls: &[f64; MAX_SUPPORTS],
+        on: &[bool; MAX_SUPPORTS],
+        gen: &mut [f64; DOF],
+    ) -> BankForces {
+        const SLOTS: usize = DAMPER_BLOCKS * DAMPER_LANES;
+        let mut lane_walls = [IDLE_LANE_WALL; SLOTS];
+        let mut lane_on = [false; SLOTS];
+        lane_walls[..MAX_SUPPORTS].copy_from_slice(walls);
+        lane_on[..MAX_SUPPORTS].copy_from_slice(on);
         let mut computed = BankForces {
             blocks: [None; DAMPER_BLOCKS],
         };
         for (b, (block, out)) in self.blocks.iter().zip(&mut computed.blocks).enumerate() {
-            let lanes = (b * DAMPER_LANES).min(on.len())..((b + 1) * DAMPER_LANES).min(on.len());
-            if !on[lanes].contains(&true) {
+            let lanes = b * DAMPER_LANES..(b + 1) * DAMPER_LANES;
+            let block_on: [bool; DAMPER_LANES] =
+                lane_on[lanes.clone()].try_into().expect("a block's lanes");
+            if !block_on.contains(&true) {
                 continue;
             }
-            let mut lane_walls = [IDLE_LANE_WALL; DAMPER_LANES];
-            for (l, wall) in lane_walls.iter_mut().enumerate() {
-                let i = b * DAMPER_LANES + l;
-                if let Some(&w) = walls.get(i).filter(|_| i < self.len) {
-                    *wall = w;
-                }
+            let block_walls: Lanes = lane_walls[lanes].try_into().expect("a block's lanes");
+            let f = block.forces(q, v, &block_walls);
+            block.add_generalised(&f, &block_on, gen);
+            if KEEP {
+                *out = Some(f);
             }
-            *out = Some(block.forces(q, v, &lane_walls));
         }
         computed
     }

@@ -219,6 +219,13 @@ impl<T: Copy + Default> PerSupport<T> {
         (values.len() <= MAX_SUPPORTS).then(|| Self::from_fn(values.len(), |i| values[i]))
     }
 
+    /// All [`MAX_SUPPORTS`] slots, those past the length at `T::default()`
+    /// (every constructor fills them so; nothing writes them after): a
+    /// fixed-size array for loops that want no length.
+    pub fn padded(&self) -> &[T; MAX_SUPPORTS] {
+        &self.items
+    }
+
     /// Each value through `f`.
     pub fn map<U: Copy + Default>(&self, mut f: impl FnMut(T) -> U) -> PerSupport<U> {
         PerSupport::from_fn(self.len(), |i| f(self.items[i]))

@@ -587,7 +587,7 @@ impl Rig {
     ) -> ([f64; DOF], Forces, usize) {
         let mut dampers = PerSupport::filled(self.supports.len(), DamperForce::default());
         let (acc, bearing, hint) =
-            self.accelerations_with(s, phases, &dampers_on, walls, roller_hint, |i, f| {
+            self.accelerations_with::<true>(s, phases, &dampers_on, walls, roller_hint, |i, f| {
                 dampers[i] = f
             });
         (acc, Forces { bearing, dampers }, hint)
@@ -598,14 +598,14 @@ impl Rig {
     /// the stages of a step, which keep no forces, build none. Always
     /// inlined: the closure and the forces it drops then cost nothing.
     #[inline(always)]
-    pub(crate) fn accelerations_with(
+    pub(crate) fn accelerations_with<const KEEP: bool>(
         &self,
         s: &State,
         phases: &DrivePhases,
         dampers_on: &PerSupport<bool>,
         walls: &PerSupport<f64>,
         roller_hint: usize,
-        mut damper_force: impl FnMut(usize, DamperForce),
+        damper_force: impl FnMut(usize, DamperForce),
     ) -> ([f64; DOF], BearingForce, usize) {
         let (q, v) = split_state(s);
         // The bearing's roller walk first, then the dampers switched on,
@@ -614,15 +614,11 @@ impl Rig {
         // order, so the same bits.
         let (dx, dy) = self.bearing_offset(q);
         let (fb, first_roller) = self.bearing.force_near(dx, dy, &phases.cage, roller_hint);
-        let dampers = self.damper_bank.forces(q, v, walls, dampers_on);
-
         let mut gen = self.support_lanes.generalised(q, v);
-        // Their forces in support order, as a loop over them adds them.
-        let supports = &self.supports;
-        dampers.each(dampers_on, |i, f| {
-            supports[i].point.add_force(f.fx, f.fy, &mut gen);
-            damper_force(i, f);
-        });
+        // The dampers' forces, added in support order by the bank.
+        let (walls, on) = (walls.padded(), dampers_on.padded());
+        let dampers = (self.damper_bank).add_forces::<KEEP>(q, v, walls, on, &mut gen);
+        dampers.each(dampers_on, damper_force);
 
         self.bearing_hp.add_force(fb.fx, fb.fy, &mut gen);
         self.bearing_lp.add_force(-fb.fx, -fb.fy, &mut gen);
@@ -675,7 +671,7 @@ impl Rig {
         ds: &mut State,
     ) -> usize {
         let (acc, _, hint) =
-            self.accelerations_with(s, phases, &dampers_on, walls, roller_hint, |_, _| {});
+            self.accelerations_with::<false>(s, phases, &dampers_on, walls, roller_hint, |_, _| {});
         let (dq, dv) = ds.split_at_mut(DOF);
         dq.copy_from_slice(&s[DOF..]);
         dv.copy_from_slice(&acc);

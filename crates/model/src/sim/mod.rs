@@ -118,6 +118,12 @@ pub struct Simulation {
     /// Each damper's radius (m) within which its film is surely stable for
     /// the step, with every damper there at once: see [`stable_film_reach`].
     stable_reach: PerSupport<f64>,
+    /// [`Self::surely_stable`]'s two bounds for each support, 0.81·r² on
+    /// e² and 0.01·r² on (|v|·h)², r = min(reach, wall); ∞ for a damper
+    /// off or a slot past the supports: kept with the walls and switches
+    /// ([`Self::refresh_stable_bounds`]), so the test per step is two
+    /// compares a damper.
+    stable_bounds: [[f64; 2]; MAX_SUPPORTS],
     /// The instant at the start of the last step, from RK4's first stage.
     step_start: Observation,
     /// The rotor trigonometry carried from step to step, updated in place.
@@ -180,7 +186,7 @@ impl Simulation {
             forces,
             drive: d0,
         };
-        Self {
+        let mut sim = Self {
             hot: StepData {
                 state,
                 stages: Rk4::default(),
@@ -197,12 +203,15 @@ impl Simulation {
             closed_peak_sq: PerSupport::filled(dampers_on.len(), 0.0),
             substepped_steps: 0,
             stable_reach,
+            stable_bounds: [[f64::INFINITY; 2]; MAX_SUPPORTS],
             step_start,
             clock,
             defect_onset,
             slip,
             wide: Wide::detect(),
-        }
+        };
+        sim.refresh_stable_bounds();
+        sim
     }
 
     /// The vector unit [`Self::run_steps`] runs its loop on (found when the
@@ -296,6 +305,7 @@ impl Simulation {
                 }
             }
             self.dampers_on = on;
+            self.refresh_stable_bounds();
             self.step_start = self.observe();
         }
     }
@@ -363,6 +373,7 @@ impl Simulation {
         self.hot.state = state;
         let nominal = self.rig.nominal_walls();
         self.walls = seated_walls(&self.rig, &state, self.dampers_on, nominal);
+        self.refresh_stable_bounds();
         self.step_start = self.observe();
     }
 
@@ -456,7 +467,7 @@ impl Simulation {
             walls,
             ..
         } = self;
-        let (accel, bearing, mut hint) = rig.accelerations_with(
+        let (accel, bearing, mut hint) = rig.accelerations_with::<true>(
             &hot.state,
             &clock.now,
             &on,
@@ -538,19 +549,29 @@ impl Simulation {
     /// for [`Self::substeps_by_bound`] to give one: e < 0.9·r and |v|·h <
     /// 0.1·r give e + |v|·h < r.
     #[inline(always)]
-    #[allow(clippy::needless_range_loop)] // as in `substeps_by_bound`
     fn surely_stable(&self) -> bool {
         let (q, v) = self.hot.state.split_at(DOF);
         let dt_sq = self.dt * self.dt;
+        let supports = self.rig.supports();
+        // No branch: the dampers off have bounds ∞.
         let mut stable = true;
-        for i in 0..self.dampers_on.len() {
-            let point = self.rig.supports()[i].point;
-            let ((x, y), (vx, vy)) = (point.of(q), point.of(v));
-            let r = self.stable_reach[i].min(self.walls[i]);
-            let inside = x * x + y * y < 0.81 * r * r && (vx * vx + vy * vy) * dt_sq < 0.01 * r * r;
-            stable &= inside || !self.dampers_on[i];
+        for (sup, [offset_sq, travel_sq]) in supports.iter().zip(&self.stable_bounds) {
+            let ((x, y), (vx, vy)) = (sup.point.of(q), sup.point.of(v));
+            stable &= (x * x + y * y < *offset_sq) & ((vx * vx + vy * vy) * dt_sq < *travel_sq);
         }
         stable
+    }
+
+    /// [`Self::stable_bounds`] from the walls and switches now.
+    fn refresh_stable_bounds(&mut self) {
+        let mut bounds = [[f64::INFINITY; 2]; MAX_SUPPORTS];
+        for (i, bound) in bounds.iter_mut().enumerate().take(self.dampers_on.len()) {
+            if self.dampers_on[i] {
+                let r = self.stable_reach[i].min(self.walls[i]);
+                *bound = [0.81 * r * r, 0.01 * r * r];
+            }
+        }
+        self.stable_bounds = bounds;
     }
 
     /// [`Self::substeps_needed`] from each damper's bound.
@@ -644,6 +665,7 @@ impl Simulation {
                 } else if wall > nominal {
                     // (At the nominal wall the clamp gives it again: no root.)
                     self.walls[i] = offsets_sq[i].sqrt().clamp(nominal, wall);
+                    self.refresh_stable_bounds();
                 }
             }
         }
