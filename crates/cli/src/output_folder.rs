@@ -292,6 +292,16 @@ impl Partial {
     /// complete, for the same purpose (a concurrent run of the same job):
     /// this copy is removed and the other kept.
     pub fn commit(self, written: &[FileEntry]) -> Result<bool, String> {
+        let manifest = self.write_manifest(written)?;
+        self.publish(manifest)
+    }
+
+    /// The first half of [`Self::commit`]: write the manifest and sync it
+    /// with every file not in `written`. The folder keeps its marker and
+    /// temporary name until [`Self::publish`], so a crash before that
+    /// leaves a partial folder, whatever is synced: this half may run
+    /// while the writer's own syncs still run.
+    pub fn write_manifest(&self, written: &[FileEntry]) -> Result<Manifest, String> {
         let mut files = Vec::new();
         let mut unsynced = vec![MANIFEST.to_string()];
         for name in names_in(&self.dir)? {
@@ -319,6 +329,13 @@ impl Partial {
         let text = serde_json::to_string_pretty(&manifest).map_err(|e| e.to_string())?;
         std::fs::write(&path, text.as_bytes()).map_err(io_err(&path))?;
         sync_files(&self.dir, &unsynced)?;
+        Ok(manifest)
+    }
+
+    /// The second half of [`Self::commit`], once every file of the folder
+    /// is synced (by [`Self::write_manifest`] and by their writers): drop
+    /// the marker and rename the folder into place.
+    pub fn publish(self, manifest: Manifest) -> Result<bool, String> {
         let marker = self.dir.join(PARTIAL_MARKER);
         std::fs::remove_file(&marker).map_err(io_err(&marker))?;
         match std::fs::rename(&self.dir, &self.target) {

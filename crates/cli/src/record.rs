@@ -232,19 +232,22 @@ pub fn record_bag(
 ) -> Result<Recorded, RecordError> {
     let session = RigSession::new(setup, Some(scenario), 0)
         .map_err(|e| RecordError::Failed(e.to_string()))?;
-    record_session(session, setup, dir, name, ns, progress)
+    record_session(session, setup, dir, name, ns, progress, |_| ()).map(|(r, ())| r)
 }
 
 /// [`record_bag`] with the session of the rig and the scenario made
-/// already (`record` makes it once, to count its steps too).
-fn record_session(
+/// already (`record` makes it once, to count its steps too); `alongside`
+/// runs with the bag's summary while its MCAP file is being synced
+/// ([`BagWriter::finish_overlapped_with`]).
+fn record_session<T>(
     mut session: RigSession,
     setup: &RigSetup,
     dir: &Path,
     name: &str,
     ns: &str,
     mut progress: impl FnMut(u64),
-) -> Result<Recorded, RecordError> {
+    alongside: impl FnOnce(&BagSummary) -> T,
+) -> Result<(Recorded, T), RecordError> {
     let failed = |e: String| RecordError::Failed(e);
     let options = BagOptions::new(concat!("rotor-rig ", env!("CARGO_PKG_VERSION")));
     let mut bag = BagWriter::create_in(dir, name, &options)?;
@@ -292,13 +295,14 @@ fn record_session(
         sink.bag.set_custom_data(INTERRUPTED_KEY, &format!("{t:?}"));
     }
     // The caller renames the folder into place after this.
-    let summary = sink.bag.finish_overlapped()?;
-    Ok(Recorded {
+    let (summary, beside) = sink.bag.finish_overlapped_with(alongside)?;
+    let recorded = Recorded {
         summary,
         steps: done,
         interrupted_at_s,
         truth: GroundTruth::of(session.sim()),
-    })
+    };
+    Ok((recorded, beside))
 }
 
 /// What `record` writes: the purpose in its folders' manifests and
@@ -387,27 +391,39 @@ pub fn record(args: &RecordArgs) -> Result<(), String> {
     let started = Instant::now();
     crate::interrupt::stop_flag();
     let partial = Partial::begin(dir, RECORD_PURPOSE)?;
-    let recorded = record_session(session, &setup, &partial.dir, &name, &ns, |done| {
-        bar.set_position(done);
-        let wall = started.elapsed().as_secs_f64();
-        if wall > 0.0 {
-            bar.set_message(format!(
-                "{:.2} / {:.2} s sim, {:.1}x real time",
-                done as f64 * dt,
-                total as f64 * dt,
-                done as f64 * dt / wall
-            ));
-        }
-    });
+    // The manifest is written and synced while the MCAP file syncs: the
+    // folder is published (renamed) only once both are on disk.
+    let written =
+        |summary: &BagSummary| partial.write_manifest(&output_folder::written_entries(summary));
+    let recorded = record_session(
+        session,
+        &setup,
+        &partial.dir,
+        &name,
+        &ns,
+        |done| {
+            bar.set_position(done);
+            let wall = started.elapsed().as_secs_f64();
+            if wall > 0.0 {
+                bar.set_message(format!(
+                    "{:.2} / {:.2} s sim, {:.1}x real time",
+                    done as f64 * dt,
+                    total as f64 * dt,
+                    done as f64 * dt / wall
+                ));
+            }
+        },
+        written,
+    );
     bar.finish_and_clear();
-    let recorded = match recorded {
+    let (recorded, manifest) = match recorded {
         Ok(r) => r,
         Err(e) => {
             let _ = partial.discard();
             return Err(e.to_string());
         }
     };
-    partial.commit(&output_folder::written_entries(&recorded.summary))?;
+    partial.publish(manifest?)?;
     let wall = started.elapsed().as_secs_f64();
     let sim_s = recorded.steps as f64 * dt;
     if let Some(t) = recorded.interrupted_at_s {

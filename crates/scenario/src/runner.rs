@@ -235,11 +235,14 @@ impl ScenarioRunner {
                 refused(&timed, e);
             }
         }
-        if self.growth.is_some() && !sim.rig().defect().present {
-            // Removed from outside (a command of the node): nothing to grow.
-            self.growth = None;
-        }
         if let Some(g) = self.growth {
+            // Read once: a growing defect's every step needs it.
+            let now_defect = sim.rig().defect();
+            if !now_defect.present {
+                // Removed from outside (a command of the node): nothing to grow.
+                self.growth = None;
+                return self.next - first;
+            }
             let elapsed = (now - g.start_step) as f64 * sim.dt();
             let (depth, length) = grown(&g.law, g.base.depth, g.base.length, elapsed);
             let size = DefectParams {
@@ -247,7 +250,7 @@ impl ScenarioRunner {
                 length,
                 ..g.base
             };
-            if size != sim.rig().defect() {
+            if size != now_defect {
                 // Between the checked ends (ActiveGrowth): what
                 // `Command::Defect(size).apply_to` does once checked.
                 let profile = DefectProfile::from_params(&size, &sim.rig().config.bearing);

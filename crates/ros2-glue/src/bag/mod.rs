@@ -504,7 +504,8 @@ impl BagWriter {
     /// `metadata.yaml` and sync it: on disk, the metadata never names an
     /// MCAP file that is not complete.
     pub fn finish(self) -> Result<BagSummary, BagError> {
-        self.finish_as(FinishSync::EachFile)
+        self.finish_as(FinishSync::EachFile, |_| ())
+            .map(|(summary, ())| summary)
     }
 
     /// [`Self::finish`] with the two syncs at once, their waits
@@ -512,10 +513,27 @@ impl BagWriter {
     /// into place) only after this returns, as until then a crash may leave
     /// `metadata.yaml` naming an MCAP file that is not complete.
     pub fn finish_overlapped(self) -> Result<BagSummary, BagError> {
-        self.finish_as(FinishSync::Overlapped)
+        self.finish_overlapped_with(|_| ())
+            .map(|(summary, ())| summary)
     }
 
-    fn finish_as(mut self, sync: FinishSync) -> Result<BagSummary, BagError> {
+    /// [`Self::finish_overlapped`] that also runs `alongside` with the
+    /// summary once `metadata.yaml` is written and synced, while the MCAP
+    /// file's sync still runs (say the folder's manifest, written and
+    /// synced in the same wait). Its result comes back with the summary;
+    /// a failed MCAP sync is returned as the error whatever it did.
+    pub fn finish_overlapped_with<T>(
+        self,
+        alongside: impl FnOnce(&BagSummary) -> T,
+    ) -> Result<(BagSummary, T), BagError> {
+        self.finish_as(FinishSync::Overlapped, alongside)
+    }
+
+    fn finish_as<T>(
+        mut self,
+        sync: FinishSync,
+        alongside: impl FnOnce(&BagSummary) -> T,
+    ) -> Result<(BagSummary, T), BagError> {
         self.writer
             .finish()
             .map_err(|source| mcap_error(&self.path, source))?;
@@ -549,30 +567,6 @@ impl BagWriter {
         // write-back error since it was opened.
         let (mcap_file, background) = mcap_file.into_file();
         let metadata_path = dir.join("metadata.yaml");
-        let write_metadata = || {
-            let mut f = File::create(&metadata_path).map_err(file_err(&metadata_path))?;
-            f.write_all(metadata.as_bytes())
-                .and_then(|()| f.sync_all())
-                .map_err(file_err(&metadata_path))
-        };
-        match sync {
-            FinishSync::EachFile => {
-                // On disk before the metadata names it.
-                mcap_file.sync_all().map_err(file_err(&path))?;
-                background.into_iter().for_each(file::BackgroundSync::stop);
-                write_metadata()?;
-            }
-            FinishSync::Overlapped => std::thread::scope(|s| {
-                let mcap_synced = s.spawn(|| mcap_file.sync_all());
-                let metadata_written = write_metadata();
-                let mcap_synced = mcap_synced
-                    .join()
-                    .unwrap_or_else(|_| Err(std::io::Error::other("the sync thread panicked")));
-                background.into_iter().for_each(file::BackgroundSync::stop);
-                mcap_synced.map_err(file_err(&path))?;
-                metadata_written
-            })?,
-        }
         let files = vec![
             WrittenFile {
                 path: path.clone(),
@@ -586,9 +580,9 @@ impl BagWriter {
             },
         ];
         let starting_time_ns = first.unwrap_or(0);
-        Ok(BagSummary {
-            mcap_path: path,
-            metadata_path,
+        let summary = BagSummary {
+            mcap_path: path.clone(),
+            metadata_path: metadata_path.clone(),
             files,
             message_count: topics.iter().map(|t| t.count).sum(),
             topics: topics
@@ -600,7 +594,33 @@ impl BagWriter {
                 .collect(),
             starting_time_ns,
             duration_ns: last.saturating_sub(starting_time_ns),
-        })
+        };
+        let write_metadata = || {
+            let mut f = File::create(&metadata_path).map_err(file_err(&metadata_path))?;
+            f.write_all(metadata.as_bytes())
+                .and_then(|()| f.sync_all())
+                .map_err(file_err(&metadata_path))
+        };
+        let done = match sync {
+            FinishSync::EachFile => {
+                // On disk before the metadata names it.
+                mcap_file.sync_all().map_err(file_err(&path))?;
+                background.into_iter().for_each(file::BackgroundSync::stop);
+                write_metadata()?;
+                alongside(&summary)
+            }
+            FinishSync::Overlapped => std::thread::scope(|s| {
+                let mcap_synced = s.spawn(|| mcap_file.sync_all());
+                let metadata_written = write_metadata().map(|()| alongside(&summary));
+                let mcap_synced = mcap_synced
+                    .join()
+                    .unwrap_or_else(|_| Err(std::io::Error::other("the sync thread panicked")));
+                background.into_iter().for_each(file::BackgroundSync::stop);
+                mcap_synced.map_err(file_err(&path))?;
+                metadata_written
+            })?,
+        };
+        Ok((summary, done))
     }
 
     /// rosbag2's `metadata.yaml` (version 9, one file, no compression).
