@@ -610,14 +610,20 @@ impl BagWriter {
                 alongside(&summary)
             }
             FinishSync::Overlapped => std::thread::scope(|s| {
+                let joined = |t: std::thread::ScopedJoinHandle<'_, std::io::Result<()>>| {
+                    t.join()
+                        .unwrap_or_else(|_| Err(std::io::Error::other("the sync thread panicked")))
+                };
                 let mcap_synced = s.spawn(|| mcap_file.sync_all());
-                let metadata_written = write_metadata().map(|()| alongside(&summary));
-                let mcap_synced = mcap_synced
-                    .join()
-                    .unwrap_or_else(|_| Err(std::io::Error::other("the sync thread panicked")));
+                // Written here, synced beside the MCAP file and `alongside`.
+                let written = File::create(&metadata_path)
+                    .and_then(|mut f| f.write_all(metadata.as_bytes()).map(|()| f))
+                    .map(|f| (s.spawn(move || f.sync_all()), alongside(&summary)));
+                let metadata_synced = written.and_then(|(t, done)| joined(t).map(|()| done));
+                let mcap_synced = joined(mcap_synced);
                 background.into_iter().for_each(file::BackgroundSync::stop);
                 mcap_synced.map_err(file_err(&path))?;
-                metadata_written
+                metadata_synced.map_err(file_err(&metadata_path))
             })?,
         };
         Ok((summary, done))
