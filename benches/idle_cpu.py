@@ -4,6 +4,7 @@
     python3 benches/idle_cpu.py                       # target/release node, RTF 0.1
     python3 benches/idle_cpu.py --rtf 1.0 --seconds 20
     python3 benches/idle_cpu.py --node OTHER/rotor_rig_node   # another build
+    python3 benches/idle_cpu.py --rtf 1.0 --param node.tick_period_s:=0.05
 
 Starts `rotor_rig_node --ros-args -p real_time_factor:=RTF -p preset:=P`
 inside `unshare -n` with only the loopback up (no DDS traffic leaves the
@@ -49,6 +50,8 @@ def main():
     ap.add_argument("--preset", default="defect")
     ap.add_argument("--seconds", type=float, default=8.0, help="the measured window")
     ap.add_argument("--settle", type=float, default=3.0, help="start-up left out")
+    ap.add_argument("--param", action="append", default=[], metavar="NAME:=VALUE",
+                    help="one more node parameter (repeatable)")
     args = ap.parse_args()
     if "." not in args.rtf:
         sys.exit("idle_cpu.py: --rtf needs a decimal point (a ROS double)")
@@ -57,6 +60,8 @@ def main():
     script = 'ip link set lo up && exec "$@"'
     cmd = ["unshare", "-n", "sh", "-c", script, "sh", args.node, "--ros-args",
            "-p", f"real_time_factor:={args.rtf}", "-p", f"preset:={args.preset}"]
+    for p in args.param:
+        cmd += ["-p", p]
     node = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         time.sleep(args.settle)

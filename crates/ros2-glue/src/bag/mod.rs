@@ -518,10 +518,11 @@ impl BagWriter {
     }
 
     /// [`Self::finish_overlapped`] that also runs `alongside` with the
-    /// summary once `metadata.yaml` is written and synced, while the MCAP
-    /// file's sync still runs (say the folder's manifest, written and
-    /// synced in the same wait). Its result comes back with the summary;
-    /// a failed MCAP sync is returned as the error whatever it did.
+    /// summary once `metadata.yaml` is written, while its sync and the MCAP
+    /// file's still run (say the folder's manifest, written and synced in
+    /// the same wait); it returns when all three are done. Their result
+    /// comes back with the summary; a failed sync is returned as the error
+    /// whatever `alongside` did.
     pub fn finish_overlapped_with<T>(
         self,
         alongside: impl FnOnce(&BagSummary) -> T,
