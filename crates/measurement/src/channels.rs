@@ -172,24 +172,40 @@ impl Tap {
     }
 }
 
-/// Taps resolved on one rig's support points, for the per-step read: a
-/// coordinate is `q[i]`, a support point's axis `q[i] + w·q[j]` (the
-/// arithmetic of `ShaftPoint::of`, y with w = −axial: the same bits).
+/// Taps resolved on one rig's support points, for the per-step read:
+/// every output is `q[i] + w·q[j]`. A support point's axis has the
+/// arithmetic of `ShaftPoint::of` (y with w = −axial: the same bits); a
+/// coordinate alone adds −0·(+0) = −0 (x + −0 = x for every x, −0 and NaN
+/// included); a shaft reads +0 + −0 = +0 (as [`Tap::of`]).
+///
+/// The channels come in x, y pairs (a disc's or a support's), whose taps
+/// are `q[i], q[i+1]` and `q[j], q[j−1]` (`ShaftPoint::of`: x, y and the
+/// tilts θy, θx); the zeros are placed so that a coordinate pair and a
+/// shaft pair have that form too. Then a pair is read from its `i`, `j`
+/// alone, two lanes at once ([`Self::read`]).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Picks {
-    /// (output, i): a coordinate.
-    direct: Vec<(usize, usize)>,
-    /// (output, i, j, w): a support point's axis.
-    points: Vec<(usize, usize, usize, f64)>,
-    /// Outputs that read 0 (a shaft, as [`Tap::of`]).
-    zeros: Vec<usize>,
+    /// Per output, in data order: `i`, `j` (indices into the coordinates
+    /// padded with zeros, [`SLOTS`]) and `w`; the first `len` are used.
+    i: [u8; MAX_CHANNELS],
+    j: [u8; MAX_CHANNELS],
+    w: [f64; MAX_CHANNELS],
+    len: usize,
+    /// Whether every pair of outputs 2p, 2p + 1 has the x, y form above.
+    paired: bool,
 }
+
+/// The coordinates and zeros an output reads from: `DOF` … `SLOTS` − 1
+/// hold +0 (a power of two, so that masking an index drops the bounds
+/// check).
+const SLOTS: usize = 2 * DOF;
+const _: () = assert!(SLOTS.is_power_of_two() && SLOTS <= 256);
 
 impl Picks {
     /// `taps` (in data order) on `rig`'s supports.
     pub fn resolve(taps: &[Tap], rig: &Rig) -> Self {
         let mut picks = Self::default();
-        for (k, tap) in taps.iter().enumerate() {
+        for (k, tap) in taps.iter().enumerate().take(MAX_CHANNELS) {
             // The rotor's x, y and tilts (ShaftPoint::of reads
             // q[b] + a·q[b+3] and q[b+1] − a·q[b+2]).
             let point = |n: usize| {
@@ -198,58 +214,60 @@ impl Picks {
                         Rotor::Lp => coord::X1,
                         Rotor::Hp => coord::X2,
                     };
-                    (b, s.point.axial)
+                    (b as u8, s.point.axial)
                 })
             };
-            match *tap {
-                Tap::Coordinate(i) if i < DOF => picks.direct.push((k, i)),
+            // Zeros of an even output at DOF (i), DOF + 1 (j), of an odd
+            // one at DOF + 1, DOF: the pair form.
+            let odd = (k % 2) as u8;
+            let (zi, zj) = (DOF as u8 + odd, DOF as u8 + 1 - odd);
+            let (i, j, w) = match *tap {
+                Tap::Coordinate(i) if i < DOF => (i as u8, zj, -0.0),
                 Tap::SupportX(n) => match point(n) {
-                    Some((b, axial)) => picks.points.push((k, b, b + 3, axial)),
-                    None => picks.zeros.push(k),
+                    Some((b, axial)) => (b, b + 3, axial),
+                    None => (zi, zj, -0.0),
                 },
                 Tap::SupportY(n) => match point(n) {
-                    Some((b, axial)) => picks.points.push((k, b + 1, b + 2, -axial)),
-                    None => picks.zeros.push(k),
+                    Some((b, axial)) => (b + 1, b + 2, -axial),
+                    None => (zi, zj, -0.0),
                 },
-                Tap::Coordinate(_) | Tap::Shaft(_) => picks.zeros.push(k),
-            }
+                Tap::Coordinate(_) | Tap::Shaft(_) => (zi, zj, -0.0),
+            };
+            (picks.i[k], picks.j[k], picks.w[k]) = (i, j, w);
+            picks.len = k + 1;
         }
+        picks.paired = picks.len % 2 == 0
+            && (0..picks.len)
+                .step_by(2)
+                .all(|k| picks.i[k + 1] == picks.i[k] + 1 && picks.j[k + 1] + 1 == picks.j[k]);
         picks
     }
 
-    /// The values of the taps in `source`, into `out` (in data order).
+    /// The values of the taps in `source`, into `out` (in data order; as
+    /// many as both have).
     #[inline]
     pub fn read(&self, source: &[f64; DOF], out: &mut [f64]) {
-        if let Some(row) = out.first_chunk_mut::<MAX_CHANNELS>() {
-            // A whole row (the acquisition's): no bounds checks, the
-            // outputs being below MAX_CHANNELS (channels of one set).
-            for &(k, i) in &self.direct {
-                row[k % MAX_CHANNELS] = source[i % DOF];
-            }
-            for &(k, i, j, w) in &self.points {
-                row[k % MAX_CHANNELS] = source[i % DOF] + w * source[j % DOF];
-            }
-            for &k in &self.zeros {
-                row[k % MAX_CHANNELS] = 0.0;
+        // Room for a pair read at any masked index (`% SLOTS` + 1).
+        let mut slots = [0.0; SLOTS + DOF];
+        slots[..DOF].copy_from_slice(source);
+        let n = self.len.min(out.len());
+        if self.paired && n == self.len {
+            // Per pair: (q[i], q[i+1]) + (w, w')·(q[m+1], q[m]), m = j − 1
+            // (the odd output's j): the arithmetic of the loop below, lane
+            // by lane, in two-lane loads.
+            let pairs = out[..n].chunks_exact_mut(2);
+            let taps = self.i.chunks_exact(2).zip(self.j.chunks_exact(2));
+            for ((o, (i, j)), w) in pairs.zip(taps).zip(self.w.chunks_exact(2)) {
+                let (i, m) = (usize::from(i[0]) % SLOTS, usize::from(j[1]) % SLOTS);
+                let (a, b) = ([slots[i], slots[i + 1]], [slots[m + 1], slots[m]]);
+                o[0] = a[0] + w[0] * b[0];
+                o[1] = a[1] + w[1] * b[1];
             }
             return;
         }
-        // The indices are below DOF (resolve): the modulo only lets the
-        // compiler drop the bounds checks.
-        for &(k, i) in &self.direct {
-            if let Some(o) = out.get_mut(k) {
-                *o = source[i % DOF];
-            }
-        }
-        for &(k, i, j, w) in &self.points {
-            if let Some(o) = out.get_mut(k) {
-                *o = source[i % DOF] + w * source[j % DOF];
-            }
-        }
-        for &k in &self.zeros {
-            if let Some(o) = out.get_mut(k) {
-                *o = 0.0;
-            }
+        let taps = self.i.iter().zip(&self.j).zip(&self.w);
+        for (o, ((&i, &j), &w)) in out[..n].iter_mut().zip(taps) {
+            *o = slots[usize::from(i) % SLOTS] + w * slots[usize::from(j) % SLOTS];
         }
     }
 }
@@ -477,5 +495,59 @@ mod tests {
             displacement_channels(&[&POSITIONS[0]; MAX_SUPPORTS]).len(),
             MAX_CHANNELS
         );
+    }
+
+    /// The resolved picks read, bit for bit, what the taps read (`Tap::of`,
+    /// the arithmetic of `ShaftPoint::of`), on whole rows and on exact
+    /// slices, paired or not, for signed zeros, NaN and infinities too.
+    #[test]
+    fn picks_read_the_taps_bit_for_bit() {
+        let config = rotor_model::config::RigConfig::preset("defect", &[]).unwrap();
+        let rig = Rig::new(&config);
+        let supports: Vec<&'static SupportPosition> = config.supports.positions().collect();
+        let mut tap_sets: Vec<Vec<Tap>> = [displacement_channels, acceleration_channels]
+            .iter()
+            .map(|f| taps(&f(&supports)))
+            .collect();
+        tap_sets.push(taps(&keyphasor_channels(&supports)));
+        // A missing support, an odd count, a pair out of order.
+        tap_sets.push(vec![Tap::SupportX(9), Tap::SupportY(9), Tap::Coordinate(4)]);
+        tap_sets.push(vec![Tap::SupportY(0), Tap::SupportX(0)]);
+        let specials = [
+            -0.0,
+            0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -1.5e-3,
+        ];
+        for (k, set) in tap_sets.iter().enumerate() {
+            let picks = Picks::resolve(set, &rig);
+            for trial in 0..40 {
+                let source: [f64; DOF] = std::array::from_fn(|i| {
+                    let v = ((trial * 7 + i * 13) % 17) as f64 * 1e-4 - 8e-4;
+                    if (trial + i) % 5 == 0 {
+                        specials[(trial + i) % specials.len()]
+                    } else {
+                        v
+                    }
+                });
+                // A support the rig lacks reads +0 (as a shaft).
+                let of = |t: &Tap| match *t {
+                    Tap::SupportX(n) | Tap::SupportY(n) if n >= rig.supports().len() => 0.0,
+                    t => t.of(&rig, &source),
+                };
+                let want: Vec<u64> = set.iter().map(|t| of(t).to_bits()).collect();
+                let mut row = [0.0; MAX_CHANNELS];
+                picks.read(&source, &mut row);
+                let mut exact = vec![0.0; set.len()];
+                picks.read(&source, &mut exact);
+                let row_bits: Vec<u64> = row[..set.len()].iter().map(|v| v.to_bits()).collect();
+                let exact_bits: Vec<u64> = exact.iter().map(|v| v.to_bits()).collect();
+                assert_eq!(row_bits, want, "set {k}, trial {trial}");
+                assert_eq!(exact_bits, want, "set {k}, trial {trial}");
+                assert!(row[set.len()..].iter().all(|v| v.to_bits() == 0));
+            }
+        }
     }
 }

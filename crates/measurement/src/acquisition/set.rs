@@ -5,6 +5,7 @@ use super::AcquisitionError;
 use crate::channels::{ChannelSpec, MAX_CHANNELS};
 use crate::clock::SampleClock;
 use crate::grid::SampleGrid;
+use crate::sensors::in_lanes;
 use crate::sensors::{Row, SensorChain};
 use crate::sets::SensorSet;
 
@@ -285,21 +286,33 @@ impl ChannelSet {
 
 /// How many of `rows` come before the first whose first `channels` values
 /// are not all finite (`rows.len()` if none is). The unused values of a
-/// row are 0, so whole rows are checked first, in a loop that vectorises:
-/// v − v is 0 for a finite v and NaN otherwise, and a NaN stays in a sum.
+/// row are 0, so whole rows (the channels rounded up to four lanes) are
+/// checked first, in a loop that vectorises: v − v is 0 for a finite v and
+/// NaN otherwise, and a NaN stays in a sum.
 #[inline]
-#[allow(clippy::eq_op, reason = "v - v is the test: 0 if finite, NaN if not")]
 fn first_non_finite(rows: &[Row], channels: usize) -> usize {
-    let mut sums = [0.0; MAX_CHANNELS];
-    for r in rows {
-        for (s, v) in sums.iter_mut().zip(r) {
-            *s += v - v;
-        }
-    }
-    if sums.iter().all(|s| *s == 0.0) {
+    let mut all_finite = true;
+    in_lanes!(channels, |L| all_finite = all_finite_in::<L>(rows));
+    if all_finite {
         return rows.len();
     }
     rows.iter()
         .position(|r| !r[..channels].iter().all(|v| v.is_finite()))
         .unwrap_or(rows.len())
+}
+
+/// Whether the first `L` values of every row of `rows` are finite.
+#[inline(always)]
+#[allow(clippy::eq_op, reason = "v - v is the test: 0 if finite, NaN if not")]
+fn all_finite_in<const L: usize>(rows: &[Row]) -> bool {
+    let mut sums = [0.0; L];
+    for r in rows {
+        let Some(r) = r.first_chunk::<L>() else {
+            unreachable!("at most MAX_CHANNELS lanes")
+        };
+        for (s, v) in sums.iter_mut().zip(r) {
+            *s += v - v;
+        }
+    }
+    sums.iter().all(|s| *s == 0.0)
 }

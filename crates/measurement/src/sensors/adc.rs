@@ -4,7 +4,8 @@
 //! range ([`range_clip`]). Each counts, per channel, the samples it had to
 //! clip.
 
-use super::stage::{Rate, Row, Stage};
+use super::stage::{in_lanes, Rate, Row, Stage};
+use crate::channels::MAX_CHANNELS;
 use crate::config::{AdcConfig, ProbeConfig};
 use rotor_model::wide::Wide;
 
@@ -107,14 +108,24 @@ impl Stage for Converter {
             .run(move || convert_all(adc, sensitivity, values, counts));
     }
 
-    /// One dispatch to the wide unit for the whole run.
+    /// One dispatch to the wide unit for the whole run, on the channels
+    /// rounded up to whole four-lane registers ([`in_lanes`]): a row's
+    /// unused values are 0, which converts to 0 without a clip.
     fn process_rows(&mut self, rows: &mut [Row], channels: usize) {
-        let (adc, sensitivity, counts) = (&self.adc, self.sensitivity, &mut self.clipped);
-        self.wide.run(move || {
-            for row in rows {
-                convert_all(adc, sensitivity, &mut row[..channels], counts);
-            }
-        });
+        let (adc, sensitivity, wide) = (&self.adc, self.sensitivity, self.wide);
+        let mut hits = [0_u64; MAX_CHANNELS];
+        let counts = &mut hits;
+        // A dispatch per lane count: closures small enough to be inlined
+        // into the function compiled for the wide unit.
+        in_lanes!(channels, |L| wide.run(move || convert_rows::<L>(
+            adc,
+            sensitivity,
+            rows,
+            counts
+        )));
+        for (c, h) in self.clipped.iter_mut().zip(hits) {
+            *c += h;
+        }
     }
 
     fn clipped(&self) -> Option<&[u64]> {
@@ -123,6 +134,56 @@ impl Stage for Converter {
 
     fn clone_box(&self) -> Box<dyn Stage> {
         Box::new(self.clone())
+    }
+}
+
+/// [`convert_all`] on the first `L` values of every row of `rows`.
+#[inline(always)]
+fn convert_rows<const L: usize>(
+    adc: &Adc,
+    sensitivity: f64,
+    rows: &mut [Row],
+    counts: &mut [u64; MAX_CHANNELS],
+) {
+    let Some(counts) = counts.first_chunk_mut::<L>() else {
+        unreachable!("at most MAX_CHANNELS lanes")
+    };
+    for row in rows {
+        let Some(lanes) = row.first_chunk_mut::<L>() else {
+            unreachable!("at most MAX_CHANNELS lanes")
+        };
+        convert_all(adc, sensitivity, lanes, counts);
+    }
+}
+
+/// [`RangeClip::process`] on the first `L` values of every row of `rows`,
+/// in selects, lane `c` clipped to `lo[c]` … `hi[c]`.
+#[inline(always)]
+fn clip_rows<const L: usize>(
+    (lo, hi): (&[f64; MAX_CHANNELS], &[f64; MAX_CHANNELS]),
+    rows: &mut [Row],
+    counts: &mut [u64; MAX_CHANNELS],
+) {
+    let (Some(lo), Some(hi), Some(counts)) = (
+        lo.first_chunk::<L>(),
+        hi.first_chunk::<L>(),
+        counts.first_chunk_mut::<L>(),
+    ) else {
+        unreachable!("at most MAX_CHANNELS lanes")
+    };
+    for row in rows {
+        let Some(values) = row.first_chunk_mut::<L>() else {
+            unreachable!("at most MAX_CHANNELS lanes")
+        };
+        let lanes = values.iter_mut().zip(lo).zip(hi).zip(counts.iter_mut());
+        for (((v, &lo), &hi), count) in lanes {
+            // The arithmetic of `process`.
+            let x = *v;
+            let inside = x >= lo && x <= hi;
+            *count += u64::from(!inside);
+            let clipped = if x > hi { hi } else { lo };
+            *v = if inside { x } else { clipped };
+        }
     }
 }
 
@@ -148,6 +209,7 @@ pub fn converter(config: &AdcConfig, sensitivity: f64, channels: usize) -> Optio
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Offset {
     offset: f64,
+    wide: Wide,
 }
 
 impl Stage for Offset {
@@ -166,6 +228,20 @@ impl Stage for Offset {
         }
     }
 
+    /// On whole rows, `offset` on the channels and +0 on the unused
+    /// values (0, so they stay 0): a loop of fixed length.
+    fn process_rows(&mut self, rows: &mut [Row], channels: usize) {
+        let mut add = [0.0; MAX_CHANNELS];
+        add[..channels.min(MAX_CHANNELS)].fill(self.offset);
+        self.wide.run(move || {
+            for row in rows {
+                for (v, a) in row.iter_mut().zip(&add) {
+                    *v += a;
+                }
+            }
+        });
+    }
+
     fn prime(&mut self, values: &mut [f64]) {
         self.process(values);
     }
@@ -177,7 +253,10 @@ impl Stage for Offset {
 
 /// The probes' reading at zero displacement: + `config.gap`.
 pub fn offset(config: &ProbeConfig) -> Offset {
-    Offset { offset: config.gap }
+    Offset {
+        offset: config.gap,
+        wide: Wide::detect(),
+    }
 }
 
 /// Clip every channel to [lo, hi] (a NaN reads lo), counting per channel.
@@ -186,6 +265,7 @@ pub struct RangeClip {
     lo: f64,
     hi: f64,
     clipped: Vec<u64>,
+    wide: Wide,
 }
 
 impl Stage for RangeClip {
@@ -208,6 +288,24 @@ impl Stage for RangeClip {
         }
     }
 
+    /// On the channels rounded up to whole four-lane registers, in
+    /// selects: the unused values (0) get the range −∞ … ∞, so they stay
+    /// and count nothing.
+    fn process_rows(&mut self, rows: &mut [Row], channels: usize) {
+        let mut lo = [f64::NEG_INFINITY; MAX_CHANNELS];
+        let mut hi = [f64::INFINITY; MAX_CHANNELS];
+        let n = channels.min(MAX_CHANNELS);
+        lo[..n].fill(self.lo);
+        hi[..n].fill(self.hi);
+        let mut hits = [0_u64; MAX_CHANNELS];
+        let (counts, range, wide) = (&mut hits, (&lo, &hi), self.wide);
+        in_lanes!(channels, |L| wide
+            .run(move || clip_rows::<L>(range, rows, counts)));
+        for (c, h) in self.clipped.iter_mut().zip(hits) {
+            *c += h;
+        }
+    }
+
     fn clipped(&self) -> Option<&[u64]> {
         Some(&self.clipped)
     }
@@ -223,6 +321,7 @@ pub fn range_clip(config: &ProbeConfig, channels: usize) -> RangeClip {
         lo: config.min_gap,
         hi: config.max_gap,
         clipped: vec![0; channels],
+        wide: Wide::detect(),
     }
 }
 
@@ -262,5 +361,48 @@ mod tests {
         let mut v = [1e-6];
         gap.prime(&mut v);
         assert_eq!(v[0], probe.gap + 1e-6);
+    }
+
+    /// A run of rows gives, bit for bit, what the rows give one by one
+    /// (values, clip counts, the unused values left 0), for every channel
+    /// count, with values out of range and NaN among them.
+    #[test]
+    fn runs_of_rows_are_the_rows_one_by_one() {
+        use crate::channels::MAX_CHANNELS;
+        let probe = ProbeConfig::default();
+        let adc = Adc::new(&AdcConfig {
+            enabled: true,
+            bits: 12,
+            range_v: 5.0,
+        });
+        let value = |k: usize, c: usize| match (k * 5 + c * 3) % 23 {
+            0 => f64::NAN,
+            1 => -0.0,
+            2 => 9e-3,
+            m => (m as f64 - 11.0) * 1.7e-4 + probe.gap,
+        };
+        for n in 1..=MAX_CHANNELS {
+            let stages: [Box<dyn Stage>; 3] = [
+                Box::new(offset(&probe)),
+                Box::new(range_clip(&probe, n)),
+                Box::new(Converter::new(adc, 300.0, n)),
+            ];
+            for stage in stages {
+                let (mut by_row, mut by_run) = (stage.clone_box(), stage);
+                let mut rows: Vec<Row> = (0..37)
+                    .map(|k| std::array::from_fn(|c| if c < n { value(k, c) } else { 0.0 }))
+                    .collect();
+                let mut want = rows.clone();
+                for row in &mut want {
+                    by_row.process(&mut row[..n]);
+                }
+                by_run.process_rows(&mut rows[..30], n);
+                by_run.process_rows(&mut rows[30..], n);
+                for (a, b) in want.iter().zip(&rows) {
+                    assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "{n}");
+                }
+                assert_eq!(by_row.clipped(), by_run.clipped(), "{n}");
+            }
+        }
     }
 }

@@ -82,4 +82,5 @@ pub mod transfer_path;
 
 pub use bank::{ClipCounts, SensorBank, SensorFrame};
 pub use chain::{configured_chains, ChainError, Front, SensorChain};
+pub(crate) use stage::in_lanes;
 pub use stage::{Rate, Row, Stage};

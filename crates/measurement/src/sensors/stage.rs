@@ -86,3 +86,35 @@ impl Clone for Box<dyn Stage> {
         self.clone_box()
     }
 }
+
+/// Run `$body` with the const `$l` the lanes of `$channels` rounded up to a
+/// multiple of four (at most [`MAX_CHANNELS`]; more run as that many), so
+/// that its loops have a length known to the compiler.
+macro_rules! in_lanes {
+    ($channels:expr, |$l:ident| $body:expr) => {{
+        const _: () = assert!(
+            $crate::channels::MAX_CHANNELS == 16,
+            "list every lane count"
+        );
+        match $channels.div_ceil(4) {
+            0 => {}
+            1 => {
+                const $l: usize = 4;
+                $body
+            }
+            2 => {
+                const $l: usize = 8;
+                $body
+            }
+            3 => {
+                const $l: usize = 12;
+                $body
+            }
+            _ => {
+                const $l: usize = 16;
+                $body
+            }
+        }
+    }};
+}
+pub(crate) use in_lanes;
