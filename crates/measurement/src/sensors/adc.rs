@@ -109,7 +109,7 @@ impl Stage for Converter {
     }
 
     /// One dispatch to the wide unit for the whole run, on the channels
-    /// rounded up to whole four-lane registers ([`in_lanes`]): a row's
+    /// rounded up to whole four-lane registers (`in_lanes`): a row's
     /// unused values are 0, which converts to 0 without a clip.
     fn process_rows(&mut self, rows: &mut [Row], channels: usize) {
         let (adc, sensitivity, wide) = (&self.adc, self.sensitivity, self.wide);
@@ -153,37 +153,6 @@ fn convert_rows<const L: usize>(
             unreachable!("at most MAX_CHANNELS lanes")
         };
         convert_all(adc, sensitivity, lanes, counts);
-    }
-}
-
-/// [`RangeClip::process`] on the first `L` values of every row of `rows`,
-/// in selects, lane `c` clipped to `lo[c]` … `hi[c]`.
-#[inline(always)]
-fn clip_rows<const L: usize>(
-    (lo, hi): (&[f64; MAX_CHANNELS], &[f64; MAX_CHANNELS]),
-    rows: &mut [Row],
-    counts: &mut [u64; MAX_CHANNELS],
-) {
-    let (Some(lo), Some(hi), Some(counts)) = (
-        lo.first_chunk::<L>(),
-        hi.first_chunk::<L>(),
-        counts.first_chunk_mut::<L>(),
-    ) else {
-        unreachable!("at most MAX_CHANNELS lanes")
-    };
-    for row in rows {
-        let Some(values) = row.first_chunk_mut::<L>() else {
-            unreachable!("at most MAX_CHANNELS lanes")
-        };
-        let lanes = values.iter_mut().zip(lo).zip(hi).zip(counts.iter_mut());
-        for (((v, &lo), &hi), count) in lanes {
-            // The arithmetic of `process`.
-            let x = *v;
-            let inside = x >= lo && x <= hi;
-            *count += u64::from(!inside);
-            let clipped = if x > hi { hi } else { lo };
-            *v = if inside { x } else { clipped };
-        }
     }
 }
 
@@ -265,7 +234,6 @@ pub struct RangeClip {
     lo: f64,
     hi: f64,
     clipped: Vec<u64>,
-    wide: Wide,
 }
 
 impl Stage for RangeClip {
@@ -288,24 +256,6 @@ impl Stage for RangeClip {
         }
     }
 
-    /// On the channels rounded up to whole four-lane registers, in
-    /// selects: the unused values (0) get the range −∞ … ∞, so they stay
-    /// and count nothing.
-    fn process_rows(&mut self, rows: &mut [Row], channels: usize) {
-        let mut lo = [f64::NEG_INFINITY; MAX_CHANNELS];
-        let mut hi = [f64::INFINITY; MAX_CHANNELS];
-        let n = channels.min(MAX_CHANNELS);
-        lo[..n].fill(self.lo);
-        hi[..n].fill(self.hi);
-        let mut hits = [0_u64; MAX_CHANNELS];
-        let (counts, range, wide) = (&mut hits, (&lo, &hi), self.wide);
-        in_lanes!(channels, |L| wide
-            .run(move || clip_rows::<L>(range, rows, counts)));
-        for (c, h) in self.clipped.iter_mut().zip(hits) {
-            *c += h;
-        }
-    }
-
     fn clipped(&self) -> Option<&[u64]> {
         Some(&self.clipped)
     }
@@ -321,7 +271,6 @@ pub fn range_clip(config: &ProbeConfig, channels: usize) -> RangeClip {
         lo: config.min_gap,
         hi: config.max_gap,
         clipped: vec![0; channels],
-        wide: Wide::detect(),
     }
 }
 
