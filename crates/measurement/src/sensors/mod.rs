@@ -43,7 +43,10 @@
 //! step, and each stage is dispatched once per run, with the same samples
 //! bit for bit: 1 726 instead of 2 128 instructions per step (same
 //! example; the anti-alias and housing filters 365 of them, four channels
-//! per AVX2 instruction).
+//! per AVX2 instruction). Since then (2026-12-21: the picks read a pair
+//! of coordinates per two-lane operation; offset and converter run whole
+//! rows in lanes of four) 1 269 against 1 368 before, counted as
+//! `feed_cost 200000` less `feed_cost 0`.
 //!
 //! ```
 //! use rotor_measurement::config::{AcquisitionConfig, SensorsConfig};
