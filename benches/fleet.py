@@ -150,7 +150,7 @@ def listen(args):
 
     lock = threading.Lock()
     tally = [{"first": None, "states": 0, "blocks": 0, "gaps": 0, "last": None, "state_fit": [0.0] * 5,
-              "block_fit": [0.0] * 5, "block_span": [None, None], "overruns": 0}
+              "block_fit": [0.0] * 5, "block_span": [None, None], "overruns": 0, "gap_s": []}
              for _ in range(args.rigs)]
     t_origin = time.monotonic()
 
@@ -182,6 +182,7 @@ def listen(args):
             t["block_span"] = [t["block_span"][0] or now, now]
             if t["last"] is not None and stamp - t["last"] > 1.5 * period:
                 t["gaps"] += 1
+                t["gap_s"].append(round(now - t_origin, 2))
             t["last"] = stamp
 
     rclpy.init()
@@ -390,6 +391,11 @@ def run(args):
         print(f"CPU over the run: rig nodes median {statistics.median(rig_cpu):.2f} s max {max(rig_cpu):.2f} s "
               f"(sum {sum(rig_cpu):.1f} s), subscriber {tallies[0]['subscriber_cpu_s']:.2f} s, "
               f"of {wall:g} s wall on {os.cpu_count()} cores")
+    gap_seconds = sorted(int(g) for t in tallies for g in t.get("gap_s", []))
+    if gap_seconds:
+        by_second = {sec: gap_seconds.count(sec) for sec in sorted(set(gap_seconds))}
+        print("gaps by second since the subscriber's start: "
+              + ", ".join(f"{sec}:{n}" for sec, n in by_second.items()))
     if late is not None:
         missed = [k for k in unseen + partial if late[k]["first"] is not None and min(late[k]["writers"]) > 0]
         print(f"a second subscriber started at {args.seconds:g} s saw {sum(t['first'] is not None for t in late)} "
