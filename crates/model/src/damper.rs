@@ -637,7 +637,7 @@ impl DamperBank {
     /// [`Self::forces`], each added to the generalised forces `gen` in
     /// support order as [`ShaftPoint::generalised`] adds it (the same
     /// bits), with `walls` and `on` as fixed arrays (a [`PerSupport`]'s
-    /// [`padded`](PerSupport::padded) slots; `on` false past the bank's
+    /// [`padded`](crate::PerSupport::padded) slots; `on` false past the bank's
     /// dampers, whose lanes then get no force whatever their wall). The
     /// forces come back only with `KEEP` (else every block is `None`):
     /// the stages of a step, which keep none, store none. With no damper
