@@ -255,6 +255,11 @@ def bracketed(name, measures, reference, count):
             values[member] = measures[member](pad, aslr_off)
         after = reference(0, False)
         results.append((tuple(values), (before * after) ** 0.5))
+        # Each process's own figure, so that a slow or fast one can be tied
+        # to its placement afterwards.
+        log(f"{name}: {i + 1}/{count}: numba {before:.3g} then {after:.3g}; "
+            + ", ".join(f"{'this build' if k == 0 else 'baseline'} {v:.4g}"
+                        for k, v in enumerate(values)))
         before = after
     return results
 
