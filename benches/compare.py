@@ -162,14 +162,16 @@ def factor(pattern, text, what):
 class Figures:
     """How each figure is measured: a function (pad, aslr_off) -> value."""
 
-    def __init__(self, quick, tmp, release):
+    def __init__(self, quick, tmp, release, steps=None, seconds=None):
         self.quick = quick
         self.tmp = tmp
         self.step_loop = os.path.join(release, "examples", "step_loop")
-        # Each measurement lasts about as long as a numba run (2-3 s), so
-        # that both see the same stretch of the machine's drift.
-        self.steps = 200_000 if quick else 3_000_000  # 3.9 s / 58.6 s simulated
-        self.seconds = 4.0 if quick else 40.0  # simulated s of the library and node runs
+        # Each measurement lasts about as long as a numba run's timed part
+        # (10 s simulated at 3-4x: about 3 s), so that both see the same
+        # stretch of the machine's drift: 8M steps (160 s simulated) take
+        # 2.5-3 s at 55-65x, 100 s of the library or the node 3-4 s at 25-35x.
+        self.steps = steps or (200_000 if quick else 8_000_000)
+        self.seconds = seconds or (4.0 if quick else 100.0)  # simulated s, library and node
         self.records = 1 if quick else 4  # record processes per measurement (6 s each)
         self.rig = os.path.join(release, "rotor-rig")
         self.node = os.path.join(release, "rotor_rig_node")
@@ -318,6 +320,10 @@ def main():
                     "run (before/after), both between the same two numba runs")
     ap.add_argument("--only", help="measure only the figures whose name contains this")
     ap.add_argument("--markdown", action="store_true", help="print the table as Markdown too")
+    ap.add_argument("--steps", type=int, help="RK4 steps per step_loop run (default 8000000, "
+                    "--quick 200000)")
+    ap.add_argument("--sim-seconds", type=float, help="simulated seconds per library and node "
+                    "run (default 100.0, --quick 4.0)")
     args = ap.parse_args()
     for tool in ["taskset", "unshare", "setarch"]:
         if shutil.which(tool) is None:
@@ -337,8 +343,9 @@ def main():
     failed = not built
     rows = []
     with tempfile.TemporaryDirectory(prefix="rotor-rig-compare-") as tmp:
-        f = Figures(args.quick, tmp, args.release_dir or RELEASE)
-        b = Figures(args.quick, tmp, args.baseline_dir) if args.baseline_dir else None
+        windows = (args.steps, args.sim_seconds)
+        f = Figures(args.quick, tmp, args.release_dir or RELEASE, *windows)
+        b = Figures(args.quick, tmp, args.baseline_dir, *windows) if args.baseline_dir else None
         plan = [(f"RK4 {p} (step_loop)", lambda g, p=p: g.rk4(p), ">= 12x numba", 12.0, count)
                 for p in PRESETS]
         plan += [("RK4 sfd, three dampers on", lambda g: g.rk4("sfd", dampers=True),

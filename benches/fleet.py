@@ -308,6 +308,21 @@ def cpu_seconds(pid):
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+def machine_cpu():
+    """(busy, total) jiffies of every CPU so far, from /proc/stat: busy is
+    all but idle and iowait (steal included: the machine was not ours)."""
+    with open("/proc/stat") as f:
+        fields = [int(v) for v in f.readline().split()[1:]]
+    idle = fields[3] + fields[4]
+    return sum(fields) - idle, sum(fields)
+
+
+def busy_fraction(start, end):
+    """Share of the machine's CPU time that was busy between two `machine_cpu()`."""
+    total = end[1] - start[1]
+    return (end[0] - start[0]) / total if total > 0 else 0.0
+
+
 def rate(sums):
     """Simulated seconds per wall second as the subscriber received them: the
     slope of the least-squares line through (arrival, sim time)."""
@@ -325,14 +340,14 @@ def fmt_rtf(r):
 def run(args):
     if args.capture:
         threading.Thread(target=capture, args=(args.capture, args.seconds), daemon=True).start()
-    procs, t0 = [], time.monotonic()
+    procs, t0, busy_start = [], time.monotonic(), machine_cpu()
     if args.subscriber_last:
         procs = start_rigs(args)
     lead = 0.0 if args.subscriber_last else args.subscriber_lead
     listener = start_listener(args, lead + args.seconds + 3.0)
     if not args.subscriber_last:
         time.sleep(lead)
-        t0 = time.monotonic()
+        t0, busy_start = time.monotonic(), machine_cpu()
         if args.stall > 0:
             listener.send_signal(signal.SIGSTOP)
         procs = start_rigs(args)
@@ -346,6 +361,12 @@ def run(args):
     drops_early = socket_drops(owners)
     time.sleep(max(0.0, args.seconds - 0.5 - (time.monotonic() - t0)))
     drops = socket_drops(owners)  # while the subscriber still runs
+    # The nodes' CPU and the machine's over the same window as the figures,
+    # [rigs' start, now]: read after the subscriber's exit, they also held
+    # its shutdown (seconds with 2N subscriptions), beyond the window.
+    window = time.monotonic() - t0
+    rig_cpu = [cpu_seconds(p.pid) for p in procs if p.poll() is None]
+    busy_end = machine_cpu()
     tallies = json.loads(listener.communicate(timeout=args.seconds + 60)[0].strip().splitlines()[-1])
     late = None
     if args.second_subscriber > 0:
@@ -353,7 +374,6 @@ def run(args):
         second = start_listener(args, args.second_subscriber)
         late = json.loads(second.communicate(timeout=args.second_subscriber + 60)[0].strip().splitlines()[-1])
     crashed = [k for k, p in enumerate(procs) if p.poll() is not None]
-    rig_cpu = [cpu_seconds(p.pid) for p in procs if p.poll() is None]
     for p in procs:
         p.terminate()
     for p in procs:
@@ -388,9 +408,11 @@ def run(args):
                  if firsts else "none seen")
     partial = [k for k, t in enumerate(tallies) if t["first"] is not None and min(t["writers"]) == 0]
     if rig_cpu and tallies:
-        print(f"CPU over the run: rig nodes median {statistics.median(rig_cpu):.2f} s max {max(rig_cpu):.2f} s "
-              f"(sum {sum(rig_cpu):.1f} s), subscriber {tallies[0]['subscriber_cpu_s']:.2f} s, "
-              f"of {wall:g} s wall on {os.cpu_count()} cores")
+        busy = busy_fraction(busy_start, busy_end)
+        print(f"CPU in the {window:.1f} s from the rigs' start: rig nodes median {statistics.median(rig_cpu):.2f} s "
+              f"max {max(rig_cpu):.2f} s (sum {sum(rig_cpu):.1f} s, {sum(rig_cpu) / window:.2f} cores); "
+              f"the machine's {os.cpu_count()} cores {100 * busy:.0f} % busy; subscriber "
+              f"{tallies[0]['subscriber_cpu_s']:.2f} s over its whole run")
     gap_seconds = sorted(int(g) for t in tallies for g in t.get("gap_s", []))
     if gap_seconds:
         by_second = {sec: gap_seconds.count(sec) for sec in sorted(set(gap_seconds))}

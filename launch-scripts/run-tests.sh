@@ -17,9 +17,16 @@ launch-scripts/check-crate-graph.sh
 cargo test --release
 # The patched RustDDS copy's own unit tests (its PATCH(rotor-rig) fixes are
 # tested there; third_party/rustdds/README.md): not a member, so built on its
-# own, in debug, with its own lockfile.
-CARGO_TARGET_DIR=target/third_party cargo test --locked \
-  --manifest-path third_party/rustdds/Cargo.toml --lib
+# own, in debug, with its own lockfile. Their participants announce themselves
+# by multicast, so they run in a private network namespace, loopback only with
+# a multicast route (launch-scripts/isolate.sh): none of it leaves the machine.
+# Built first, outside it, where cargo can fetch.
+rustdds_tests=(env CARGO_TARGET_DIR=target/third_party cargo test --locked
+  --manifest-path third_party/rustdds/Cargo.toml --lib)
+"${rustdds_tests[@]}" --no-run
+source launch-scripts/isolate.sh
+isolate sh -c 'ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo && exec "$@"' \
+  sh "${rustdds_tests[@]}"
 
 # The Slurm sample of docs/CAMPAIGNS.md, as printed, on a single-node Slurm.
 if [[ "${ROTOR_RIG_SKIP_SLURM:-0}" == 1 ]]; then
