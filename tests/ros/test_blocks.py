@@ -19,16 +19,7 @@ def _check_layout(b, names, unit, frame):
     assert np.all(np.isfinite(np.asarray(b.data)))
 
 
-def test_blocks_on_sim_time_are_exact_and_contiguous(ros):
-    ros.start_rig("-p", "real_time_factor:=0.0")
-    disp = blocks(ros, "displacement")
-    acc = blocks(ros, "acceleration")
-    run_d = wait_contiguous(ros, disp, 50)
-    run_a = wait_contiguous(ros, acc, 50)
-    for b in run_d:
-        _check_layout(b, DISPLACEMENT_CHANNELS, "m", "displacement_probes")
-    for b in run_a:
-        _check_layout(b, ACCELERATION_CHANNELS, "m/s^2", "housing_accelerometers")
+def _check_sim_stamps(disp, acc, same_instants=True):
     # Sim-time stamps: block k starts at exactly k * 20 ms.
     for b in disp.msgs + acc.msgs:
         assert stamp_ns(b.header.stamp) % BLOCK_NS == 0, b.header.stamp
@@ -38,9 +29,39 @@ def test_blocks_on_sim_time_are_exact_and_contiguous(ros):
         stamps = [stamp_ns(b.header.stamp) for b in c.msgs]
         assert all(b > a for a, b in zip(stamps, stamps[1:])), "stamps not strictly increasing"
         assert all((b - a) % BLOCK_NS == 0 for a, b in zip(stamps, stamps[1:]))
-    # Both streams cover the same instants.
-    common = {stamp_ns(b.header.stamp) for b in disp.msgs} & {stamp_ns(b.header.stamp) for b in acc.msgs}
-    assert common
+    if same_instants:
+        # Both streams cover the same instants.
+        common = {stamp_ns(b.header.stamp) for b in disp.msgs} & {stamp_ns(b.header.stamp) for b in acc.msgs}
+        assert common
+
+
+def test_blocks_on_sim_time_are_exact_and_contiguous(ros):
+    # Twice real time: 100 blocks a second a topic, which an rclpy
+    # subscriber keeps up with. Running free, the node publishes faster
+    # than a Python subscriber takes, and a run of 50 contiguous blocks is
+    # luck (one CI run on a slow day: the longest of 5 626 received, 44).
+    ros.start_rig("-p", "real_time_factor:=2.0")
+    disp = blocks(ros, "displacement")
+    acc = blocks(ros, "acceleration")
+    run_d = wait_contiguous(ros, disp, 50)
+    run_a = wait_contiguous(ros, acc, 50)
+    for b in run_d:
+        _check_layout(b, DISPLACEMENT_CHANNELS, "m", "displacement_probes")
+    for b in run_a:
+        _check_layout(b, ACCELERATION_CHANNELS, "m/s^2", "housing_accelerometers")
+    _check_sim_stamps(disp, acc)
+
+
+def test_blocks_running_free_are_on_sim_time(ros):
+    # As fast as it goes: the subscriber gets what it can take (each stream
+    # its own share, so no common instant is promised), every stamp still
+    # exact simulated time.
+    ros.start_rig("-p", "real_time_factor:=0.0")
+    disp = blocks(ros, "displacement")
+    acc = blocks(ros, "acceleration")
+    assert ros.spin_until(lambda: len(disp.msgs) >= 100 and len(acc.msgs) >= 100, timeout=120.0), (
+        f"{len(disp.msgs)} displacement and {len(acc.msgs)} acceleration blocks in 120 s")
+    _check_sim_stamps(disp, acc, same_instants=False)
 
 
 def test_blocks_on_the_wall_clock(ros):
