@@ -309,10 +309,12 @@ def cpu_seconds(pid):
 
 
 def machine_cpu():
-    """(busy, total) jiffies of every CPU so far, from /proc/stat: busy is
-    all but idle and iowait (steal included: the machine was not ours)."""
+    """(busy, total) jiffies of every CPU so far, from /proc/stat's first
+    line as compare.py's `cpu_times` reads it (user … steal; guest time is
+    inside user, so not added again): busy is all but idle and iowait
+    (steal included: the machine was not ours)."""
     with open("/proc/stat") as f:
-        fields = [int(v) for v in f.readline().split()[1:]]
+        fields = [int(v) for v in f.readline().split()[1:9]]
     idle = fields[3] + fields[4]
     return sum(fields) - idle, sum(fields)
 
