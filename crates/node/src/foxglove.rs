@@ -163,6 +163,13 @@ impl Foxglove {
         }
     }
 
+    /// Whether a client has subscribed to the channel of `topic`.
+    pub fn wants(&self, topic: &Topic) -> bool {
+        let row = Topic::ALL.iter().position(|t| t.name == topic.name);
+        row.and_then(|r| self.rows.get(r).copied().flatten())
+            .is_some_and(|index| self.tap.wants(index))
+    }
+
     /// Send a message its DDS publisher sends as a ready CDR payload
     /// (`ros2_glue::serialized`) on the channel of `topic`, if a client
     /// wants it.

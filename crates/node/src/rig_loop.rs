@@ -16,7 +16,7 @@ use rotor_model::config::DefectParams;
 use rotor_model::sim::Simulation;
 use rotor_model::PerSupport;
 use rotor_scenario::Scenario;
-use rotor_session::interface::{self, Topic};
+use rotor_session::interface::{self, Topic, TopicQos};
 use rotor_session::session::{Outputs, RigSession, SessionError, StateExtras, StepError};
 use rotor_session::{AmplitudeMeter, Amplitudes};
 use rotor_session::{BlowUpAction, NodeConfig, RigSetup};
@@ -446,6 +446,21 @@ impl Outputs for Sink<'_> {
             self.amp_diag.merge(&block);
             self.counters.max_abs_displacement =
                 max_abs(self.counters.max_abs_displacement, &msg.data);
+        }
+        // Nobody to send it to (no matched DDS reader, no Foxglove client):
+        // the block counts as published without its encoding, most of what
+        // publishing a block costs. On a volatile topic DDS sends a block
+        // written with no reader matched to no reader, now or later, so
+        // every reader gets the same blocks either way.
+        let volatile = !matches!(topic.qos, TopicQos::ReliableTransientLocal(_));
+        if volatile
+            && !publisher.has_matched_subscriptions()
+            && !self.pubs.foxglove.as_ref().is_some_and(|f| f.wants(topic))
+        {
+            if let Some(n) = self.counters.blocks.get_mut(idx) {
+                *n += 1;
+            }
+            return;
         }
         let started = Instant::now();
         let payload = match msg.cdr_payload() {

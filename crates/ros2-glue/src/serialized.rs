@@ -65,6 +65,14 @@ impl SerializedPublisher {
             .map_err(Into::into)
     }
 
+    /// Whether a payload published now is sent to a subscription: one is
+    /// matched in the DDS stack (exact, no lock; the node's graph learns of
+    /// a match later). While it is false, a payload published on a volatile
+    /// topic reaches no subscription, now or later, so it need not be built.
+    pub fn has_matched_subscriptions(&self) -> bool {
+        self.writer.has_matched_readers()
+    }
+
     /// Matched subscriptions now; `node` must be the node that created this
     /// publisher.
     pub fn get_subscription_count(&self, node: &Node) -> usize {
