@@ -266,6 +266,8 @@ def start_listener(args, seconds):
         args.profile_dir = tempfile.TemporaryDirectory(prefix="fleet_")  # gone at exit
         env["FASTRTPS_DEFAULT_PROFILES_FILE"] = receive_buffer_profile(args.receive_buffer,
                                                                        args.profile_dir.name)
+    if args.subscriber_nice:
+        cmd = ["nice", "-n", str(args.subscriber_nice)] + cmd
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True, env=env)
     if p.stdout.readline().strip() != "LISTENING":
         sys.exit("fleet.py: the subscriber did not start")
@@ -457,6 +459,8 @@ def main():
     ap.add_argument("--receive-buffer", type=int, default=0,
                     help="bytes of UDP receive buffer the subscriber asks for (a Fast DDS "
                          "profile; default 0: Fast DDS's own)")
+    ap.add_argument("--subscriber-nice", type=int, default=0, metavar="N",
+                    help="run the subscriber at nice N (negative: ahead of the rigs; needs root)")
     ap.add_argument("--param", action="append", default=[], metavar="NAME:=VALUE",
                     help="one more node parameter for every rig (repeatable; doubles with a "
                          "decimal point, e.g. node.tick_period_s:=0.02)")

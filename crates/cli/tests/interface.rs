@@ -87,7 +87,7 @@ fn the_preset_table_names_types_qos_and_directions() {
     assert_eq!(
         disp["qos"],
         serde_json::json!({"reliability": "best_effort", "durability": "volatile",
-                           "history": "keep_last", "depth": 10})
+                           "history": "keep_last", "depth": 50})
     );
     assert_eq!(topic(&table, "acceleration")["sensor_set"]["unit"], "m/s^2");
     let truth = topic(&table, "truth");

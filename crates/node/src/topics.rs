@@ -8,6 +8,7 @@
 //! and the best-effort reader beside it), so that an unreadable message
 //! cannot hold the next ones back.
 
+use ros2_client::qos::History;
 use ros2_client::{Node, Publisher, QosProfile};
 use ros2_glue::endpoints::{Endpoint, Endpoints, TopicError};
 use ros2_glue::inbox::{ForeignInbox, Inbox};
@@ -112,7 +113,9 @@ impl Inboxes {
 /// The QoS profile of a table row.
 fn profile(q: TopicQos) -> QosProfile {
     match q {
-        TopicQos::SensorData => qos::sensor_data(),
+        TopicQos::SensorData => qos::sensor_data().history(History::KeepLast {
+            depth: q.depth() as usize,
+        }),
         TopicQos::Reliable(depth) => qos::reliable(depth as usize),
         TopicQos::ReliableTransientLocal(depth) => qos::reliable_transient_local(depth as usize),
     }

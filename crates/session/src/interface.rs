@@ -303,10 +303,22 @@ impl MessageType {
     }
 }
 
+/// The history of a sensor-data publisher: a second of blocks at the
+/// default block size (512 samples at 25.6 kHz). RustDDS sends from a
+/// thread of its own, and keep-last drops the oldest sample even when that
+/// thread has not sent it yet: with 10 (200 ms), 32 rigs started at once on
+/// 2 cores lost blocks in each of 3 runs (4 to 38 dropped unsent) while
+/// their DDS threads were busy with discovery; with 50, in none of 3
+/// (`benches/fleet.py`, README "Speed"). A sent block stays in the history
+/// until 50 newer ones push it out: the three sets' 50 blocks take 3.7 MB
+/// of a node while they have readers.
+pub const SENSOR_DATA_DEPTH: u32 = 50;
+
 /// The quality of service of a topic.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TopicQos {
-    /// Best effort, keep last 10, volatile (ROS 2's sensor data profile).
+    /// Best effort, volatile (ROS 2's sensor data profile), keep last
+    /// [`SENSOR_DATA_DEPTH`].
     SensorData,
     /// Reliable, keep last N, volatile.
     Reliable(u32),
@@ -320,7 +332,7 @@ impl TopicQos {
     /// History depth (keep last N).
     pub const fn depth(self) -> u32 {
         match self {
-            TopicQos::SensorData => 10,
+            TopicQos::SensorData => SENSOR_DATA_DEPTH,
             TopicQos::Reliable(n) | TopicQos::ReliableTransientLocal(n) => n,
         }
     }
@@ -519,7 +531,9 @@ mod tests {
                 _ => format!("`{}`", t.name),
             };
             let qos = match t.qos {
-                TopicQos::SensorData => "best effort, keep last 10, volatile".to_string(),
+                TopicQos::SensorData => {
+                    format!("best effort, keep last {SENSOR_DATA_DEPTH}, volatile")
+                }
                 TopicQos::Reliable(n) => format!("reliable, keep last {n}"),
                 TopicQos::ReliableTransientLocal(n) => {
                     format!("reliable, keep last {n}, transient local")
