@@ -24,6 +24,8 @@ dropped per socket (full receive buffers) and a summary line `FLEET ...`.
 `--receive-buffer BYTES` gives the subscriber a Fast DDS profile whose UDP
 sockets ask for that receive buffer (the DDS tuning ROS 2 documents for
 high-rate data; the kernel caps it at net.core.rmem_max).
+`--subscriber-nice N` runs the subscriber at nice N (-5: ahead of the
+rigs, so that its sockets are drained while the nodes fill the cores).
 `--capture FILE` writes the loopback's traffic as a pcap file;
 `--second-subscriber S` then starts a fresh subscriber for S s and says
 which of the rigs the first missed it sees.
