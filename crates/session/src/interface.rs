@@ -308,7 +308,7 @@ impl MessageType {
 /// thread of its own, and keep-last drops the oldest sample even when that
 /// thread has not sent it yet: with 10 (200 ms), 32 rigs started at once on
 /// 2 cores lost blocks in each of 3 runs (4 to 38 dropped unsent) while
-/// their DDS threads were busy with discovery; with 50, in none of 3
+/// they discovered each other; with 50, in none of 3
 /// (`benches/fleet.py`, README "Speed"). A sent block stays in the history
 /// until 50 newer ones push it out: the three sets' 50 blocks take 3.7 MB
 /// of a node while they have readers.
