@@ -217,6 +217,30 @@ def listen(args):
     rclpy.shutdown()
 
 
+# Every process the script started, stopped at its exit whatever happened
+# (a subscriber that died used to leave its rigs running).
+STARTED = []
+
+
+def stop(procs):
+    for p in procs:
+        p.terminate()
+    for p in procs:
+        try:
+            p.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            p.kill()
+
+
+def tallies_of(listener, timeout):
+    """The subscriber's tallies, the last line it prints."""
+    lines = listener.communicate(timeout=timeout)[0].strip().splitlines()
+    if not lines:
+        sys.exit(f"fleet.py: the subscriber ended without its tallies (exit status "
+                 f"{listener.returncode}; --logs DIR keeps its stderr)")
+    return json.loads(lines[-1])
+
+
 def start_rigs(args):
     procs = []
     for k in range(args.rigs):
@@ -228,6 +252,7 @@ def start_rigs(args):
             cmd += ["-p", param]
         log = open(os.path.join(args.logs, f"rig{k}.log"), "w") if args.logs else subprocess.DEVNULL
         procs.append(subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT))
+    STARTED.extend(procs)
     return procs
 
 
@@ -271,6 +296,7 @@ def start_listener(args, seconds):
     if args.subscriber_nice:
         cmd = ["nice", "-n", str(args.subscriber_nice)] + cmd
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True, env=env)
+    STARTED.append(p)
     if p.stdout.readline().strip() != "LISTENING":
         sys.exit("fleet.py: the subscriber did not start")
     return p
@@ -373,20 +399,14 @@ def run(args):
     window = time.monotonic() - t0
     rig_cpu = [cpu_seconds(p.pid) for p in procs if p.poll() is None]
     busy_end = machine_cpu()
-    tallies = json.loads(listener.communicate(timeout=args.seconds + 60)[0].strip().splitlines()[-1])
+    tallies = tallies_of(listener, args.seconds + 60)
     late = None
     if args.second_subscriber > 0:
         # A fresh subscriber while the rigs run on: does it see those the first missed?
         second = start_listener(args, args.second_subscriber)
-        late = json.loads(second.communicate(timeout=args.second_subscriber + 60)[0].strip().splitlines()[-1])
+        late = tallies_of(second, args.second_subscriber + 60)
     crashed = [k for k, p in enumerate(procs) if p.poll() is not None]
-    for p in procs:
-        p.terminate()
-    for p in procs:
-        try:
-            p.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            p.kill()
+    stop(procs)
     wall = args.seconds
     print(f"rigs started in {started_in:.2f} s; subscriber participant id {ids.get(listener.pid)}; "
           f"rtf {args.rtf}, {wall:g} s, range {os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '(unset)')}"
@@ -479,7 +499,11 @@ def main():
         sys.exit(listen(args))
     if args.logs:
         os.makedirs(args.logs, exist_ok=True)
-    sys.exit(run(args))
+    try:
+        code = run(args)
+    finally:
+        stop(STARTED)
+    sys.exit(code)
 
 
 if __name__ == "__main__":
