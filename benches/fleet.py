@@ -26,7 +26,9 @@ sockets ask for that receive buffer (the DDS tuning ROS 2 documents for
 high-rate data; the kernel caps it at net.core.rmem_max).
 `--subscriber-nice N` runs the subscriber at nice N (-5: ahead of the
 rigs, so that its sockets are drained while the nodes fill the cores).
-`--capture FILE` writes the loopback's traffic as a pcap file;
+`--capture FILE` writes the loopback's traffic as a pcap file and counts
+the jumps in each block writer's sequence numbers on the wire (blocks a rig
+never sent, against the gaps the subscriber counted);
 `--second-subscriber S` then starts a fresh subscriber for S s and says
 which of the rigs the first missed it sees.
 
@@ -331,6 +333,60 @@ def capture(path, seconds):
             out.write(struct.pack("<IIII", int(t), int((t % 1) * 1e6), len(pkt), len(pkt)) + pkt)
 
 
+# Sample blocks are the only samples above this size (a state is 0.2 kB).
+BLOCK_MIN_BYTES = 10_000
+# RTPS submessage ids: DATA, DATA_FRAG.
+DATA, DATA_FRAG = 0x15, 0x16
+
+
+def wire_jumps(path):
+    """Read a capture of `capture`: {(writer GUID prefix, entity id, port it
+    sent to): (samples, jumps)} for every writer that sent sample blocks, a
+    jump being a sequence number that does not follow the one before. A block the
+    subscriber missed that is a jump here was never sent; one that is not
+    was lost on the subscriber's side."""
+    offsets = {1: 14, 113: 16, 276: 20, 0: 4}  # link-layer header per pcap link type
+    sns = {}
+    with open(path, "rb") as f:
+        head = f.read(24)
+        if len(head) < 24:
+            return {}
+        link = struct.unpack("<I", head[20:24])[0]
+        while True:
+            record = f.read(16)
+            if len(record) < 16:
+                break
+            packet = f.read(struct.unpack("<I", record[8:12])[0])
+            ip = packet[offsets.get(link, 14):]
+            if len(ip) < 28 or ip[0] >> 4 != 4 or ip[9] != 17:  # IPv4, UDP
+                continue
+            udp = (ip[0] & 15) * 4
+            port, rtps = struct.unpack(">H", ip[udp + 2:udp + 4])[0], ip[udp + 8:]
+            if rtps[:4] != b"RTPS":
+                continue
+            prefix, pos = rtps[8:20].hex(), 20
+            while pos + 4 <= len(rtps):
+                kind, flags = rtps[pos], rtps[pos + 1]
+                end = "<" if flags & 1 else ">"
+                length = struct.unpack(end + "H", rtps[pos + 2:pos + 4])[0]
+                body = rtps[pos + 4:pos + 4 + length] if length else rtps[pos + 4:]
+                if kind in (DATA, DATA_FRAG) and len(body) >= 32:
+                    writer = body[8:12].hex()
+                    hi, lo = struct.unpack(end + "iI", body[12:20])
+                    if kind == DATA:
+                        block = len(body) > BLOCK_MIN_BYTES
+                    else:  # counted once, at its first fragment
+                        first, size = struct.unpack(end + "I", body[20:24])[0], \
+                            struct.unpack(end + "I", body[28:32])[0]
+                        block = first == 1 and size > BLOCK_MIN_BYTES
+                    if block:
+                        sns.setdefault((prefix, writer, port), []).append((hi << 32) + lo)
+                if length == 0:
+                    break
+                pos += 4 + length
+    return {w: (len(v), sum(b != a + 1 for a, b in zip(v, v[1:]))) for w, v in sns.items()}
+
+
 def cpu_seconds(pid):
     """User + system CPU time of a running process so far [s]."""
     with open(f"/proc/{pid}/stat") as f:
@@ -370,8 +426,10 @@ def fmt_rtf(r):
 
 
 def run(args):
+    capturing = None
     if args.capture:
-        threading.Thread(target=capture, args=(args.capture, args.seconds), daemon=True).start()
+        capturing = threading.Thread(target=capture, args=(args.capture, args.seconds), daemon=True)
+        capturing.start()
     procs, t0, busy_start = [], time.monotonic(), machine_cpu()
     if args.subscriber_last:
         procs = start_rigs(args)
@@ -444,6 +502,15 @@ def run(args):
         by_second = {sec: gap_seconds.count(sec) for sec in sorted(set(gap_seconds))}
         print("gaps by second since the subscriber's start: "
               + ", ".join(f"{sec}:{n}" for sec, n in by_second.items()))
+    if capturing is not None:
+        capturing.join(timeout=30)
+        wire = wire_jumps(args.capture)
+        caveat = "" if shutil.which("tcpdump") else \
+            "; captured from Python, which misses packets under load: a jump may be the capture's"
+        print(f"on the wire ({args.capture}): {len(wire)} writers sent blocks, "
+              f"{sum(n for n, _ in wire.values())} blocks, {sum(j for _, j in wire.values())} "
+              f"sequence-number jumps (blocks never sent; the subscriber counted "
+              f"{sum(t['gaps'] for t in tallies)} gaps{caveat})")
     if late is not None:
         missed = [k for k in unseen + partial if late[k]["first"] is not None and min(late[k]["writers"]) > 0]
         print(f"a second subscriber started at {args.seconds:g} s saw {sum(t['first'] is not None for t in late)} "
