@@ -155,18 +155,22 @@ impl Foxglove {
         self.bridge.port()
     }
 
+    /// The channel of row `topic`, if it has one.
+    fn channel(&self, topic: &Topic) -> Option<usize> {
+        let row = Topic::ALL.iter().position(|t| t.name == topic.name)?;
+        self.rows.get(row).copied().flatten()
+    }
+
     /// Publish `msg` of row `topic` to the clients that want it.
     pub fn send<T: Serialize>(&self, topic: &Topic, msg: &T) {
-        let row = Topic::ALL.iter().position(|t| t.name == topic.name);
-        if let Some(index) = row.and_then(|r| self.rows.get(r).copied().flatten()) {
+        if let Some(index) = self.channel(topic) {
             self.tap.publish(index, msg);
         }
     }
 
     /// Whether a client has subscribed to the channel of `topic`.
     pub fn wants(&self, topic: &Topic) -> bool {
-        let row = Topic::ALL.iter().position(|t| t.name == topic.name);
-        row.and_then(|r| self.rows.get(r).copied().flatten())
+        self.channel(topic)
             .is_some_and(|index| self.tap.wants(index))
     }
 
@@ -174,8 +178,7 @@ impl Foxglove {
     /// (`ros2_glue::serialized`) on the channel of `topic`, if a client
     /// wants it.
     pub fn send_payload(&self, topic: &Topic, payload: &[u8]) {
-        let row = Topic::ALL.iter().position(|t| t.name == topic.name);
-        if let Some(index) = row.and_then(|r| self.rows.get(r).copied().flatten()) {
+        if let Some(index) = self.channel(topic) {
             self.tap.publish_payload(index, payload);
         }
     }
